@@ -1,0 +1,96 @@
+# ellipflow — plain makefile.  Settings first; `make help` lists targets.
+#
+#   make          build bin/ellipflow (and the tests)
+#   make run      install missing Debian packages (as root), build, run the showcase case
+#   make test     the same set-up, then the whole test suite, normal and ASan+UBSan builds
+#   make bench    benchmarks, written to bench/results.md
+#   make verify   the verification tables (ellipflow verify)
+#   make flow     rerun the channel CFD (OpenFOAM) and re-export cases/channel/flow.vtk
+
+CC       ?= cc
+OPT      ?= -O2 -g
+WARN      = -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
+            -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wwrite-strings \
+            -Wundef -Wformat=2 -Wvla
+CPPFLAGS  = -D_DEFAULT_SOURCE -Isrc -Isolvers
+GSL_CFLAGS = $(shell pkg-config --cflags gsl 2>/dev/null)
+GSL_LIBS   = $(shell pkg-config --libs gsl 2>/dev/null || echo -lgsl -lgslcblas -lm)
+# SUNDIALS 6.4.1 on Debian has no pkg-config file.
+SUNDIALS_LIBS = -lsundials_cvode -lsundials_arkode -lsundials_nvecserial \
+                -lsundials_sunlinsolspgmr -lsundials_sunnonlinsolfixedpoint \
+                -lsundials_sunnonlinsolnewton
+LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) -linih -lm
+SANITIZE  = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+
+BUILD    ?= build
+CFLAGS   ?= $(OPT)
+ALL_CFLAGS = $(CFLAGS) $(WARN) $(GSL_CFLAGS) -MMD -MP
+
+LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard solvers/*.c)
+LIB_OBJ  = $(patsubst %.c,$(BUILD)/%.o,$(LIB_SRC))
+TEST_SRC = $(wildcard tests/test_*.c)
+TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+
+.PHONY: all build deps run test check test-asan check-asan bench verify flow valgrind clean help
+
+all: build
+
+build: $(BUILD)/ellipflow $(TEST_BIN)
+ifeq ($(BUILD),build)
+	@mkdir -p bin && cp $(BUILD)/ellipflow bin/ellipflow
+endif
+
+$(BUILD)/%.o: %.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(ALL_CFLAGS) -c $< -o $@
+
+$(BUILD)/libellipflow.a: $(LIB_OBJ)
+	ar rcs $@ $^
+
+$(BUILD)/ellipflow: $(BUILD)/src/main.o $(BUILD)/libellipflow.a
+	$(CC) $(CFLAGS) $^ $(LIBS) -o $@
+
+$(BUILD)/tests/%: $(BUILD)/tests/%.o $(BUILD)/libellipflow.a
+	$(CC) $(CFLAGS) $^ -lcmocka $(LIBS) -o $@
+
+deps:
+	@sh scripts/deps.sh all
+
+# The showcase case until the paper's channel case lands.
+RUN_CASE ?= cases/box_shear.ini
+run: deps
+	@$(MAKE) --no-print-directory build
+	bin/ellipflow run $(RUN_CASE)
+
+test: deps
+	@$(MAKE) --no-print-directory build
+	@$(MAKE) --no-print-directory BUILD=build-asan CFLAGS="$(SANITIZE)" build
+	@sh tests/run.sh build build-asan
+
+check: build
+	@sh tests/run.sh build
+
+test-asan check-asan:
+	@$(MAKE) --no-print-directory BUILD=build-asan CFLAGS="$(SANITIZE)" build
+	@sh tests/run.sh build-asan
+
+valgrind: build
+	@VALGRIND=1 sh tests/run.sh build
+
+verify: build
+	bin/ellipflow verify
+
+bench: deps
+	@$(MAKE) --no-print-directory build
+	@sh bench/run.sh
+
+flow:
+	sh cases/channel/cfd/run.sh
+
+clean:
+	rm -rf build build-asan bin
+
+help:
+	@sed -n '2,10p' Makefile
+
+-include $(shell find build build-asan -name '*.d' 2>/dev/null)

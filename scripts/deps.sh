@@ -1,0 +1,34 @@
+#!/bin/sh
+# Install the Debian packages ellipflow needs, if any are missing.
+# Run as root it calls apt-get; otherwise it prints the exact command to run.
+# Usage: scripts/deps.sh [build|plot|cfd|all]   (default: build)
+set -eu
+
+build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev"
+plot="gnuplot-nox"
+cfd="openfoam"
+
+case "${1:-build}" in
+  build) want="$build" ;;
+  plot)  want="$plot" ;;
+  cfd)   want="$cfd" ;;
+  all)   want="$build $plot" ;;
+  *) echo "scripts/deps.sh: unknown set '$1' (expected build, plot, cfd or all)" >&2; exit 2 ;;
+esac
+
+missing=""
+for p in $want; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+
+if [ "$(id -u)" -ne 0 ]; then
+  echo "ellipflow needs these Debian packages:$missing" >&2
+  echo "install them with:  sudo apt-get install -y$missing" >&2
+  exit 1
+fi
+echo "installing Debian packages:$missing"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+# shellcheck disable=SC2086
+apt-get install -y -qq --no-install-recommends $missing >/dev/null

@@ -1,0 +1,163 @@
+/* ef_erk — ARKODE ERKStep with a named Butcher table, at a fixed step
+ * (step > 0) or adaptive with the table's embedding (step = 0).  Every
+ * advance sets the frame time as ARKODE's stop time, so the last step of a
+ * frame is shortened to land on it. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <arkode/arkode_butcher_erk.h>
+#include <arkode/arkode_erkstep.h>
+
+#include "ef_solver.h"
+#include "ef_sun.h"
+
+/* The named ERK tables of SUNDIALS 6.4.1 (arkode_butcher_erk.h). */
+static const char *const tables[] = {
+    "ARKODE_HEUN_EULER_2_1_2",      "ARKODE_BOGACKI_SHAMPINE_4_2_3",
+    "ARKODE_ARK324L2SA_ERK_4_2_3",  "ARKODE_ZONNEVELD_5_3_4",
+    "ARKODE_ARK436L2SA_ERK_6_3_4",  "ARKODE_SAYFY_ABURUB_6_3_4",
+    "ARKODE_CASH_KARP_6_4_5",       "ARKODE_FEHLBERG_6_4_5",
+    "ARKODE_DORMAND_PRINCE_7_4_5",  "ARKODE_ARK548L2SA_ERK_8_4_5",
+    "ARKODE_VERNER_8_5_6",          "ARKODE_FEHLBERG_13_7_8",
+    "ARKODE_KNOTH_WOLKE_3_3",       "ARKODE_ARK437L2SA_ERK_7_3_4",
+    "ARKODE_ARK548L2SAb_ERK_8_4_5",
+};
+enum { NTABLES = sizeof tables / sizeof tables[0] };
+
+const char *ef_erk_table_name(int i)
+{
+    return (i >= 0 && i < NTABLES) ? tables[i] : NULL;
+}
+
+int ef_erk_table_info(const char *name, int *order, int *embedded_order, int *stages)
+{
+    int known = 0;
+    for (int i = 0; i < NTABLES && name; i++) known |= strcmp(name, tables[i]) == 0;
+    if (!known) return 0;
+    ARKodeButcherTable B = ARKodeButcherTable_LoadERKByName(name);
+    if (!B) return 0;
+    if (order) *order = B->q;
+    if (embedded_order) *embedded_order = B->p;
+    if (stages) *stages = B->stages;
+    ARKodeButcherTable_Free(B);
+    return 1;
+}
+
+/* SUNDIALS <= 6.6.2 (Debian ships 6.4.1) takes any table with c_s = 1 for
+ * first-same-as-last and reuses its last stage as f(y_{n+1}) for the next
+ * step (llnl/sundials issue 311, fixed in 6.7.0).  For tables whose last row
+ * of A is not b this is wrong and cuts the global order to about 2 (seen
+ * here: ARK324L2SA_ERK 2.0, VERNER_8_5_6 2.8).  The drift of ef_system does
+ * not depend on t, and c enters ERKStep only through the stage times, so
+ * moving c_s off 1 (the test has a tolerance: one ulp is not enough; any
+ * value away from 1 does) changes no result and makes ERKStep evaluate
+ * f(y_{n+1}) as it should.  Truly FSAL tables
+ * (Dormand-Prince) keep their reuse. */
+static void dodge_false_fsal(ARKodeButcherTable B)
+{
+    int s = B->stages;
+    if (B->c[s - 1] != 1.0) return;
+    for (int j = 0; j < s; j++)
+        if (B->A[s - 1][j] != B->b[j]) {
+            B->c[s - 1] = 0.5;
+            return;
+        }
+}
+
+typedef struct erk_impl {
+    ef_sun sun;
+    void *mem;
+    int fixed;
+} erk_impl;
+
+static void erk_free(void *p)
+{
+    erk_impl *e = p;
+    if (!e) return;
+    if (e->mem) ERKStepFree(&e->mem);
+    ef_sun_fini(&e->sun);
+    free(e);
+}
+
+static void *erk_create(const ef_solver_def *def, ef_system *sys, double t0,
+                        const double *y0, ef_err *err)
+{
+    int q, p;
+    if (!ef_erk_table_info(def->table, &q, &p, NULL)) {
+        ef_err_set(err, EF_EINPUT, "unknown ERK table '%s' (see 'ellipflow run --help')",
+                   def->table ? def->table : "");
+        return NULL;
+    }
+    if (def->step <= 0 && p <= 0) {
+        ef_err_set(err, EF_EINPUT,
+                   "ERK table %s has no embedding, so it cannot adapt its step: "
+                   "set [solver] step > 0", def->table);
+        return NULL;
+    }
+    erk_impl *e = calloc(1, sizeof *e);
+    if (!e) {
+        ef_err_set(err, EF_ENOMEM, "out of memory");
+        return NULL;
+    }
+    if (ef_sun_init(&e->sun, sys, y0, err) != 0) {
+        free(e);
+        return NULL;
+    }
+    int flag = 0;
+    e->mem = ERKStepCreate(ef_sun_rhs, t0, e->sun.y, e->sun.ctx);
+    if (!e->mem) goto fail;
+    flag |= ERKStepSetErrHandlerFn(e->mem, ef_sun_errhandler, &e->sun);
+    flag |= ERKStepSetUserData(e->mem, &e->sun);
+    ARKodeButcherTable B = ARKodeButcherTable_LoadERKByName(def->table);
+    if (B) dodge_false_fsal(B);
+    flag |= B ? ERKStepSetTable(e->mem, B) : -1;
+    ARKodeButcherTable_Free(B);
+    flag |= ERKStepSetMaxNumSteps(e->mem, def->max_steps > 0 ? def->max_steps : 1000000);
+    e->fixed = def->step > 0;
+    if (e->fixed) {
+        flag |= ERKStepSetFixedStep(e->mem, def->step);
+    } else {
+        flag |= ERKStepSStolerances(e->mem, def->rtol, def->atol);
+        if (def->max_step > 0) flag |= ERKStepSetMaxStep(e->mem, def->max_step);
+    }
+    if (flag != 0) goto fail;
+    return e;
+fail:
+    ef_err_set(err, EF_ESOLVER, "ERKStep set-up failed: %s",
+               e->sun.last_msg[0] ? e->sun.last_msg : "out of memory");
+    erk_free(e);
+    return NULL;
+}
+
+static int erk_advance(void *p, double tout, double *y, ef_err *err)
+{
+    erk_impl *e = p;
+    sunrealtype t;
+    ERKStepSetStopTime(e->mem, tout);
+    int flag = ERKStepEvolve(e->mem, tout, e->sun.y, &t, ARK_NORMAL);
+    if (flag < 0)
+        return ef_err_set(err, EF_ESOLVER, "ERKStep failed before t = %g: %s", tout,
+                          e->sun.last_msg);
+    ef_sun_get(&e->sun, y);
+    return 0;
+}
+
+static void erk_set_max_step(void *p, double hmax)
+{
+    erk_impl *e = p;
+    if (!e->fixed) ERKStepSetMaxStep(e->mem, hmax > 0 ? hmax : 0.0);
+}
+
+static void erk_stats(const void *p, ef_solver_stats *st)
+{
+    const erk_impl *e = p;
+    long expsteps, accsteps;
+    ERKStepGetTimestepperStats(e->mem, &expsteps, &accsteps, &st->attempts,
+                               &st->rhs_evals, &st->failed_steps);
+    ERKStepGetNumSteps(e->mem, &st->steps);
+}
+
+const ef_solver_ops ef_solver_erk = {
+    "erk", 0, 0, erk_create, erk_advance, erk_set_max_step, erk_stats, erk_free
+};

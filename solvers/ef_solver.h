@@ -1,0 +1,76 @@
+/* ef_solver — time integration of an ef_system, one interface for every
+ * integrator, chosen by name ([solver] kind):
+ *   cvode-bdf    CVODE, BDF with Newton + SPGMR (matrix-free), adaptive
+ *   cvode-adams  CVODE, Adams-Moulton with the fixed-point solver, adaptive
+ *   erk          ARKODE ERKStep with any named Butcher table, fixed step
+ *                (step > 0) or adaptive (step = 0)
+ * Only this folder includes SUNDIALS.
+ *
+ * ef_solver_advance integrates from the current time to exactly tout (a
+ * stop time, never an interpolated overshoot) and leaves the state in y. */
+#ifndef EF_SOLVER_H
+#define EF_SOLVER_H
+
+#include "ef_err.h"
+#include "ef_system.h"
+
+typedef struct ef_solver_def {
+    const char *kind;
+    const char *table; /* ERK: ARKODE table name */
+    double rtol, atol;
+    double step;       /* fixed step (s); 0 = adaptive */
+    double max_step;   /* adaptive step bound (s); 0 = none */
+    long max_steps;    /* per advance; 0 = default */
+    unsigned long long seed; /* stochastic kinds */
+} ef_solver_def;
+
+typedef struct ef_solver_stats {
+    long steps;        /* accepted steps */
+    long attempts;     /* step attempts */
+    long rhs_evals;    /* drift evaluations */
+    long failed_steps; /* error-test failures */
+    long nonlin_fails; /* nonlinear-solver convergence failures (CVODE) */
+} ef_solver_stats;
+
+typedef struct ef_solver ef_solver;
+
+/* Start at (t0, y0); the system is borrowed. NULL with *err on failure. */
+ef_solver *ef_solver_create(const ef_solver_def *def, ef_system *sys,
+                            double t0, const double *y0, ef_err *err);
+void ef_solver_free(ef_solver *s);
+
+/* Integrate to tout (> current time); y receives the state at tout. */
+int ef_solver_advance(ef_solver *s, double tout, double *y, ef_err *err);
+
+/* Change the adaptive step bound (0 = none); no effect at a fixed step. */
+void ef_solver_set_max_step(ef_solver *s, double hmax);
+
+void ef_solver_get_stats(const ef_solver *s, ef_solver_stats *st);
+
+/* Kind names "cvode-bdf|..."; 1 if kind is known, with *stochastic and
+ * *needs_step telling what it requires. */
+const char *ef_solver_kind_names(void);
+int ef_solver_kind_info(const char *kind, int *stochastic, int *needs_step);
+
+/* ARKODE ERK table by name: 1 and its orders if known, else 0. */
+int ef_erk_table_info(const char *name, int *order, int *embedded_order, int *stages);
+/* The i-th ERK table name (i = 0, 1, ...), or NULL past the end. */
+const char *ef_erk_table_name(int i);
+
+/* --- for integrator kinds ------------------------------------------- */
+
+typedef struct ef_solver_ops {
+    const char *name;
+    int stochastic;
+    int needs_step;
+    void *(*create)(const ef_solver_def *def, ef_system *sys, double t0,
+                    const double *y0, ef_err *err);
+    int (*advance)(void *impl, double tout, double *y, ef_err *err);
+    void (*set_max_step)(void *impl, double hmax);
+    void (*stats)(const void *impl, ef_solver_stats *st);
+    void (*free)(void *impl);
+} ef_solver_ops;
+
+extern const ef_solver_ops ef_solver_cvode_bdf, ef_solver_cvode_adams, ef_solver_erk;
+
+#endif

@@ -1,0 +1,529 @@
+/* ef_case — the parameter table and everything it drives; see ef_case.h. */
+#include "ef_case.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ef_domain.h"
+#include "ef_solver.h"
+
+typedef enum { T_DOUBLE, T_INT, T_SEED, T_STRING, T_CHOICE, T_BOOL } ptype;
+
+enum { LO_OPEN = 1, HI_OPEN = 2 };
+
+typedef struct param {
+    const char *section, *key;
+    ptype type;
+    size_t offset, size;
+    const char *def;     /* default as text; "" = unset */
+    double lo, hi;       /* allowed range of numbers */
+    unsigned open;       /* LO_OPEN, HI_OPEN */
+    const char *choices; /* T_CHOICE: "a|b|c" */
+    const char *units;
+    const char *doc;
+} param;
+
+#define F(field) offsetof(ef_case, field), sizeof(((ef_case *)0)->field)
+#define INF HUGE_VAL
+
+static const param table[] = {
+    { "particles", "count", T_INT, F(count), "25", 1, 1e8, 0, NULL, "",
+      "number of mobile particles N (set by the row count of an initial CSV)" },
+    { "particles", "length", T_DOUBLE, F(length), "0.49", 0, INF, LO_OPEN, NULL, "cm",
+      "particle length l (long axis), used in U and lambda" },
+    { "particles", "width", T_DOUBLE, F(width), "0.25", 0, INF, LO_OPEN, NULL, "cm",
+      "particle width d (short axis), d < l" },
+    { "particles", "mass", T_DOUBLE, F(mass), "0.97", 0, INF, LO_OPEN, NULL, "g", "mass m" },
+    { "particles", "inertia", T_DOUBLE, F(inertia), "0.25", 0, INF, LO_OPEN, NULL, "g cm^2",
+      "moment of inertia I" },
+    { "particles", "initial", T_STRING, F(initial), "random", 0, 0, 0, NULL, "",
+      "'random' (uniform in the domain, no overlaps) or a CSV x,y,vx,vy,theta,omega" },
+    { "particles", "density", T_DOUBLE, F(density), "0.95", 0, INF, LO_OPEN, NULL, "g/cm^3",
+      "material density (used by 'params' only: mass and inertia from geometry)" },
+    { "particles", "seed", T_SEED, F(seed), "1", 0, 0, 0, NULL, "",
+      "seed of every random stream of the run" },
+
+    { "model", "gamma", T_DOUBLE, F(gamma), "0.115", 0, INF, 0, NULL, "1/s",
+      "translational friction gamma" },
+    { "model", "gammabar", T_DOUBLE, F(gammabar), "0.36", 0, INF, 0, NULL, "1/s",
+      "rotational friction gammabar" },
+    { "model", "A", T_DOUBLE, F(A), "0", 0, INF, 0, NULL, "cm/s^1.5",
+      "translational noise amplitude (stochastic solvers only)" },
+    { "model", "B", T_DOUBLE, F(B), "0", 0, INF, 0, NULL, "1/s^1.5",
+      "rotational noise amplitude (stochastic solvers only)" },
+    { "model", "eps0", T_DOUBLE, F(eps0), "1000", 0, INF, 0, NULL, "g cm^2/s^2",
+      "pair potential strength" },
+    { "model", "wall_factor", T_DOUBLE, F(wall_factor), "10", 0, INF, 0, NULL, "",
+      "wall ghosts interact with eps0 * wall_factor" },
+    { "model", "rotation", T_CHOICE, F(rotation), "inertial", 0, 0, 0, "inertial|jeffery", "",
+      "inertial: the omega equation; jeffery: theta' = g (gammabar -> infinity)" },
+
+    { "flow", "kind", T_CHOICE, F(flow_kind), "uniform", 0, 0, 0,
+      "uniform|shear|extension|rotation|poiseuille|grid", "", "fluid velocity field u(r)" },
+    { "flow", "viscosity", T_DOUBLE, F(viscosity), "0.01", 0, INF, LO_OPEN, NULL, "g/(cm s)",
+      "dynamic viscosity (used by 'params' only: Perrin friction)" },
+    { "flow", "ux", T_DOUBLE, F(ux), "0", -INF, INF, 0, NULL, "cm/s", "uniform: u_x" },
+    { "flow", "uy", T_DOUBLE, F(uy), "0", -INF, INF, 0, NULL, "cm/s", "uniform: u_y" },
+    { "flow", "rate", T_DOUBLE, F(rate), "0", -INF, INF, 0, NULL, "1/s",
+      "shear (G y, 0); extension (G x, -G y); rotation G (-y, x)" },
+    { "flow", "umax", T_DOUBLE, F(umax), "0", -INF, INF, 0, NULL, "cm/s",
+      "poiseuille: centre-line speed" },
+    { "flow", "y0", T_DOUBLE, F(y0), "0", -INF, INF, 0, NULL, "cm", "poiseuille: lower wall" },
+    { "flow", "height", T_DOUBLE, F(height), "1", 0, INF, LO_OPEN, NULL, "cm",
+      "poiseuille: gap width" },
+    { "flow", "file", T_STRING, F(flow_file), "", 0, 0, 0, NULL, "",
+      "grid: VTK STRUCTURED_POINTS or text 'x y ux uy [solid]' file" },
+    { "flow", "length_scale", T_DOUBLE, F(length_scale), "1", 0, INF, LO_OPEN, NULL, "cm",
+      "grid: one file length unit in cm (0.1 for mm, 100 for m)" },
+    { "flow", "velocity_scale", T_DOUBLE, F(velocity_scale), "1", 0, INF, LO_OPEN, NULL, "cm/s",
+      "grid: one file velocity unit in cm/s (100 for m/s)" },
+
+    { "domain", "kind", T_CHOICE, F(domain_kind), "none", 0, 0, 0, "none|box|channel", "",
+      "fluid domain; box and channel are walled by ghost particles" },
+    { "domain", "xmin", T_DOUBLE, F(xmin), "", -INF, INF, 0, NULL, "cm", "box: left wall" },
+    { "domain", "xmax", T_DOUBLE, F(xmax), "", -INF, INF, 0, NULL, "cm", "box: right wall" },
+    { "domain", "ymin", T_DOUBLE, F(ymin), "", -INF, INF, 0, NULL, "cm", "box: bottom wall" },
+    { "domain", "ymax", T_DOUBLE, F(ymax), "", -INF, INF, 0, NULL, "cm", "box: top wall" },
+
+    { "time", "warmup", T_DOUBLE, F(warmup), "0", 0, INF, 0, NULL, "s",
+      "simulated before the first recorded frame" },
+    { "time", "duration", T_DOUBLE, F(duration), "1", 0, INF, 0, NULL, "s",
+      "recorded time after the warm-up" },
+    { "time", "fps", T_DOUBLE, F(fps), "25", 0, INF, LO_OPEN, NULL, "1/s",
+      "frames per second; duration * fps must be whole" },
+
+    { "solver", "kind", T_STRING, F(solver_kind), "erk", 0, 0, 0, NULL, "",
+      "integrator (see the list below)" },
+    { "solver", "table", T_STRING, F(table), "ARKODE_DORMAND_PRINCE_7_4_5", 0, 0, 0, NULL, "",
+      "ARKODE ERK Butcher table (see the list below)" },
+    { "solver", "rtol", T_DOUBLE, F(rtol), "1e-6", 0, 1, LO_OPEN | HI_OPEN, NULL, "",
+      "relative tolerance (adaptive kinds)" },
+    { "solver", "atol", T_DOUBLE, F(atol), "1e-9", 0, INF, LO_OPEN, NULL, "",
+      "absolute tolerance (adaptive kinds)" },
+    { "solver", "step", T_DOUBLE, F(step), "0", 0, INF, 0, NULL, "s",
+      "fixed step; 0 = adaptive" },
+    { "solver", "max_step", T_DOUBLE, F(max_step), "0", 0, INF, 0, NULL, "s",
+      "bound on adaptive steps; 0 = automatic, d/4 over the fastest speed" },
+    { "solver", "max_steps", T_INT, F(max_steps), "1000000", 1, 2e9, 0, NULL, "",
+      "most steps between two frames" },
+
+    { "output", "vtk", T_BOOL, F(vtk), "yes", 0, 0, 0, NULL, "",
+      "write a ParaView series particles.pvd (one .vtp per frame)" },
+};
+enum { NPARAMS = sizeof table / sizeof table[0] };
+
+static const char *const sections = "particles, model, flow, domain, time, solver, output";
+
+static int find(const char *section, const char *key)
+{
+    for (int k = 0; k < NPARAMS; k++)
+        if (strcmp(table[k].section, section) == 0 && strcmp(table[k].key, key) == 0)
+            return k;
+    return -1;
+}
+
+static int known_section(const char *section)
+{
+    for (int k = 0; k < NPARAMS; k++)
+        if (strcmp(table[k].section, section) == 0) return 1;
+    return 0;
+}
+
+static void keys_of(const char *section, char *out, size_t size)
+{
+    out[0] = 0;
+    for (int k = 0; k < NPARAMS; k++) {
+        if (strcmp(table[k].section, section) != 0) continue;
+        if (out[0]) strncat(out, ", ", size - strlen(out) - 1);
+        strncat(out, table[k].key, size - strlen(out) - 1);
+    }
+}
+
+static int in_choices(const char *choices, const char *v)
+{
+    size_t n = strlen(v);
+    for (const char *p = choices; *p;) {
+        const char *bar = strchr(p, '|');
+        size_t len = bar ? (size_t)(bar - p) : strlen(p);
+        if (len == n && strncmp(p, v, n) == 0) return 1;
+        if (!bar) break;
+        p = bar + 1;
+    }
+    return 0;
+}
+
+static void describe_range(const param *p, char *buf, size_t size)
+{
+    if (p->type == T_CHOICE) {
+        snprintf(buf, size, "one of %s", p->choices);
+        return;
+    }
+    if (p->type == T_BOOL) {
+        snprintf(buf, size, "yes or no");
+        return;
+    }
+    if (p->type == T_SEED) {
+        snprintf(buf, size, "a whole number >= 0");
+        return;
+    }
+    if (p->type == T_STRING) {
+        snprintf(buf, size, "a non-empty value");
+        return;
+    }
+    const char *what = p->type == T_INT ? "a whole number" : "a number";
+    if (isinf(p->lo) && isinf(p->hi)) snprintf(buf, size, "%s", what);
+    else if (isinf(p->hi))
+        snprintf(buf, size, "%s %s %g", what, p->open & LO_OPEN ? ">" : ">=", p->lo);
+    else
+        snprintf(buf, size, "%s in %s%g, %g%s", what, p->open & LO_OPEN ? "(" : "[", p->lo,
+                 p->hi, p->open & HI_OPEN ? ")" : "]");
+}
+
+/* Parse text into the field of parameter p; returns 0 or -1 (bad value). */
+static int parse_value(ef_case *c, const param *p, const char *text)
+{
+    char *base = (char *)c + p->offset, *end;
+    while (*text == ' ' || *text == '\t') text++;
+    if (!*text) return -1;
+    errno = 0;
+    switch (p->type) {
+    case T_DOUBLE: {
+        double v = strtod(text, &end);
+        if (end == text || *end || errno == ERANGE || !isfinite(v)) return -1;
+        if (v < p->lo || v > p->hi) return -1;
+        if ((p->open & LO_OPEN) && v == p->lo) return -1;
+        if ((p->open & HI_OPEN) && v == p->hi) return -1;
+        *(double *)base = v;
+        return 0;
+    }
+    case T_INT: {
+        long v = strtol(text, &end, 10);
+        if (end == text || *end || errno == ERANGE) return -1;
+        if ((double)v < p->lo || (double)v > p->hi) return -1;
+        *(int *)base = (int)v;
+        return 0;
+    }
+    case T_SEED: {
+        if (*text == '-') return -1;
+        unsigned long long v = strtoull(text, &end, 10);
+        if (end == text || *end || errno == ERANGE) return -1;
+        *(unsigned long long *)base = v;
+        return 0;
+    }
+    case T_BOOL:
+        if (!strcmp(text, "yes") || !strcmp(text, "true") || !strcmp(text, "1")) *(int *)base = 1;
+        else if (!strcmp(text, "no") || !strcmp(text, "false") || !strcmp(text, "0"))
+            *(int *)base = 0;
+        else return -1;
+        return 0;
+    case T_CHOICE:
+        if (!in_choices(p->choices, text)) return -1;
+        /* fall through */
+    case T_STRING:
+        if (strlen(text) >= p->size) return -1;
+        strcpy(base, text);
+        return 0;
+    }
+    return -1;
+}
+
+int ef_case_init(ef_case *c)
+{
+    memset(c, 0, sizeof *c);
+    c->line = calloc(NPARAMS, sizeof *c->line);
+    if (!c->line) return EF_ENOMEM;
+    for (int k = 0; k < NPARAMS; k++) {
+        const param *p = &table[k];
+        if (p->def[0]) {
+            if (parse_value(c, p, p->def) != 0) abort(); /* a bad table row */
+        } else if (p->type == T_DOUBLE) {
+            *(double *)((char *)c + p->offset) = NAN;
+        }
+    }
+    strcpy(c->name, "case");
+    strcpy(c->dir, ".");
+    return 0;
+}
+
+void ef_case_fini(ef_case *c)
+{
+    free(c->line);
+    c->line = NULL;
+}
+
+/* Assign section.key = value from `where` (file:line or --set). */
+static int assign(ef_case *c, const char *section, const char *key, const char *value,
+                  int line, const char *where, ef_err *err)
+{
+    char keys[512];
+    if (!strcmp(section, "run")) return 0; /* run record, written by us: ignored */
+    if (!known_section(section))
+        return ef_err_set(err, EF_EINPUT, "%s: unknown section [%s] (expected one of: %s)",
+                          where, section, sections);
+    int k = find(section, key);
+    if (k < 0) {
+        keys_of(section, keys, sizeof keys);
+        return ef_err_set(err, EF_EINPUT, "%s: unknown key '%s' in [%s] (expected one of: %s)",
+                          where, key, section, keys);
+    }
+    if (line > 0 && c->line[k] > 0)
+        return ef_err_set(err, EF_EINPUT, "%s: [%s] %s is set twice (first on line %d)",
+                          where, section, key, c->line[k]);
+    if (parse_value(c, &table[k], value) != 0) {
+        describe_range(&table[k], keys, sizeof keys);
+        return ef_err_set(err, EF_EINPUT, "%s: [%s] %s = '%s': expected %s%s%s", where,
+                          section, key, value, keys, table[k].units[0] ? ", in " : "",
+                          table[k].units);
+    }
+    c->line[k] = line;
+    return 0;
+}
+
+typedef struct reader {
+    FILE *fp;
+    const char *path;
+    int line;
+    int too_long;
+    ef_case *c;
+    ef_err *err;
+    int failed;
+} reader;
+
+/* An ini_reader that counts lines, so the handler knows where it is. */
+static char *read_line(char *str, int num, void *stream)
+{
+    reader *r = stream;
+    if (!fgets(str, num, r->fp)) return NULL;
+    size_t n = strlen(str);
+    if (n + 1 == (size_t)num && str[n - 1] != '\n' && !feof(r->fp)) r->too_long = 1;
+    r->line++;
+    return str;
+}
+
+static int handler(void *user, const char *section, const char *key, const char *value)
+{
+    reader *r = user;
+    char where[EF_PATH_MAX + 32];
+    if (r->failed) return 0;
+    snprintf(where, sizeof where, "%s:%d", r->path, r->line);
+    if (assign(r->c, section, key, value, r->line, where, r->err) != 0) {
+        r->failed = 1;
+        return 0;
+    }
+    return 1;
+}
+
+static void split_path(ef_case *c, const char *path)
+{
+    snprintf(c->path, sizeof c->path, "%s", path);
+    const char *slash = strrchr(path, '/');
+    if (slash) snprintf(c->dir, sizeof c->dir, "%.*s", (int)(slash - path), path);
+    else strcpy(c->dir, ".");
+    if (slash && slash == path) strcpy(c->dir, "/");
+    const char *base = slash ? slash + 1 : path;
+    snprintf(c->name, sizeof c->name, "%s", base);
+    char *dot = strrchr(c->name, '.');
+    if (dot && dot != c->name) *dot = 0;
+}
+
+int ef_case_read(ef_case *c, const char *path, ef_err *err)
+{
+    reader r = { fopen(path, "r"), path, 0, 0, c, err, 0 };
+    if (!r.fp)
+        return ef_err_set(err, EF_EIO, "%s: cannot open case file: %s", path, strerror(errno));
+    split_path(c, path);
+    int rc = ini_parse_stream(read_line, &r, handler, &r);
+    fclose(r.fp);
+    if (r.failed) return EF_EINPUT;
+    if (r.too_long)
+        return ef_err_set(err, EF_EINPUT, "%s: a line is longer than %d characters", path,
+                          ini_max_line - 3);
+    if (rc > 0)
+        return ef_err_set(err, EF_EINPUT,
+                          "%s:%d: cannot parse this line (expected '[section]', "
+                          "'key = value' or a comment)", path, rc);
+    if (rc < 0) return ef_err_set(err, EF_EIO, "%s: cannot read the file", path);
+    return 0;
+}
+
+int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err)
+{
+    char where[600], section[EF_NAME_MAX], key[EF_NAME_MAX];
+    snprintf(where, sizeof where, "--set %s", assignment);
+    const char *dot = strchr(assignment, '.'), *eq = strchr(assignment, '=');
+    if (!dot || !eq || dot > eq || dot == assignment || eq == dot + 1
+        || (size_t)(dot - assignment) >= sizeof section || (size_t)(eq - dot - 1) >= sizeof key)
+        return ef_err_set(err, EF_EINPUT, "%s: expected section.key=value", where);
+    snprintf(section, sizeof section, "%.*s", (int)(dot - assignment), assignment);
+    snprintf(key, sizeof key, "%.*s", (int)(eq - dot - 1), dot + 1);
+    return assign(c, section, key, eq + 1, -k, where, err);
+}
+
+const char *ef_case_where(const ef_case *c, const char *section, const char *key, char *buf,
+                          size_t size)
+{
+    int k = find(section, key);
+    int line = k >= 0 ? c->line[k] : 0;
+    if (line > 0) snprintf(buf, size, "%s:%d: [%s] %s", c->path, line, section, key);
+    else if (line < 0) snprintf(buf, size, "--set #%d %s.%s", -line, section, key);
+    else snprintf(buf, size, "%s: [%s] %s (default)", c->path[0] ? c->path : "case", section, key);
+    return buf;
+}
+
+long ef_case_frames(const ef_case *c)
+{
+    return (long)llround(c->duration * c->fps) + 1;
+}
+
+int ef_case_validate(const ef_case *c, ef_err *err)
+{
+    char w[EF_PATH_MAX + 64];
+#define WHERE(s, k) ef_case_where(c, s, k, w, sizeof w)
+    if (!(c->width < c->length))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: width d = %g must be smaller than length l = %g (l is the long axis)",
+                          WHERE("particles", "width"), c->width, c->length);
+    double nf = c->duration * c->fps;
+    if (fabs(nf - nearbyint(nf)) > 1e-9 * fmax(1.0, nf))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: duration * fps = %g * %g = %.12g is not a whole number of frames",
+                          WHERE("time", "duration"), c->duration, c->fps, nf);
+    if (!strcmp(c->domain_kind, "box")) {
+        const char *k4[4] = { "xmin", "xmax", "ymin", "ymax" };
+        const double v4[4] = { c->xmin, c->xmax, c->ymin, c->ymax };
+        for (int k = 0; k < 4; k++)
+            if (!isfinite(v4[k]))
+                return ef_err_set(err, EF_EINPUT, "%s: [domain] kind = box needs %s",
+                                  c->path[0] ? c->path : "case", k4[k]);
+        if (!(c->xmin < c->xmax))
+            return ef_err_set(err, EF_EINPUT, "%s: expected xmin < xmax (got %g, %g)",
+                              WHERE("domain", "xmax"), c->xmin, c->xmax);
+        if (!(c->ymin < c->ymax))
+            return ef_err_set(err, EF_EINPUT, "%s: expected ymin < ymax (got %g, %g)",
+                              WHERE("domain", "ymax"), c->ymin, c->ymax);
+    }
+    if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
+        return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",
+                          WHERE("flow", "file"));
+    int stochastic, needs_step;
+    if (!ef_solver_kind_info(c->solver_kind, &stochastic, &needs_step))
+        return ef_err_set(err, EF_EINPUT, "%s = '%s': expected one of %s",
+                          WHERE("solver", "kind"), c->solver_kind, ef_solver_kind_names());
+    int q, p;
+    if (!ef_erk_table_info(c->table, &q, &p, NULL))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s = '%s': not an ARKODE ERK table (see 'ellipflow run --help')",
+                          WHERE("solver", "table"), c->table);
+    if (!stochastic && (c->A > 0 || c->B > 0))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: A = %g, B = %g need a stochastic solver kind, but [solver] kind = %s",
+                          WHERE("model", c->A > 0 ? "A" : "B"), c->A, c->B, c->solver_kind);
+    if (needs_step && !(c->step > 0))
+        return ef_err_set(err, EF_EINPUT, "%s: solver kind %s needs a fixed step > 0",
+                          WHERE("solver", "step"), c->solver_kind);
+    if (needs_step) {
+        double per = 1.0 / (c->fps * c->step), w0 = c->warmup / c->step;
+        if (fabs(per - nearbyint(per)) > 1e-9 * per || fabs(w0 - nearbyint(w0)) > 1e-9 * fmax(1, w0))
+            return ef_err_set(err, EF_EINPUT,
+                              "%s = %g: frame times (warmup %g + k/%g) must be multiples of the step",
+                              WHERE("solver", "step"), c->step, c->warmup, c->fps);
+    }
+    if (!strcmp(c->rotation, "jeffery") && c->B > 0)
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: rotation = jeffery has no angular velocity to add noise to; set B = 0",
+                          WHERE("model", "rotation"));
+    return 0;
+#undef WHERE
+}
+
+static void format_value(const ef_case *c, const param *p, char *buf, size_t size)
+{
+    const char *base = (const char *)c + p->offset;
+    switch (p->type) {
+    case T_DOUBLE: {
+        double v = *(const double *)base;
+        if (isnan(v)) snprintf(buf, size, "%s", "");
+        else snprintf(buf, size, "%.17g", v);
+        return;
+    }
+    case T_INT: snprintf(buf, size, "%d", *(const int *)base); return;
+    case T_SEED: snprintf(buf, size, "%llu", *(const unsigned long long *)base); return;
+    case T_BOOL: snprintf(buf, size, "%s", *(const int *)base ? "yes" : "no"); return;
+    case T_CHOICE:
+    case T_STRING: snprintf(buf, size, "%s", base); return;
+    }
+}
+
+void ef_case_write(const ef_case *c, FILE *fp)
+{
+    const char *sec = "";
+    char v[EF_PATH_MAX + 32];
+    for (int k = 0; k < NPARAMS; k++) {
+        const param *p = &table[k];
+        if (strcmp(sec, p->section)) {
+            fprintf(fp, "%s[%s]\n", k ? "\n" : "", p->section);
+            sec = p->section;
+        }
+        format_value(c, p, v, sizeof v);
+        if (v[0]) fprintf(fp, "%s = %s\n", p->key, v);
+        else fprintf(fp, "; %s is unset\n", p->key);
+    }
+}
+
+void ef_case_help(FILE *fp)
+{
+    const char *sec = "";
+    char range[256];
+    for (int k = 0; k < NPARAMS; k++) {
+        const param *p = &table[k];
+        if (strcmp(sec, p->section)) {
+            fprintf(fp, "\n  [%s]\n", p->section);
+            sec = p->section;
+        }
+        describe_range(p, range, sizeof range);
+        fprintf(fp, "    %-14s %s%s%s%s\n", p->key, p->doc, p->units[0] ? " [" : "",
+                p->units, p->units[0] ? "]" : "");
+        fprintf(fp, "%-19s default %s; %s\n", "", p->def[0] ? p->def : "(unset)", range);
+    }
+    fprintf(fp, "\n  [solver] kind: %s\n  [solver] table:", ef_solver_kind_names());
+    for (int i = 0; ef_erk_table_name(i); i++) {
+        int q, pe;
+        ef_erk_table_info(ef_erk_table_name(i), &q, &pe, NULL);
+        fprintf(fp, "%s %s (order %d%s)", i % 2 ? "" : "\n   ", ef_erk_table_name(i), q,
+                pe > 0 ? "" : ", fixed step only");
+    }
+    fputc('\n', fp);
+}
+
+void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size)
+{
+    if (rel[0] == '/' || !strcmp(c->dir, ".")) snprintf(out, size, "%s", rel);
+    else snprintf(out, size, "%s/%s", c->dir, rel);
+}
+
+ef_model ef_case_model(const ef_case *c)
+{
+    ef_model m = { 0 };
+    m.n = (size_t)c->count;
+    m.l = c->length, m.d = c->width, m.m = c->mass, m.I = c->inertia;
+    m.gamma = c->gamma, m.gammabar = c->gammabar, m.A = c->A, m.B = c->B;
+    m.eps0 = c->eps0, m.wall_factor = c->wall_factor;
+    m.rotation = strcmp(c->rotation, "jeffery") ? EF_ROT_INERTIAL : EF_ROT_JEFFERY;
+    return m;
+}
+
+ef_flow_def ef_case_flow_def(const ef_case *c, char *pathbuf, size_t size)
+{
+    ef_flow_def f = { 0 };
+    f.kind = c->flow_kind;
+    f.ux = c->ux, f.uy = c->uy, f.rate = c->rate, f.umax = c->umax;
+    f.y0 = c->y0, f.height = c->height;
+    ef_case_path(c, c->flow_file, pathbuf, size);
+    f.file = c->flow_file[0] ? pathbuf : NULL;
+    f.length_scale = c->length_scale, f.velocity_scale = c->velocity_scale;
+    return f;
+}

@@ -1,0 +1,88 @@
+/* ef_case — a case file: every parameter of a run, read from INI (libinih)
+ * and from --set overrides, validated, echoed into the run record.
+ *
+ * One table (ef_case.c) lists every key with its type, default, range,
+ * units and doc; it drives parsing, validation, --help and the echo, so a
+ * new parameter is one table row and one struct field.  Errors name the
+ * file and line (or the --set argument), the key, and what was expected. */
+#ifndef EF_CASE_H
+#define EF_CASE_H
+
+#include <stdio.h>
+
+#include "ef_err.h"
+#include "ef_flow.h"
+#include "ef_system.h"
+
+enum { EF_PATH_MAX = 1024, EF_NAME_MAX = 64, EF_LIST_MAX = 32 };
+
+typedef struct ef_case {
+    /* [particles] */
+    int count;
+    double length, width, mass, inertia;
+    char initial[EF_PATH_MAX];
+    double density;
+    unsigned long long seed;
+    /* [model] */
+    double gamma, gammabar, A, B, eps0, wall_factor;
+    char rotation[EF_NAME_MAX];
+    /* [flow] */
+    char flow_kind[EF_NAME_MAX];
+    double viscosity;
+    double ux, uy, rate, umax, y0, height;
+    char flow_file[EF_PATH_MAX];
+    double length_scale, velocity_scale;
+    /* [domain] */
+    char domain_kind[EF_NAME_MAX];
+    double xmin, xmax, ymin, ymax;
+    /* [time] */
+    double warmup, duration, fps;
+    /* [solver] */
+    char solver_kind[EF_NAME_MAX];
+    char table[EF_NAME_MAX];
+    double rtol, atol, step, max_step;
+    int max_steps;
+    /* [output] */
+    int vtk;
+
+    /* where the case came from */
+    char path[EF_PATH_MAX]; /* case file as given */
+    char dir[EF_PATH_MAX];  /* its directory: relative paths start here */
+    char name[EF_NAME_MAX]; /* file name without directory and .ini */
+    int *line;              /* per parameter: file line, 0 default, -k --set #k */
+} ef_case;
+
+/* Fill every field with its default (the paper's values where it has one). */
+int ef_case_init(ef_case *c);
+void ef_case_fini(ef_case *c);
+
+/* Read a case file over the current values. */
+int ef_case_read(ef_case *c, const char *path, ef_err *err);
+
+/* Apply one "section.key=value" override (the k-th --set). */
+int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err);
+
+/* Cross-field checks (l > d, whole frame count, solver needs...). */
+int ef_case_validate(const ef_case *c, ef_err *err);
+
+/* Write every parameter, defaults included, as INI sections. */
+void ef_case_write(const ef_case *c, FILE *fp);
+
+/* Print the parameter table (section, key, default, range, units, doc). */
+void ef_case_help(FILE *fp);
+
+/* Resolve a path from the case against the case file's directory. */
+void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size);
+
+/* Number of recorded frames: duration * fps + 1. */
+long ef_case_frames(const ef_case *c);
+
+/* The model, flow definition, as the other modules take them. */
+ef_model ef_case_model(const ef_case *c);
+ef_flow_def ef_case_flow_def(const ef_case *c, char *pathbuf, size_t size);
+
+/* "file:line", "--set #k" or "default" for a key (for messages). */
+const char *ef_case_where(const ef_case *c, const char *section, const char *key,
+                          char *buf, size_t size);
+
+#endif

@@ -1,0 +1,134 @@
+/* ef_flow — the flow-kind table and the analytic kinds (uniform, shear,
+ * extension, rotation, poiseuille).  The gridded kind lives in
+ * ef_flow_grid.c.  Each analytic kind keeps a copy of its definition. */
+#include "ef_flow.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+struct ef_flow {
+    const ef_flow_kind_ops *ops;
+    void *state;
+};
+
+static void *analytic_create(const ef_flow_def *def, ef_err *err)
+{
+    ef_flow_def *copy = malloc(sizeof *copy);
+    if (!copy) {
+        ef_err_set(err, EF_ENOMEM, "out of memory");
+        return NULL;
+    }
+    *copy = *def;
+    copy->kind = copy->file = NULL; /* not owned */
+    return copy;
+}
+
+static void zero(ef_flow_sample *s) { memset(s, 0, sizeof *s); }
+
+static void uniform_eval(const void *st, double x, double y, ef_flow_sample *s)
+{
+    const ef_flow_def *d = st;
+    (void)x, (void)y;
+    zero(s);
+    s->u[0] = d->ux;
+    s->u[1] = d->uy;
+}
+
+/* u = (G y, 0) */
+static void shear_eval(const void *st, double x, double y, ef_flow_sample *s)
+{
+    const ef_flow_def *d = st;
+    (void)x;
+    zero(s);
+    s->u[0] = d->rate * y;
+    s->J[0][1] = d->rate;
+}
+
+/* u = (G x, -G y) */
+static void extension_eval(const void *st, double x, double y, ef_flow_sample *s)
+{
+    const ef_flow_def *d = st;
+    zero(s);
+    s->u[0] = d->rate * x;
+    s->u[1] = -d->rate * y;
+    s->J[0][0] = d->rate;
+    s->J[1][1] = -d->rate;
+}
+
+/* u = G (-y, x): rigid rotation, curl = 2 G */
+static void rotation_eval(const void *st, double x, double y, ef_flow_sample *s)
+{
+    const ef_flow_def *d = st;
+    zero(s);
+    s->u[0] = -d->rate * y;
+    s->u[1] = d->rate * x;
+    s->J[0][1] = -d->rate;
+    s->J[1][0] = d->rate;
+}
+
+/* Plane Poiseuille between y0 and y0 + height: u_x = 4 umax s (1 - s),
+ * s = (y - y0)/height; zero outside the gap. */
+static void poiseuille_eval(const void *st, double x, double y, ef_flow_sample *s)
+{
+    const ef_flow_def *d = st;
+    (void)x;
+    zero(s);
+    double h = d->height, t = (y - d->y0) / h;
+    if (t < 0.0 || t > 1.0) return;
+    s->u[0] = 4.0 * d->umax * t * (1.0 - t);
+    s->J[0][1] = 4.0 * d->umax * (1.0 - 2.0 * t) / h;
+}
+
+static const ef_flow_kind_ops uniform_ops = { "uniform", analytic_create, uniform_eval, free };
+static const ef_flow_kind_ops shear_ops = { "shear", analytic_create, shear_eval, free };
+static const ef_flow_kind_ops extension_ops = { "extension", analytic_create, extension_eval, free };
+static const ef_flow_kind_ops rotation_ops = { "rotation", analytic_create, rotation_eval, free };
+static const ef_flow_kind_ops poiseuille_ops = { "poiseuille", analytic_create, poiseuille_eval, free };
+
+static const ef_flow_kind_ops *const kinds[] = {
+    &uniform_ops, &shear_ops, &extension_ops, &rotation_ops, &poiseuille_ops,
+};
+enum { NKINDS = sizeof kinds / sizeof kinds[0] };
+
+const char *ef_flow_kind_names(void)
+{
+    return "uniform|shear|extension|rotation|poiseuille";
+}
+
+ef_flow *ef_flow_create(const ef_flow_def *def, ef_err *err)
+{
+    const ef_flow_kind_ops *ops = NULL;
+    for (int k = 0; k < NKINDS; k++)
+        if (def->kind && strcmp(def->kind, kinds[k]->name) == 0) ops = kinds[k];
+    if (!ops) {
+        ef_err_set(err, EF_EINPUT, "unknown flow kind '%s' (expected %s)",
+                   def->kind ? def->kind : "", ef_flow_kind_names());
+        return NULL;
+    }
+    ef_flow *f = malloc(sizeof *f);
+    if (!f) {
+        ef_err_set(err, EF_ENOMEM, "out of memory");
+        return NULL;
+    }
+    f->ops = ops;
+    f->state = ops->create(def, err);
+    if (!f->state) {
+        free(f);
+        return NULL;
+    }
+    return f;
+}
+
+void ef_flow_free(ef_flow *flow)
+{
+    if (!flow) return;
+    flow->ops->free(flow->state);
+    free(flow);
+}
+
+void ef_flow_eval(const ef_flow *flow, double x, double y, ef_flow_sample *s)
+{
+    flow->ops->eval(flow->state, x, y, s);
+}
+
+const char *ef_flow_kind(const ef_flow *flow) { return flow->ops->name; }

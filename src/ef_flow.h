@@ -1,0 +1,66 @@
+/* ef_flow — the stationary 2D fluid velocity u(r) and its gradient.
+ *
+ * Flow kinds form a table chosen by name ([flow] kind in a case file); each
+ * kind is one file and one row.  Evaluation is pure: it reads the flow and
+ * writes the sample, so any number of threads may evaluate one flow.
+ * Units: positions cm, velocities cm/s, gradients 1/s. */
+#ifndef EF_FLOW_H
+#define EF_FLOW_H
+
+#include "ef_err.h"
+
+typedef struct ef_flow_sample {
+    double u[2];    /* velocity (ux, uy) */
+    double J[2][2]; /* J[a][b] = d u_a / d x_b */
+} ef_flow_sample;
+
+/* Every key of the [flow] section; each kind reads the ones it needs. */
+typedef struct ef_flow_def {
+    const char *kind;
+    double ux, uy;     /* uniform: cm/s */
+    double rate;       /* shear, extension, rotation: 1/s */
+    double umax;       /* poiseuille: centre-line speed, cm/s */
+    double y0, height; /* poiseuille: lower wall and width, cm */
+    const char *file;  /* grid: path of the field file */
+    double length_scale;   /* grid: file length unit in cm (1 = cm) */
+    double velocity_scale; /* grid: file velocity unit in cm/s (1 = cm/s) */
+} ef_flow_def;
+
+typedef struct ef_flow ef_flow;
+
+/* Create a flow from its definition; NULL with *err set on bad input. */
+ef_flow *ef_flow_create(const ef_flow_def *def, ef_err *err);
+void ef_flow_free(ef_flow *flow);
+
+/* u and grad u at (x, y). */
+void ef_flow_eval(const ef_flow *flow, double x, double y, ef_flow_sample *s);
+
+/* The name of the kind, and the list of kind names ("uniform|shear|..."). */
+const char *ef_flow_kind(const ef_flow *flow);
+const char *ef_flow_kind_names(void);
+
+/* Jeffery's rotation rate g(theta, r) = curl(u)/2 + lambda p^T E n, with
+ * n = (c, s), p = (-s, c), E = (J + J^T)/2 (MODEL.md):
+ * p^T E n = E12 (c^2 - s^2) + (E22 - E11) c s. */
+static inline double ef_jeffery_rate(const ef_flow_sample *f, double lambda,
+                                     double c, double s)
+{
+    double curl = f->J[1][0] - f->J[0][1];
+    double e12 = 0.5 * (f->J[0][1] + f->J[1][0]);
+    return 0.5 * curl
+           + lambda * (e12 * (c * c - s * s) + (f->J[1][1] - f->J[0][0]) * c * s);
+}
+
+/* --- for flow kinds (ef_flow_*.c) ------------------------------------- */
+
+typedef struct ef_flow_kind_ops {
+    const char *name;
+    /* Build the kind's private state from def; NULL with *err on failure. */
+    void *(*create)(const ef_flow_def *def, ef_err *err);
+    void (*eval)(const void *state, double x, double y, ef_flow_sample *s);
+    void (*free)(void *state);
+} ef_flow_kind_ops;
+
+extern const ef_flow_kind_ops ef_flow_grid_ops; /* ef_flow_grid.c */
+
+#endif

@@ -1,0 +1,266 @@
+/* ef_output — see ef_output.h.  VTK: one PolyData file (.vtp, ASCII) per
+ * frame in vtk/, indexed by the ParaView collection particles.pvd.  Each
+ * point carries its orientation n = (cos, sin, 0), the minor axis
+ * p = (-sin, cos, 0) and the glyph scale (l, d, d), so a Glyph filter
+ * oriented by `orientation` and scaled by `scale` draws the ellipses. */
+#include "ef_output.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+enum { MAXFILES = 16 };
+
+struct ef_output {
+    char dir[1024];
+    int vtk;
+    FILE *frames;
+    long nframes;
+    double *times;     /* frame times for the .pvd */
+    size_t times_cap;
+    size_t nfiles;
+    char *files[MAXFILES]; /* committed names, frames.csv first */
+    FILE *fps[MAXFILES];
+};
+
+/* Names this module ever leaves in a directory. */
+static const char *const stale[] = {
+    "frames.csv", "walls.csv", "walls.vtp", "run.ini", "particles.pvd",
+    "frames.partial.csv", "particles.partial.pvd", "run.failed.ini",
+};
+
+static void path_of(const ef_output *o, const char *name, const char *suffix, char *buf,
+                    size_t size)
+{
+    snprintf(buf, size, "%s/%s%s", o->dir, name, suffix);
+}
+
+static int mkdirs(const char *dir)
+{
+    char tmp[1024];
+    snprintf(tmp, sizeof tmp, "%s", dir);
+    for (char *p = tmp + 1; *p; p++) {
+        if (*p != '/') continue;
+        *p = 0;
+        if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -1;
+        *p = '/';
+    }
+    if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -1;
+    return 0;
+}
+
+static void clear_stale(ef_output *o)
+{
+    char p[1200];
+    for (size_t k = 0; k < sizeof stale / sizeof stale[0]; k++) {
+        path_of(o, stale[k], "", p, sizeof p);
+        unlink(p);
+    }
+    path_of(o, "vtk", "", p, sizeof p);
+    DIR *d = opendir(p);
+    if (!d) return;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        if (strncmp(e->d_name, "frame_", 6) != 0) continue;
+        char q[1500];
+        snprintf(q, sizeof q, "%s/%s", p, e->d_name);
+        unlink(q);
+    }
+    closedir(d);
+}
+
+FILE *ef_output_file(ef_output *o, const char *name, ef_err *err)
+{
+    char p[1200];
+    if (o->nfiles == MAXFILES) {
+        ef_err_set(err, EF_EIO, "too many output files");
+        return NULL;
+    }
+    path_of(o, name, ".part", p, sizeof p);
+    FILE *fp = fopen(p, "w");
+    if (!fp) {
+        ef_err_set(err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
+        return NULL;
+    }
+    o->files[o->nfiles] = strdup(name);
+    o->fps[o->nfiles++] = fp;
+    return fp;
+}
+
+ef_output *ef_output_open(const char *dir, int vtk, ef_err *err)
+{
+    ef_output *o = calloc(1, sizeof *o);
+    if (!o) {
+        ef_err_set(err, EF_ENOMEM, "out of memory");
+        return NULL;
+    }
+    snprintf(o->dir, sizeof o->dir, "%s", dir);
+    o->vtk = vtk;
+    if (mkdirs(dir) != 0) {
+        ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", dir, strerror(errno));
+        free(o);
+        return NULL;
+    }
+    clear_stale(o);
+    if (vtk) {
+        char p[1200];
+        path_of(o, "vtk", "", p, sizeof p);
+        if (mkdir(p, 0777) != 0 && errno != EEXIST) {
+            ef_err_set(err, EF_EIO, "%s: cannot create: %s", p, strerror(errno));
+            free(o);
+            return NULL;
+        }
+    }
+    o->frames = ef_output_file(o, "frames.csv", err);
+    if (!o->frames) {
+        free(o);
+        return NULL;
+    }
+    fputs("t,id,x,y,vx,vy,theta,omega\n", o->frames);
+    return o;
+}
+
+const char *ef_output_dir(const ef_output *o) { return o->dir; }
+
+static void vtp_points(FILE *fp, size_t n, const double *xyt, size_t stride, size_t th_off,
+                       double l, double d, const double *y, const double *omega)
+{
+    fprintf(fp, "<?xml version=\"1.0\"?>\n"
+                "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
+                "<PolyData>\n<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\">\n"
+                "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
+            n, n);
+    for (size_t i = 0; i < n; i++)
+        fprintf(fp, "%.9g %.9g 0\n", xyt[stride * i], xyt[stride * i + 1]);
+    fputs("</DataArray>\n</Points>\n<Verts>\n"
+          "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n", fp);
+    for (size_t i = 0; i < n; i++) fprintf(fp, "%zu\n", i);
+    fputs("</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n", fp);
+    for (size_t i = 0; i < n; i++) fprintf(fp, "%zu\n", i + 1);
+    fputs("</DataArray>\n</Verts>\n<PointData Vectors=\"orientation\">\n", fp);
+    fputs("<DataArray type=\"Float64\" Name=\"orientation\" NumberOfComponents=\"3\" format=\"ascii\">\n", fp);
+    for (size_t i = 0; i < n; i++) {
+        double th = xyt[stride * i + th_off];
+        fprintf(fp, "%.9g %.9g 0\n", cos(th), sin(th));
+    }
+    fputs("</DataArray>\n<DataArray type=\"Float64\" Name=\"minor_axis\" NumberOfComponents=\"3\" format=\"ascii\">\n", fp);
+    for (size_t i = 0; i < n; i++) {
+        double th = xyt[stride * i + th_off];
+        fprintf(fp, "%.9g %.9g 0\n", -sin(th), cos(th));
+    }
+    fputs("</DataArray>\n<DataArray type=\"Float64\" Name=\"scale\" NumberOfComponents=\"3\" format=\"ascii\">\n", fp);
+    for (size_t i = 0; i < n; i++) fprintf(fp, "%.9g %.9g %.9g\n", l, d, d);
+    fputs("</DataArray>\n<DataArray type=\"Float64\" Name=\"theta\" format=\"ascii\">\n", fp);
+    for (size_t i = 0; i < n; i++) fprintf(fp, "%.9g\n", xyt[stride * i + th_off]);
+    fputs("</DataArray>\n", fp);
+    if (y) {
+        fputs("<DataArray type=\"Int64\" Name=\"id\" format=\"ascii\">\n", fp);
+        for (size_t i = 0; i < n; i++) fprintf(fp, "%zu\n", i);
+        fputs("</DataArray>\n<DataArray type=\"Float64\" Name=\"velocity\" NumberOfComponents=\"3\" format=\"ascii\">\n", fp);
+        for (size_t i = 0; i < n; i++)
+            fprintf(fp, "%.9g %.9g 0\n", y[EF_NSTATE * i + 2], y[EF_NSTATE * i + 3]);
+        fputs("</DataArray>\n<DataArray type=\"Float64\" Name=\"omega\" format=\"ascii\">\n", fp);
+        for (size_t i = 0; i < n; i++)
+            fprintf(fp, "%.9g\n", omega ? omega[i] : y[EF_NSTATE * i + 5]);
+        fputs("</DataArray>\n", fp);
+    }
+    fputs("</PointData>\n</Piece>\n</PolyData>\n</VTKFile>\n", fp);
+}
+
+int ef_output_walls(ef_output *o, const double *g, size_t n, double l, double d, ef_err *err)
+{
+    FILE *fp = ef_output_file(o, "walls.csv", err);
+    if (!fp) return err ? err->code : EF_EIO;
+    fputs("x,y,theta\n", fp);
+    for (size_t k = 0; k < n; k++) fprintf(fp, "%.12g,%.12g,%.12g\n", g[3 * k], g[3 * k + 1], g[3 * k + 2]);
+    if (!o->vtk) return 0;
+    fp = ef_output_file(o, "walls.vtp", err);
+    if (!fp) return err ? err->code : EF_EIO;
+    vtp_points(fp, n, g, 3, 2, l, d, NULL, NULL);
+    return 0;
+}
+
+int ef_output_frame(ef_output *o, double t, const double *y, const double *omega, size_t n,
+                    double l, double d, ef_err *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        const double *p = y + EF_NSTATE * i;
+        fprintf(o->frames, "%.12g,%zu,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", t, i, p[0], p[1],
+                p[2], p[3], p[4], omega ? omega[i] : p[5]);
+    }
+    if (ferror(o->frames))
+        return ef_err_set(err, EF_EIO, "%s/frames.csv.part: write error", o->dir);
+    if (o->vtk) {
+        if ((size_t)o->nframes == o->times_cap) {
+            size_t cap = o->times_cap ? 2 * o->times_cap : 256;
+            double *tt = realloc(o->times, cap * sizeof *tt);
+            if (!tt) return ef_err_set(err, EF_ENOMEM, "out of memory");
+            o->times = tt, o->times_cap = cap;
+        }
+        o->times[o->nframes] = t;
+        char p[1200];
+        snprintf(p, sizeof p, "%s/vtk/frame_%06ld.vtp", o->dir, o->nframes);
+        FILE *fp = fopen(p, "w");
+        if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
+        vtp_points(fp, n, y, EF_NSTATE, 4, l, d, y, omega);
+        int bad = ferror(fp);
+        if (fclose(fp) != 0 || bad) return ef_err_set(err, EF_EIO, "%s: write error", p);
+    }
+    o->nframes++;
+    return 0;
+}
+
+static int write_pvd(ef_output *o, const char *name, ef_err *err)
+{
+    char p[1200];
+    path_of(o, name, "", p, sizeof p);
+    FILE *fp = fopen(p, "w");
+    if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
+    fputs("<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n", fp);
+    for (long k = 0; k < o->nframes; k++)
+        fprintf(fp, "<DataSet timestep=\"%.12g\" part=\"0\" file=\"vtk/frame_%06ld.vtp\"/>\n",
+                o->times[k], k);
+    fputs("</Collection>\n</VTKFile>\n", fp);
+    return fclose(fp) == 0 ? 0 : ef_err_set(err, EF_EIO, "%s: write error", p);
+}
+
+int ef_output_close(ef_output *o, int ok, const char *reason, void (*record)(FILE *, void *),
+                    void *ctx, ef_err *err)
+{
+    int rc = 0;
+    char from[1200], to[1200];
+    for (size_t k = 0; k < o->nfiles; k++)
+        if (fclose(o->fps[k]) != 0 && !rc)
+            rc = ef_err_set(err, EF_EIO, "%s/%s.part: write error", o->dir, o->files[k]);
+    if (ok && rc) ok = 0, reason = err->msg;
+    for (size_t k = 0; k < o->nfiles; k++) {
+        path_of(o, o->files[k], ".part", from, sizeof from);
+        if (ok) path_of(o, o->files[k], "", to, sizeof to);
+        else if (k == 0) path_of(o, "frames.partial.csv", "", to, sizeof to);
+        else path_of(o, o->files[k], "", to, sizeof to);
+        if (rename(from, to) != 0 && !rc)
+            rc = ef_err_set(err, EF_EIO, "%s: cannot rename: %s", from, strerror(errno));
+    }
+    if (o->vtk && !rc) rc = write_pvd(o, ok ? "particles.pvd" : "particles.partial.pvd", err);
+    path_of(o, ok ? "run.ini" : "run.failed.ini", ".part", from, sizeof from);
+    path_of(o, ok ? "run.ini" : "run.failed.ini", "", to, sizeof to);
+    int recorded = 0;
+    FILE *fp = fopen(from, "w");
+    if (fp) {
+        if (!ok) fprintf(fp, "; THIS RUN FAILED: %s\n", reason ? reason : "unknown reason");
+        if (record) record(fp, ctx);
+        if (!ok) fprintf(fp, "status = failed\nreason = %s\n", reason ? reason : "");
+        else fputs("status = complete\n", fp);
+        int bad = ferror(fp);
+        recorded = fclose(fp) == 0 && !bad && rename(from, to) == 0;
+    }
+    if (!recorded && !rc) rc = ef_err_set(err, EF_EIO, "%s: cannot write the run record", to);
+    for (size_t k = 0; k < o->nfiles; k++) free(o->files[k]);
+    free(o->times);
+    free(o);
+    return rc;
+}

@@ -1,0 +1,46 @@
+/* ef_output — a run's files in one directory, written so that a failed or
+ * killed run never leaves a complete-looking result:
+ *   - every file is written as NAME.part and renamed only when the run
+ *     completes; run.ini (the record) is renamed last;
+ *   - a run that fails renames frames to frames.partial.csv, keeps the
+ *     series as particles.partial.pvd and writes run.failed.ini with the
+ *     reason; it never leaves frames.csv or run.ini;
+ *   - opening a directory first removes every final and partial name this
+ *     module writes, so an earlier result cannot pass for the new one. */
+#ifndef EF_OUTPUT_H
+#define EF_OUTPUT_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "ef_err.h"
+#include "ef_system.h"
+
+typedef struct ef_output ef_output;
+
+/* Create dir (and parents) if needed, clear stale results, start
+ * frames.csv and (if vtk) the per-frame series. */
+ef_output *ef_output_open(const char *dir, int vtk, ef_err *err);
+
+/* Ghosts (x, y, theta): walls.csv and, with vtk, walls.vtp. */
+int ef_output_walls(ef_output *out, const double *ghosts, size_t n, double l,
+                    double d, ef_err *err);
+
+/* One frame at time t: rows t,id,x,y,vx,vy,theta,omega; omega (n numbers)
+ * replaces the state's omega when not NULL. */
+int ef_output_frame(ef_output *out, double t, const double *y, const double *omega,
+                    size_t n, double l, double d, ef_err *err);
+
+/* A further result file NAME (written as NAME.part until commit). */
+FILE *ef_output_file(ef_output *out, const char *name, ef_err *err);
+
+/* Finish: ok != 0 commits every file, then writes the record with
+ * record(fp, ctx) as run.ini; ok == 0 writes run.failed.ini with the
+ * record and the reason.  Frees out. */
+int ef_output_close(ef_output *out, int ok, const char *reason,
+                    void (*record)(FILE *fp, void *ctx), void *ctx, ef_err *err);
+
+/* The directory (for messages). */
+const char *ef_output_dir(const ef_output *out);
+
+#endif

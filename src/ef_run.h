@@ -1,0 +1,18 @@
+/* ef_run — one run of a case, as a story: read the case, set up, run to
+ * each frame time, observe, write the run record, free in reverse order. */
+#ifndef EF_RUN_H
+#define EF_RUN_H
+
+#include "ef_case.h"
+#include "ef_err.h"
+
+typedef struct ef_run_opts {
+    const char *outdir; /* NULL: out/<case name> */
+    int quiet;          /* no progress on stderr */
+} ef_run_opts;
+
+/* Run the (validated) case; returns 0, or an error with frames so far kept
+ * under partial names. */
+int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err);
+
+#endif

@@ -1,0 +1,279 @@
+/* ef_system — see ef_system.h.
+ *
+ * Invariant of the force loop: every mobile pair within the cutoff is
+ * visited exactly once (same cell: j after i; neighbour cells: the four
+ * "forward" cells of the half stencil), every mobile-ghost pair once (full
+ * stencil), so forces are equal and opposite to rounding. */
+#include "ef_system.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ef_cells.h"
+#include "ef_potential.h"
+#include "ef_shape.h"
+
+struct ef_system {
+    ef_model model;
+    const ef_flow *flow;
+    const ef_domain *dom;
+    double lambda;
+    ef_bp_shape shape;
+    size_t nghost;
+    double *ghost;   /* (x, y, theta) */
+    double *gcs;     /* ghost (cos, sin) */
+    ef_cells *cells;
+    double *cs;      /* scratch: particle (cos, sin) */
+    double *acc;     /* scratch: potential accelerations, 3 N */
+    size_t contacts, wall_contacts; /* of the last force evaluation */
+};
+
+ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
+                            const ef_domain *dom, ef_err *err)
+{
+    ef_system *s = calloc(1, sizeof *s);
+    if (!s) goto nomem;
+    s->model = *model;
+    s->flow = flow;
+    s->dom = dom;
+    s->lambda = ef_shape_lambda(model->l, model->d);
+    s->shape = ef_bp_shape_make(model->l, model->d);
+    size_t n = model->n;
+
+    double box[4];
+    int bounded = ef_domain_bounds(dom, box);
+    s->nghost = ef_domain_ghosts(dom, 0.5 * model->l, NULL);
+    s->ghost = malloc((3 * s->nghost + 1) * sizeof *s->ghost);
+    s->gcs = malloc((2 * s->nghost + 1) * sizeof *s->gcs);
+    s->cs = malloc((2 * n + 1) * sizeof *s->cs);
+    s->acc = malloc((3 * n + 1) * sizeof *s->acc);
+    if (!s->ghost || !s->gcs || !s->cs || !s->acc) goto nomem;
+    ef_domain_ghosts(dom, 0.5 * model->l, s->ghost);
+    for (size_t g = 0; g < s->nghost; g++) {
+        s->gcs[2 * g] = cos(s->ghost[3 * g + 2]);
+        s->gcs[2 * g + 1] = sin(s->ghost[3 * g + 2]);
+    }
+    s->cells = ef_cells_create(n, s->ghost, s->nghost, ef_bp_cutoff(model->l),
+                               bounded ? box : NULL, err);
+    if (!s->cells) {
+        ef_system_free(s);
+        return NULL;
+    }
+    return s;
+nomem:
+    ef_system_free(s);
+    ef_err_set(err, EF_ENOMEM, "out of memory for %zu particles", model->n);
+    return NULL;
+}
+
+void ef_system_free(ef_system *s)
+{
+    if (!s) return;
+    ef_cells_free(s->cells);
+    free(s->ghost);
+    free(s->gcs);
+    free(s->cs);
+    free(s->acc);
+    free(s);
+}
+
+const ef_model *ef_system_model(const ef_system *s) { return &s->model; }
+const ef_flow *ef_system_flow(const ef_system *s) { return s->flow; }
+const ef_domain *ef_system_domain(const ef_system *s) { return s->dom; }
+size_t ef_system_size(const ef_system *s) { return EF_NSTATE * s->model.n; }
+
+size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
+{
+    *ghosts = s->ghost;
+    return s->nghost;
+}
+
+/* Raw forces and torques (not yet divided by m N, I N) into acc; returns
+ * sum_{i<j} U_ij + sum U_ig. */
+static double pair_sums(ef_system *s, const double *y, double *acc)
+{
+    const ef_cells *c = s->cells;
+    const size_t n = s->model.n;
+    const double eps = s->model.eps0, epsw = s->model.eps0 * s->model.wall_factor;
+    double *cs = s->cs;
+    double U = 0.0;
+    size_t contacts = 0, wall_contacts = 0;
+
+    memset(acc, 0, 3 * n * sizeof *acc);
+    for (size_t i = 0; i < n; i++) {
+        cs[2 * i] = cos(y[EF_NSTATE * i + 4]);
+        cs[2 * i + 1] = sin(y[EF_NSTATE * i + 4]);
+    }
+    ef_cells_bin(s->cells, y, EF_NSTATE);
+
+    /* half stencil (dx, dy) for mobile pairs, beyond the cell itself */
+    static const int fwd[4][2] = { { 1, 0 }, { -1, 1 }, { 0, 1 }, { 1, 1 } };
+    const long nx = (long)c->nx, ny = (long)c->ny;
+    for (long cy = 0; cy < ny; cy++)
+        for (long cx = 0; cx < nx; cx++) {
+            size_t cell = (size_t)(cy * nx + cx);
+            for (size_t a = c->start[cell]; a < c->start[cell + 1]; a++) {
+                size_t i = c->item[a];
+                const double xi = y[EF_NSTATE * i], yi = y[EF_NSTATE * i + 1];
+                const double ci = cs[2 * i], si = cs[2 * i + 1];
+                ef_pair p;
+                for (int k = -1; k < 4; k++) {
+                    long ox = cx, oy = cy;
+                    size_t b0;
+                    if (k >= 0) {
+                        ox += fwd[k][0], oy += fwd[k][1];
+                        if (ox < 0 || ox >= nx || oy >= ny) continue;
+                    }
+                    size_t other = (size_t)(oy * nx + ox);
+                    b0 = (k < 0) ? a + 1 : c->start[other];
+                    for (size_t b = b0; b < c->start[other + 1]; b++) {
+                        size_t j = c->item[b];
+                        if (!ef_bp_pair(&s->shape, eps, y[EF_NSTATE * j] - xi,
+                                        y[EF_NSTATE * j + 1] - yi, ci, si,
+                                        cs[2 * j], cs[2 * j + 1], &p))
+                            continue;
+                        U += p.U;
+                        contacts++;
+                        acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
+                        acc[3 * j] -= p.fx, acc[3 * j + 1] -= p.fy, acc[3 * j + 2] += p.tj;
+                    }
+                }
+                if (!s->nghost) continue;
+                for (long oy = cy - 1; oy <= cy + 1; oy++)
+                    for (long ox = cx - 1; ox <= cx + 1; ox++) {
+                        if (ox < 0 || oy < 0 || ox >= nx || oy >= ny) continue;
+                        size_t other = (size_t)(oy * nx + ox);
+                        for (size_t b = c->gstart[other]; b < c->gstart[other + 1]; b++) {
+                            size_t g = c->gitem[b];
+                            if (!ef_bp_pair(&s->shape, epsw, s->ghost[3 * g] - xi,
+                                            s->ghost[3 * g + 1] - yi, ci, si,
+                                            s->gcs[2 * g], s->gcs[2 * g + 1], &p))
+                                continue;
+                            U += p.U;
+                            wall_contacts++;
+                            acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
+                        }
+                    }
+            }
+        }
+    s->contacts = contacts;
+    s->wall_contacts = wall_contacts;
+    return U;
+}
+
+double ef_system_forces(ef_system *s, const double *y, double *acc)
+{
+    const size_t n = s->model.n;
+    double U = pair_sums(s, y, acc);
+    const double fm = 1.0 / (s->model.m * (double)n), fi = 1.0 / (s->model.I * (double)n);
+    for (size_t i = 0; i < n; i++) {
+        acc[3 * i] *= fm;
+        acc[3 * i + 1] *= fm;
+        acc[3 * i + 2] *= fi;
+    }
+    return U / (double)n;
+}
+
+int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
+{
+    const ef_model *m = &s->model;
+    const size_t n = m->n;
+    const double dA = (flags & EF_DRIFT_OU_DAMPING) ? 0.5 * m->A * m->A : 0.0;
+    const double dB = (flags & EF_DRIFT_OU_DAMPING) ? 0.5 * m->B * m->B : 0.0;
+    const double *acc = NULL;
+    if (!(flags & EF_DRIFT_NO_FORCES)) {
+        ef_system_forces(s, y, s->acc);
+        acc = s->acc;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const double *p = y + EF_NSTATE * i;
+        double *dp = ydot + EF_NSTATE * i;
+        ef_flow_sample f;
+        ef_flow_eval(s->flow, p[0], p[1], &f);
+        double g = ef_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]));
+        dp[0] = p[2];
+        dp[1] = p[3];
+        dp[2] = m->gamma * (f.u[0] - p[2]) - dA * p[2];
+        dp[3] = m->gamma * (f.u[1] - p[3]) - dA * p[3];
+        if (m->rotation == EF_ROT_JEFFERY) {
+            dp[4] = g;
+            dp[5] = 0.0;
+        } else {
+            dp[4] = p[5];
+            dp[5] = m->gammabar * (g - p[5]) - dB * p[5];
+        }
+        if (acc) {
+            dp[2] += acc[3 * i];
+            dp[3] += acc[3 * i + 1];
+            if (m->rotation != EF_ROT_JEFFERY) dp[5] += acc[3 * i + 2];
+        }
+    }
+    return 0;
+}
+
+double ef_system_energy(ef_system *s, const double *y)
+{
+    const ef_model *m = &s->model;
+    double K = 0.0;
+    for (size_t i = 0; i < m->n; i++) {
+        const double *p = y + EF_NSTATE * i;
+        K += 0.5 * m->m * (p[2] * p[2] + p[3] * p[3]) + 0.5 * m->I * p[5] * p[5];
+    }
+    return K + ef_system_forces(s, y, s->acc);
+}
+
+void ef_system_momentum(const ef_system *s, const double *y, double p[2], double *L)
+{
+    const ef_model *m = &s->model;
+    double px = 0.0, py = 0.0, l = 0.0;
+    for (size_t i = 0; i < m->n; i++) {
+        const double *q = y + EF_NSTATE * i;
+        px += m->m * q[2];
+        py += m->m * q[3];
+        l += m->m * (q[0] * q[3] - q[1] * q[2]) + m->I * q[5];
+    }
+    p[0] = px, p[1] = py;
+    *L = l;
+}
+
+void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
+{
+    for (size_t i = 0; i < s->model.n; i++) {
+        const double *p = y + EF_NSTATE * i;
+        ef_flow_sample f;
+        ef_flow_eval(s->flow, p[0], p[1], &f);
+        omega[i] = ef_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]));
+    }
+}
+
+double ef_system_speed_scale(const ef_system *s, const double *y)
+{
+    double vmax = 0.0;
+    for (size_t i = 0; i < s->model.n; i++) {
+        const double *p = y + EF_NSTATE * i;
+        ef_flow_sample f;
+        ef_flow_eval(s->flow, p[0], p[1], &f);
+        double om = s->model.rotation == EF_ROT_JEFFERY
+                        ? ef_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]))
+                        : p[5];
+        double v = hypot(p[2], p[3]) + hypot(f.u[0], f.u[1]) + fabs(om) * 0.5 * s->model.l;
+        if (v > vmax) vmax = v;
+    }
+    return vmax;
+}
+
+long ef_system_first_outside(const ef_system *s, const double *y)
+{
+    for (size_t i = 0; i < s->model.n; i++)
+        if (!ef_domain_contains(s->dom, y[EF_NSTATE * i], y[EF_NSTATE * i + 1]))
+            return (long)i;
+    return -1;
+}
+
+size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
+{
+    pair_sums(s, y, s->acc);
+    if (wall_contacts) *wall_contacts = s->wall_contacts;
+    return s->contacts;
+}

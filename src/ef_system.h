@@ -1,0 +1,91 @@
+/* ef_system — N ellipses in a flow with walls: the model's deterministic
+ * right-hand side (MODEL.md, "State and equations"), its potential part,
+ * and the invariants used as self-checks.
+ *
+ * State layout: y[6 i + k], k = x, y, vx, vy, theta, omega (cm, cm/s, rad,
+ * rad/s); particle i's six numbers are contiguous.  With rotation = jeffery
+ * (the inertia-free limit gammabar -> infinity) theta' = g(theta, r), the
+ * omega slot is not integrated (its derivative is 0) and
+ * ef_system_omega_jeffery gives the rate for output.  In that limit the
+ * torque term, (1/(gammabar I N)) dU/dtheta, vanishes with 1/gammabar.
+ *
+ * The object owns scratch space sized at creation, so evaluation allocates
+ * nothing; one object serves one thread at a time. */
+#ifndef EF_SYSTEM_H
+#define EF_SYSTEM_H
+
+#include <stddef.h>
+
+#include "ef_domain.h"
+#include "ef_err.h"
+#include "ef_flow.h"
+
+enum { EF_NSTATE = 6 }; /* numbers per particle */
+
+typedef enum ef_rotation { EF_ROT_INERTIAL = 0, EF_ROT_JEFFERY = 1 } ef_rotation;
+
+/* Model parameters, one value per field (MODEL.md's symbols). */
+typedef struct ef_model {
+    size_t n;           /* mobile particles, N */
+    double l, d;        /* length and width, cm (l > d) */
+    double m, I;        /* mass g, moment of inertia g cm^2 */
+    double gamma;       /* translational friction, 1/s */
+    double gammabar;    /* rotational friction, 1/s */
+    double A, B;        /* noise amplitudes, cm/s^(3/2) and 1/s^(3/2) */
+    double eps0;        /* particle-particle strength, g cm^2/s^2 */
+    double wall_factor; /* ghost strength = eps0 * wall_factor */
+    ef_rotation rotation;
+} ef_model;
+
+/* Flags of ef_system_drift. */
+enum {
+    EF_DRIFT_OU_DAMPING = 1, /* include -(A^2/2) v and -(B^2/2) omega */
+    EF_DRIFT_NO_FORCES = 2   /* leave out the potential (for splitting) */
+};
+
+typedef struct ef_system ef_system;
+
+/* flow and domain are borrowed and must outlive the system; ghosts are made
+ * along the domain's walls at spacing l/2. */
+ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
+                            const ef_domain *dom, ef_err *err);
+void ef_system_free(ef_system *sys);
+
+const ef_model *ef_system_model(const ef_system *sys);
+const ef_flow *ef_system_flow(const ef_system *sys);
+const ef_domain *ef_system_domain(const ef_system *sys);
+size_t ef_system_size(const ef_system *sys); /* 6 N */
+
+/* Ghosts as (x, y, theta) triples; returns their count. */
+size_t ef_system_ghosts(const ef_system *sys, const double **ghosts);
+
+/* ydot = deterministic drift at y (t does not enter: the flow is steady).
+ * Returns 0. */
+int ef_system_drift(ef_system *sys, const double *y, double *ydot, unsigned flags);
+
+/* Potential accelerations: acc[3 i] = F_x / (m N), acc[3 i + 1] = F_y / (m N),
+ * acc[3 i + 2] = torque / (I N); returns the potential energy
+ * (1/N)(sum_{i<j} U_ij + sum_{i,g} U_ig). */
+double ef_system_forces(ef_system *sys, const double *y, double *acc);
+
+/* Kinetic + potential energy (inertial rotation). */
+double ef_system_energy(ef_system *sys, const double *y);
+
+/* Linear momentum m sum v and angular momentum m sum r x v + I sum omega. */
+void ef_system_momentum(const ef_system *sys, const double *y, double p[2],
+                        double *L);
+
+/* Jeffery rates g(theta_i, r_i) for each particle (omega in the jeffery limit). */
+void ef_system_omega_jeffery(const ef_system *sys, const double *y, double *omega);
+
+/* A speed bound for step-size control: max over particles of
+ * |v| + |u(r)| + |omega| l / 2 (cm/s). */
+double ef_system_speed_scale(const ef_system *sys, const double *y);
+
+/* Index of the first particle outside the domain, or -1. */
+long ef_system_first_outside(const ef_system *sys, const double *y);
+
+/* Count pairs (mobile-mobile, mobile-ghost) with q < 1 at y. */
+size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts);
+
+#endif

@@ -1,0 +1,154 @@
+/* ellipflow — command line.  Each command reads as its story: read the
+ * case, set up, run, report; errors come back as ef_err and are printed
+ * here, in one place. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ef_case.h"
+#include "ef_err.h"
+#include "ef_params.h"
+#include "ef_run.h"
+#include "ef_verify.h"
+#include "ef_version.h"
+
+enum { EXIT_INPUT = 2 };
+
+static void usage(FILE *fp)
+{
+    fprintf(fp,
+            "ellipflow %s: ellipsoidal particles carried by a fluid flow\n\n"
+            "usage:\n"
+            "  ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n"
+            "  ellipflow params CASE.ini [--set section.key=value]...\n"
+            "  ellipflow verify [NAME]      (NAME: one of the studies; none runs them all)\n"
+            "  ellipflow COMMAND --help     (run --help lists every case key)\n"
+            "  ellipflow --version\n",
+            EF_VERSION);
+}
+
+static int fail(const ef_err *err)
+{
+    fprintf(stderr, "ellipflow: %s\n", err->msg);
+    return err->code == EF_EINPUT ? EXIT_INPUT : EXIT_FAILURE;
+}
+
+static int has_help(int argc, char **argv)
+{
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return 1;
+    return 0;
+}
+
+/* Parse CASE.ini [--set ...] [--out DIR] [--quiet] into c. */
+static int read_case_args(int argc, char **argv, ef_case *c, const char **outdir, int *quiet,
+                          ef_err *err)
+{
+    const char *path = NULL;
+    int nset = 0;
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--set") || !strcmp(a, "--out")) {
+            if (i + 1 >= argc) return ef_err_set(err, EF_EINPUT, "%s needs a value", a);
+            if (!strcmp(a, "--out") && !outdir)
+                return ef_err_set(err, EF_EINPUT, "--out is not an option of '%s'", argv[1]);
+            i++;
+            if (!strcmp(a, "--out")) *outdir = argv[i];
+        } else if (!strcmp(a, "--quiet") && quiet) {
+            *quiet = 1;
+        } else if (a[0] == '-') {
+            return ef_err_set(err, EF_EINPUT, "unknown option '%s' (see 'ellipflow %s --help')", a,
+                              argv[1]);
+        } else if (path) {
+            return ef_err_set(err, EF_EINPUT, "only one case file, got '%s' and '%s'", path, a);
+        } else {
+            path = a;
+        }
+    }
+    if (!path) return ef_err_set(err, EF_EINPUT, "'%s' needs a case file", argv[1]);
+    int rc = ef_case_read(c, path, err);
+    if (rc) return rc;
+    for (int i = 2; i < argc; i++)
+        if (!strcmp(argv[i], "--set")) {
+            if ((rc = ef_case_set(c, argv[i + 1], ++nset, err))) return rc;
+            i++;
+        } else if (!strcmp(argv[i], "--out")) {
+            i++;
+        }
+    return 0;
+}
+
+static int cmd_run(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n\n"
+               "Runs the case; writes frames.csv, walls.csv, run.ini and (vtk = yes) particles.pvd\n"
+               "into DIR (default out/<case name>).  Case file keys:\n");
+        ef_case_help(stdout);
+        return 0;
+    }
+    ef_case c;
+    ef_err err = { 0 };
+    ef_run_opts opts = { NULL, 0 };
+    if (ef_case_init(&c)) return fail(&err);
+    int rc = read_case_args(argc, argv, &c, &opts.outdir, &opts.quiet, &err);
+    if (!rc) rc = ef_run(&c, &opts, &err);
+    ef_case_fini(&c);
+    if (rc) return fail(&err);
+    return 0;
+}
+
+static int cmd_params(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow params CASE.ini [--set section.key=value]...\n\n"
+               "Prints lambda, mass, inertia and the Perrin friction rates that the case's geometry\n"
+               "implies, beside the values the case uses and the paper's printed numbers.\n");
+        return 0;
+    }
+    ef_case c;
+    ef_err err = { 0 };
+    ef_case_init(&c);
+    int rc = read_case_args(argc, argv, &c, NULL, NULL, &err);
+    if (!rc) rc = ef_case_validate(&c, &err);
+    if (!rc) ef_params_print(&c, stdout);
+    ef_case_fini(&c);
+    return rc ? fail(&err) : 0;
+}
+
+static int cmd_verify(int argc, char **argv)
+{
+    if (has_help(argc, argv) || argc > 3) {
+        printf("usage: ellipflow verify [NAME]\n\nstudies:\n");
+        ef_verify_list(stdout);
+        return argc > 3 ? EXIT_INPUT : 0;
+    }
+    ef_err err = { 0 };
+    int failed = 0;
+    int rc = ef_verify_run(argc == 3 ? argv[2] : NULL, stdout, &failed, &err);
+    if (rc) return fail(&err);
+    return failed ? EXIT_FAILURE : 0;
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        usage(stderr);
+        return EXIT_INPUT;
+    }
+    const char *cmd = argv[1];
+    if (!strcmp(cmd, "--version")) {
+        printf("ellipflow %s\n", EF_VERSION);
+        return 0;
+    }
+    if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
+        usage(stdout);
+        return 0;
+    }
+    if (!strcmp(cmd, "run")) return cmd_run(argc, argv);
+    if (!strcmp(cmd, "params")) return cmd_params(argc, argv);
+    if (!strcmp(cmd, "verify")) return cmd_verify(argc, argv);
+    fprintf(stderr, "ellipflow: unknown command '%s'\n", cmd);
+    usage(stderr);
+    return EXIT_INPUT;
+}

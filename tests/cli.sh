@@ -1,0 +1,108 @@
+#!/bin/sh
+# Command-line tests: provoked input errors (message names file, line, key;
+# non-zero exit; no complete-looking output), a run's outputs, determinism.
+# Prints "ok N - name" / "not ok N - name" lines.
+set -u
+bin=${1:-build/ellipflow}
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+n=0
+ok() { n=$((n + 1)); echo "ok $n - $1"; }
+nok() { n=$((n + 1)); echo "not ok $n - $1"; [ -n "${2:-}" ] && printf '    %s\n' "$2"; }
+
+base="$tmp/base.ini"
+cat >"$base" <<'INI'
+[particles]
+count = 6
+seed = 7
+[domain]
+kind = box
+xmin = 0
+xmax = 3.1
+ymin = 0
+ymax = 2.3
+[time]
+duration = 0.4
+fps = 10
+INI
+
+# expect_error NAME EXPECTED-SUBSTRING ARGS...: fails with that message,
+# exit code != 0, and leaves no frames.csv / run.ini in its --out dir
+expect_error() {
+  name=$1 want=$2
+  shift 2
+  out="$tmp/out_$n"
+  msg=$("$bin" "$@" --out "$out" 2>&1 >/dev/null)
+  rc=$?
+  if [ $rc -eq 0 ]; then nok "$name: exit 0" "$msg"; return; fi
+  case $msg in *"$want"*) ;; *) nok "$name: message" "got: $msg"; return ;; esac
+  if [ -e "$out/frames.csv" ] || [ -e "$out/run.ini" ]; then nok "$name: left complete-looking output"; return; fi
+  ok "$name"
+}
+
+with() { f="$tmp/case_$n.ini"; cat "$base" >"$f"; printf '%s\n' "$@" >>"$f"; echo "$f"; }
+
+expect_error "unknown section names file and line" "case_$n.ini:14: unknown section [bogus]" run "$(with '[bogus]' 'x = 1')"
+expect_error "unknown key names line and key" "case_$n.ini:14: unknown key 'gama' in [model]" run "$(with '[model]' 'gama = 1')"
+expect_error "malformed number" "[model] gamma = '0.1x': expected a number >= 0" run "$(with '[model]' 'gamma = 0.1x')"
+expect_error "negative mass out of range" "[particles] mass = '-1': expected a number > 0" run "$base" --set particles.mass=-1
+expect_error "width not below length" "width d = 0.5 must be smaller than length l = 0.49" run "$base" --set particles.width=0.5
+expect_error "fps <= 0" "[time] fps = '0': expected a number > 0" run "$base" --set time.fps=0
+expect_error "fractional frame count" "is not a whole number of frames" run "$base" --set time.duration=0.33
+grep -v xmax "$base" >"$tmp/noxmax.ini"
+expect_error "box without bounds" "[domain] kind = box needs xmax" run "$tmp/noxmax.ini"
+expect_error "duplicate key" "is set twice (first on line 3)" run "$(with '[particles]' 'seed = 9')"
+expect_error "unknown solver kind" "expected one of cvode-bdf" run "$base" --set solver.kind=rk4
+expect_error "unknown ERK table" "not an ARKODE ERK table" run "$base" --set solver.table=ARKODE_FOO
+expect_error "noise needs a stochastic solver" "need a stochastic solver kind" run "$base" --set model.B=0.5
+expect_error "bad --set syntax" "expected section.key=value" run "$base" --set gamma=1
+expect_error "missing case file" "cannot open case file" run "$tmp/nope.ini"
+expect_error "crowded random placement" "cannot place particle" run "$base" --set particles.count=400
+printf 'x,y,vx,vy,theta\n1,1,0,0,0\n' >"$tmp/bad_header.csv"
+expect_error "initial CSV header" "bad_header.csv:1: expected the header x,y,vx,vy,theta,omega" run "$base" --set "particles.initial=$tmp/bad_header.csv"
+printf 'x,y,vx,vy,theta,omega\n1,1,0,0,0,0\n1,abc,0,0,0,0\n' >"$tmp/bad_row.csv"
+expect_error "initial CSV bad row" "bad_row.csv:3: column 2 (y)" run "$base" --set "particles.initial=$tmp/bad_row.csv"
+printf 'x,y,vx,vy,theta,omega\n9,1,0,0,0,0\n' >"$tmp/outside.csv"
+expect_error "initial CSV outside domain" "outside.csv:2: particle at (9, 1) lies outside" run "$base" --set "particles.initial=$tmp/outside.csv"
+
+# a particle that leaves the domain: message names it, partial output only
+printf 'x,y,vx,vy,theta,omega\n1.5,1.1,0,0,0,0\n' >"$tmp/one.csv"
+out="$tmp/escape"
+msg=$("$bin" run "$base" --quiet --out "$out" --set "particles.initial=$tmp/one.csv" --set particles.count=1 \
+      --set flow.kind=uniform --set flow.ux=60 --set model.gamma=5 --set model.wall_factor=0 --set time.duration=1 2>&1)
+rc=$?
+case $msg in
+  *"particle 0 left the fluid domain at t = "*) if [ $rc -ne 0 ] && [ -e "$out/frames.partial.csv" ] && [ ! -e "$out/frames.csv" ] \
+       && [ -e "$out/run.failed.ini" ] && [ ! -e "$out/run.ini" ]; then ok "escaping particle stops the run with partial output"; \
+       else nok "escaping particle: outputs" "rc=$rc $(ls "$out")"; fi ;;
+  *) nok "escaping particle: message" "$msg" ;;
+esac
+
+# a good run: outputs, header, frame count, run record, rerun from run.ini
+out="$tmp/good"
+if "$bin" run "$base" --quiet --out "$out" >/dev/null 2>&1; then
+  rows=$(($(wc -l <"$out/frames.csv") - 1))
+  head=$(head -1 "$out/frames.csv")
+  if [ "$head" = "t,id,x,y,vx,vy,theta,omega" ] && [ "$rows" -eq 30 ]; then ok "frames.csv has the header and 5 frames x 6 particles"; else nok "frames.csv" "$head / $rows rows"; fi
+  if grep -q '^status = complete' "$out/run.ini" && grep -q '^seed = 7' "$out/run.ini" && grep -q '^rhs_evals = ' "$out/run.ini"; then ok "run.ini records status, seed, solver statistics"; else nok "run.ini"; fi
+  if [ "$(head -1 "$out/walls.csv")" = "x,y,theta" ] && [ -e "$out/particles.pvd" ] && [ -e "$out/vtk/frame_000004.vtp" ]; then ok "walls.csv and the VTK series are written"; else nok "walls/vtk"; fi
+  last=$(tail -1 "$out/frames.csv" | cut -d, -f1)
+  if [ "$last" = "0.4" ]; then ok "last frame at t = warmup + duration"; else nok "last frame time" "$last"; fi
+  if "$bin" run "$out/run.ini" --quiet --out "$tmp/rerun" >/dev/null 2>&1 && cmp -s "$out/frames.csv" "$tmp/rerun/frames.csv"; then ok "rerunning run.ini reproduces frames.csv byte for byte"; else nok "rerun from run.ini"; fi
+else
+  nok "good run failed"
+fi
+
+# determinism of the random placement: same seed same bytes, other seed differs
+"$bin" run "$base" --quiet --out "$tmp/s1" >/dev/null 2>&1
+"$bin" run "$base" --quiet --out "$tmp/s2" >/dev/null 2>&1
+"$bin" run "$base" --quiet --out "$tmp/s3" --set particles.seed=8 >/dev/null 2>&1
+if cmp -s "$tmp/s1/frames.csv" "$tmp/s2/frames.csv" && ! cmp -s "$tmp/s1/frames.csv" "$tmp/s3/frames.csv"; then ok "same seed gives identical frames, another seed differs"; else nok "determinism"; fi
+
+# params reproduces the paper's friction table as MODEL.md reads it
+p=$("$bin" params "$base" 2>&1)
+case $p in *"0.116     0.133     0.200     0.364"*) ok "params prints 0.116 0.133 0.200 0.364 for the paper's particle" ;; *) nok "params table" "$p" ;; esac
+
+# help and version
+if "$bin" --version | grep -q '^ellipflow ' && "$bin" run --help | grep -q 'wall_factor'; then ok "--version and run --help"; else nok "--version/--help"; fi
+if "$bin" frobnicate >/dev/null 2>&1; then nok "unknown command exits 0"; else ok "unknown command exits non-zero"; fi

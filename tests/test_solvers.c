@@ -1,0 +1,59 @@
+/* Integrators: every ERK table at its order on an exact problem; CVODE's
+ * error falls with its tolerance; named tables and kinds are checked. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include "ef_solver.h"
+#include "ef_verify.h"
+
+static void every_erk_table_converges_at_its_order(void **state)
+{
+    (void)state;
+    for (int i = 0; ef_erk_table_name(i); i++) {
+        ef_conv c;
+        int q;
+        ef_err err = { 0 };
+        assert_int_equal(ef_verify_erk_order(ef_erk_table_name(i), &c, &q, &err), 0);
+        print_message("%s: measured %.3f, table %d\n", ef_erk_table_name(i), c.slope, q);
+        assert_true(fabs(c.slope - q) < 0.3);
+    }
+}
+
+static void cvode_error_falls_with_tolerance(void **state)
+{
+    (void)state;
+    const char *kinds[2] = { "cvode-bdf", "cvode-adams" };
+    for (int k = 0; k < 2; k++) {
+        ef_conv c;
+        ef_err err = { 0 };
+        assert_int_equal(ef_verify_cvode_tol(kinds[k], &c, &err), 0);
+        assert_true(c.slope > 0.7);
+        assert_true(c.err[c.n - 1] < 1e-4 * c.err[0]);
+    }
+}
+
+static void unknown_tables_and_kinds_are_refused(void **state)
+{
+    (void)state;
+    int q, p, s;
+    assert_int_equal(ef_erk_table_info("ARKODE_NO_SUCH_TABLE", &q, &p, &s), 0);
+    assert_int_equal(ef_erk_table_info("ARKODE_DORMAND_PRINCE_7_4_5", &q, &p, &s), 1);
+    assert_int_equal(q, 5);
+    assert_int_equal(ef_solver_kind_info("rk4", NULL, NULL), 0);
+    assert_int_equal(ef_solver_kind_info("cvode-bdf", NULL, NULL), 1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(every_erk_table_converges_at_its_order),
+        cmocka_unit_test(cvode_error_falls_with_tolerance),
+        cmocka_unit_test(unknown_tables_and_kinds_are_refused),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
