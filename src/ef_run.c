@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "ef_domain.h"
 #include "ef_flow.h"
@@ -25,6 +26,7 @@
 typedef struct run_state {
     ef_case *c;
     ef_solver *solver;
+    ef_system *sys;
     size_t nghost;
     long frames_written;
     double wall_s;
@@ -42,6 +44,9 @@ static void record(FILE *fp, void *ctx)
 {
     run_state *r = ctx;
     ef_solver_stats st = { 0 };
+    long nforce = 0;
+    double tforce = 0.0;
+    if (r->sys) ef_system_work(r->sys, &nforce, &tforce);
     if (r->solver) ef_solver_get_stats(r->solver, &st);
     fprintf(fp, "; ellipflow run record: every parameter this run used, defaults included.\n"
                 "; Rerun it with: ellipflow run run.ini  (the [run] section is ignored on input)\n\n");
@@ -53,6 +58,7 @@ static void record(FILE *fp, void *ctx)
     fprintf(fp, "solver_steps = %ld\nsolver_attempts = %ld\nrhs_evals = %ld\n"
                 "failed_steps = %ld\nnonlinear_failures = %ld\nwall_time_s = %.3f\n",
             st.steps, st.attempts, st.rhs_evals, st.failed_steps, st.nonlin_fails, r->wall_s);
+    fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\n", nforce, tforce);
 }
 
 /* The initial state, and count set from a CSV. */
@@ -130,7 +136,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     ef_system *sys = NULL;
     ef_output *out = NULL;
     double *y = NULL, *omega = NULL;
-    run_state r = { c, NULL, 0, 0, 0.0, 0.0 };
+    run_state r = { c, NULL, NULL, 0, 0, 0.0, 0.0 };
 
     flow = ef_flow_create(&fdef, err);
     if (!flow) {
@@ -149,7 +155,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     }
     if ((rc = initial_state(c, dom, &y, err))) goto done;
     ef_model model = ef_case_model(c);
-    sys = ef_system_create(&model, flow, dom, err);
+    sys = r.sys = ef_system_create(&model, flow, dom, err);
     if (!sys) {
         rc = err->code;
         goto done;
@@ -179,6 +185,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     const double dt = 1.0 / c->fps;
     const long nframes = ef_case_frames(c);
     const int jeffery = model.rotation == EF_ROT_JEFFERY;
+    const int tty = !opts->quiet && isatty(fileno(stderr));
     double t = 0.0;
     /* warm-up, in pieces of one frame interval */
     long nw = (long)ceil(c->warmup / dt - 1e-9);
@@ -201,10 +208,10 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
         if (jeffery) ef_system_omega_jeffery(sys, y, omega);
         rc = ef_output_frame(out, tk, y, jeffery ? omega : NULL, model.n, c->length, c->width, err);
         r.frames_written++;
-        if (!opts->quiet && (k % 25 == 0 || k == nframes - 1))
+        if (tty && (k % 25 == 0 || k == nframes - 1))
             fprintf(stderr, "\r%s: t = %.3f s, frame %ld of %ld", c->name, tk, k + 1, nframes);
     }
-    if (!opts->quiet) fputc('\n', stderr);
+    if (tty) fputc('\n', stderr);
     r.t_end = t;
 done:
     r.wall_s = now() - t0;

@@ -9,6 +9,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "ef_cells.h"
 #include "ef_potential.h"
@@ -27,7 +28,22 @@ struct ef_system {
     double *cs;      /* scratch: particle (cos, sin) */
     double *acc;     /* scratch: potential accelerations, 3 N */
     size_t contacts, wall_contacts; /* of the last force evaluation */
+    long force_evals;
+    double force_seconds;
 };
+
+static double clock_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds)
+{
+    *force_evals = s->force_evals;
+    *force_seconds = s->force_seconds;
+}
 
 ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
                             const ef_domain *dom, ef_err *err)
@@ -165,6 +181,7 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
 double ef_system_forces(ef_system *s, const double *y, double *acc)
 {
     const size_t n = s->model.n;
+    double t0 = clock_s();
     double U = pair_sums(s, y, acc);
     const double fm = 1.0 / (s->model.m * (double)n), fi = 1.0 / (s->model.I * (double)n);
     for (size_t i = 0; i < n; i++) {
@@ -172,6 +189,8 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
         acc[3 * i + 1] *= fm;
         acc[3 * i + 2] *= fi;
     }
+    s->force_evals++;
+    s->force_seconds += clock_s() - t0;
     return U / (double)n;
 }
 

@@ -85,6 +85,10 @@ double ef_system_speed_scale(const ef_system *sys, const double *y);
 /* Index of the first particle outside the domain, or -1. */
 long ef_system_first_outside(const ef_system *sys, const double *y);
 
+/* Work counters: force evaluations and the time spent in them (s, a
+ * monotonic clock), for the run record and the benchmarks. */
+void ef_system_work(const ef_system *sys, long *force_evals, double *force_seconds);
+
 /* Count pairs (mobile-mobile, mobile-ghost) with q < 1 at y. */
 size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts);
 
