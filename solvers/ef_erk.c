@@ -54,7 +54,7 @@ int ef_erk_table_info(const char *name, int *order, int *embedded_order, int *st
  * value away from 1 does) changes no result and makes ERKStep evaluate
  * f(y_{n+1}) as it should.  Truly FSAL tables
  * (Dormand-Prince) keep their reuse. */
-static void dodge_false_fsal(ARKodeButcherTable B)
+void ef_erk_fix_table(ARKodeButcherTable B)
 {
     int s = B->stages;
     if (B->c[s - 1] != 1.0) return;
@@ -110,7 +110,7 @@ static void *erk_create(const ef_solver_def *def, ef_system *sys, double t0,
     flag |= ERKStepSetErrHandlerFn(e->mem, ef_sun_errhandler, &e->sun);
     flag |= ERKStepSetUserData(e->mem, &e->sun);
     ARKodeButcherTable B = ARKodeButcherTable_LoadERKByName(def->table);
-    if (B) dodge_false_fsal(B);
+    if (B) ef_erk_fix_table(B);
     flag |= B ? ERKStepSetTable(e->mem, B) : -1;
     ARKodeButcherTable_Free(B);
     flag |= ERKStepSetMaxNumSteps(e->mem, def->max_steps > 0 ? def->max_steps : 1000000);

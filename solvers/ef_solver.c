@@ -11,6 +11,7 @@ struct ef_solver {
 
 static const ef_solver_ops *const kinds[] = {
     &ef_solver_cvode_bdf, &ef_solver_cvode_adams, &ef_solver_erk,
+    &ef_solver_lie, &ef_solver_strang, &ef_solver_baoab, &ef_solver_em,
 };
 enum { NKINDS = sizeof kinds / sizeof kinds[0] };
 
@@ -21,7 +22,10 @@ static const ef_solver_ops *find(const char *name)
     return NULL;
 }
 
-const char *ef_solver_kind_names(void) { return "cvode-bdf|cvode-adams|erk"; }
+const char *ef_solver_kind_names(void)
+{
+    return "cvode-bdf|cvode-adams|erk|lie|strang|baoab|em";
+}
 
 int ef_solver_kind_info(const char *kind, int *stochastic, int *needs_step)
 {

@@ -4,6 +4,10 @@
  *   cvode-adams  CVODE, Adams-Moulton with the fixed-point solver, adaptive
  *   erk          ARKODE ERKStep with any named Butcher table, fixed step
  *                (step > 0) or adaptive (step = 0)
+ *   lie, strang  splitting: drift by ERKStep, exact Ornstein-Uhlenbeck noise
+ *   baoab        geometric Langevin scheme, one force evaluation a step
+ *   em           Euler-Maruyama, the reference
+ * (the last four are stochastic and need a fixed step)
  * Only this folder includes SUNDIALS.
  *
  * ef_solver_advance integrates from the current time to exactly tout (a
@@ -72,5 +76,6 @@ typedef struct ef_solver_ops {
 } ef_solver_ops;
 
 extern const ef_solver_ops ef_solver_cvode_bdf, ef_solver_cvode_adams, ef_solver_erk;
+extern const ef_solver_ops ef_solver_lie, ef_solver_strang, ef_solver_baoab, ef_solver_em;
 
 #endif

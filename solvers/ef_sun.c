@@ -8,6 +8,7 @@ int ef_sun_init(ef_sun *s, ef_system *sys, const double *y0, ef_err *err)
 {
     memset(s, 0, sizeof *s);
     s->sys = sys;
+    s->flags = EF_DRIFT_OU_DAMPING;
     if (SUNContext_Create(NULL, &s->ctx) != 0)
         return ef_err_set(err, EF_ESOLVER, "SUNDIALS context creation failed");
     sunindextype n = (sunindextype)ef_system_size(sys);
@@ -33,7 +34,7 @@ int ef_sun_rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user_data)
     ef_sun *s = user_data;
     (void)t;
     return ef_system_drift(s->sys, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot),
-                           EF_DRIFT_OU_DAMPING);
+                           s->flags);
 }
 
 void ef_sun_errhandler(int code, const char *module, const char *function,

@@ -4,6 +4,9 @@
 #ifndef EF_SUN_H
 #define EF_SUN_H
 
+#include <stdio.h> /* arkode_butcher.h uses FILE without including it */
+
+#include <arkode/arkode_butcher.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
@@ -14,6 +17,7 @@ typedef struct ef_sun {
     SUNContext ctx;
     N_Vector y;
     ef_system *sys;
+    unsigned flags;     /* ef_system_drift flags: OU damping in or out */
     char last_msg[512]; /* the integrator's last error message */
 } ef_sun;
 
@@ -30,5 +34,8 @@ void ef_sun_errhandler(int code, const char *module, const char *function,
 
 /* Copy the integrator's state into y. */
 void ef_sun_get(const ef_sun *s, double *y);
+
+/* Work around a false first-same-as-last in SUNDIALS <= 6.6.2 (ef_erk.c). */
+void ef_erk_fix_table(ARKodeButcherTable B);
 
 #endif

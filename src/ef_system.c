@@ -182,7 +182,11 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
 {
     const size_t n = s->model.n;
     double t0 = clock_s();
-    double U = pair_sums(s, y, acc);
+    double U = 0.0;
+    if (s->model.eps0 > 0 && (s->model.n > 1 || (s->nghost && s->model.wall_factor > 0)))
+        U = pair_sums(s, y, acc);
+    else
+        memset(acc, 0, 3 * n * sizeof *acc); /* no interaction at all */
     const double fm = 1.0 / (s->model.m * (double)n), fi = 1.0 / (s->model.I * (double)n);
     for (size_t i = 0; i < n; i++) {
         acc[3 * i] *= fm;

@@ -106,3 +106,16 @@ case $p in *"0.116     0.133     0.200     0.364"*) ok "params prints 0.116 0.13
 # help and version
 if "$bin" --version | grep -q '^ellipflow ' && "$bin" run --help | grep -q 'wall_factor'; then ok "--version and run --help"; else nok "--version/--help"; fi
 if "$bin" frobnicate >/dev/null 2>&1; then nok "unknown command exits 0"; else ok "unknown command exits non-zero"; fi
+
+# the channel with rotational noise B = 0.5 (the paper's fit) for 60 s of
+# model time, every stochastic kind that the stiff walls allow at h = 0.01
+for kind in lie strang baoab; do
+  out="$tmp/channel_$kind"
+  if "$bin" run "$base" --quiet --out "$out" --set domain.kind=channel --set particles.count=25 \
+       --set model.B=0.5 --set solver.kind=$kind --set solver.step=0.01 --set time.duration=60 \
+       --set time.fps=1 --set output.vtk=no >/dev/null 2>"$tmp/err"; then
+    ok "channel with B = 0.5 runs 60 s with $kind and no particle leaves"
+  else
+    nok "channel 60 s with $kind" "$(cat "$tmp/err")"
+  fi
+done

@@ -1,0 +1,320 @@
+/* ef_stoch — stochastic integrators at a fixed step h (docs/stochastic.md).
+ *
+ * The SDE of MODEL.md splits into the deterministic drift D (every term but
+ * the noise and its damping) and the Ornstein-Uhlenbeck part
+ *   O:  dv = -(A^2/2) v dt + A dW,   domega = -(B^2/2) omega dt + B dW,
+ * which is solved exactly:  v(h) = v e^{-kh} + A sqrt((1 - e^{-2kh})/(2k)) xi,
+ * k = A^2/2, and the k -> 0 limit A sqrt(h) xi.
+ *   lie     D(h) then O(h)                    (weak order 1)
+ *   strang  O(h/2) D(h) O(h/2)                (weak order 2 for smooth drift)
+ *   baoab   B A O A B with one force evaluation a step: B = potential kick
+ *           (h/2), A = drift of r and theta (h/2), O = the exact OU step of
+ *           each velocity with r and theta frozen, drag included:
+ *           dv = -kappa (v - gamma u(r)/kappa) dt + A dW, kappa = gamma + A^2/2
+ *   em      Euler-Maruyama on the full drift: the reference scheme.
+ * D is integrated by ARKODE ERKStep with the case's table at one step h;
+ * after each O the ERKStep state is reset (ERKStepReset), since O changed y
+ * behind its back: the invariant is that ERKStep's y equals ours at the
+ * start of every D.
+ *
+ * Randomness: particle i draws from its own stream (ef_rng, from the seed
+ * and i), in a fixed order per step (A: 2 normals if A > 0, B: 1 if B > 0),
+ * so results do not depend on loop order or thread count. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <arkode/arkode_butcher_erk.h>
+#include <arkode/arkode_erkstep.h>
+#include <gsl/gsl_randist.h>
+
+#include "ef_rng.h"
+#include "ef_solver.h"
+#include "ef_sun.h"
+
+typedef enum { S_LIE, S_STRANG, S_BAOAB, S_EM } scheme;
+
+typedef struct stoch {
+    scheme kind;
+    ef_sun sun;    /* lie, strang: ERKStep for D */
+    void *erk;
+    ef_system *sys;
+    const ef_model *m;
+    size_t n;
+    double h, t;
+    long nstep;    /* steps taken: t = t0 + nstep h */
+    double t0;
+    double *y, *f, *acc; /* state, drift scratch, baoab forces (3 N) */
+    int acc_ok;    /* baoab: acc holds the forces at the current y */
+    gsl_rng **rng;
+    long rhs_evals, force_evals;
+} stoch;
+
+/* sqrt((1 - e^{-2kh})/(2k)), the OU noise scale; -> sqrt(h) as k -> 0 */
+static double ou_scale(double k, double h)
+{
+    return k > 0 ? sqrt(-expm1(-2.0 * k * h) / (2.0 * k)) : sqrt(h);
+}
+
+/* O(tau): the exact OU step of every v and omega. */
+static void ou_step(stoch *s, double tau)
+{
+    const double kA = 0.5 * s->m->A * s->m->A, kB = 0.5 * s->m->B * s->m->B;
+    const double eA = exp(-kA * tau), eB = exp(-kB * tau);
+    const double sA = s->m->A * ou_scale(kA, tau), sB = s->m->B * ou_scale(kB, tau);
+    for (size_t i = 0; i < s->n; i++) {
+        double *p = s->y + EF_NSTATE * i;
+        if (s->m->A > 0) {
+            p[2] = p[2] * eA + sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+            p[3] = p[3] * eA + sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+        }
+        if (s->m->B > 0) p[5] = p[5] * eB + sB * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+    }
+}
+
+/* D(h) with ERKStep from s->t; leaves the result in s->y. */
+static int drift_step(stoch *s, double tout, ef_err *err)
+{
+    sunrealtype tret;
+    memcpy(N_VGetArrayPointer(s->sun.y), s->y, EF_NSTATE * s->n * sizeof *s->y);
+    ERKStepReset(s->erk, s->t, s->sun.y);
+    ERKStepSetStopTime(s->erk, tout);
+    int flag = ERKStepEvolve(s->erk, tout, s->sun.y, &tret, ARK_NORMAL);
+    if (flag < 0)
+        return ef_err_set(err, EF_ESOLVER, "ERKStep (drift of the splitting) failed at t = %g: %s",
+                          s->t, s->sun.last_msg);
+    ef_sun_get(&s->sun, s->y);
+    return 0;
+}
+
+static void em_step(stoch *s)
+{
+    const ef_model *m = s->m;
+    ef_system_drift(s->sys, s->y, s->f, EF_DRIFT_OU_DAMPING);
+    s->rhs_evals++;
+    const double sq = sqrt(s->h);
+    for (size_t k = 0; k < EF_NSTATE * s->n; k++) s->y[k] += s->h * s->f[k];
+    for (size_t i = 0; i < s->n; i++) {
+        double *p = s->y + EF_NSTATE * i;
+        if (m->A > 0) {
+            p[2] += m->A * sq * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+            p[3] += m->A * sq * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+        }
+        if (m->B > 0) p[5] += m->B * sq * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+    }
+}
+
+/* A(tau): r += tau v; theta += tau omega (jeffery: tau g(theta, r)). */
+static void baoab_drift(stoch *s, double tau)
+{
+    const int jeffery = s->m->rotation == EF_ROT_JEFFERY;
+    if (jeffery) ef_system_omega_jeffery(s->sys, s->y, s->f);
+    for (size_t i = 0; i < s->n; i++) {
+        double *p = s->y + EF_NSTATE * i;
+        p[0] += tau * p[2];
+        p[1] += tau * p[3];
+        p[4] += tau * (jeffery ? s->f[i] : p[5]);
+    }
+}
+
+static void baoab_kick(stoch *s, double tau)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        double *p = s->y + EF_NSTATE * i;
+        p[2] += tau * s->acc[3 * i];
+        p[3] += tau * s->acc[3 * i + 1];
+        if (s->m->rotation != EF_ROT_JEFFERY) p[5] += tau * s->acc[3 * i + 2];
+    }
+}
+
+/* O(h) of baoab: exact OU of v towards gamma u/kappa and of omega towards
+ * gammabar g/kappa_r, with r and theta frozen. */
+static void baoab_ou(stoch *s)
+{
+    const ef_model *m = s->m;
+    const double kap = m->gamma + 0.5 * m->A * m->A, kr = m->gammabar + 0.5 * m->B * m->B;
+    const double e = exp(-kap * s->h), er = exp(-kr * s->h);
+    const double sA = m->A * ou_scale(kap, s->h), sB = m->B * ou_scale(kr, s->h);
+    const int jeffery = m->rotation == EF_ROT_JEFFERY;
+    ef_system_omega_jeffery(s->sys, s->y, s->f); /* g(theta_i, r_i) */
+    for (size_t i = 0; i < s->n; i++) {
+        double *p = s->y + EF_NSTATE * i;
+        ef_flow_sample fs;
+        ef_flow_eval(ef_system_flow(s->sys), p[0], p[1], &fs);
+        double vx = kap > 0 ? m->gamma * fs.u[0] / kap : 0, vy = kap > 0 ? m->gamma * fs.u[1] / kap : 0;
+        p[2] = vx + (p[2] - vx) * e;
+        p[3] = vy + (p[3] - vy) * e;
+        if (m->A > 0) {
+            p[2] += sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+            p[3] += sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+        }
+        if (jeffery) continue;
+        double om = kr > 0 ? m->gammabar * s->f[i] / kr : 0;
+        p[5] = om + (p[5] - om) * er;
+        if (m->B > 0) p[5] += sB * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+    }
+}
+
+static void baoab_step(stoch *s)
+{
+    const double hh = 0.5 * s->h;
+    if (!s->acc_ok) {
+        ef_system_forces(s->sys, s->y, s->acc);
+        s->force_evals++;
+    }
+    baoab_kick(s, hh);
+    baoab_drift(s, hh);
+    baoab_ou(s);
+    baoab_drift(s, hh);
+    ef_system_forces(s->sys, s->y, s->acc); /* reused by the next step's first kick */
+    s->force_evals++;
+    s->acc_ok = 1;
+    baoab_kick(s, hh);
+}
+
+static int one_step(stoch *s, ef_err *err)
+{
+    double tnext = s->t0 + (double)(s->nstep + 1) * s->h;
+    int rc = 0;
+    switch (s->kind) {
+    case S_LIE:
+        rc = drift_step(s, tnext, err);
+        ou_step(s, s->h);
+        break;
+    case S_STRANG:
+        ou_step(s, 0.5 * s->h);
+        rc = drift_step(s, tnext, err);
+        ou_step(s, 0.5 * s->h);
+        break;
+    case S_BAOAB: baoab_step(s); break;
+    case S_EM: em_step(s); break;
+    }
+    s->nstep++;
+    s->t = tnext;
+    return rc;
+}
+
+static int st_advance(void *p, double tout, double *y, ef_err *err)
+{
+    stoch *s = p;
+    double nsteps = (tout - s->t) / s->h;
+    long n = (long)nearbyint(nsteps);
+    if (n < 0 || fabs(nsteps - (double)n) > 1e-6)
+        return ef_err_set(err, EF_EINPUT,
+                          "time %g is not a whole number of steps h = %g from t = %g", tout,
+                          s->h, s->t);
+    for (long k = 0; k < n; k++) {
+        int rc = one_step(s, err);
+        if (rc) return rc;
+    }
+    s->t = tout; /* exactly, whatever the rounding of t0 + n h */
+    memcpy(y, s->y, EF_NSTATE * s->n * sizeof *y);
+    return 0;
+}
+
+static void st_free(void *p)
+{
+    stoch *s = p;
+    if (!s) return;
+    if (s->erk) ERKStepFree(&s->erk);
+    ef_sun_fini(&s->sun);
+    if (s->rng)
+        for (size_t i = 0; i < s->n; i++) gsl_rng_free(s->rng[i]);
+    free(s->rng);
+    free(s->y);
+    free(s->f);
+    free(s->acc);
+    free(s);
+}
+
+static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, double t0,
+                       const double *y0, ef_err *err)
+{
+    if (!(def->step > 0)) {
+        ef_err_set(err, EF_EINPUT, "stochastic solver kinds need [solver] step > 0");
+        return NULL;
+    }
+    stoch *s = calloc(1, sizeof *s);
+    if (!s) goto nomem;
+    s->kind = kind, s->sys = sys, s->m = ef_system_model(sys), s->n = s->m->n;
+    s->h = def->step, s->t = s->t0 = t0;
+    size_t len = EF_NSTATE * s->n;
+    s->y = malloc(len * sizeof *s->y);
+    s->f = malloc((len > s->n ? len : s->n) * sizeof *s->f);
+    s->acc = malloc(3 * s->n * sizeof *s->acc);
+    s->rng = calloc(s->n, sizeof *s->rng);
+    if (!s->y || !s->f || !s->acc || !s->rng) goto nomem;
+    memcpy(s->y, y0, len * sizeof *s->y);
+    for (size_t i = 0; i < s->n; i++)
+        if (!(s->rng[i] = ef_rng_stream(def->seed, (uint32_t)i))) goto nomem;
+    if (kind == S_LIE || kind == S_STRANG) {
+        int q, pe;
+        if (!ef_erk_table_info(def->table, &q, &pe, NULL)) {
+            ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", def->table ? def->table : "");
+            st_free(s);
+            return NULL;
+        }
+        if (ef_sun_init(&s->sun, sys, y0, err) != 0) {
+            st_free(s);
+            return NULL;
+        }
+        s->sun.flags = 0; /* D leaves the OU damping to O */
+        s->erk = ERKStepCreate(ef_sun_rhs, t0, s->sun.y, s->sun.ctx);
+        ARKodeButcherTable B = ARKodeButcherTable_LoadERKByName(def->table);
+        int flag = s->erk && B ? 0 : -1;
+        if (B) ef_erk_fix_table(B);
+        if (!flag) {
+            flag |= ERKStepSetErrHandlerFn(s->erk, ef_sun_errhandler, &s->sun);
+            flag |= ERKStepSetUserData(s->erk, &s->sun);
+            flag |= ERKStepSetTable(s->erk, B);
+            flag |= ERKStepSetFixedStep(s->erk, s->h);
+            flag |= ERKStepSetMaxNumSteps(s->erk, 100);
+        }
+        ARKodeButcherTable_Free(B);
+        if (flag) {
+            ef_err_set(err, EF_ESOLVER, "ERKStep set-up for the splitting failed: %s", s->sun.last_msg);
+            st_free(s);
+            return NULL;
+        }
+    }
+    return s;
+nomem:
+    st_free(s);
+    ef_err_set(err, EF_ENOMEM, "out of memory");
+    return NULL;
+}
+
+static void *lie_create(const ef_solver_def *d, ef_system *sys, double t0, const double *y0, ef_err *e)
+{
+    return st_create(S_LIE, d, sys, t0, y0, e);
+}
+static void *strang_create(const ef_solver_def *d, ef_system *sys, double t0, const double *y0, ef_err *e)
+{
+    return st_create(S_STRANG, d, sys, t0, y0, e);
+}
+static void *baoab_create(const ef_solver_def *d, ef_system *sys, double t0, const double *y0, ef_err *e)
+{
+    return st_create(S_BAOAB, d, sys, t0, y0, e);
+}
+static void *em_create(const ef_solver_def *d, ef_system *sys, double t0, const double *y0, ef_err *e)
+{
+    return st_create(S_EM, d, sys, t0, y0, e);
+}
+
+static void st_stats(const void *p, ef_solver_stats *st)
+{
+    const stoch *s = p;
+    st->steps = st->attempts = s->nstep;
+    st->rhs_evals = s->rhs_evals + s->force_evals;
+    if (s->erk) {
+        long nfe;
+        ERKStepGetNumRhsEvals(s->erk, &nfe);
+        st->rhs_evals += nfe;
+    }
+}
+
+const ef_solver_ops ef_solver_lie = { "lie", 1, 1, lie_create, st_advance, NULL, st_stats, st_free };
+const ef_solver_ops ef_solver_strang = { "strang", 1, 1, strang_create, st_advance, NULL, st_stats, st_free };
+const ef_solver_ops ef_solver_baoab = { "baoab", 1, 1, baoab_create, st_advance, NULL, st_stats, st_free };
+const ef_solver_ops ef_solver_em = { "em", 1, 1, em_create, st_advance, NULL, st_stats, st_free };

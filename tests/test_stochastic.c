@@ -1,0 +1,233 @@
+/* Stochastic kinds: Ornstein-Uhlenbeck moments against the exact formulas
+ * (10,000 free particles, within 4 standard errors), zero noise reproduces
+ * the deterministic counterparts, and the same seed gives the same path. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+#include <gsl/gsl_statistics_double.h>
+
+#include "ef_domain.h"
+#include "ef_flow.h"
+#include "ef_solver.h"
+#include "ef_system.h"
+
+typedef struct run {
+    ef_flow *flow;
+    ef_domain *dom;
+    ef_system *sys;
+    ef_solver *sol;
+    double *y;
+} run;
+
+static void run_open(run *r, const ef_flow_def *fd, const char *dom, const double *box,
+                     const ef_model *m, const ef_solver_def *sd, const double *y0)
+{
+    ef_err err = { 0 };
+    r->flow = ef_flow_create(fd, &err);
+    r->dom = box ? ef_domain_create(dom, box[0], box[1], box[2], box[3], &err)
+                 : ef_domain_create(dom, 0, 0, 0, 0, &err);
+    r->sys = ef_system_create(m, r->flow, r->dom, &err);
+    r->y = malloc(EF_NSTATE * m->n * sizeof *r->y);
+    memcpy(r->y, y0, EF_NSTATE * m->n * sizeof *r->y);
+    r->sol = ef_solver_create(sd, r->sys, 0.0, y0, &err);
+    if (!r->sol) print_error("%s\n", err.msg);
+    assert_non_null(r->sol);
+}
+
+static void run_close(run *r)
+{
+    ef_solver_free(r->sol);
+    ef_system_free(r->sys);
+    ef_domain_free(r->dom);
+    ef_flow_free(r->flow);
+    free(r->y);
+}
+
+/* |got - want| <= 4 standard errors */
+static void near(const char *what, double t, double got, double want, double se)
+{
+    if (fabs(got - want) > 4 * se) {
+        print_error("%s at t = %g: %.6g, exact %.6g, 4 se = %.3g\n", what, t, got, want, 4 * se);
+        fail();
+    }
+}
+
+static void ou_moments_for(const char *kind)
+{
+    enum { N = 10000 };
+    const double gamma = 0.83, A = 0.9, gbar = 1.1, B = 0.7, ux = 1.7, h = 0.005;
+    ef_flow_def fd = { .kind = "uniform", .ux = ux, .uy = -0.45 };
+    ef_model m = { .n = N, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = gamma,
+                   .gammabar = gbar, .A = A, .B = B, .eps0 = 0, .wall_factor = 10 };
+    ef_solver_def sd = { kind, "ARKODE_DORMAND_PRINCE_7_4_5", 1e-6, 1e-9, h, 0, 0, 20261214 };
+    double *y0 = malloc(EF_NSTATE * N * sizeof *y0);
+    const double v0 = 0.3, om0 = 0.5, th0 = 0.3;
+    for (int i = 0; i < N; i++) {
+        double *p = y0 + EF_NSTATE * i;
+        p[0] = 5.0 * (i % 100), p[1] = 5.0 * (i / 100), p[2] = v0, p[3] = -0.2, p[4] = th0, p[5] = om0;
+    }
+    run r;
+    run_open(&r, &fd, "none", NULL, &m, &sd, y0);
+    double *x = malloc(N * sizeof *x), *v = malloc(N * sizeof *v);
+    double *th = malloc(N * sizeof *th), *om = malloc(N * sizeof *om);
+    const double kap = gamma + 0.5 * A * A, kr = gbar + 0.5 * B * B, vinf = gamma * ux / kap;
+    const double times[2] = { 0.5, 1.5 };
+    for (int k = 0; k < 2; k++) {
+        double t = times[k];
+        ef_err err = { 0 };
+        assert_int_equal(ef_solver_advance(r.sol, t, r.y, &err), 0);
+        for (int i = 0; i < N; i++) {
+            x[i] = r.y[EF_NSTATE * i] - y0[EF_NSTATE * i];
+            v[i] = r.y[EF_NSTATE * i + 2];
+            th[i] = r.y[EF_NSTATE * i + 4];
+            om[i] = r.y[EF_NSTATE * i + 5];
+        }
+        /* translation: OU towards vinf at rate kap (MODEL.md) */
+        double e = exp(-kap * t), mv = vinf + (v0 - vinf) * e;
+        double vv = A * A * (1 - e * e) / (2 * kap);
+        double mx = vinf * t + (v0 - vinf) * (1 - e) / kap;
+        double vx = A * A / (kap * kap) * (t - 2 * (1 - e) / kap + (1 - e * e) / (2 * kap));
+        double cxv = A * A / (2 * kap * kap) * (1 - e) * (1 - e);
+        /* rotation: g = 0 in a uniform flow, OU towards 0 at rate kr */
+        double er = exp(-kr * t), mo = om0 * er, vo = B * B * (1 - er * er) / (2 * kr);
+        double mt = th0 + om0 * (1 - er) / kr;
+        double vt = B * B / (kr * kr) * (t - 2 * (1 - er) / kr + (1 - er * er) / (2 * kr));
+        double cto = B * B / (2 * kr * kr) * (1 - er) * (1 - er);
+        double sv = gsl_stats_mean(v, 1, N), sx = gsl_stats_mean(x, 1, N);
+        near("mean v", t, sv, mv, sqrt(vv / N));
+        near("var v", t, gsl_stats_variance(v, 1, N), vv, vv * sqrt(2.0 / N));
+        near("mean x", t, sx, mx, sqrt(vx / N));
+        near("var x", t, gsl_stats_variance(x, 1, N), vx, vx * sqrt(2.0 / N));
+        near("cov x v", t, gsl_stats_covariance(x, 1, v, 1, N), cxv, sqrt((vx * vv + cxv * cxv) / N));
+        near("mean omega", t, gsl_stats_mean(om, 1, N), mo, sqrt(vo / N));
+        near("var omega", t, gsl_stats_variance(om, 1, N), vo, vo * sqrt(2.0 / N));
+        near("mean theta", t, gsl_stats_mean(th, 1, N), mt, sqrt(vt / N));
+        near("var theta", t, gsl_stats_variance(th, 1, N), vt, vt * sqrt(2.0 / N));
+        near("cov theta omega", t, gsl_stats_covariance(th, 1, om, 1, N), cto,
+             sqrt((vt * vo + cto * cto) / N));
+    }
+    /* stationary variance A^2 / (2 gamma + A^2), reached after many 1/kap */
+    ef_err err = { 0 };
+    assert_int_equal(ef_solver_advance(r.sol, 6.0, r.y, &err), 0);
+    for (int i = 0; i < N; i++) v[i] = r.y[EF_NSTATE * i + 2];
+    double vs = A * A / (2 * gamma + A * A);
+    near("stationary var v", 6.0, gsl_stats_variance(v, 1, N), vs, vs * sqrt(2.0 / N));
+    free(x), free(v), free(th), free(om), free(y0);
+    run_close(&r);
+}
+
+static void lie_ou_moments_match_exact_within_4_standard_errors(void **state)
+{
+    (void)state;
+    ou_moments_for("lie");
+}
+static void strang_ou_moments_match_exact_within_4_standard_errors(void **state)
+{
+    (void)state;
+    ou_moments_for("strang");
+}
+static void baoab_ou_moments_match_exact_within_4_standard_errors(void **state)
+{
+    (void)state;
+    ou_moments_for("baoab");
+}
+static void em_ou_moments_match_exact_within_4_standard_errors(void **state)
+{
+    (void)state;
+    ou_moments_for("em");
+}
+
+/* Six interacting particles in a walled box under shear. */
+static const double BOX[4] = { 0.0, 3.1, 0.0, 2.3 };
+static const double Y6[6][6] = {
+    { 0.6, 0.8, 0.4, 0.1, 0.2, 0.4 },  { 1.1, 0.85, -0.3, 0.0, 1.7, -0.2 },
+    { 1.5, 0.35, 0.0, 0.3, 2.6, 0.1 }, { 2.2, 1.35, -0.1, -0.3, -0.9, 0.0 },
+    { 0.35, 1.6, 0.2, -0.1, 0.5, 0.8 }, { 2.6, 0.5, -0.2, 0.2, 1.0, -0.3 },
+};
+
+static void final_state(const char *kind, double A, double B, unsigned long long seed, double *out)
+{
+    ef_flow_def fd = { .kind = "shear", .rate = 1.3 };
+    ef_model m = { .n = 6, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = 0.115,
+                   .gammabar = 0.36, .A = A, .B = B, .eps0 = 10, .wall_factor = 10 };
+    ef_solver_def sd = { kind, "ARKODE_DORMAND_PRINCE_7_4_5", 1e-6, 1e-9, 0.004, 0, 0, seed };
+    run r;
+    run_open(&r, &fd, "box", BOX, &m, &sd, &Y6[0][0]);
+    ef_err err = { 0 };
+    assert_int_equal(ef_solver_advance(r.sol, 2.0, r.y, &err), 0);
+    memcpy(out, r.y, 36 * sizeof *out);
+    run_close(&r);
+}
+
+static double maxdiff(const double *a, const double *b)
+{
+    double d = 0;
+    for (int k = 0; k < 36; k++) d = fmax(d, fabs(a[k] - b[k]));
+    return d;
+}
+
+static void zero_noise_splittings_reproduce_erk_at_the_same_step(void **state)
+{
+    (void)state;
+    double e[36], l[36], s[36];
+    final_state("erk", 0, 0, 1, e);
+    final_state("lie", 0, 0, 1, l);
+    final_state("strang", 0, 0, 1, s);
+    assert_true(maxdiff(e, l) < 1e-10);
+    assert_true(maxdiff(e, s) < 1e-10);
+}
+
+static void zero_noise_em_is_forward_euler(void **state)
+{
+    (void)state;
+    double em[36], y[36], f[36];
+    final_state("em", 0, 0, 1, em);
+    ef_flow_def fd = { .kind = "shear", .rate = 1.3 };
+    ef_model m = { .n = 6, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = 0.115,
+                   .gammabar = 0.36, .eps0 = 10, .wall_factor = 10 };
+    ef_err err = { 0 };
+    ef_flow *fl = ef_flow_create(&fd, &err);
+    ef_domain *dom = ef_domain_create("box", BOX[0], BOX[1], BOX[2], BOX[3], &err);
+    ef_system *sys = ef_system_create(&m, fl, dom, &err);
+    memcpy(y, Y6, sizeof y);
+    for (int k = 0; k < 500; k++) {
+        ef_system_drift(sys, y, f, EF_DRIFT_OU_DAMPING);
+        for (int c = 0; c < 36; c++) y[c] += 0.004 * f[c];
+    }
+    assert_true(maxdiff(em, y) < 1e-12);
+    ef_system_free(sys), ef_domain_free(dom), ef_flow_free(fl);
+}
+
+static void same_seed_same_path_other_seed_differs(void **state)
+{
+    (void)state;
+    const char *kinds[4] = { "lie", "strang", "baoab", "em" };
+    for (int k = 0; k < 4; k++) {
+        double a[36], b[36], c[36];
+        final_state(kinds[k], 0.2, 0.5, 99, a);
+        final_state(kinds[k], 0.2, 0.5, 99, b);
+        final_state(kinds[k], 0.2, 0.5, 100, c);
+        assert_memory_equal(a, b, sizeof a);
+        assert_true(maxdiff(a, c) > 1e-6);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(lie_ou_moments_match_exact_within_4_standard_errors),
+        cmocka_unit_test(strang_ou_moments_match_exact_within_4_standard_errors),
+        cmocka_unit_test(baoab_ou_moments_match_exact_within_4_standard_errors),
+        cmocka_unit_test(em_ou_moments_match_exact_within_4_standard_errors),
+        cmocka_unit_test(zero_noise_splittings_reproduce_erk_at_the_same_step),
+        cmocka_unit_test(zero_noise_em_is_forward_euler),
+        cmocka_unit_test(same_seed_same_path_other_seed_differs),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
