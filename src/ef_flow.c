@@ -87,12 +87,13 @@ static const ef_flow_kind_ops poiseuille_ops = { "poiseuille", analytic_create, 
 
 static const ef_flow_kind_ops *const kinds[] = {
     &uniform_ops, &shear_ops, &extension_ops, &rotation_ops, &poiseuille_ops,
+    &ef_flow_grid_ops,
 };
 enum { NKINDS = sizeof kinds / sizeof kinds[0] };
 
 const char *ef_flow_kind_names(void)
 {
-    return "uniform|shear|extension|rotation|poiseuille";
+    return "uniform|shear|extension|rotation|poiseuille|grid";
 }
 
 ef_flow *ef_flow_create(const ef_flow_def *def, ef_err *err)
