@@ -18,6 +18,16 @@
 #include "ef_err.h"
 #include "ef_system.h"
 
+/* A source of Brownian increments for the stochastic kinds: the increment
+ * of particle i, component c (0, 1: translation x, y; 2: rotation) over
+ * [t, t + tau].  NULL in ef_solver_def: each particle's own seeded stream,
+ * sqrt(tau) xi.  A study passes one path at several step sizes through it,
+ * so that the coarse increments are sums of the fine ones. */
+typedef struct ef_noise {
+    double (*dW)(void *ctx, size_t i, int c, double t, double tau);
+    void *ctx;
+} ef_noise;
+
 typedef struct ef_solver_def {
     const char *kind;
     const char *table; /* ERK: ARKODE table name */
@@ -26,6 +36,7 @@ typedef struct ef_solver_def {
     double max_step;   /* adaptive step bound (s); 0 = none */
     long max_steps;    /* per advance; 0 = default */
     unsigned long long seed; /* stochastic kinds */
+    const ef_noise *noise;   /* stochastic kinds: NULL = seeded streams */
 } ef_solver_def;
 
 typedef struct ef_solver_stats {

@@ -48,8 +48,24 @@ typedef struct stoch {
     double *y, *f, *acc; /* state, drift scratch, baoab forces (3 N) */
     int acc_ok;    /* baoab: acc holds the forces at the current y */
     gsl_rng **rng;
+    ef_noise noise;
     long rhs_evals, force_evals;
 } stoch;
+
+/* The default noise: particle i's own stream. */
+static double stream_dW(void *ctx, size_t i, int c, double t, double tau)
+{
+    stoch *s = ctx;
+    (void)c, (void)t;
+    return sqrt(tau) * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+}
+
+/* A standard normal for particle i, component c, over [t, t + tau],
+ * drawn as dW / sqrt(tau). */
+static double xi(stoch *s, size_t i, int c, double t, double tau)
+{
+    return s->noise.dW(s->noise.ctx, i, c, t, tau) / sqrt(tau);
+}
 
 /* sqrt((1 - e^{-2kh})/(2k)), the OU noise scale; -> sqrt(h) as k -> 0 */
 static double ou_scale(double k, double h)
@@ -57,8 +73,8 @@ static double ou_scale(double k, double h)
     return k > 0 ? sqrt(-expm1(-2.0 * k * h) / (2.0 * k)) : sqrt(h);
 }
 
-/* O(tau): the exact OU step of every v and omega. */
-static void ou_step(stoch *s, double tau)
+/* O(tau) from time t: the exact OU step of every v and omega. */
+static void ou_step(stoch *s, double t, double tau)
 {
     const double kA = 0.5 * s->m->A * s->m->A, kB = 0.5 * s->m->B * s->m->B;
     const double eA = exp(-kA * tau), eB = exp(-kB * tau);
@@ -66,10 +82,10 @@ static void ou_step(stoch *s, double tau)
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
         if (s->m->A > 0) {
-            p[2] = p[2] * eA + sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
-            p[3] = p[3] * eA + sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+            p[2] = p[2] * eA + sA * xi(s, i, 0, t, tau);
+            p[3] = p[3] * eA + sA * xi(s, i, 1, t, tau);
         }
-        if (s->m->B > 0) p[5] = p[5] * eB + sB * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+        if (s->m->B > 0) p[5] = p[5] * eB + sB * xi(s, i, 2, t, tau);
     }
 }
 
@@ -93,15 +109,14 @@ static void em_step(stoch *s)
     const ef_model *m = s->m;
     ef_system_drift(s->sys, s->y, s->f, EF_DRIFT_OU_DAMPING);
     s->rhs_evals++;
-    const double sq = sqrt(s->h);
     for (size_t k = 0; k < EF_NSTATE * s->n; k++) s->y[k] += s->h * s->f[k];
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
         if (m->A > 0) {
-            p[2] += m->A * sq * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
-            p[3] += m->A * sq * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+            p[2] += m->A * s->noise.dW(s->noise.ctx, i, 0, s->t, s->h);
+            p[3] += m->A * s->noise.dW(s->noise.ctx, i, 1, s->t, s->h);
         }
-        if (m->B > 0) p[5] += m->B * sq * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+        if (m->B > 0) p[5] += m->B * s->noise.dW(s->noise.ctx, i, 2, s->t, s->h);
     }
 }
 
@@ -146,13 +161,13 @@ static void baoab_ou(stoch *s)
         p[2] = vx + (p[2] - vx) * e;
         p[3] = vy + (p[3] - vy) * e;
         if (m->A > 0) {
-            p[2] += sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
-            p[3] += sA * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+            p[2] += sA * xi(s, i, 0, s->t, s->h);
+            p[3] += sA * xi(s, i, 1, s->t, s->h);
         }
         if (jeffery) continue;
         double om = kr > 0 ? m->gammabar * s->f[i] / kr : 0;
         p[5] = om + (p[5] - om) * er;
-        if (m->B > 0) p[5] += sB * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
+        if (m->B > 0) p[5] += sB * xi(s, i, 2, s->t, s->h);
     }
 }
 
@@ -180,12 +195,12 @@ static int one_step(stoch *s, ef_err *err)
     switch (s->kind) {
     case S_LIE:
         rc = drift_step(s, tnext, err);
-        ou_step(s, s->h);
+        ou_step(s, s->t, s->h);
         break;
     case S_STRANG:
-        ou_step(s, 0.5 * s->h);
+        ou_step(s, s->t, 0.5 * s->h);
         rc = drift_step(s, tnext, err);
-        ou_step(s, 0.5 * s->h);
+        ou_step(s, s->t + 0.5 * s->h, 0.5 * s->h);
         break;
     case S_BAOAB: baoab_step(s); break;
     case S_EM: em_step(s); break;
@@ -248,6 +263,7 @@ static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, do
     memcpy(s->y, y0, len * sizeof *s->y);
     for (size_t i = 0; i < s->n; i++)
         if (!(s->rng[i] = ef_rng_stream(def->seed, (uint32_t)i))) goto nomem;
+    s->noise = def->noise ? *def->noise : (ef_noise){ stream_dW, s };
     if (kind == S_LIE || kind == S_STRANG) {
         int q, pe;
         if (!ef_erk_table_info(def->table, &q, &pe, NULL)) {

@@ -105,7 +105,8 @@ static ef_model one_particle(double gamma, double gammabar, ef_rotation rot)
 
 static ef_solver_def erk_adaptive(double rtol)
 {
-    ef_solver_def d = { "erk", "ARKODE_DORMAND_PRINCE_7_4_5", rtol, rtol * 1e-3, 0, 0, 0, 0 };
+    ef_solver_def d = { .kind = "erk", .table = "ARKODE_DORMAND_PRINCE_7_4_5", .rtol = rtol,
+                         .atol = rtol * 1e-3 };
     return d;
 }
 
@@ -390,7 +391,7 @@ static int ladder_order(const char *table, double unit, error_fn f, double lo, d
                                   96, 128, 160, 192, 256, 320, 384, 512, 640, 768, 1024 };
     c->n = 0;
     for (size_t k = 0; k < sizeof ladder / sizeof ladder[0]; k++) {
-        ef_solver_def sd = { "erk", table, 1e-6, 1e-9, unit / ladder[k], 0, 0, 0 };
+        ef_solver_def sd = { .kind = "erk", .table = table, .step = unit / ladder[k] };
         double e;
         int rc = f(&sd, &e, err);
         if (rc) return rc;
@@ -430,7 +431,7 @@ int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err)
     c->n = 8;
     for (int k = 0; k < c->n; k++) {
         double tol = 1e-3 / pow(10.0, k);
-        ef_solver_def sd = { kind, "", tol, tol * 1e-2, 0, 0, 0, 0 };
+        ef_solver_def sd = { .kind = kind, .rtol = tol, .atol = tol * 1e-2 };
         c->h[k] = tol;
         int rc = exact_problem_error(&sd, &c->err[k], err);
         if (rc) return rc;

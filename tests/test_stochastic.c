@@ -65,7 +65,8 @@ static void ou_moments_for(const char *kind)
     ef_flow_def fd = { .kind = "uniform", .ux = ux, .uy = -0.45 };
     ef_model m = { .n = N, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = gamma,
                    .gammabar = gbar, .A = A, .B = B, .eps0 = 0, .wall_factor = 10 };
-    ef_solver_def sd = { kind, "ARKODE_DORMAND_PRINCE_7_4_5", 1e-6, 1e-9, h, 0, 0, 20261214 };
+    ef_solver_def sd = { .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5", .step = h,
+                          .seed = 20261214 };
     double *y0 = malloc(EF_NSTATE * N * sizeof *y0);
     const double v0 = 0.3, om0 = 0.5, th0 = 0.3;
     for (int i = 0; i < N; i++) {
@@ -156,7 +157,8 @@ static void final_state(const char *kind, double A, double B, unsigned long long
     ef_flow_def fd = { .kind = "shear", .rate = 1.3 };
     ef_model m = { .n = 6, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = 0.115,
                    .gammabar = 0.36, .A = A, .B = B, .eps0 = 10, .wall_factor = 10 };
-    ef_solver_def sd = { kind, "ARKODE_DORMAND_PRINCE_7_4_5", 1e-6, 1e-9, 0.004, 0, 0, seed };
+    ef_solver_def sd = { .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5", .step = 0.004,
+                          .seed = seed };
     run r;
     run_open(&r, &fd, "box", BOX, &m, &sd, &Y6[0][0]);
     ef_err err = { 0 };
