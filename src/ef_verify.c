@@ -698,6 +698,47 @@ static int study_perrin(FILE *fp, int *failed, ef_err *err)
     return verdict(fp, ok, failed);
 }
 
+static const char *const sde_kinds[] = { "lie", "strang", "baoab", "em" };
+
+static int study_strong(FILE *fp, int *failed, ef_err *err)
+{
+    fprintf(fp, "strong: 256 free particles in shear G = 1.3 (A = 0.4, B = 0.7), T = 2 s, one Brownian\n"
+                "  path per particle shared by all steps; rms state error against each kind's own\n"
+                "  run at h = T/2048 (additive noise: order 1 expected)\n");
+    int ok = 1;
+    for (int k = 0; k < 4; k++) {
+        ef_conv c;
+        int rc = ef_verify_strong(sde_kinds[k], &c, err);
+        if (rc) return rc;
+        fprintf(fp, "  %s:\n", sde_kinds[k]);
+        print_conv(fp, "step (s)", &c);
+        ok &= fabs(c.slope - 1.0) < 0.2;
+    }
+    return verdict(fp, ok, failed);
+}
+
+static int study_weak(FILE *fp, int *failed, ef_err *err)
+{
+    fprintf(fp, "weak: E[vx^2] + E[x^2]/T^2 at T = 2 s, uniform flow (exact OU moments), 8000 paths;\n"
+                "  bias = coupled mean of f(X_h) - f(X_ref) on shared paths, +- its standard error;\n"
+                "  order = slope of log |bias| weighted by precision, +- its statistical error\n");
+    const double want[4] = { 1, 2, 2, 1 }, tol[4] = { 0.25, 0.3, 0.5, 0.25 };
+    int ok = 1;
+    for (int k = 0; k < 4; k++) {
+        ef_weak w;
+        int rc = ef_verify_weak(sde_kinds[k], 8000, &w, err);
+        if (rc) return rc;
+        fprintf(fp, "  %s: fine run E f = %.5f +- %.5f, exact %.5f\n", sde_kinds[k], w.ref, w.ref_se,
+                w.exact);
+        fprintf(fp, "    %12s  %12s  %10s\n", "step (s)", "bias", "s.e.");
+        for (int j = 0; j < w.c.n; j++)
+            fprintf(fp, "    %12.5g  %12.4e  %10.2e\n", w.c.h[j], w.bias[j], w.bias_se[j]);
+        fprintf(fp, "    weak order %.3f +- %.3f\n", w.c.slope, w.c.slope_se);
+        ok &= fabs(w.c.slope - want[k]) < tol[k] && fabs(w.ref - w.exact) < 4 * w.ref_se;
+    }
+    return verdict(fp, ok, failed);
+}
+
 typedef struct study {
     const char *name, *doc;
     int (*run)(FILE *fp, int *failed, ef_err *err);
@@ -714,6 +755,8 @@ static const study studies[] = {
     { "conservation", "energy drift at the integrator's order; momentum, angular momentum",
       study_conservation },
     { "perrin", "Perrin friction sphere limits and the paper's table", study_perrin },
+    { "strong", "strong order of lie, strang, baoab, em on a shared Brownian path", study_strong },
+    { "weak", "weak order of lie, strang, baoab, em against exact OU moments", study_weak },
 };
 enum { NSTUDIES = sizeof studies / sizeof studies[0] };
 

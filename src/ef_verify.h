@@ -5,6 +5,7 @@
 #ifndef EF_VERIFY_H
 #define EF_VERIFY_H
 
+#include <stddef.h>
 #include <stdio.h>
 
 #include "ef_err.h"
@@ -60,6 +61,24 @@ int ef_verify_momentum(double *dp_rel, double *dL_rel, double *dE_rel, ef_err *e
 /* 7. Perrin sphere limits: relative distance of the four coefficients
  * from 6 pi eta L, 8 pi eta L^3 at D = L (1 - delta[k]). */
 void ef_verify_perrin(const double *delta, int n, double (*rel)[4]);
+
+/* 8. Stochastic kinds on one Brownian path per particle shared by all
+ * step sizes.  Strong: root-mean-square state error at T = 2 s against the
+ * kind's own run at step T/2048, for steps T/16 .. T/256 (free particles in
+ * shear, A = 0.4, B = 0.7). */
+int ef_verify_strong(const char *kind, ef_conv *c, ef_err *err);
+
+/* Weak: error of E[vx^2] + E[x^2]/T^2 at T = 2 s in a uniform flow (exact
+ * OU moments), estimated on M paths coupled to the kind's own fine run to
+ * cut the sampling error: steps T/8 .. T/64 against T/2048 for lie and em,
+ * T/2 .. T/16 against T/512 for strang and baoab. */
+typedef struct ef_weak {
+    ef_conv c;                 /* |E f_h - E f| against h, fitted slope */
+    double bias[EF_CONV_MAX];  /* coupled E f_h - E f_ref */
+    double bias_se[EF_CONV_MAX];
+    double ref, ref_se, exact; /* E f_ref (plain mean, its s.e.) and the exact E f */
+} ef_weak;
+int ef_verify_weak(const char *kind, size_t M, ef_weak *w, ef_err *err);
 
 /* The study table, and running one (name) or all (NULL). *failed counts
  * studies whose check failed. */
