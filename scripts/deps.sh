@@ -4,7 +4,7 @@
 # Usage: scripts/deps.sh [build|plot|cfd|all]   (default: build)
 set -eu
 
-build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev"
+build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev time"
 plot="gnuplot-nox"
 cfd="openfoam"
 
