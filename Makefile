@@ -37,7 +37,7 @@ all: build
 
 build: $(BUILD)/ellipflow $(TEST_BIN)
 ifeq ($(BUILD),build)
-	@mkdir -p bin && cp $(BUILD)/ellipflow bin/ellipflow
+	@mkdir -p bin && cp $(BUILD)/ellipflow bin/.ellipflow.tmp && mv -f bin/.ellipflow.tmp bin/ellipflow
 endif
 
 $(BUILD)/%.o: %.c

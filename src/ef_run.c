@@ -8,6 +8,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "ef_observe.h"
 #include "ef_output.h"
 #include "ef_shape.h"
 #include "ef_sim.h"
@@ -53,20 +54,32 @@ static void record(FILE *fp, void *ctx)
     fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\n", nforce, tforce);
 }
 
+static FILE *open_output(void *out, const char *name, ef_err *err)
+{
+    return ef_output_file(out, name, err);
+}
+
 int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
 {
     double t0 = now();
     char outdir[EF_PATH_MAX + 8];
     run_state r = { c, NULL, 0, 0.0 };
     ef_output *out = NULL;
+    ef_observe *obs = NULL;
     int rc = 0;
 
     r.sim = ef_sim_create(c, err);
     if (!r.sim) return err->code;
+    obs = ef_observe_create(ef_sim_system(r.sim), err);
+    if (!obs) {
+        ef_sim_free(r.sim);
+        return err->code;
+    }
     if (opts->outdir) snprintf(outdir, sizeof outdir, "%s", opts->outdir);
     else snprintf(outdir, sizeof outdir, "out/%s", c->name);
     out = ef_output_open(outdir, c->vtk, err);
     if (!out) {
+        ef_observe_free(obs);
         ef_sim_free(r.sim);
         return err->code;
     }
@@ -81,11 +94,12 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     const double *y, *omega;
     while (!rc && (rc = ef_sim_next(r.sim, &t, &y, &omega, err)) == 0) {
         rc = ef_output_frame(out, t, y, omega, n, c->length, c->width, err);
+        ef_observe_frame(obs, y);
         long k = ef_sim_frame_index(r.sim);
         if (tty && (k % 25 == 1 || k == nframes))
             fprintf(stderr, "\r%s: t = %.3f s, frame %ld of %ld", c->name, t, k, nframes);
     }
-    if (rc == 1) rc = 0; /* every frame given */
+    if (rc == 1) rc = ef_observe_write(obs, open_output, out, err); /* every frame given */
     if (tty) fputc('\n', stderr);
 
     r.wall_s = now() - t0;
@@ -93,6 +107,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     int crc = ef_output_close(out, rc == 0, rc ? err->msg : NULL, record, &r, &cerr);
     if (rc) ef_err_prefix(err, "run failed, frames so far in %s/frames.partial.csv", outdir);
     else if (crc) rc = ef_err_set(err, cerr.code, "%s", cerr.msg);
+    ef_observe_free(obs);
     ef_sim_free(r.sim);
     return rc;
 }

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ef_analyze.h"
 #include "ef_case.h"
 #include "ef_err.h"
 #include "ef_params.h"
@@ -21,6 +22,7 @@ static void usage(FILE *fp)
             "usage:\n"
             "  ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n"
             "  ellipflow params CASE.ini [--set section.key=value]...\n"
+            "  ellipflow analyze DIR [--reference FILE]   (observables from DIR/frames.csv)\n"
             "  ellipflow verify [NAME]      (NAME: one of the studies; none runs them all)\n"
             "  ellipflow COMMAND --help     (run --help lists every case key)\n"
             "  ellipflow --version\n",
@@ -116,6 +118,31 @@ static int cmd_params(int argc, char **argv)
     return rc ? fail(&err) : 0;
 }
 
+static int cmd_analyze(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow analyze DIR [--reference FILE]\n\n"
+               "Recomputes the observables (histogram.csv, residence.csv, regions.csv,\n"
+               "observables.ini) from DIR/frames.csv and DIR/run.ini; with a reference histogram\n"
+               "or angle list, prints the relative L1 error e and e_sigma.\n");
+        return 0;
+    }
+    const char *dir = NULL, *ref = NULL;
+    ef_err err = { 0 };
+    for (int i = 2; i < argc; i++) {
+        if (!strcmp(argv[i], "--reference") && i + 1 < argc) ref = argv[++i];
+        else if (argv[i][0] == '-' || dir) {
+            ef_err_set(&err, EF_EINPUT, "unexpected argument '%s' (see 'ellipflow analyze --help')", argv[i]);
+            return fail(&err);
+        } else dir = argv[i];
+    }
+    if (!dir) {
+        ef_err_set(&err, EF_EINPUT, "'analyze' needs a run directory");
+        return fail(&err);
+    }
+    return ef_analyze(dir, ref, stdout, &err) ? fail(&err) : 0;
+}
+
 static int cmd_verify(int argc, char **argv)
 {
     if (has_help(argc, argv) || argc > 3) {
@@ -148,6 +175,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "run")) return cmd_run(argc, argv);
     if (!strcmp(cmd, "params")) return cmd_params(argc, argv);
     if (!strcmp(cmd, "verify")) return cmd_verify(argc, argv);
+    if (!strcmp(cmd, "analyze")) return cmd_analyze(argc, argv);
     fprintf(stderr, "ellipflow: unknown command '%s'\n", cmd);
     usage(stderr);
     return EXIT_INPUT;

@@ -1,0 +1,156 @@
+/* ef_analyze — see ef_analyze.h.  frames.csv is read row by row; a frame
+ * is complete when the time changes.  Outputs are written as NAME.part and
+ * renamed once all are complete. */
+#include "ef_analyze.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ef_case.h"
+#include "ef_domain.h"
+#include "ef_flow.h"
+#include "ef_observe.h"
+#include "ef_reference.h"
+#include "ef_system.h"
+
+enum { MAXOUT = 8 };
+
+typedef struct writer {
+    const char *dir;
+    int n;
+    char name[MAXOUT][64];
+    FILE *fp[MAXOUT];
+} writer;
+
+static FILE *open_part(void *ctx, const char *name, ef_err *err)
+{
+    writer *w = ctx;
+    char p[EF_PATH_MAX + 80];
+    snprintf(p, sizeof p, "%s/%s.part", w->dir, name);
+    FILE *fp = w->n < MAXOUT ? fopen(p, "w") : NULL;
+    if (!fp) {
+        ef_err_set(err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
+        return NULL;
+    }
+    snprintf(w->name[w->n], sizeof w->name[0], "%s", name);
+    w->fp[w->n++] = fp;
+    return fp;
+}
+
+static int finish(writer *w, int ok, ef_err *err)
+{
+    int rc = 0;
+    char a[EF_PATH_MAX + 80], b[EF_PATH_MAX + 80];
+    for (int k = 0; k < w->n; k++) {
+        if (fclose(w->fp[k]) != 0) ok = 0;
+        snprintf(a, sizeof a, "%s/%s.part", w->dir, w->name[k]);
+        snprintf(b, sizeof b, "%s/%s", w->dir, w->name[k]);
+        if (ok && rename(a, b) != 0 && !rc) rc = ef_err_set(err, EF_EIO, "%s: cannot rename", a);
+        if (!ok) remove(a);
+    }
+    return rc;
+}
+
+/* Feed frames.csv to the observer. */
+static int read_frames(const char *path, ef_observe *o, double *y, size_t n, ef_err *err)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot open: %s", path, strerror(errno));
+    char buf[1024];
+    long line = 1;
+    int rc = 0;
+    if (!fgets(buf, sizeof buf, fp) || strncmp(buf, "t,id,x,y,vx,vy,theta,omega", 26) != 0) {
+        fclose(fp);
+        return ef_err_set(err, EF_EINPUT, "%s:1: expected the header t,id,x,y,vx,vy,theta,omega", path);
+    }
+    double tcur = NAN;
+    size_t seen = 0;
+    while (fgets(buf, sizeof buf, fp)) {
+        line++;
+        double v[8];
+        char *p = buf, *end;
+        int k;
+        for (k = 0; k < 8; k++) {
+            v[k] = strtod(p, &end);
+            if (end == p || !isfinite(v[k]) || (k < 7 && *end != ',')) break;
+            p = end + 1;
+        }
+        if (k < 8) {
+            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d: expected a finite number", path, line, k + 1);
+            break;
+        }
+        size_t id = (size_t)v[1];
+        if (v[1] < 0 || (double)id != v[1] || id >= n) {
+            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: particle id %g is not in 0..%zu (run.ini count)",
+                            path, line, v[1], n - 1);
+            break;
+        }
+        if (v[0] != tcur) {
+            if (seen && seen != n) {
+                rc = ef_err_set(err, EF_EINPUT, "%s:%ld: the frame at t = %g has %zu rows, expected %zu",
+                                path, line, tcur, seen, n);
+                break;
+            }
+            if (seen) ef_observe_frame(o, y);
+            tcur = v[0], seen = 0;
+        }
+        memcpy(y + EF_NSTATE * id, v + 2, EF_NSTATE * sizeof *y);
+        seen++;
+    }
+    if (!rc && seen == n) ef_observe_frame(o, y);
+    else if (!rc && seen) rc = ef_err_set(err, EF_EINPUT, "%s: the last frame is incomplete", path);
+    fclose(fp);
+    return rc;
+}
+
+int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err)
+{
+    char path[EF_PATH_MAX + 32];
+    ef_case c;
+    if (ef_case_init(&c)) return ef_err_set(err, EF_ENOMEM, "out of memory");
+    snprintf(path, sizeof path, "%s/run.ini", dir);
+    int rc = ef_case_read(&c, path, err);
+    ef_reference ref;
+    if (!rc && reference) rc = ef_reference_read(reference, &ref, err);
+    ef_flow_def fd = { .kind = "uniform" }; /* the flow does not enter the observables */
+    ef_flow *flow = rc ? NULL : ef_flow_create(&fd, err);
+    ef_domain *dom = rc ? NULL : ef_domain_create(c.domain_kind, c.xmin, c.xmax, c.ymin, c.ymax, err);
+    ef_model m = ef_case_model(&c);
+    ef_system *sys = (flow && dom) ? ef_system_create(&m, flow, dom, err) : NULL;
+    ef_observe *o = sys ? ef_observe_create(sys, err) : NULL;
+    double *y = o ? calloc(EF_NSTATE * m.n, sizeof *y) : NULL;
+    if (!rc && !y) rc = err->code ? err->code : EF_ENOMEM;
+    if (!rc) {
+        snprintf(path, sizeof path, "%s/frames.csv", dir);
+        rc = read_frames(path, o, y, m.n, err);
+    }
+    if (!rc) {
+        writer w = { dir, 0, { { 0 } }, { 0 } };
+        rc = ef_observe_write(o, open_part, &w, err);
+        int frc = finish(&w, rc == 0, err);
+        if (!rc) rc = frc;
+    }
+    if (!rc) {
+        double h[EF_NBINS];
+        size_t ns = ef_observe_histogram(o, h);
+        double sigma = ef_observe_sigma(o);
+        fprintf(report, "%s: %ld frames, %zu samples in the detection region, sigma = %.4f rad\n", dir,
+                ef_observe_frames(o), ns, sigma);
+        if (reference) {
+            fprintf(report, "reference %s (%s): e = %.4f", reference, ref.format, ef_hist_error(h, ref.freq));
+            if (!isnan(ref.sigma))
+                fprintf(report, ", sigma_ref = %.4f, e_sigma = %.4f", ref.sigma, ef_sigma_error(sigma, ref.sigma));
+            fputc('\n', report);
+        }
+        fprintf(report, "wrote histogram.csv, residence.csv, regions.csv, observables.ini\n");
+    }
+    free(y);
+    ef_observe_free(o);
+    ef_system_free(sys);
+    ef_domain_free(dom);
+    ef_flow_free(flow);
+    ef_case_fini(&c);
+    return rc;
+}

@@ -1,0 +1,36 @@
+/* ef_reference — a measured orientation distribution to fit against, and
+ * the comparison measures of MODEL.md ("Observables").
+ *
+ * A reference file is a CSV, either
+ *   - a histogram: a header with a `count` or a `frequency` column (and
+ *     optionally bin_lo_deg, bin_hi_deg, checked to be 0, 10, ..., 170),
+ *     then 18 rows, the 10-degree bins of theta mod 180 degrees; or
+ *   - a list of measured angles: the header `angle_deg` or `angle_rad`,
+ *     then one angle a line (any range: taken mod 180 degrees).
+ * A comment line `# sigma = VALUE` (radians) gives the measured standard
+ * deviation of theta mod pi; an angle list implies it. */
+#ifndef EF_REFERENCE_H
+#define EF_REFERENCE_H
+
+#include <stddef.h>
+
+#include "ef_err.h"
+#include "ef_observe.h"
+
+typedef struct ef_reference {
+    double freq[EF_NBINS]; /* relative frequencies, summing to 1 */
+    double sigma;          /* NAN if unknown */
+    size_t samples;        /* angles or counts; 0 if frequencies were given */
+    char format[32];       /* "histogram counts", "histogram frequencies", "angles" */
+} ef_reference;
+
+int ef_reference_read(const char *path, ef_reference *ref, ef_err *err);
+
+/* Relative L1 error e = sum |h_i - r_i| / sum |r_i| of two histograms, each
+ * first normalised to relative frequencies (counts may be given). */
+double ef_hist_error(const double *h, const double *r);
+
+/* e_sigma = |sigma_ref - sigma| / |sigma_ref| */
+double ef_sigma_error(double sigma, double sigma_ref);
+
+#endif
