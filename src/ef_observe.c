@@ -126,7 +126,8 @@ void ef_observe_frame(ef_observe *o, const double *y)
         if (!ef_domain_in_detection(o->dom, p[0], p[1])) continue;
         o->detected += 1;
         double t = mod_pi(p[4]);
-        gsl_histogram_increment(o->hist, t * 180.0 / M_PI);
+        /* bin by ef_angle_bin, the one rule for edges (readers use it too) */
+        gsl_histogram_increment(o->hist, 10.0 * ef_angle_bin(p[4]) + 5.0);
         gsl_rstat_add(t, o->theta);
         double speed = hypot(p[2], p[3]), c2 = cos(2.0 * p[4]);
         add_region(o, R_ALL, speed, t, c2);

@@ -1,0 +1,159 @@
+/* Observables on hand-made samples: bins at their edges, negative angles,
+ * angles above 2 pi; the relative L1 error and e_sigma; the reference
+ * readers, each format and bad files. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "ef_domain.h"
+#include "ef_flow.h"
+#include "ef_observe.h"
+#include "ef_reference.h"
+#include "ef_system.h"
+
+#define DEG (M_PI / 180.0)
+
+static void angles_fall_in_their_10_degree_bins_mod_180(void **state)
+{
+    (void)state;
+    assert_int_equal(ef_angle_bin(0.0), 0);
+    assert_int_equal(ef_angle_bin(5 * DEG), 0);
+    assert_int_equal(ef_angle_bin(15 * DEG), 1);
+    assert_int_equal(ef_angle_bin(175 * DEG), 17);
+    assert_int_equal(ef_angle_bin(185 * DEG), 0);        /* head and tail alike */
+    assert_int_equal(ef_angle_bin(-5 * DEG), 17);        /* negative: -5 = 175 */
+    assert_int_equal(ef_angle_bin(-175 * DEG), 0);
+    assert_int_equal(ef_angle_bin(2 * M_PI + 25 * DEG), 2); /* above 2 pi */
+    assert_int_equal(ef_angle_bin(-7 * M_PI + 95 * DEG), 9);
+    /* at an edge, a bin holds its lower edge: 10.000001 degrees is bin 1 */
+    assert_int_equal(ef_angle_bin(10.000001 * DEG), 1);
+    assert_int_equal(ef_angle_bin(9.999999 * DEG), 0);
+    assert_int_equal(ef_angle_bin(M_PI), 0);
+    assert_int_equal(ef_angle_bin(nextafter(M_PI, 0)), 17);
+}
+
+static void relative_l1_error_and_sigma_error_follow_their_definitions(void **state)
+{
+    (void)state;
+    double h[EF_NBINS] = { 0 }, r[EF_NBINS] = { 0 };
+    h[0] = 3, h[1] = 1;        /* frequencies 0.75, 0.25 */
+    r[0] = 10, r[2] = 10;      /* frequencies 0.5, 0, 0.5 */
+    assert_true(fabs(ef_hist_error(h, r) - (0.25 + 0.25 + 0.5)) < 1e-15);
+    assert_true(fabs(ef_hist_error(r, r)) == 0.0);
+    assert_true(fabs(ef_sigma_error(0.987, 0.997) - 0.01 / 0.997) < 1e-15);
+}
+
+/* A channel observer fed hand-made frames: counts only inside Omega_H. */
+static void histogram_counts_every_frame_inside_the_detection_region(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    ef_flow_def fd = { .kind = "uniform" };
+    ef_flow *f = ef_flow_create(&fd, &err);
+    ef_domain *d = ef_domain_create("channel", 0, 0, 0, 0, &err);
+    ef_model m = { .n = 3, .l = 0.49, .d = 0.25, .m = 1, .I = 1, .eps0 = 0, .wall_factor = 0 };
+    ef_system *s = ef_system_create(&m, f, d, &err);
+    ef_observe *o = ef_observe_create(s, &err);
+    /* inside Omega_H at -5 deg and 365 deg; the third at x = 1 is outside it */
+    double y[18] = { 10, 1, 0, 0, -5 * DEG, 0, 12, 4, 3, 4, 2 * M_PI + 5 * DEG, 0,
+                     1, 1, 0, 0, 45 * DEG, 0 };
+    ef_observe_frame(o, y);
+    ef_observe_frame(o, y);
+    double c[EF_NBINS];
+    assert_int_equal(ef_observe_histogram(o, c), 4);
+    assert_true(c[17] == 2 && c[0] == 2 && c[4] == 0);
+    /* sigma of {175, 5, 175, 5} degrees in radians */
+    double sd = sqrt(4.0 / 3.0) * 85 * DEG;
+    assert_true(fabs(ef_observe_sigma(o) - sd) < 1e-12);
+    ef_observe_free(o), ef_system_free(s), ef_domain_free(d), ef_flow_free(f);
+}
+
+static char tmpl[64];
+
+static const char *write_file(const char *text)
+{
+    strcpy(tmpl, "/tmp/ef_ref_XXXXXX");
+    int fd = mkstemp(tmpl);
+    FILE *fp = fdopen(fd, "w");
+    fputs(text, fp);
+    fclose(fp);
+    return tmpl;
+}
+
+static void reference_readers_accept_counts_frequencies_and_angle_lists(void **state)
+{
+    (void)state;
+    ef_reference r;
+    ef_err err = { 0 };
+    char buf[2048] = "# sigma = 0.997\nbin_lo_deg,bin_hi_deg,count\n";
+    for (int b = 0; b < 18; b++) sprintf(buf + strlen(buf), "%d,%d,%d\n", 10 * b, 10 * b + 10, b == 0 ? 30 : 10);
+    const char *p = write_file(buf);
+    assert_int_equal(ef_reference_read(p, &r, &err), 0);
+    assert_true(fabs(r.freq[0] - 30.0 / 200.0) < 1e-15 && fabs(r.sigma - 0.997) < 1e-15);
+    assert_int_equal((int)r.samples, 200);
+    remove(p);
+
+    strcpy(buf, "frequency\n");
+    for (int b = 0; b < 18; b++) strcat(buf, "0.0555555555555556\n");
+    p = write_file(buf);
+    assert_int_equal(ef_reference_read(p, &r, &err), 0);
+    assert_true(isnan(r.sigma) && fabs(r.freq[3] - 1.0 / 18) < 1e-12);
+    remove(p);
+
+    p = write_file("angle_deg\n-5\n185\n365\n95\n");
+    assert_int_equal(ef_reference_read(p, &r, &err), 0);
+    assert_true(r.freq[17] == 0.25 && r.freq[0] == 0.5 && r.freq[9] == 0.25);
+    assert_true(r.sigma > 0);
+    remove(p);
+
+    p = write_file("angle_rad\n0.1\n3.2\n");
+    assert_int_equal(ef_reference_read(p, &r, &err), 0);
+    assert_true(r.freq[0] == 1.0); /* 3.2 rad = 183.3 deg -> bin 0 */
+    remove(p);
+}
+
+static void bad_reference_files_are_refused_with_file_and_line(void **state)
+{
+    (void)state;
+    const char *cases[][2] = {
+        { "x,y\n1,2\n", ":1: expected a header with a 'count' or 'frequency' column" },
+        { "count\n1\n2\n", "2 bin rows after the header on line 1; expected 18" },
+        { "count\n1\n-2\n", ":3: a bin value must be >= 0" },
+        { "angle_deg\n12\nabc\n", ":3: column 1: expected a finite number" },
+        { "# sigma = -1\ncount\n", ":1: sigma must be a number > 0" },
+        { "", "empty reference" },
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        ef_reference r;
+        ef_err err = { 0 };
+        const char *p = write_file(cases[k][0]);
+        assert_int_not_equal(ef_reference_read(p, &r, &err), 0);
+        if (!strstr(err.msg, cases[k][1]) || !strstr(err.msg, p)) {
+            print_error("case %zu: got '%s'\n", k, err.msg);
+            fail();
+        }
+        remove(p);
+    }
+    ef_reference r;
+    ef_err err = { 0 };
+    assert_int_equal(ef_reference_read("/nonexistent/ref.csv", &r, &err), EF_EIO);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(angles_fall_in_their_10_degree_bins_mod_180),
+        cmocka_unit_test(relative_l1_error_and_sigma_error_follow_their_definitions),
+        cmocka_unit_test(histogram_counts_every_frame_inside_the_detection_region),
+        cmocka_unit_test(reference_readers_accept_counts_frequencies_and_angle_lists),
+        cmocka_unit_test(bad_reference_files_are_refused_with_file_and_line),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
