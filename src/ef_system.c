@@ -107,6 +107,16 @@ size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
 
 /* Raw forces and torques (not yet divided by m N, I N) into acc; returns
  * sum_{i<j} U_ij + sum U_ig. */
+/* s->cs = (cos theta_i, sin theta_i), used by the pair loop and the drift */
+static void orientations(ef_system *s, const double *y)
+{
+    for (size_t i = 0; i < s->model.n; i++) {
+        s->cs[2 * i] = cos(y[EF_NSTATE * i + 4]);
+        s->cs[2 * i + 1] = sin(y[EF_NSTATE * i + 4]);
+    }
+}
+
+/* Needs s->cs current for y. */
 static double pair_sums(ef_system *s, const double *y, double *acc)
 {
     const ef_cells *c = s->cells;
@@ -117,10 +127,6 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
     size_t contacts = 0, wall_contacts = 0;
 
     memset(acc, 0, 3 * n * sizeof *acc);
-    for (size_t i = 0; i < n; i++) {
-        cs[2 * i] = cos(y[EF_NSTATE * i + 4]);
-        cs[2 * i + 1] = sin(y[EF_NSTATE * i + 4]);
-    }
     ef_cells_bin(s->cells, y, EF_NSTATE);
 
     /* half stencil (dx, dy) for mobile pairs, beyond the cell itself */
@@ -183,6 +189,7 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
     const size_t n = s->model.n;
     double t0 = clock_s();
     double U = 0.0;
+    orientations(s, y);
     if (s->model.eps0 > 0 && (s->model.n > 1 || (s->nghost && s->model.wall_factor > 0)))
         U = pair_sums(s, y, acc);
     else
@@ -206,15 +213,17 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
     const double dB = (flags & EF_DRIFT_OU_DAMPING) ? 0.5 * m->B * m->B : 0.0;
     const double *acc = NULL;
     if (!(flags & EF_DRIFT_NO_FORCES)) {
-        ef_system_forces(s, y, s->acc);
+        ef_system_forces(s, y, s->acc); /* also fills s->cs */
         acc = s->acc;
+    } else {
+        orientations(s, y);
     }
     for (size_t i = 0; i < n; i++) {
         const double *p = y + EF_NSTATE * i;
         double *dp = ydot + EF_NSTATE * i;
         ef_flow_sample f;
         ef_flow_eval(s->flow, p[0], p[1], &f);
-        double g = ef_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]));
+        double g = ef_jeffery_rate(&f, s->lambda, s->cs[2 * i], s->cs[2 * i + 1]);
         dp[0] = p[2];
         dp[1] = p[3];
         dp[2] = m->gamma * (f.u[0] - p[2]) - dA * p[2];
@@ -296,6 +305,7 @@ long ef_system_first_outside(const ef_system *s, const double *y)
 
 size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
 {
+    orientations(s, y);
     pair_sums(s, y, s->acc);
     if (wall_contacts) *wall_contacts = s->wall_contacts;
     return s->contacts;
