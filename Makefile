@@ -19,7 +19,7 @@ GSL_LIBS   = $(shell pkg-config --libs gsl 2>/dev/null || echo -lgsl -lgslcblas 
 SUNDIALS_LIBS = -lsundials_cvode -lsundials_arkode -lsundials_nvecserial \
                 -lsundials_sunlinsolspgmr -lsundials_sunnonlinsolfixedpoint \
                 -lsundials_sunnonlinsolnewton
-LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) -linih -lm
+LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) -linih -lm -pthread
 SANITIZE  = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 BUILD    ?= build

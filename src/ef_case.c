@@ -11,7 +11,7 @@
 #include "ef_domain.h"
 #include "ef_solver.h"
 
-typedef enum { T_DOUBLE, T_INT, T_SEED, T_STRING, T_CHOICE, T_BOOL } ptype;
+typedef enum { T_DOUBLE, T_INT, T_SEED, T_STRING, T_CHOICE, T_BOOL, T_LIST } ptype;
 
 enum { LO_OPEN = 1, HI_OPEN = 2 };
 
@@ -113,10 +113,19 @@ static const param table[] = {
 
     { "output", "vtk", T_BOOL, F(vtk), "yes", 0, 0, 0, NULL, "",
       "write a ParaView series particles.pvd (one .vtp per frame)" },
+
+    { "fit", "gammabar", T_LIST, F(fit_gammabar), "0.2, 0.24, 0.28, 0.32, 0.36", 0, INF, 0, NULL,
+      "1/s", "fit grid of gammabar (comma-separated, at most 32)" },
+    { "fit", "B", T_LIST, F(fit_B), "0, 0.25, 0.5, 0.75, 1, 1.5, 2", 0, INF, 0, NULL, "1/s^1.5",
+      "fit grid of B (comma-separated, at most 32)" },
+    { "fit", "replicas", T_INT, F(replicas), "8", 1, 10000, 0, NULL, "",
+      "independent runs per grid point (seeds derived from [particles] seed)" },
+    { "fit", "reference", T_STRING, F(reference), "", 0, 0, 0, NULL, "",
+      "measured histogram or angle list (see 'ellipflow fit --help')" },
 };
 enum { NPARAMS = sizeof table / sizeof table[0] };
 
-static const char *const sections = "particles, model, flow, domain, time, solver, output";
+static const char *const sections = "particles, model, flow, domain, time, solver, output, fit";
 
 static int find(const char *section, const char *key)
 {
@@ -166,6 +175,10 @@ static void describe_range(const param *p, char *buf, size_t size)
         snprintf(buf, size, "yes or no");
         return;
     }
+    if (p->type == T_LIST) {
+        snprintf(buf, size, "a comma-separated list of 1 to %d numbers >= %g", EF_LIST_MAX, p->lo);
+        return;
+    }
     if (p->type == T_SEED) {
         snprintf(buf, size, "a whole number >= 0");
         return;
@@ -212,6 +225,25 @@ static int parse_value(ef_case *c, const param *p, const char *text)
         unsigned long long v = strtoull(text, &end, 10);
         if (end == text || *end || errno == ERANGE) return -1;
         *(unsigned long long *)base = v;
+        return 0;
+    }
+    case T_LIST: {
+        ef_list *list = (ef_list *)base;
+        double *v = list->v;
+        int n = 0;
+        const char *q = text;
+        while (*q) {
+            double x = strtod(q, &end);
+            if (end == q || !isfinite(x) || x < p->lo || x > p->hi || n == EF_LIST_MAX) return -1;
+            v[n++] = x;
+            while (*end == ' ' || *end == '\t') end++;
+            if (*end == ',') end++;
+            else if (*end) return -1;
+            while (*end == ' ' || *end == '\t') end++;
+            q = end;
+        }
+        if (n == 0) return -1;
+        list->n = n;
         return 0;
     }
     case T_BOOL:
@@ -440,6 +472,17 @@ int ef_case_validate(const ef_case *c, ef_err *err)
 #undef WHERE
 }
 
+/* The shortest of %.15g, %.16g, %.17g that reads back exactly. */
+static int format_double(char *buf, size_t size, double v)
+{
+    int n = 0;
+    for (int prec = 15; prec <= 17; prec++) {
+        n = snprintf(buf, size, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v) break;
+    }
+    return n;
+}
+
 static void format_value(const ef_case *c, const param *p, char *buf, size_t size)
 {
     const char *base = (const char *)c + p->offset;
@@ -447,12 +490,24 @@ static void format_value(const ef_case *c, const param *p, char *buf, size_t siz
     case T_DOUBLE: {
         double v = *(const double *)base;
         if (isnan(v)) snprintf(buf, size, "%s", "");
-        else snprintf(buf, size, "%.17g", v);
+        else format_double(buf, size, v);
         return;
     }
     case T_INT: snprintf(buf, size, "%d", *(const int *)base); return;
     case T_SEED: snprintf(buf, size, "%llu", *(const unsigned long long *)base); return;
     case T_BOOL: snprintf(buf, size, "%s", *(const int *)base ? "yes" : "no"); return;
+    case T_LIST: {
+        const ef_list *list = (const ef_list *)base;
+        const double *v = list->v;
+        int n = list->n;
+        size_t used = 0;
+        buf[0] = 0;
+        for (int k = 0; k < n && used + 32 < size; k++) {
+            if (k) used += (size_t)snprintf(buf + used, size - used, ", ");
+            used += (size_t)format_double(buf + used, size - used, v[k]);
+        }
+        return;
+    }
     case T_CHOICE:
     case T_STRING: snprintf(buf, size, "%s", base); return;
     }

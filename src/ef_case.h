@@ -16,6 +16,12 @@
 
 enum { EF_PATH_MAX = 1024, EF_NAME_MAX = 64, EF_LIST_MAX = 32 };
 
+/* A list of numbers from a case file ("0.2, 0.24, 0.28"). */
+typedef struct ef_list {
+    int n;
+    double v[EF_LIST_MAX];
+} ef_list;
+
 typedef struct ef_case {
     /* [particles] */
     int count;
@@ -44,6 +50,10 @@ typedef struct ef_case {
     int max_steps;
     /* [output] */
     int vtk;
+    /* [fit] */
+    ef_list fit_gammabar, fit_B;
+    int replicas;
+    char reference[EF_PATH_MAX];
 
     /* where the case came from */
     char path[EF_PATH_MAX]; /* case file as given */

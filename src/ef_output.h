@@ -40,6 +40,9 @@ FILE *ef_output_file(ef_output *out, const char *name, ef_err *err);
 int ef_output_close(ef_output *out, int ok, const char *reason,
                     void (*record)(FILE *fp, void *ctx), void *ctx, ef_err *err);
 
+/* mkdir -p; 0 or -1 with errno. */
+int ef_mkdirs(const char *dir);
+
 /* The directory (for messages). */
 const char *ef_output_dir(const ef_output *out);
 

@@ -12,12 +12,12 @@
 #include <string.h>
 
 #include "ef_domain.h"
-#include "ef_flow.h"
 #include "ef_init.h"
 
 struct ef_sim {
     ef_case *c;
-    ef_flow *flow;
+    ef_flow *flow;         /* owned, or NULL when shared */
+    const ef_flow *uflow;  /* the flow in use */
     ef_domain *dom;
     ef_system *sys;
     ef_solver *solver;
@@ -65,6 +65,11 @@ static ef_solver_def solver_def(const ef_case *c)
 
 ef_sim *ef_sim_create(ef_case *c, ef_err *err)
 {
+    return ef_sim_create_shared(c, NULL, err);
+}
+
+ef_sim *ef_sim_create_shared(ef_case *c, const ef_flow *shared, ef_err *err)
+{
     if (ef_case_validate(c, err)) return NULL;
     ef_sim *s = calloc(1, sizeof *s);
     if (!s) {
@@ -74,8 +79,8 @@ ef_sim *ef_sim_create(ef_case *c, ef_err *err)
     s->c = c;
     char fpath[EF_PATH_MAX];
     ef_flow_def fdef = ef_case_flow_def(c, fpath, sizeof fpath);
-    s->flow = ef_flow_create(&fdef, err);
-    if (!s->flow) {
+    s->uflow = shared ? shared : (s->flow = ef_flow_create(&fdef, err));
+    if (!s->uflow) {
         ef_err_prefix(err, "%s", c->path);
         goto fail;
     }
@@ -91,7 +96,7 @@ ef_sim *ef_sim_create(ef_case *c, ef_err *err)
     }
     if (initial_state(c, s->dom, &s->y, err)) goto fail;
     ef_model model = ef_case_model(c);
-    if (!(s->sys = ef_system_create(&model, s->flow, s->dom, err))) goto fail;
+    if (!(s->sys = ef_system_create(&model, s->uflow, s->dom, err))) goto fail;
     if (!(s->omega = malloc((model.n + 1) * sizeof *s->omega))) {
         ef_err_set(err, EF_ENOMEM, "out of memory");
         goto fail;

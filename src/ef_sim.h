@@ -9,6 +9,7 @@
 
 #include "ef_case.h"
 #include "ef_err.h"
+#include "ef_flow.h"
 #include "ef_solver.h"
 #include "ef_system.h"
 
@@ -17,6 +18,10 @@ typedef struct ef_sim ef_sim;
 /* Validate the case and set everything up (may set c->count from an
  * initial CSV and make its file paths absolute).  NULL with *err. */
 ef_sim *ef_sim_create(ef_case *c, ef_err *err);
+
+/* The same with a flow built once and shared (borrowed; flow evaluation is
+ * pure, so concurrent simulations may share it), e.g. by the fit. */
+ef_sim *ef_sim_create_shared(ef_case *c, const ef_flow *flow, ef_err *err);
 void ef_sim_free(ef_sim *s);
 
 /* Advance to the next frame (the first call integrates the warm-up) and

@@ -8,6 +8,7 @@
 #include "ef_analyze.h"
 #include "ef_case.h"
 #include "ef_err.h"
+#include "ef_fit.h"
 #include "ef_params.h"
 #include "ef_run.h"
 #include "ef_verify.h"
@@ -23,6 +24,7 @@ static void usage(FILE *fp)
             "  ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n"
             "  ellipflow params CASE.ini [--set section.key=value]...\n"
             "  ellipflow analyze DIR [--reference FILE]   (observables from DIR/frames.csv)\n"
+            "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N]\n"
             "  ellipflow verify [NAME]      (NAME: one of the studies; none runs them all)\n"
             "  ellipflow COMMAND --help     (run --help lists every case key)\n"
             "  ellipflow --version\n",
@@ -42,15 +44,21 @@ static int has_help(int argc, char **argv)
     return 0;
 }
 
-/* Parse CASE.ini [--set ...] [--out DIR] [--quiet] into c. */
-static int read_case_args(int argc, char **argv, ef_case *c, const char **outdir, int *quiet,
-                          ef_err *err)
+/* Parse CASE.ini [--set ...] [--out DIR] [--quiet] [--reference F] [--threads N]
+ * into c; fit options go to *fo when given. */
+static int read_case_args_fit(int argc, char **argv, ef_case *c, const char **outdir, int *quiet,
+                              ef_fit_opts *fo, ef_err *err)
 {
     const char *path = NULL;
     int nset = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--set") || !strcmp(a, "--out")) {
+        if (fo && (!strcmp(a, "--reference") || !strcmp(a, "--threads"))) {
+            if (i + 1 >= argc) return ef_err_set(err, EF_EINPUT, "%s needs a value", a);
+            if (!strcmp(a, "--reference")) fo->reference = argv[++i];
+            else if ((fo->threads = atoi(argv[++i])) < 1)
+                return ef_err_set(err, EF_EINPUT, "--threads '%s': expected a whole number >= 1", argv[i]);
+        } else if (!strcmp(a, "--set") || !strcmp(a, "--out")) {
             if (i + 1 >= argc) return ef_err_set(err, EF_EINPUT, "%s needs a value", a);
             if (!strcmp(a, "--out") && !outdir)
                 return ef_err_set(err, EF_EINPUT, "--out is not an option of '%s'", argv[1]);
@@ -74,10 +82,45 @@ static int read_case_args(int argc, char **argv, ef_case *c, const char **outdir
         if (!strcmp(argv[i], "--set")) {
             if ((rc = ef_case_set(c, argv[i + 1], ++nset, err))) return rc;
             i++;
-        } else if (!strcmp(argv[i], "--out")) {
+        } else if (!strcmp(argv[i], "--out") || (fo && (!strcmp(argv[i], "--reference")
+                                                         || !strcmp(argv[i], "--threads")))) {
             i++;
         }
     return 0;
+}
+
+static int read_case_args(int argc, char **argv, ef_case *c, const char **outdir, int *quiet,
+                          ef_err *err)
+{
+    return read_case_args_fit(argc, argv, c, outdir, quiet, NULL, err);
+}
+
+static int cmd_fit(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow fit CASE.ini --reference FILE [--set section.key=value]...\n"
+               "                     [--out DIR] [--threads N] [--quiet]\n\n"
+               "Runs the case on the grid [fit] gammabar x B with [fit] replicas runs per point\n"
+               "(replica r seeded from [particles] seed and r, the same r for every point), compares\n"
+               "each orientation histogram with the reference (relative L1 error e), and writes\n"
+               "DIR/fit.csv (gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma) and DIR/fit.ini (best\n"
+               "point, runners-up in standard errors, refined estimate by a quadratic response\n"
+               "surface with bootstrap errors, failures).  Lists: --set fit.B=\"0, 0.5, 1\".\n\n"
+               "Reference FILE: a CSV histogram of 18 bins of 10 degrees (a 'count' or 'frequency'\n"
+               "column, optional bin_lo_deg) or a list of angles (header angle_deg or angle_rad);\n"
+               "a comment line '# sigma = VALUE' gives the measured sigma (rad).\n");
+        return 0;
+    }
+    ef_case c;
+    ef_err err = { 0 };
+    ef_fit_opts fo = { 0 };
+    ef_fit_result res;
+    ef_case_init(&c);
+    int rc = read_case_args_fit(argc, argv, &c, &fo.outdir, &fo.quiet, &fo, &err);
+    if (!rc) rc = ef_fit(&c, &fo, &res, stdout, &err);
+    if (!rc) ef_fit_result_free(&res);
+    ef_case_fini(&c);
+    return rc ? fail(&err) : 0;
 }
 
 static int cmd_run(int argc, char **argv)
@@ -176,6 +219,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "params")) return cmd_params(argc, argv);
     if (!strcmp(cmd, "verify")) return cmd_verify(argc, argv);
     if (!strcmp(cmd, "analyze")) return cmd_analyze(argc, argv);
+    if (!strcmp(cmd, "fit")) return cmd_fit(argc, argv);
     fprintf(stderr, "ellipflow: unknown command '%s'\n", cmd);
     usage(stderr);
     return EXIT_INPUT;

@@ -1,0 +1,47 @@
+/* ef_fit — `ellipflow fit`: the paper's grid search for the rotational
+ * parameters (gammabar, B) against a measured orientation histogram, with
+ * R replicas per grid point, then a refinement around the best point.
+ *
+ * Replica r of every grid point runs with the seed ef_rng_derive(seed, r):
+ * common random numbers across the grid, so differences between points are
+ * not drowned by seed-to-seed noise.  Runs are spread over threads; the
+ * result does not depend on their number. */
+#ifndef EF_FIT_H
+#define EF_FIT_H
+
+#include <stdio.h>
+
+#include "ef_case.h"
+#include "ef_err.h"
+
+typedef struct ef_fit_point {
+    double gammabar, B;
+    int replicas, failed;    /* successful and failed runs */
+    double e_mean, e_sem;    /* relative L1 error of the histogram */
+    double sigma, e_sigma;   /* mean sigma of the replicas; its error vs the reference */
+    char failure[200];       /* first failure message */
+} ef_fit_point;
+
+typedef struct ef_fit_result {
+    int ng, nb;              /* grid: gammabar fastest? no: point k = i * nb + j */
+    ef_fit_point *p;         /* ng * nb points */
+    int best;
+    int runner[3];           /* the next best points (-1 if none) */
+    double z[3];             /* their distance from the best in standard errors */
+    int refined;             /* 1 if the response surface has a minimum */
+    int extrapolated;        /* 1 if that minimum lies outside the fitted block */
+    double gb_hat, B_hat, gb_se, B_se, e_hat;
+    double ref_sigma;
+} ef_fit_result;
+
+typedef struct ef_fit_opts {
+    const char *reference;   /* overrides [fit] reference */
+    const char *outdir;      /* NULL: out/<case name> */
+    int threads;             /* 0: the number of online cores */
+    int quiet;
+} ef_fit_opts;
+
+int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, ef_err *err);
+void ef_fit_result_free(ef_fit_result *res);
+
+#endif
