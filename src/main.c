@@ -5,10 +5,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_errno.h>
+
 #include "ef_analyze.h"
 #include "ef_case.h"
 #include "ef_err.h"
 #include "ef_fit.h"
+#include "ef_flowinfo.h"
 #include "ef_params.h"
 #include "ef_run.h"
 #include "ef_verify.h"
@@ -25,6 +28,7 @@ static void usage(FILE *fp)
             "  ellipflow params CASE.ini [--set section.key=value]...\n"
             "  ellipflow analyze DIR [--reference FILE]   (observables from DIR/frames.csv)\n"
             "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N]\n"
+            "  ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...]\n"
             "  ellipflow verify [NAME]      (NAME: one of the studies; none runs them all)\n"
             "  ellipflow COMMAND --help     (run --help lists every case key)\n"
             "  ellipflow --version\n",
@@ -186,6 +190,42 @@ static int cmd_analyze(int argc, char **argv)
     return ef_analyze(dir, ref, stdout, &err) ? fail(&err) : 0;
 }
 
+static int cmd_flowinfo(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...]\n\n"
+               "Checks the case's flow in its domain: largest speed, divergence, speed on the walls,\n"
+               "volume flux through cross-sections (upper and lower channel for the channel).\n"
+               "--sample writes x,y,ux,uy,speed on a grid (default spacing 0.5 cm) for plotting.\n");
+        return 0;
+    }
+    const char *sample = NULL;
+    double spacing = 0.5;
+    char **rest = malloc((size_t)argc * sizeof *rest);
+    int nrest = 0;
+    ef_err err = { 0 };
+    for (int i = 0; i < argc; i++) {
+        if (i >= 2 && !strcmp(argv[i], "--sample") && i + 1 < argc) sample = argv[++i];
+        else if (i >= 2 && !strcmp(argv[i], "--spacing") && i + 1 < argc) {
+            spacing = atof(argv[++i]);
+            if (!(spacing > 0)) {
+                free(rest);
+                ef_err_set(&err, EF_EINPUT, "--spacing '%s': expected a number > 0 (cm)", argv[i]);
+                return fail(&err);
+            }
+        } else rest[nrest++] = argv[i];
+    }
+    ef_case c;
+    ef_flowinfo fi;
+    ef_case_init(&c);
+    int rc = read_case_args(nrest, rest, &c, NULL, NULL, &err);
+    if (!rc) rc = ef_flowinfo_run(&c, &fi, sample, spacing, &err);
+    if (!rc) ef_flowinfo_print(&c, &fi, stdout);
+    ef_case_fini(&c);
+    free(rest);
+    return rc ? fail(&err) : 0;
+}
+
 static int cmd_verify(int argc, char **argv)
 {
     if (has_help(argc, argv) || argc > 3) {
@@ -202,6 +242,8 @@ static int cmd_verify(int argc, char **argv)
 
 int main(int argc, char **argv)
 {
+    /* GSL reports through return codes here; its default handler aborts */
+    gsl_set_error_handler_off();
     if (argc < 2) {
         usage(stderr);
         return EXIT_INPUT;
@@ -220,6 +262,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "verify")) return cmd_verify(argc, argv);
     if (!strcmp(cmd, "analyze")) return cmd_analyze(argc, argv);
     if (!strcmp(cmd, "fit")) return cmd_fit(argc, argv);
+    if (!strcmp(cmd, "flow-info")) return cmd_flowinfo(argc, argv);
     fprintf(stderr, "ellipflow: unknown command '%s'\n", cmd);
     usage(stderr);
     return EXIT_INPUT;

@@ -1,0 +1,151 @@
+/* ef_flowinfo — see ef_flowinfo.h.  Fluxes are integrals of u_x along a
+ * vertical line, by GSL's adaptive Gauss-Kronrod (gsl_integration_qag) on
+ * the flow's own interpolant. */
+#include "ef_flowinfo.h"
+
+#include <errno.h>
+#include <math.h>
+#include <string.h>
+
+#include <gsl/gsl_integration.h>
+
+#include "ef_domain.h"
+#include "ef_flow.h"
+
+typedef struct line_ctx {
+    const ef_flow *flow;
+    double x;
+} line_ctx;
+
+static double ux_at(double y, void *p)
+{
+    const line_ctx *l = p;
+    ef_flow_sample s;
+    ef_flow_eval(l->flow, l->x, y, &s);
+    return s.u[0];
+}
+
+static double flux(const ef_flow *flow, double x, double y0, double y1)
+{
+    line_ctx l = { flow, x };
+    gsl_function f = { ux_at, &l };
+    gsl_integration_workspace *w = gsl_integration_workspace_alloc(1000);
+    double r = NAN, abserr;
+    /* a failed tolerance (a kink at a solid) still leaves the best estimate in r;
+     * main() turns GSL's abort-on-error handler off */
+    gsl_integration_qag(&f, y0, y1, 1e-9, 1e-7, 1000, GSL_INTEG_GAUSS21, w, &r, &abserr);
+    gsl_integration_workspace_free(w);
+    return r;
+}
+
+int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spacing, ef_err *err)
+{
+    memset(fi, 0, sizeof *fi);
+    int rc = ef_case_validate(c, err);
+    if (rc) return rc;
+    char fpath[EF_PATH_MAX];
+    ef_flow_def fd = ef_case_flow_def(c, fpath, sizeof fpath);
+    ef_flow *flow = ef_flow_create(&fd, err);
+    if (!flow) return ef_err_prefix(err, "%s", c->path);
+    ef_domain *dom = ef_domain_create(c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax, err);
+    double box[4];
+    if (dom && !ef_domain_bounds(dom, box)) {
+        rc = ef_err_set(err, EF_EINPUT, "%s: flow-info needs a bounded domain (box or channel)", c->path);
+        goto done;
+    }
+    if (!dom) {
+        rc = err->code;
+        goto done;
+    }
+    FILE *fp = NULL;
+    char part[EF_PATH_MAX + 8];
+    if (sample) {
+        snprintf(part, sizeof part, "%s.part", sample);
+        if (!(fp = fopen(part, "w"))) {
+            rc = ef_err_set(err, EF_EIO, "%s: cannot write: %s", part, strerror(errno));
+            goto done;
+        }
+        fputs("x,y,ux,uy,speed\n", fp);
+    }
+    /* fluid samples on a fine grid (0.02 cm) for speed and divergence */
+    const double h = 0.02;
+    double sd2 = 0, sg2 = 0;
+    long ns = 0;
+    for (double y = box[2] + 0.5 * h; y < box[3]; y += h)
+        for (double x = box[0] + 0.5 * h; x < box[1]; x += h) {
+            if (!ef_domain_contains(dom, x, y)) continue;
+            ef_flow_sample s;
+            ef_flow_eval(flow, x, y, &s);
+            double sp = hypot(s.u[0], s.u[1]), dv = s.J[0][0] + s.J[1][1];
+            if (sp > fi->umax) fi->umax = sp, fi->umax_x = x, fi->umax_y = y;
+            fi->div_max = fmax(fi->div_max, fabs(dv));
+            sd2 += dv * dv;
+            sg2 += s.J[0][0] * s.J[0][0] + s.J[0][1] * s.J[0][1] + s.J[1][0] * s.J[1][0]
+                   + s.J[1][1] * s.J[1][1];
+            ns++;
+        }
+    fi->div_rms = ns ? sqrt(sd2 / (double)ns) : 0;
+    fi->grad_rms = ns ? sqrt(sg2 / (double)ns) : 0;
+    if (fp) {
+        for (double y = box[2] + 0.5 * spacing; y < box[3]; y += spacing)
+            for (double x = box[0] + 0.5 * spacing; x < box[1]; x += spacing) {
+                if (!ef_domain_contains(dom, x, y)) continue;
+                ef_flow_sample s;
+                ef_flow_eval(flow, x, y, &s);
+                fprintf(fp, "%.6g,%.6g,%.6g,%.6g,%.6g\n", x, y, s.u[0], s.u[1], hypot(s.u[0], s.u[1]));
+            }
+        int bad = ferror(fp);
+        if (fclose(fp) || bad || rename(part, sample)) {
+            rc = ef_err_set(err, EF_EIO, "%s: write error", sample);
+            goto done;
+        }
+    }
+    /* the walls: speed sampled along every segment */
+    const ef_segment *w;
+    size_t nw = ef_domain_walls(dom, &w);
+    for (size_t k = 0; k < nw; k++)
+        for (int i = 0; i <= 400; i++) {
+            double t = i / 400.0;
+            ef_flow_sample s;
+            ef_flow_eval(flow, w[k].x0 + t * (w[k].x1 - w[k].x0), w[k].y0 + t * (w[k].y1 - w[k].y0), &s);
+            fi->wall_umax = fmax(fi->wall_umax, hypot(s.u[0], s.u[1]));
+        }
+    /* cross-sections */
+    if (!strcmp(c->domain_kind, "channel")) {
+        const double xs[3] = { 6.5, 14.5, 22.5 };
+        for (int k = 0; k < 3; k++) {
+            int u = fi->nsections++, l = fi->nsections++;
+            fi->sec_x[u] = fi->sec_x[l] = xs[k];
+            fi->sec_y0[u] = 2.75, fi->sec_y1[u] = 5.0;
+            fi->sec_y0[l] = 0.0, fi->sec_y1[l] = 2.25;
+        }
+    } else {
+        for (int k = 1; k <= 3; k++) {
+            int i = fi->nsections++;
+            fi->sec_x[i] = box[0] + k * (box[1] - box[0]) / 4;
+            fi->sec_y0[i] = box[2], fi->sec_y1[i] = box[3];
+        }
+    }
+    for (int k = 0; k < fi->nsections; k++)
+        fi->flux[k] = flux(flow, fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k]);
+done:
+    ef_domain_free(dom);
+    ef_flow_free(flow);
+    return rc;
+}
+
+void ef_flowinfo_print(const ef_case *c, const ef_flowinfo *fi, FILE *fp)
+{
+    fprintf(fp, "flow-info: %s (flow %s, domain %s)\n", c->path, c->flow_kind, c->domain_kind);
+    fprintf(fp, "  largest speed       %.5g cm/s at (%.3g, %.3g) cm\n", fi->umax, fi->umax_x, fi->umax_y);
+    fprintf(fp, "  divergence          max %.3g 1/s, rms %.3g 1/s (rms |grad u| %.3g 1/s: ratio %.2g)\n",
+            fi->div_max, fi->div_rms, fi->grad_rms, fi->grad_rms > 0 ? fi->div_rms / fi->grad_rms : 0.0);
+    fprintf(fp, "  speed on the walls  max %.3g cm/s (no slip: 0)\n", fi->wall_umax);
+    fprintf(fp, "  volume flux per unit depth, integral of u_x dy (cm^2/s):\n");
+    for (int k = 0; k < fi->nsections; k++)
+        fprintf(fp, "    x = %-5g y in [%g, %g]: %+.5g\n", fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k],
+                fi->flux[k]);
+    if (!strcmp(c->domain_kind, "channel"))
+        fprintf(fp, "  (the paper's 66.24 l/h over the 2.5 cm depth is 7.36 cm^2/s: the upper channel\n"
+                    "   carries it to the left (negative), the lower one back to the right)\n");
+}
