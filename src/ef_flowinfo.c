@@ -66,6 +66,11 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
             goto done;
         }
         fputs("x,y,ux,uy,speed\n", fp);
+        /* the walls first, as comment lines "# wall x0 y0 x1 y1" for plots */
+        const ef_segment *ws;
+        size_t nws = ef_domain_walls(dom, &ws);
+        for (size_t k = 0; k < nws; k++)
+            fprintf(fp, "# wall %g %g %g %g\n", ws[k].x0, ws[k].y0, ws[k].x1, ws[k].y1);
     }
     /* fluid samples on a fine grid (0.02 cm) for speed and divergence */
     const double h = 0.02;
@@ -87,12 +92,15 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
     fi->div_rms = ns ? sqrt(sd2 / (double)ns) : 0;
     fi->grad_rms = ns ? sqrt(sg2 / (double)ns) : 0;
     if (fp) {
+        /* a full grid (outside the fluid: nan), so that it plots as an image */
         for (double y = box[2] + 0.5 * spacing; y < box[3]; y += spacing)
             for (double x = box[0] + 0.5 * spacing; x < box[1]; x += spacing) {
-                if (!ef_domain_contains(dom, x, y)) continue;
                 ef_flow_sample s;
                 ef_flow_eval(flow, x, y, &s);
-                fprintf(fp, "%.6g,%.6g,%.6g,%.6g,%.6g\n", x, y, s.u[0], s.u[1], hypot(s.u[0], s.u[1]));
+                if (ef_domain_contains(dom, x, y))
+                    fprintf(fp, "%.6g,%.6g,%.6g,%.6g,%.6g\n", x, y, s.u[0], s.u[1], hypot(s.u[0], s.u[1]));
+                else
+                    fprintf(fp, "%.6g,%.6g,nan,nan,nan\n", x, y);
             }
         int bad = ferror(fp);
         if (fclose(fp) || bad || rename(part, sample)) {

@@ -1,0 +1,132 @@
+#!/bin/sh
+# Figures with gnuplot (PNG, pngcairo), from ellipflow's outputs.
+#   scripts/figures.sh flow CASE.ini OUT.png            the flow: speed as colour, arrows, walls
+#   scripts/figures.sh snapshots RUNDIR CASE.ini OUT.png ellipses at t = 0, 2.5, 7.5, 10 s of the record
+#   scripts/figures.sh histogram RUNDIR REF.csv OUT.png  orientation histogram beside the reference
+#   scripts/figures.sh fit FITDIR OUT.png                the fit's error over the grid, best point marked
+#   scripts/figures.sh residence RUNDIR OUT.png          the residence density over the domain
+# ELLIPFLOW names the program (default bin/ellipflow).
+set -eu
+prog=${ELLIPFLOW:-bin/ellipflow}
+command -v gnuplot >/dev/null || { echo "figures.sh: gnuplot is missing (scripts/deps.sh plot)" >&2; exit 1; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# flow samples for a case: $tmp/dense.csv (image) and $tmp/arrows.csv; walls in $tmp/walls.dat
+sample_flow() {
+  "$prog" flow-info "$1" --sample "$tmp/dense.csv" --spacing "${2:-0.05}" >/dev/null
+  "$prog" flow-info "$1" --sample "$tmp/arrows.csv" --spacing "${3:-0.5}" >/dev/null
+  awk '/^# wall/ {print $3, $4, $5 - $3, $6 - $4}' "$tmp/dense.csv" >"$tmp/walls.dat"
+  awk -F, 'NR > 1 && !/^#/ {print $1, $2, $3, $4, $5}' "$tmp/dense.csv" >"$tmp/dense.dat"
+  awk -F, 'NR > 1 && !/^#/ {print $1, $2, $3, $4, $5}' "$tmp/arrows.csv" >"$tmp/arrows.dat"
+  awk -F, 'NR > 1 && !/^#/ && $5 != "nan" && $5 > m {m = $5} END {print (m > 0 ? m : 1)}' "$tmp/arrows.csv" >"$tmp/umax"
+}
+
+# write to OUT via a temporary name, so a failed plot leaves no PNG
+finish() { mv -f "$tmp/out.png" "$1"; echo "wrote $1"; }
+
+case ${1:-} in
+flow)
+  case=$2 out=$3
+  sample_flow "$case"
+  umax=$(cat "$tmp/umax")
+  gnuplot <<EOP
+set terminal pngcairo size 1600,420 font ",11"
+set output "$tmp/out.png"
+set size ratio -1
+set xlabel "x (cm)"; set ylabel "y (cm)"
+set cblabel "speed (cm/s)"
+set palette defined (0 "white", 1 "#a6cee3", 2 "#1f78b4", 3 "#08306b")
+set title "flow of $(basename "$case"): speed (colour), direction (arrows, scaled to the largest $umax cm/s), walls (red)"
+plot "$tmp/dense.dat" using 1:2:5 with image notitle, \
+     "$tmp/arrows.dat" using 1:2:(0.45*\$3/$umax):(0.45*\$4/$umax) with vectors head size 0.08,20 lc rgb "#222222" notitle, \
+     "$tmp/walls.dat" using 1:2:3:4 with vectors nohead lw 2 lc rgb "red" notitle
+EOP
+  finish "$out" ;;
+snapshots)
+  dir=$2 case=$3 out=$4
+  sample_flow "$case" 0.1 0.6
+  umax=$(cat "$tmp/umax")
+  l=$(awk -F' *= *' '$1 == "length" {print $2; exit}' "$dir/run.ini")
+  d=$(awk -F' *= *' '$1 == "width" {print $2; exit}' "$dir/run.ini")
+  t0=$(awk -F, 'NR == 2 {print $1; exit}' "$dir/frames.csv")
+  for k in 0 2.5 7.5 10; do
+    awk -F, -v t="$t0" -v k="$k" 'NR > 1 && ($1 - t - k)^2 < 1e-8 {print $3, $4, $7 * 57.29577951308232}' "$dir/frames.csv" >"$tmp/snap_$k.dat"
+  done
+  gnuplot <<EOP
+set terminal pngcairo size 1600,900 font ",11"
+set output "$tmp/out.png"
+set multiplot layout 4,1 title "$(basename "$dir"): particles (blue, true size and angle), flow (green arrows), walls (red)"
+set size ratio -1
+unset key
+do for [k in "0 2.5 7.5 10"] {
+  set title sprintf("t = %s s of the recorded window", k)
+  plot "$tmp/arrows.dat" using 1:2:(0.5*\$3/$umax):(0.5*\$4/$umax) with vectors head size 0.06,20 lc rgb "#2ca25f", \
+       "$tmp/walls.dat" using 1:2:3:4 with vectors nohead lw 2 lc rgb "red", \
+       "$tmp/snap_".k.".dat" using 1:2:($l):($d):3 with ellipses fs solid 0.7 lc rgb "#08519c"
+}
+unset multiplot
+EOP
+  finish "$out" ;;
+histogram)
+  dir=$2 ref=$3 out=$4
+  # the reference's frequencies, read by the same rules as the program: run analyze on it
+  awk -F, 'NR > 1 {print $1 + 5, $4}' "$dir/histogram.csv" >"$tmp/run.dat"
+  awk -F, '/^#/ {next} !h {for (i = 1; i <= NF; i++) {if ($i == "frequency") f = i; if ($i == "count") c = i}; h = 1; next}
+           {v[n++] = f ? $f : $c; s += v[n-1]} END {for (i = 0; i < n; i++) print 10 * i + 5, v[i] / s}' "$ref" >"$tmp/ref.dat"
+  gnuplot <<EOP
+set terminal pngcairo size 1000,560 font ",11"
+set output "$tmp/out.png"
+set title "orientation theta mod 180 degrees, particles in the detection region"
+set xlabel "theta (degrees)"; set ylabel "relative frequency"
+set xrange [0:180]; set xtics 0,20,180
+set yrange [0:*]
+set style fill solid 0.6 border -1
+set boxwidth 4
+plot "$tmp/run.dat" using (\$1-2.2):2 with boxes lc rgb "#3182bd" title "simulation ($(basename "$dir"))", \
+     "$tmp/ref.dat" using (\$1+2.2):2 with boxes lc rgb "#e6550d" title "reference ($(basename "$ref"))"
+EOP
+  finish "$out" ;;
+fit)
+  dir=$2 out=$3
+  awk -F, 'NR > 1 {if (!($1 in gi)) {gi[$1] = ng++; gv[ng-1] = $1}; if (!($2 in bi)) {bi[$2] = nb++; bv[nb-1] = $2}
+           print gi[$1], bi[$2], $4}
+           END {for (i = 0; i < ng; i++) printf "%s\"%s\" %d", (i ? "," : ""), gv[i], i > "/dev/stderr"}' "$dir/fit.csv" >"$tmp/grid.dat" 2>"$tmp/gt"
+  awk -F, 'NR > 1 && !($2 in s) {s[$2] = n++; printf "%s\"%s\" %d", (n > 1 ? "," : ""), $2, n - 1}' "$dir/fit.csv" >"$tmp/bt"
+  bg=$(awk -F' *= *' '$1 == "best_gammabar" {print $2}' "$dir/fit.ini")
+  bb=$(awk -F' *= *' '$1 == "best_B" {print $2}' "$dir/fit.ini")
+  best=$(awk -F, -v g="$bg" -v b="$bb" 'NR > 1 {if (!($1 in gi)) gi[$1] = ng++; if (!($2 in bi)) bi[$2] = nb++; if ($1 == g && $2 == b) print gi[$1], bi[$2]}' "$dir/fit.csv")
+  echo "$best" >"$tmp/best.dat"
+  gnuplot <<EOP
+set terminal pngcairo size 900,700 font ",11"
+set output "$tmp/out.png"
+set title "relative L1 error of the orientation histogram (replica mean); best: gammabar = $bg, B = $bb"
+set key below
+set xlabel "gammabar (1/s)"; set ylabel "B"
+set cblabel "e"
+set xtics ($(cat "$tmp/gt")); set ytics ($(cat "$tmp/bt"))
+set palette defined (0 "#ffffcc", 1 "#fd8d3c", 2 "#800026")
+plot "$tmp/grid.dat" using 1:2:3 with image notitle, \
+     "$tmp/grid.dat" using 1:2:(sprintf("%.3f", \$3)) with labels font ",9" notitle, \
+     "$tmp/best.dat" using 1:2 with points pt 6 ps 5 lw 3 lc rgb "blue" title "best grid point"
+EOP
+  finish "$out" ;;
+residence)
+  dir=$2 out=$3
+  awk -F, 'NR > 1 {print ($1 + $2) / 2, ($3 + $4) / 2, $6}' "$dir/residence.csv" >"$tmp/res.dat"
+  awk -F, 'NR > 1 {print $1, $2}' "$dir/walls.csv" >"$tmp/ghosts.dat"
+  gnuplot <<EOP
+set terminal pngcairo size 1600,420 font ",11"
+set output "$tmp/out.png"
+set size ratio -1
+set title "residence density: share of particle-frames whose centre is in each 0.25 cm cell"
+set xlabel "x (cm)"; set ylabel "y (cm)"
+set palette defined (0 "white", 1 "#bdbdbd", 2 "#525252", 3 "black")
+plot "$tmp/res.dat" using 1:2:3 with image notitle, \
+     "$tmp/ghosts.dat" using 1:2 with points pt 7 ps 0.3 lc rgb "red" notitle
+EOP
+  finish "$out" ;;
+*)
+  sed -n '2,9p' "$0" >&2
+  exit 2 ;;
+esac
