@@ -1,11 +1,13 @@
 # ellipflow — plain makefile.  Settings first; `make help` lists targets.
 #
 #   make          build bin/ellipflow (and the tests)
-#   make run      install missing Debian packages (as root), build, run the showcase case
+#   make run      install missing Debian packages (as root), build, run the paper's channel
+#                 case, the (gammabar, B) fit against the shipped reference, the figures
 #   make test     the same set-up, then the whole test suite, normal and ASan+UBSan builds
 #   make bench    benchmarks, written to bench/results.md
 #   make verify   the verification tables (ellipflow verify)
 #   make flow     rerun the channel CFD (OpenFOAM) and re-export cases/channel/flow.vtk
+#   make plot-flow  the channel's flow field as out/channel/flow.png
 
 CC       ?= cc
 OPT      ?= -O2 -g
@@ -31,7 +33,7 @@ LIB_OBJ  = $(patsubst %.c,$(BUILD)/%.o,$(LIB_SRC))
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 
-.PHONY: all build deps run test check test-asan check-asan bench verify flow valgrind clean help
+.PHONY: all build deps run reference plot-flow test check test-asan check-asan bench verify flow valgrind clean help
 
 all: build
 
@@ -56,11 +58,13 @@ $(BUILD)/tests/%: $(BUILD)/tests/%.o $(BUILD)/libellipflow.a
 deps:
 	@sh scripts/deps.sh all
 
-# The showcase case until the paper's channel case lands.
-RUN_CASE ?= cases/box_shear.ini
 run: deps
 	@$(MAKE) --no-print-directory build
-	bin/ellipflow run $(RUN_CASE)
+	@sh scripts/paper.sh
+
+# Regenerate the synthetic reference histogram of the channel case.
+reference: build
+	sh scripts/make_reference.sh
 
 test: deps
 	@$(MAKE) --no-print-directory build
@@ -87,10 +91,16 @@ bench: deps
 flow:
 	sh cases/channel/cfd/run.sh
 
+# The channel's flow field as a picture: out/channel/flow.png
+plot-flow: build
+	@sh scripts/deps.sh plot
+	@mkdir -p out/channel
+	sh scripts/figures.sh flow cases/channel/channel.ini out/channel/flow.png
+
 clean:
 	rm -rf build build-asan bin
 
 help:
-	@sed -n '2,10p' Makefile
+	@sed -n '2,12p' Makefile
 
 -include $(shell find build build-asan -name '*.d' 2>/dev/null)

@@ -1,11 +1,15 @@
 /* ef_fit — see ef_fit.h.
  *
+ * Ranking: by e_pooled, the error of the histogram pooled over a point's
+ * replicas, with a bootstrap standard error over replicas; fit.csv also
+ * gives the replica mean e_mean and its s.e. (the paper's one-run error).
+ *
  * Refinement: a quadratic response surface e(u, w) = c0 + c1 u + c2 w +
  * c3 u^2 + c4 u w + c5 w^2 in grid units (u, w) is fitted by weighted least
- * squares (weights 1/sem^2, gsl_multifit_wlinear) to the replica means of
+ * squares (weights 1/se^2, gsl_multifit_wlinear) to e_pooled over
  * the 3 x 3 block around the best point (5 x 5 if the block holds fewer
  * than 6 points); its minimum is the refined estimate.  Its uncertainty is
- * a parametric bootstrap: the means are redrawn from N(e, sem^2), the
+ * a parametric bootstrap: the errors are redrawn from N(e, se^2), the
  * surface refitted, and the spread of the minima reported. */
 #include "ef_fit.h"
 
@@ -32,6 +36,7 @@
 typedef struct task_out {
     int ok;
     double e, sigma;
+    double hist[EF_NBINS]; /* counts, for the pooled histogram */
     char msg[200];
 } task_out;
 
@@ -65,6 +70,7 @@ static void run_task(job *j, int t)
     while (!rc && (rc = ef_sim_next(sim, &t_, &y, &om, &err)) == 0) ef_observe_frame(obs, y);
     if (rc == 1 && ef_observe_histogram(obs, hist) > 0) {
         o->ok = 1;
+        memcpy(o->hist, hist, sizeof hist);
         o->e = ef_hist_error(hist, j->ref->freq);
         o->sigma = ef_observe_sigma(obs);
     } else {
@@ -143,7 +149,7 @@ static void refine(ef_fit_result *res, const double *gb, const double *B)
                 if (i < 0 || j < 0 || i >= ng || j >= nb) continue;
                 const ef_fit_point *p = &res->p[i * nb + j];
                 if (p->replicas < 2) continue;
-                u[n] = i - ib, w[n] = j - jb, e[n] = p->e_mean, s[n] = p->e_sem, n++;
+                u[n] = i - ib, w[n] = j - jb, e[n] = p->e_pooled, s[n] = p->e_pooled_se, n++;
             }
     }
     double um, wm, em;
@@ -175,10 +181,41 @@ static void refine(ef_fit_result *res, const double *gb, const double *B)
     res->B_se = nb_ok > 1 ? gsl_stats_sd(bB, 1, (size_t)nb_ok) : NAN;
 }
 
-static void summarise(ef_fit_result *res, const task_out *out, int R, double ref_sigma)
+/* e of the replicas' pooled histogram, and its standard error by a
+ * bootstrap over replicas (gsl_rng seeded per point: reproducible). */
+static void pooled_error(ef_fit_point *p, const task_out *out, int R, const double *ref, int k)
 {
+    int ok[4096], n = 0;
+    for (int r = 0; r < R && n < 4096; r++)
+        if (out[r].ok) ok[n++] = r;
+    p->e_pooled = p->e_pooled_se = NAN;
+    if (!n) return;
+    double h[EF_NBINS] = { 0 };
+    for (int a = 0; a < n; a++)
+        for (int b = 0; b < EF_NBINS; b++) h[b] += out[ok[a]].hist[b];
+    p->e_pooled = ef_hist_error(h, ref);
+    if (n < 2) return;
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(g, 1000u + (unsigned long)k);
+    double eb[400];
+    for (int it = 0; it < 400; it++) {
+        memset(h, 0, sizeof h);
+        for (int a = 0; a < n; a++) {
+            const task_out *o = &out[ok[gsl_rng_uniform_int(g, (unsigned long)n)]];
+            for (int b = 0; b < EF_NBINS; b++) h[b] += o->hist[b];
+        }
+        eb[it] = ef_hist_error(h, ref);
+    }
+    p->e_pooled_se = gsl_stats_sd(eb, 1, 400);
+    gsl_rng_free(g);
+}
+
+static void summarise(ef_fit_result *res, const task_out *out, int R, const ef_reference *refh)
+{
+    const double ref_sigma = refh->sigma;
     for (int k = 0; k < res->ng * res->nb; k++) {
         ef_fit_point *p = &res->p[k];
+        pooled_error(p, out + k * R, R, refh->freq, k);
         double e[4096], sg[4096];
         int n = 0;
         for (int r = 0; r < R; r++) {
@@ -195,9 +232,12 @@ static void summarise(ef_fit_result *res, const task_out *out, int R, double ref
         p->sigma = n ? gsl_stats_mean(sg, 1, (size_t)n) : NAN;
         p->e_sigma = n && !isnan(ref_sigma) ? ef_sigma_error(p->sigma, ref_sigma) : NAN;
     }
+    /* rank by the pooled histogram's error: it converges to the distance
+     * between the model's distribution and the reference as replicas grow,
+     * where the replica mean keeps a noise floor of its own */
     res->best = -1;
     for (int k = 0; k < res->ng * res->nb; k++)
-        if (res->p[k].replicas && (res->best < 0 || res->p[k].e_mean < res->p[res->best].e_mean))
+        if (res->p[k].replicas && (res->best < 0 || res->p[k].e_pooled < res->p[res->best].e_pooled))
             res->best = k;
     for (int q = 0; q < 3; q++) {
         res->runner[q] = -1;
@@ -206,12 +246,14 @@ static void summarise(ef_fit_result *res, const task_out *out, int R, double ref
             int used = 0;
             for (int s = 0; s < q; s++) used |= res->runner[s] == k;
             if (used) continue;
-            if (res->runner[q] < 0 || res->p[k].e_mean < res->p[res->runner[q]].e_mean) res->runner[q] = k;
+            if (res->runner[q] < 0 || res->p[k].e_pooled < res->p[res->runner[q]].e_pooled)
+                res->runner[q] = k;
         }
         if (res->runner[q] >= 0 && res->best >= 0) {
             const ef_fit_point *a = &res->p[res->best], *b = &res->p[res->runner[q]];
-            double s = hypot(isnan(a->e_sem) ? 0 : a->e_sem, isnan(b->e_sem) ? 0 : b->e_sem);
-            res->z[q] = s > 0 ? (b->e_mean - a->e_mean) / s : INFINITY;
+            double s = hypot(isnan(a->e_pooled_se) ? 0 : a->e_pooled_se,
+                             isnan(b->e_pooled_se) ? 0 : b->e_pooled_se);
+            res->z[q] = s > 0 ? (b->e_pooled - a->e_pooled) / s : INFINITY;
         }
     }
 }
@@ -223,11 +265,11 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
     snprintf(a, sizeof a, "%s/fit.csv.part", dir);
     FILE *fp = fopen(a, "w");
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", a, strerror(errno));
-    fputs("gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma\n", fp);
+    fputs("gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma,e_pooled,e_pooled_se\n", fp);
     for (int k = 0; k < res->ng * res->nb; k++) {
         const ef_fit_point *p = &res->p[k];
-        fprintf(fp, "%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g\n", p->gammabar, p->B, p->replicas, p->e_mean,
-                p->e_sem, p->sigma, p->e_sigma);
+        fprintf(fp, "%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", p->gammabar, p->B, p->replicas,
+                p->e_mean, p->e_sem, p->sigma, p->e_sigma, p->e_pooled, p->e_pooled_se);
     }
     int bad = ferror(fp);
     if (fclose(fp) || bad) return ef_err_set(err, EF_EIO, "%s: write error", a);
@@ -236,14 +278,17 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
     const ef_fit_point *bp = &res->p[res->best];
     fprintf(fp, "; ellipflow fit summary (fit.csv holds every grid point)\n[fit_result]\n"
                 "case = %s\nreference = %s\nreplicas = %d\nseed = %llu\n", c->path, refpath, c->replicas, c->seed);
-    fprintf(fp, "best_gammabar = %.6g\nbest_B = %.6g\nbest_e_mean = %.6g\nbest_e_sem = %.6g\n"
+    fprintf(fp, "; points are ranked by e_pooled, the error of the replicas' pooled histogram\n"
+                "best_gammabar = %.6g\nbest_B = %.6g\nbest_e_pooled = %.6g\nbest_e_pooled_se = %.6g\n"
+                "best_e_mean = %.6g\nbest_e_sem = %.6g\n"
                 "best_sigma = %.6g\nreference_sigma = %.6g\nbest_e_sigma = %.6g\n",
-            bp->gammabar, bp->B, bp->e_mean, bp->e_sem, bp->sigma, res->ref_sigma, bp->e_sigma);
+            bp->gammabar, bp->B, bp->e_pooled, bp->e_pooled_se, bp->e_mean, bp->e_sem, bp->sigma,
+            res->ref_sigma, bp->e_sigma);
     for (int q = 0; q < 3; q++)
         if (res->runner[q] >= 0)
-            fprintf(fp, "runner_up_%d = %.6g, %.6g, e = %.6g, %.2f standard errors above the best\n",
+            fprintf(fp, "runner_up_%d = %.6g, %.6g, e_pooled = %.6g, %.2f standard errors above the best\n",
                     q + 1, res->p[res->runner[q]].gammabar, res->p[res->runner[q]].B,
-                    res->p[res->runner[q]].e_mean, res->z[q]);
+                    res->p[res->runner[q]].e_pooled, res->z[q]);
     if (res->refined)
         fprintf(fp, "refined_gammabar = %.6g\nrefined_gammabar_se = %.3g\nrefined_B = %.6g\n"
                     "refined_B_se = %.3g\nrefined_e = %.6g\nrefined_extrapolated = %s\n",
@@ -319,7 +364,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     if (j.tty) fputc('\n', stderr);
     pthread_mutex_destroy(&j.lock);
 
-    summarise(res, j.out, R, ref.sigma);
+    summarise(res, j.out, R, &ref);
     free(j.out);
     ef_flow_free(flow);
     if (res->best < 0) return ef_err_set(err, EF_ESOLVER, "every run of the fit failed: %s", res->p[0].failure);
@@ -333,15 +378,16 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
 
     const ef_fit_point *bp = &res->p[res->best];
     fprintf(report, "fit: %d x %d grid, %d replicas, reference %s (%s)\n", ng, nb, R, refpath, ref.format);
-    fprintf(report, "best grid point: gammabar = %g, B = %g: e = %.4f +- %.4f, sigma = %.4f", bp->gammabar,
-            bp->B, bp->e_mean, bp->e_sem, bp->sigma);
+    fprintf(report, "best grid point: gammabar = %g, B = %g: pooled e = %.4f +- %.4f (replica mean %.4f +- %.4f), "
+                    "sigma = %.4f", bp->gammabar, bp->B, bp->e_pooled, bp->e_pooled_se, bp->e_mean,
+            bp->e_sem, bp->sigma);
     if (!isnan(ref.sigma)) fprintf(report, " (reference %.4f, e_sigma = %.4f)", ref.sigma, bp->e_sigma);
     fputc('\n', report);
     for (int q = 0; q < 3; q++)
         if (res->runner[q] >= 0)
-            fprintf(report, "  runner-up %d: gammabar = %g, B = %g: e = %.4f, %.1f standard errors above\n",
+            fprintf(report, "  runner-up %d: gammabar = %g, B = %g: pooled e = %.4f, %.1f standard errors above\n",
                     q + 1, res->p[res->runner[q]].gammabar, res->p[res->runner[q]].B,
-                    res->p[res->runner[q]].e_mean, res->z[q]);
+                    res->p[res->runner[q]].e_pooled, res->z[q]);
     if (res->refined)
         fprintf(report, "refined (quadratic response surface, bootstrap s.e.): gammabar = %.4g +- %.2g, "
                         "B = %.4g +- %.2g%s\n", res->gb_hat, res->gb_se, res->B_hat, res->B_se,

@@ -17,7 +17,8 @@
 typedef struct ef_fit_point {
     double gammabar, B;
     int replicas, failed;    /* successful and failed runs */
-    double e_mean, e_sem;    /* relative L1 error of the histogram */
+    double e_mean, e_sem;    /* relative L1 error of each replica's histogram: mean, s.e. */
+    double e_pooled, e_pooled_se; /* error of the replicas' pooled histogram; bootstrap s.e. */
     double sigma, e_sigma;   /* mean sigma of the replicas; its error vs the reference */
     char failure[200];       /* first failure message */
 } ef_fit_point;
