@@ -31,10 +31,11 @@ flow)
   sample_flow "$case"
   umax=$(cat "$tmp/umax")
   gnuplot <<EOP
-set terminal pngcairo size 1600,420 font ",11"
+set terminal pngcairo noenhanced size 1600,420 font ",11"
 set output "$tmp/out.png"
 set size ratio -1
 set xlabel "x (cm)"; set ylabel "y (cm)"
+set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
 set cblabel "speed (cm/s)"
 set palette defined (0 "white", 1 "#a6cee3", 2 "#1f78b4", 3 "#08306b")
 set title "flow of $(basename "$case"): speed (colour), direction (arrows, scaled to the largest $umax cm/s), walls (red)"
@@ -50,15 +51,19 @@ snapshots)
   l=$(awk -F' *= *' '$1 == "length" {print $2; exit}' "$dir/run.ini")
   d=$(awk -F' *= *' '$1 == "width" {print $2; exit}' "$dir/run.ini")
   t0=$(awk -F, 'NR == 2 {print $1; exit}' "$dir/frames.csv")
+  fps=$(awk -F' *= *' '$1 == "fps" {print $2; exit}' "$dir/run.ini")
   for k in 0 2.5 7.5 10; do
-    awk -F, -v t="$t0" -v k="$k" 'NR > 1 && ($1 - t - k)^2 < 1e-8 {print $3, $4, $7 * 57.29577951308232}' "$dir/frames.csv" >"$tmp/snap_$k.dat"
+    # the frame nearest to t0 + k (2.5 s is frame 62.5 at 25 fps: take the nearest)
+    awk -F, -v t="$t0" -v k="$k" -v f="$fps" 'BEGIN {tk = t + int(k * f + 0.5) / f}
+        NR > 1 && ($1 - tk)^2 < 0.25 / (f * f) {print $3, $4, $7 * 57.29577951308232}' "$dir/frames.csv" >"$tmp/snap_$k.dat"
   done
   gnuplot <<EOP
-set terminal pngcairo size 1600,900 font ",11"
+set terminal pngcairo noenhanced size 1600,900 font ",11"
 set output "$tmp/out.png"
 set multiplot layout 4,1 title "$(basename "$dir"): particles (blue, true size and angle), flow (green arrows), walls (red)"
 set size ratio -1
 unset key
+set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
 do for [k in "0 2.5 7.5 10"] {
   set title sprintf("t = %s s of the recorded window", k)
   plot "$tmp/arrows.dat" using 1:2:(0.5*\$3/$umax):(0.5*\$4/$umax) with vectors head size 0.06,20 lc rgb "#2ca25f", \
@@ -75,12 +80,14 @@ histogram)
   awk -F, '/^#/ {next} !h {for (i = 1; i <= NF; i++) {if ($i == "frequency") f = i; if ($i == "count") c = i}; h = 1; next}
            {v[n++] = f ? $f : $c; s += v[n-1]} END {for (i = 0; i < n; i++) print 10 * i + 5, v[i] / s}' "$ref" >"$tmp/ref.dat"
   gnuplot <<EOP
-set terminal pngcairo size 1000,560 font ",11"
+set terminal pngcairo noenhanced size 1000,560 font ",11"
 set output "$tmp/out.png"
 set title "orientation theta mod 180 degrees, particles in the detection region"
 set xlabel "theta (degrees)"; set ylabel "relative frequency"
 set xrange [0:180]; set xtics 0,20,180
 set yrange [0:*]
+set offsets 0, 0, graph 0.15, 0
+set key top center
 set style fill solid 0.6 border -1
 set boxwidth 4
 plot "$tmp/run.dat" using (\$1-2.2):2 with boxes lc rgb "#3182bd" title "simulation ($(basename "$dir"))", \
@@ -98,7 +105,7 @@ fit)
   best=$(awk -F, -v g="$bg" -v b="$bb" 'NR > 1 {if (!($1 in gi)) gi[$1] = ng++; if (!($2 in bi)) bi[$2] = nb++; if ($1 == g && $2 == b) print gi[$1], bi[$2]}' "$dir/fit.csv")
   echo "$best" >"$tmp/best.dat"
   gnuplot <<EOP
-set terminal pngcairo size 900,700 font ",11"
+set terminal pngcairo noenhanced size 900,700 font ",11"
 set output "$tmp/out.png"
 set title "relative L1 error of the orientation histogram (replica mean); best: gammabar = $bg, B = $bb"
 set key below
@@ -116,9 +123,10 @@ residence)
   awk -F, 'NR > 1 {print ($1 + $2) / 2, ($3 + $4) / 2, $6}' "$dir/residence.csv" >"$tmp/res.dat"
   awk -F, 'NR > 1 {print $1, $2}' "$dir/walls.csv" >"$tmp/ghosts.dat"
   gnuplot <<EOP
-set terminal pngcairo size 1600,420 font ",11"
+set terminal pngcairo noenhanced size 1600,420 font ",11"
 set output "$tmp/out.png"
 set size ratio -1
+set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
 set title "residence density: share of particle-frames whose centre is in each 0.25 cm cell"
 set xlabel "x (cm)"; set ylabel "y (cm)"
 set palette defined (0 "white", 1 "#bdbdbd", 2 "#525252", 3 "black")

@@ -24,7 +24,7 @@ t1=$(date +%s)
 get() { awk -F' *= *' -v k="$1" '$1 == k {print $2; exit}' "$out/fit.ini"; }
 echo
 echo "== summary (reference: SYNTHETIC, made by the model at gammabar = 0.36, B = 0.5)"
-echo "  best grid point   gammabar = $(get best_gammabar), B = $(get best_B), e = $(get best_e_mean) +- $(get best_e_sem)"
+echo "  best grid point   gammabar = $(get best_gammabar), B = $(get best_B): pooled e = $(get best_e_pooled) +- $(get best_e_pooled_se), replica mean e = $(get best_e_mean) +- $(get best_e_sem)"
 echo "  sigma             $(get best_sigma) (reference $(get reference_sigma)), e_sigma = $(get best_e_sigma)"
 if [ -n "$(get refined_gammabar)" ]; then
   echo "  refined           gammabar = $(get refined_gammabar) +- $(get refined_gammabar_se), B = $(get refined_B) +- $(get refined_B_se) (extrapolated: $(get refined_extrapolated))"
