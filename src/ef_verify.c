@@ -730,9 +730,10 @@ static int study_weak(FILE *fp, int *failed, ef_err *err)
         if (rc) return rc;
         fprintf(fp, "  %s: fine run E f = %.5f +- %.5f, exact %.5f\n", sde_kinds[k], w.ref, w.ref_se,
                 w.exact);
-        fprintf(fp, "    %12s  %12s  %10s\n", "step (s)", "bias", "s.e.");
+        fprintf(fp, "    %12s  %12s  %10s  %12s\n", "step (s)", "bias", "s.e.", "run time (s)");
         for (int j = 0; j < w.c.n; j++)
-            fprintf(fp, "    %12.5g  %12.4e  %10.2e\n", w.c.h[j], w.bias[j], w.bias_se[j]);
+            fprintf(fp, "    %12.5g  %12.4e  %10.2e  %12.3f\n", w.c.h[j], w.bias[j], w.bias_se[j],
+                    w.seconds[j]);
         fprintf(fp, "    weak order %.3f +- %.3f\n", w.c.slope, w.c.slope_se);
         ok &= fabs(w.c.slope - want[k]) < tol[k] && fabs(w.ref - w.exact) < 4 * w.ref_se;
     }

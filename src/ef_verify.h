@@ -77,6 +77,7 @@ typedef struct ef_weak {
     double bias[EF_CONV_MAX];  /* coupled E f_h - E f_ref */
     double bias_se[EF_CONV_MAX];
     double ref, ref_se, exact; /* E f_ref (plain mean, its s.e.) and the exact E f */
+    double seconds[EF_CONV_MAX]; /* wall time of a run at each step (M particles, own streams) */
 } ef_weak;
 int ef_verify_weak(const char *kind, size_t M, ef_weak *w, ef_err *err);
 

@@ -10,6 +10,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_randist.h>
@@ -22,6 +23,13 @@
 #include "ef_solver.h"
 #include "ef_system.h"
 #include "ef_verify.h"
+
+static double wall_clock(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 typedef struct path {
     size_t m;        /* sample paths (particles) */
@@ -71,8 +79,8 @@ static void path_close(path *p)
     free(p->next);
 }
 
-/* One run of `kind` at step T/n over the shared path; y gets the final
- * states (6 m numbers). */
+/* One run of `kind` at step T/n over the shared path (p = NULL: the
+ * particles' own streams); y gets the final states (6 m numbers). */
 static int sde_run(const char *kind, const ef_model *m, const ef_flow_def *fd, const double *y0,
                    double T, long n, path *p, double *y, ef_err *err)
 {
@@ -81,10 +89,10 @@ static int sde_run(const char *kind, const ef_model *m, const ef_flow_def *fd, c
     ef_system *sys = flow && dom ? ef_system_create(m, flow, dom, err) : NULL;
     ef_noise noise = { path_dW, p };
     ef_solver_def sd = { .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5",
-                         .step = T / (double)n, .noise = &noise };
+                         .step = T / (double)n, .noise = p ? &noise : NULL, .seed = 77 };
     ef_solver *s = sys ? ef_solver_create(&sd, sys, 0.0, y0, err) : NULL;
     int rc = s ? 0 : (err->code ? err->code : EF_ENOMEM);
-    path_reset(p);
+    if (p) path_reset(p);
     if (!rc) rc = ef_solver_advance(s, T, y, err);
     ef_solver_free(s);
     ef_system_free(sys);
@@ -190,6 +198,11 @@ int ef_verify_weak(const char *kind, size_t M, ef_weak *w, ef_err *err)
     }
     w->c.n = 0;
     for (int k = 0; k < 4 && !rc; k++) {
+        /* the cost of the scheme itself: a run on its own streams (the
+         * shared path costs the same at every step, which would hide it) */
+        double t0 = wall_clock();
+        if ((rc = sde_run(kind, &mo, &fd, y0, T, ns[k], NULL, yh, err))) break;
+        w->seconds[k] = wall_clock() - t0;
         if ((rc = sde_run(kind, &mo, &fd, y0, T, ns[k], &p, yh, err))) break;
         for (size_t i = 0; i < M; i++) {
             double x = yh[EF_NSTATE * i] - y0[EF_NSTATE * i], v = yh[EF_NSTATE * i + 2];
