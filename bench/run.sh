@@ -159,6 +159,25 @@ for item in $plan; do
 done
 load1=$(cut -d' ' -f1-3 /proc/loadavg 2>/dev/null || echo "?")
 
+# ---- stochastic kinds at N = 10,000 (same lattice case, B = 0.5) ---------
+: >"$tmp/stoch"
+: >"$tmp/failures_s"
+if [ -f "$tmp/n10000.1.ini" ]; then
+  for kind in lie strang baoab em; do
+    echo "bench: stochastic $kind, N = 10000" >&2
+    if "$bin" run "$tmp/n10000.1.ini" --out "$tmp/s_$kind" --quiet --set solver.kind=$kind \
+         --set model.B=0.5 --set solver.step=$STEP >/dev/null 2>"$tmp/s_$kind.err"; then
+      ini="$tmp/s_$kind/run.ini"
+      echo "$kind ok $(key "$ini" solver_steps) $(key "$ini" rhs_evals) $(key "$ini" wall_time_s) $(key "$ini" force_time_s)" >>"$tmp/stoch"
+    else
+      echo "$kind failed - - - -" >>"$tmp/stoch"
+      echo "- stochastic $kind at N = 10000: $(head -n 2 "$tmp/s_$kind.err" | tr '\n' ' ')" >>"$tmp/failures_s"
+    fi
+  done
+fi
+echo "bench: weak-error study (ellipflow verify weak)" >&2
+"$bin" verify weak >"$tmp/weak.txt" 2>&1 || true
+
 # ---- the measurements, one line per size --------------------------------
 # metrics: N status box_w box_h gap_start gap_end ghosts steps rhs force_evals
 #          wall force_s rss_kB elapsed user sys walls_of_all_runs
@@ -309,6 +328,27 @@ EOF
       printf "evaluation per step). A Dormand-Prince step evaluates the right-hand side %.1f times, so per\n", e[k] / s[k]
       printf "right-hand side this is %.3g particle-evaluations/s, %.1f times the rate of the reference.\n", n[k] * e[k] / w[k], n[k] * e[k] / w[k] / ref
     }' "$tmp/metrics"
+  echo
+  echo "## Stochastic kinds"
+  echo
+  echo "N = 10,000, the same lattice case with rotational noise B = 0.5 at the same fixed step 2^-10 s."
+  echo "lie and strang integrate the drift with ERKStep (Dormand-Prince) between exact Ornstein-Uhlenbeck"
+  echo "sub-steps; baoab makes one force evaluation per step; em is Euler-Maruyama."
+  echo
+  echo "| kind | steps | RHS / force evals | wall (s) | particle-steps/s | force loop share |"
+  echo "| --- | ---: | ---: | ---: | ---: | ---: |"
+  awk '{ if ($2 != "ok") { printf "| %s | | | | FAILED | |\n", $1; next }
+         printf "| %s | %d | %d | %.2f | %.3g | %.0f %% |\n", $1, $3, $4, $5, 10000 * $3 / $5, 100 * $6 / $5 }' "$tmp/stoch"
+  echo
+  echo "Accuracy per second of run time: the weak-order study of \`ellipflow verify weak\` (8000 free"
+  echo "particles, exact Ornstein-Uhlenbeck moments). The bias is measured on paths shared with a fine run;"
+  echo "the run time is that of a run of the same 8000 particles on their own streams at that step. Read the"
+  echo "bias reached against the run time to pick a scheme (tests/test_sde_orders.c asserts the orders):"
+  echo
+  echo '```'
+  cat "$tmp/weak.txt"
+  echo '```'
+  if [ -s "$tmp/failures_s" ]; then cat "$tmp/failures_s" >>"$tmp/failures"; fi
   if [ -s "$tmp/failures" ]; then
     echo
     echo "## Failures"
