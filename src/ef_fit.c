@@ -294,6 +294,12 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
                     "refined_B_se = %.3g\nrefined_e = %.6g\nrefined_extrapolated = %s\n",
                 res->gb_hat, res->gb_se, res->B_hat, res->B_se, res->e_hat,
                 res->extrapolated ? "yes" : "no");
+    if (res->refined) {
+        double gspan = c->fit_gammabar.v[res->ng - 1] - c->fit_gammabar.v[0];
+        double bspan = c->fit_B.v[res->nb - 1] - c->fit_B.v[0];
+        int det = !res->extrapolated && res->gb_se < gspan && res->B_se < bspan;
+        fprintf(fp, "refined_determined = %s\n", det ? "yes" : "no (flat within noise or extrapolated)");
+    }
     else
         fputs("refined = no (the response surface around the best point has no minimum)\n", fp);
     int failed = 0;
@@ -388,10 +394,15 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
             fprintf(report, "  runner-up %d: gammabar = %g, B = %g: pooled e = %.4f, %.1f standard errors above\n",
                     q + 1, res->p[res->runner[q]].gammabar, res->p[res->runner[q]].B,
                     res->p[res->runner[q]].e_pooled, res->z[q]);
+    const double gspan = c->fit_gammabar.v[ng - 1] - c->fit_gammabar.v[0];
+    const double bspan = c->fit_B.v[nb - 1] - c->fit_B.v[0];
     if (res->refined)
         fprintf(report, "refined (quadratic response surface, bootstrap s.e.): gammabar = %.4g +- %.2g, "
                         "B = %.4g +- %.2g%s\n", res->gb_hat, res->gb_se, res->B_hat, res->B_se,
                 res->extrapolated ? " (extrapolated beyond the grid block)" : "");
+    if (res->refined && (res->extrapolated || !(res->gb_se < gspan) || !(res->B_se < bspan)))
+        fprintf(report, "  -> not determined by the data: the error surface is flat within its noise\n"
+                        "     (more replicas, or a longer reference, would be needed)\n");
     else
         fprintf(report, "no refinement: the surface around the best point has no minimum\n");
     int failed = 0;
