@@ -154,6 +154,8 @@ void ef_flowinfo_print(const ef_case *c, const ef_flowinfo *fi, FILE *fp)
         fprintf(fp, "    x = %-5g y in [%g, %g]: %+.5g\n", fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k],
                 fi->flux[k]);
     if (!strcmp(c->domain_kind, "channel"))
-        fprintf(fp, "  (the paper's 66.24 l/h over the 2.5 cm depth is 7.36 cm^2/s: the upper channel\n"
-                    "   carries it to the left (negative), the lower one back to the right)\n");
+        fprintf(fp, "  (the inflow, the paper's 66.24 l/h over the 2.5 cm depth, is 7.36 cm^2/s.  Mass\n"
+                    "   conservation makes the upper (leftward, negative) and lower (rightward) fluxes\n"
+                    "   balance; beyond the inflow they carry the circulation the jet drives around the\n"
+                    "   divider)\n");
 }
