@@ -151,7 +151,7 @@ void ef_flowinfo_print(const ef_case *c, const ef_flowinfo *fi, FILE *fp)
     fprintf(fp, "  speed on the walls  max %.3g cm/s (no slip: 0)\n", fi->wall_umax);
     fprintf(fp, "  volume flux per unit depth, integral of u_x dy (cm^2/s):\n");
     for (int k = 0; k < fi->nsections; k++)
-        fprintf(fp, "    x = %-5g y in [%g, %g]: %+.5g\n", fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k],
+        fprintf(fp, "    x = %-5g y in [%g, %g]: %+.7g\n", fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k],
                 fi->flux[k]);
     if (!strcmp(c->domain_kind, "channel"))
         fprintf(fp, "  (the inflow, the paper's 66.24 l/h over the 2.5 cm depth, is 7.36 cm^2/s.  Mass\n"

@@ -136,3 +136,27 @@ else
 fi
 expect_error "fit without a reference" "fit needs a reference" fit "$fitcase"
 expect_error "fit with a deterministic solver" "must be stochastic" fit "$fitcase" --reference "$tmp/fitref/histogram.csv" --set solver.kind=erk --set model.B=0
+
+# flow-info on an exact field: plane Poiseuille, flux (2/3) umax height
+cat >"$tmp/pois.ini" <<'INI'
+[flow]
+kind = poiseuille
+umax = 2.3
+y0 = 0
+height = 1.7
+[domain]
+kind = box
+xmin = 0
+xmax = 3.1
+ymin = 0
+ymax = 1.7
+INI
+fi=$("$bin" flow-info "$tmp/pois.ini" 2>&1)
+flux=$(printf '%s\n' "$fi" | awk '/x = 1.55/ {print $NF}')
+if awk -v f="$flux" 'BEGIN { exit !(f - 2.0 / 3 * 2.3 * 1.7 < 1e-6 && 2.0 / 3 * 2.3 * 1.7 - f < 1e-6) }' \
+   && printf '%s\n' "$fi" | grep -q 'divergence          max 0 1/s' \
+   && printf '%s\n' "$fi" | grep -q 'largest speed       2.3 cm/s'; then
+  ok "flow-info: Poiseuille flux (2/3) umax h, zero divergence, umax"
+else
+  nok "flow-info Poiseuille" "$fi"
+fi
