@@ -384,14 +384,14 @@ static int exact_problem_error(const ef_solver_def *sd, double *e, ef_err *err)
  * asymptotic range, above rounding.  At least 4 such steps are required. */
 typedef int (*error_fn)(const ef_solver_def *sd, double *e, ef_err *err);
 
-static int ladder_order(const char *table, double unit, error_fn f, double lo, double hi,
-                        ef_conv *c, ef_err *err)
+static int ladder_kind(const char *kind, const char *table, double unit, error_fn f, double lo,
+                       double hi, ef_conv *c, ef_err *err)
 {
     static const int ladder[] = { 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 80,
                                   96, 128, 160, 192, 256, 320, 384, 512, 640, 768, 1024 };
     c->n = 0;
     for (size_t k = 0; k < sizeof ladder / sizeof ladder[0]; k++) {
-        ef_solver_def sd = { .kind = "erk", .table = table, .step = unit / ladder[k] };
+        ef_solver_def sd = { .kind = kind, .table = table, .step = unit / ladder[k] };
         double e;
         int rc = f(&sd, &e, err);
         if (rc) return rc;
@@ -415,6 +415,12 @@ static int ladder_order(const char *table, double unit, error_fn f, double lo, d
     }
     ef_conv_fit_corrected(c);
     return 0;
+}
+
+static int ladder_order(const char *table, double unit, error_fn f, double lo, double hi,
+                        ef_conv *c, ef_err *err)
+{
+    return ladder_kind("erk", table, unit, f, lo, hi, c, err);
 }
 
 int ef_verify_erk_order(const char *table, ef_conv *c, int *order, ef_err *err)
@@ -500,6 +506,14 @@ int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err)
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
     return ladder_order(table, 0.2, energy_error, 1e-12, 1e-3, c, err);
+}
+
+/* With A = B = gamma = gammabar = 0 the O step of baoab is the identity and
+ * baoab is velocity Verlet (kick, drift, drift, kick): symplectic and of
+ * order 2, its deterministic counterpart. */
+int ef_verify_energy_baoab(ef_conv *c, ef_err *err)
+{
+    return ladder_kind("baoab", "ARKODE_DORMAND_PRINCE_7_4_5", 0.2, energy_error, 1e-12, 1e-3, c, err);
 }
 
 int ef_verify_momentum(double *dp_rel, double *dL_rel, double *dE_rel, ef_err *err)
@@ -666,6 +680,13 @@ static int study_conservation(FILE *fp, int *failed, ef_err *err)
         print_conv(fp, "step (s)", &c);
         ok &= good;
     }
+    ef_conv cb;
+    int rcb = ef_verify_energy_baoab(&cb, err);
+    if (rcb) return rcb;
+    int goodb = fabs(cb.slope - 2) < 0.3;
+    fprintf(fp, "  baoab with A = B = 0 (velocity Verlet, order 2): %s\n", goodb ? "ok" : "OFF");
+    print_conv(fp, "step (s)", &cb);
+    ok &= goodb;
     double dp, dL, dE;
     int rc = ef_verify_momentum(&dp, &dL, &dE, err);
     if (rc) return rc;

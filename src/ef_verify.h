@@ -56,6 +56,7 @@ int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err);
  * against the fixed step (table's order); momentum and angular momentum
  * drift without walls (ERK adaptive, tight tolerance). */
 int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err);
+int ef_verify_energy_baoab(ef_conv *c, ef_err *err); /* baoab at A = B = 0: velocity Verlet */
 int ef_verify_momentum(double *dp_rel, double *dL_rel, double *dE_rel, ef_err *err);
 
 /* 7. Perrin sphere limits: relative distance of the four coefficients

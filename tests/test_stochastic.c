@@ -16,6 +16,7 @@
 #include "ef_flow.h"
 #include "ef_solver.h"
 #include "ef_system.h"
+#include "ef_verify.h"
 
 typedef struct run {
     ef_flow *flow;
@@ -206,6 +207,18 @@ static void zero_noise_em_is_forward_euler(void **state)
     ef_system_free(sys), ef_domain_free(dom), ef_flow_free(fl);
 }
 
+/* baoab's deterministic counterpart is velocity Verlet: with A = B = 0 and
+ * no friction its energy error on colliding particles is of order 2 */
+static void zero_noise_baoab_is_velocity_verlet_with_energy_error_of_order_2(void **state)
+{
+    (void)state;
+    ef_conv c;
+    ef_err err = { 0 };
+    assert_int_equal(ef_verify_energy_baoab(&c, &err), 0);
+    print_message("baoab energy error order %.3f\n", c.slope);
+    assert_true(fabs(c.slope - 2.0) < 0.3);
+}
+
 static void same_seed_same_path_other_seed_differs(void **state)
 {
     (void)state;
@@ -229,6 +242,7 @@ int main(void)
         cmocka_unit_test(em_ou_moments_match_exact_within_4_standard_errors),
         cmocka_unit_test(zero_noise_splittings_reproduce_erk_at_the_same_step),
         cmocka_unit_test(zero_noise_em_is_forward_euler),
+        cmocka_unit_test(zero_noise_baoab_is_velocity_verlet_with_energy_error_of_order_2),
         cmocka_unit_test(same_seed_same_path_other_seed_differs),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
