@@ -7,7 +7,7 @@
 #   scripts/figures.sh residence RUNDIR OUT.png          the residence density over the domain
 # ELLIPFLOW names the program (default bin/ellipflow).
 set -eu
-prog=${ELLIPFLOW:-bin/ellipflow}
+prog=${ELLIPFLOW:-$(cd "$(dirname "$0")/.." && pwd)/bin/ellipflow}
 command -v gnuplot >/dev/null || { echo "figures.sh: gnuplot is missing (scripts/deps.sh plot)" >&2; exit 1; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -52,7 +52,10 @@ snapshots)
   d=$(awk -F' *= *' '$1 == "width" {print $2; exit}' "$dir/run.ini")
   t0=$(awk -F, 'NR == 2 {print $1; exit}' "$dir/frames.csv")
   fps=$(awk -F' *= *' '$1 == "fps" {print $2; exit}' "$dir/run.ini")
-  for k in 0 2.5 7.5 10; do
+  dur=$(awk -F' *= *' '$1 == "duration" {print $2; exit}' "$dir/run.ini")
+  # the paper's 0, 2.5, 7.5, 10 s of a 10 s record; the same fractions of a shorter or longer one
+  times=$(awk -v d="$dur" 'BEGIN {printf "%g %g %g %g", 0, 0.25 * d, 0.75 * d, d}')
+  for k in $times; do
     # the frame nearest to t0 + k (2.5 s is frame 62.5 at 25 fps: take the nearest)
     awk -F, -v t="$t0" -v k="$k" -v f="$fps" 'BEGIN {tk = t + int(k * f + 0.5) / f}
         NR > 1 && ($1 - tk)^2 < 0.25 / (f * f) {print $3, $4, $7 * 57.29577951308232}' "$dir/frames.csv" >"$tmp/snap_$k.dat"
@@ -64,7 +67,7 @@ set multiplot layout 4,1 title "$(basename "$dir"): particles (blue, true size a
 set size ratio -1
 unset key
 set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
-do for [k in "0 2.5 7.5 10"] {
+do for [k in "$times"] {
   set title sprintf("t = %s s of the recorded window", k)
   plot "$tmp/arrows.dat" using 1:2:(0.5*\$3/$umax):(0.5*\$4/$umax) with vectors head size 0.06,20 lc rgb "#2ca25f", \
        "$tmp/walls.dat" using 1:2:3:4 with vectors nohead lw 2 lc rgb "red", \
@@ -75,10 +78,17 @@ EOP
   finish "$out" ;;
 histogram)
   dir=$2 ref=$3 out=$4
-  # the reference's frequencies, read by the same rules as the program: run analyze on it
   awk -F, 'NR > 1 {print $1 + 5, $4}' "$dir/histogram.csv" >"$tmp/run.dat"
-  awk -F, '/^#/ {next} !h {for (i = 1; i <= NF; i++) {if ($i == "frequency") f = i; if ($i == "count") c = i}; h = 1; next}
-           {v[n++] = f ? $f : $c; s += v[n-1]} END {for (i = 0; i < n; i++) print 10 * i + 5, v[i] / s}' "$ref" >"$tmp/ref.dat"
+  # the reference as ef_reference reads it: a frequency or count column
+  # (18 bins), or a list of angles binned mod 180 degrees
+  awk -F, '/^#/ || NF == 0 {next}
+           !h {for (i = 1; i <= NF; i++) {g = $i; gsub(/ /, "", g)
+                 if (g == "frequency") f = i; if (g == "count" && !f) c = i
+                 if (g == "angle_deg") a = i; if (g == "angle_rad") r = i}; h = 1; next}
+           a || r {t = a ? $a : $r * 57.29577951308232; t = t % 180; if (t < 0) t += 180
+                   b[int(t / 10)]++; s++; next}
+           {b[n++] = f ? $f : $c; s += b[n - 1]}
+           END {for (i = 0; i < 18; i++) print 10 * i + 5, b[i] / s}' "$ref" >"$tmp/ref.dat"
   gnuplot <<EOP
 set terminal pngcairo noenhanced size 1000,560 font ",11"
 set output "$tmp/out.png"
@@ -97,7 +107,7 @@ EOP
 fit)
   dir=$2 out=$3
   awk -F, 'NR > 1 {if (!($1 in gi)) {gi[$1] = ng++; gv[ng-1] = $1}; if (!($2 in bi)) {bi[$2] = nb++; bv[nb-1] = $2}
-           print gi[$1], bi[$2], $4}
+           print gi[$1], bi[$2], $8}
            END {for (i = 0; i < ng; i++) printf "%s\"%s\" %d", (i ? "," : ""), gv[i], i > "/dev/stderr"}' "$dir/fit.csv" >"$tmp/grid.dat" 2>"$tmp/gt"
   awk -F, 'NR > 1 && !($2 in s) {s[$2] = n++; printf "%s\"%s\" %d", (n > 1 ? "," : ""), $2, n - 1}' "$dir/fit.csv" >"$tmp/bt"
   bg=$(awk -F' *= *' '$1 == "best_gammabar" {print $2}' "$dir/fit.ini")
@@ -107,15 +117,15 @@ fit)
   gnuplot <<EOP
 set terminal pngcairo noenhanced size 900,700 font ",11"
 set output "$tmp/out.png"
-set title "relative L1 error of the orientation histogram (replica mean); best: gammabar = $bg, B = $bb"
-set key below
+set title "relative L1 error e of the replicas' pooled orientation histogram\nbest (circle): gammabar = $bg, B = $bb"
+unset key
 set xlabel "gammabar (1/s)"; set ylabel "B"
 set cblabel "e"
 set xtics ($(cat "$tmp/gt")); set ytics ($(cat "$tmp/bt"))
 set palette defined (0 "#ffffcc", 1 "#fd8d3c", 2 "#800026")
 plot "$tmp/grid.dat" using 1:2:3 with image notitle, \
      "$tmp/grid.dat" using 1:2:(sprintf("%.3f", \$3)) with labels font ",9" notitle, \
-     "$tmp/best.dat" using 1:2 with points pt 6 ps 5 lw 3 lc rgb "blue" title "best grid point"
+     "$tmp/best.dat" using 1:2 with points pt 6 ps 5 lw 3 lc rgb "blue" notitle
 EOP
   finish "$out" ;;
 residence)
@@ -135,6 +145,6 @@ plot "$tmp/res.dat" using 1:2:3 with image notitle, \
 EOP
   finish "$out" ;;
 *)
-  sed -n '2,9p' "$0" >&2
+  sed -n '2,8p' "$0" >&2
   exit 2 ;;
 esac

@@ -87,6 +87,9 @@ static int cv_advance(void *p, double tout, double *y, ef_err *err)
     sunrealtype t;
     CVodeSetStopTime(c->mem, tout);
     int flag = CVode(c->mem, tout, c->sun.y, &t, CV_NORMAL);
+    if (flag == CV_TOO_MUCH_WORK)
+        return ef_err_set(err, EF_ESOLVER, "CVODE took [solver] max_steps steps without reaching "
+                          "the frame at t = %g: raise max_steps, or check the tolerances", tout);
     if (flag < 0)
         return ef_err_set(err, EF_ESOLVER, "CVODE failed before t = %g: %s", tout,
                           c->sun.last_msg);

@@ -136,6 +136,9 @@ static int erk_advance(void *p, double tout, double *y, ef_err *err)
     sunrealtype t;
     ERKStepSetStopTime(e->mem, tout);
     int flag = ERKStepEvolve(e->mem, tout, e->sun.y, &t, ARK_NORMAL);
+    if (flag == ARK_TOO_MUCH_WORK)
+        return ef_err_set(err, EF_ESOLVER, "ERKStep took [solver] max_steps steps without reaching "
+                          "the frame at t = %g: raise max_steps, or check the tolerances", tout);
     if (flag < 0)
         return ef_err_set(err, EF_ESOLVER, "ERKStep failed before t = %g: %s", tout,
                           e->sun.last_msg);

@@ -110,6 +110,14 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
     char path[EF_PATH_MAX + 32];
     ef_case c;
     if (ef_case_init(&c)) return ef_err_set(err, EF_ENOMEM, "out of memory");
+    snprintf(path, sizeof path, "%s/run.failed.ini", dir);
+    FILE *failed = fopen(path, "r");
+    if (failed) {
+        fclose(failed);
+        ef_case_fini(&c);
+        return ef_err_set(err, EF_EINPUT, "%s holds a failed run (run.failed.ini, frames.partial.csv): "
+                          "there is no complete record to analyze", dir);
+    }
     snprintf(path, sizeof path, "%s/run.ini", dir);
     int rc = ef_case_read(&c, path, err);
     ef_reference ref;

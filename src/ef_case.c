@@ -293,6 +293,9 @@ static int assign(ef_case *c, const char *section, const char *key, const char *
 {
     char keys[512];
     if (!strcmp(section, "run")) return 0; /* run record, written by us: ignored */
+    if (!section[0])
+        return ef_err_set(err, EF_EINPUT, "%s: key '%s' is outside any section (expected a "
+                          "[section] line first: %s)", where, key, sections);
     if (!known_section(section))
         return ef_err_set(err, EF_EINPUT, "%s: unknown section [%s] (expected one of: %s)",
                           where, section, sections);
@@ -429,8 +432,8 @@ int ef_case_validate(const ef_case *c, ef_err *err)
         const double v4[4] = { c->xmin, c->xmax, c->ymin, c->ymax };
         for (int k = 0; k < 4; k++)
             if (!isfinite(v4[k]))
-                return ef_err_set(err, EF_EINPUT, "%s: [domain] kind = box needs %s",
-                                  c->path[0] ? c->path : "case", k4[k]);
+                return ef_err_set(err, EF_EINPUT, "%s = box needs %s (the wall position, cm)",
+                                  WHERE("domain", "kind"), k4[k]);
         if (!(c->xmin < c->xmax))
             return ef_err_set(err, EF_EINPUT, "%s: expected xmin < xmax (got %g, %g)",
                               WHERE("domain", "xmax"), c->xmin, c->xmax);

@@ -146,9 +146,13 @@ void ef_flowinfo_print(const ef_case *c, const ef_flowinfo *fi, FILE *fp)
 {
     fprintf(fp, "flow-info: %s (flow %s, domain %s)\n", c->path, c->flow_kind, c->domain_kind);
     fprintf(fp, "  largest speed       %.5g cm/s at (%.3g, %.3g) cm\n", fi->umax, fi->umax_x, fi->umax_y);
-    fprintf(fp, "  divergence          max %.3g 1/s, rms %.3g 1/s (rms |grad u| %.3g 1/s: ratio %.2g)\n",
+    fprintf(fp, "  divergence          max %.3g 1/s, rms %.3g 1/s (rms |grad u| %.3g 1/s: ratio %.2g;\n"
+                "                      a sampled field is divergence-free only to its interpolation error,\n"
+                "                      largest at corners and jets)\n",
             fi->div_max, fi->div_rms, fi->grad_rms, fi->grad_rms > 0 ? fi->div_rms / fi->grad_rms : 0.0);
-    fprintf(fp, "  speed on the walls  max %.3g cm/s (no slip: 0)\n", fi->wall_umax);
+    fprintf(fp, "  speed on the walls  max %.3g cm/s (no slip: 0; openings such as an inlet or outlet,\n"
+                "                      closed by ghosts in the particle model, show their speed)\n",
+            fi->wall_umax);
     fprintf(fp, "  volume flux per unit depth, integral of u_x dy (cm^2/s):\n");
     for (int k = 0; k < fi->nsections; k++)
         fprintf(fp, "    x = %-5g y in [%g, %g]: %+.7g\n", fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k],

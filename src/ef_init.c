@@ -104,9 +104,10 @@ int ef_init_random(const ef_model *m, const ef_domain *dom, unsigned long long s
         if (!placed) {
             double area = ef_domain_area(dom);
             rc = ef_err_set(err, EF_EINPUT,
-                            "[particles] initial = random: cannot place particle %zu of %zu "
-                            "without overlap after %d tries; the domain is too crowded "
-                            "(area fraction of the particles so far %.3f)",
+                            "cannot place particle %zu of %zu without overlap after %d tries; "
+                            "the domain is too crowded (area fraction of the particles so far "
+                            "%.3f; the support of U, q < 1, covers about 8 ellipse areas, so "
+                            "random placement jams near 0.15 to 0.2: give an initial CSV)",
                             i, m->n, MAX_TRIES, (double)i * M_PI * m->l * m->d / 4.0 / area);
             goto done;
         }

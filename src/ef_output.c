@@ -13,6 +13,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+static void clear_stale(ef_output *o);
+
 enum { MAXFILES = 16 };
 
 struct ef_output {
@@ -52,6 +54,13 @@ int ef_mkdirs(const char *dir)
     }
     if (mkdir(tmp, 0777) != 0 && errno != EEXIST) return -1;
     return 0;
+}
+
+void ef_output_clear(const char *dir)
+{
+    ef_output o;
+    snprintf(o.dir, sizeof o.dir, "%s", dir);
+    clear_stale(&o);
 }
 
 static void clear_stale(ef_output *o)

@@ -40,6 +40,11 @@ FILE *ef_output_file(ef_output *out, const char *name, ef_err *err);
 int ef_output_close(ef_output *out, int ok, const char *reason,
                     void (*record)(FILE *fp, void *ctx), void *ctx, ef_err *err);
 
+/* Remove every final and partial name this module writes from dir (if it
+ * exists): a run refused before it starts must not leave an earlier
+ * result looking like its own. */
+void ef_output_clear(const char *dir);
+
 /* mkdir -p; 0 or -1 with errno. */
 int ef_mkdirs(const char *dir);
 

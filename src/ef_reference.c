@@ -76,7 +76,23 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
         if (!*s) continue;
         if (*s == '#') {
             double v;
-            if (sscanf(s, "# sigma = %lf", &v) == 1) {
+            char *q = s + 1;
+            while (*q == ' ' || *q == '\t') q++;
+            if (!strncmp(q, "sigma", 5)) {
+                char *e2 = q + 5;
+                while (*e2 == ' ' || *e2 == '\t') e2++;
+                int good = *e2 == '=';
+                if (good) {
+                    char *end;
+                    v = strtod(e2 + 1, &end);
+                    while (*end == ' ' || *end == '\t') end++;
+                    good = end != e2 + 1 && !*end;
+                }
+                if (!good) {
+                    rc = ef_err_set(err, EF_EINPUT,
+                                    "%s:%ld: expected '# sigma = VALUE' (radians, a number > 0)", path, line);
+                    break;
+                }
                 if (!(v > 0) || !isfinite(v)) {
                     rc = ef_err_set(err, EF_EINPUT, "%s:%ld: sigma must be a number > 0 (radians)", path, line);
                     break;

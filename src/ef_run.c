@@ -68,15 +68,18 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     ef_observe *obs = NULL;
     int rc = 0;
 
+    if (opts->outdir) snprintf(outdir, sizeof outdir, "%s", opts->outdir);
+    else snprintf(outdir, sizeof outdir, "out/%s", c->name);
     r.sim = ef_sim_create(c, err);
-    if (!r.sim) return err->code;
+    if (!r.sim) {
+        ef_output_clear(outdir);
+        return err->code;
+    }
     obs = ef_observe_create(ef_sim_system(r.sim), err);
     if (!obs) {
         ef_sim_free(r.sim);
         return err->code;
     }
-    if (opts->outdir) snprintf(outdir, sizeof outdir, "%s", opts->outdir);
-    else snprintf(outdir, sizeof outdir, "out/%s", c->name);
     out = ef_output_open(outdir, c->vtk, err);
     if (!out) {
         ef_observe_free(obs);
@@ -107,6 +110,9 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     int crc = ef_output_close(out, rc == 0, rc ? err->msg : NULL, record, &r, &cerr);
     if (rc) ef_err_prefix(err, "run failed, frames so far in %s/frames.partial.csv", outdir);
     else if (crc) rc = ef_err_set(err, cerr.code, "%s", cerr.msg);
+    else if (!opts->quiet)
+        printf("%s: %ld frames to t = %g s in %.2f s; wrote %s/\n", c->name, ef_sim_frame_index(r.sim),
+               ef_sim_time(r.sim), r.wall_s, outdir);
     ef_observe_free(obs);
     ef_sim_free(r.sim);
     return rc;

@@ -34,7 +34,9 @@ static int initial_state(ef_case *c, const ef_domain *dom, double **y, ef_err *e
         ef_model m = ef_case_model(c);
         *y = malloc(EF_NSTATE * m.n * sizeof **y);
         if (!*y) return ef_err_set(err, EF_ENOMEM, "out of memory");
-        return ef_init_random(&m, dom, c->seed, *y, err);
+        char where[EF_PATH_MAX + 64];
+        int rc = ef_init_random(&m, dom, c->seed, *y, err);
+        return rc ? ef_err_prefix(err, "%s", ef_case_where(c, "particles", "initial", where, sizeof where)) : 0;
     }
     char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
     size_t n;
@@ -83,6 +85,13 @@ ef_sim *ef_sim_create_shared(ef_case *c, const ef_flow *shared, ef_err *err)
     if (!s->uflow) {
         ef_err_prefix(err, "%s", c->path);
         goto fail;
+    }
+    if (c->reference[0]) { /* absolute, so the run record's fit finds it */
+        char rp[EF_PATH_MAX];
+        ef_case_path(c, c->reference, rp, sizeof rp);
+        char *abs = realpath(rp, NULL);
+        if (abs) snprintf(c->reference, sizeof c->reference, "%s", abs);
+        free(abs);
     }
     if (fdef.file) {
         char *abs = realpath(fdef.file, NULL);

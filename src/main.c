@@ -12,6 +12,7 @@
 #include "ef_err.h"
 #include "ef_fit.h"
 #include "ef_flowinfo.h"
+#include "ef_output.h"
 #include "ef_params.h"
 #include "ef_run.h"
 #include "ef_verify.h"
@@ -107,9 +108,11 @@ static int cmd_fit(int argc, char **argv)
                "Runs the case on the grid [fit] gammabar x B with [fit] replicas runs per point\n"
                "(replica r seeded from [particles] seed and r, the same r for every point), compares\n"
                "each orientation histogram with the reference (relative L1 error e), and writes\n"
-               "DIR/fit.csv (gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma) and DIR/fit.ini (best\n"
-               "point, runners-up in standard errors, refined estimate by a quadratic response\n"
-               "surface with bootstrap errors, failures).  Lists: --set fit.B=\"0, 0.5, 1\".\n\n"
+               "DIR/fit.csv (gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma,e_pooled,e_pooled_se: the\n"
+               "replicas' mean error and its s.e., and the error of their pooled histogram with a\n"
+               "bootstrap s.e., which ranks the points) and DIR/fit.ini (best point, runners-up in\n"
+               "standard errors, refined estimate by a quadratic response surface with bootstrap\n"
+               "errors, failures).  Lists: --set fit.B=\"0, 0.5, 1\".\n\n"
                "Reference FILE: a CSV histogram of 18 bins of 10 degrees (a 'count' or 'frequency'\n"
                "column, optional bin_lo_deg) or a list of angles (header angle_deg or angle_rad);\n"
                "a comment line '# sigma = VALUE' gives the measured sigma (rad).\n");
@@ -131,8 +134,9 @@ static int cmd_run(int argc, char **argv)
 {
     if (has_help(argc, argv)) {
         printf("usage: ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n\n"
-               "Runs the case; writes frames.csv, walls.csv, run.ini and (vtk = yes) particles.pvd\n"
-               "into DIR (default out/<case name>).  Case file keys:\n");
+               "Runs the case; writes frames.csv, walls.csv, run.ini, histogram.csv, residence.csv,\n"
+               "regions.csv, observables.ini and (vtk = yes) particles.pvd with vtk/ into DIR\n"
+               "(default out/<case name>; see README.md).  Case file keys:\n");
         ef_case_help(stdout);
         return 0;
     }
@@ -141,6 +145,13 @@ static int cmd_run(int argc, char **argv)
     ef_run_opts opts = { NULL, 0 };
     if (ef_case_init(&c)) return fail(&err);
     int rc = read_case_args(argc, argv, &c, &opts.outdir, &opts.quiet, &err);
+    if (rc) {
+        /* a refused case must not leave an earlier result looking like its own */
+        char dir[EF_PATH_MAX + 8];
+        if (opts.outdir) snprintf(dir, sizeof dir, "%s", opts.outdir);
+        else snprintf(dir, sizeof dir, "out/%s", c.name);
+        if (opts.outdir || c.path[0]) ef_output_clear(dir);
+    }
     if (!rc) rc = ef_run(&c, &opts, &err);
     ef_case_fini(&c);
     if (rc) return fail(&err);

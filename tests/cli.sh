@@ -160,3 +160,10 @@ if awk -v f="$flux" 'BEGIN { exit !(f - 2.0 / 3 * 2.3 * 1.7 < 1e-6 && 2.0 / 3 * 
 else
   nok "flow-info Poiseuille" "$fi"
 fi
+
+# a refused rerun into the same directory removes the earlier result
+out="$tmp/stale"
+"$bin" run "$base" --quiet --out "$out" >/dev/null 2>&1
+"$bin" run "$base" --quiet --out "$out" --set model.gamma=-1 >/dev/null 2>&1
+rc=$?
+if [ $rc -eq 2 ] && [ ! -e "$out/frames.csv" ] && [ ! -e "$out/run.ini" ]; then ok "a refused rerun leaves no earlier complete-looking result"; else nok "stale result after a refused rerun" "rc=$rc $(ls "$out")"; fi
