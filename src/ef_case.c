@@ -125,6 +125,32 @@ static const param table[] = {
 };
 enum { NPARAMS = sizeof table / sizeof table[0] };
 
+/* Keys that only matter for some values of another key: a key set in the
+ * case but without effect gets a note (it is not an error: a case may keep
+ * values for kinds it is not using). */
+typedef struct relevance {
+    const char *section, *key;   /* the key */
+    const char *on_section, *on_key, *values; /* matters when on_key is one of values */
+} relevance;
+
+static const relevance relevances[] = {
+    { "flow", "ux", "flow", "kind", "uniform" },
+    { "flow", "uy", "flow", "kind", "uniform" },
+    { "flow", "rate", "flow", "kind", "shear|extension|rotation" },
+    { "flow", "umax", "flow", "kind", "poiseuille" },
+    { "flow", "y0", "flow", "kind", "poiseuille" },
+    { "flow", "height", "flow", "kind", "poiseuille" },
+    { "flow", "file", "flow", "kind", "grid" },
+    { "flow", "length_scale", "flow", "kind", "grid" },
+    { "flow", "velocity_scale", "flow", "kind", "grid" },
+    { "domain", "xmin", "domain", "kind", "box" },
+    { "domain", "xmax", "domain", "kind", "box" },
+    { "domain", "ymin", "domain", "kind", "box" },
+    { "domain", "ymax", "domain", "kind", "box" },
+    { "solver", "table", "solver", "kind", "erk|lie|strang" },
+    { "model", "gammabar", "model", "rotation", "inertial" },
+};
+
 static const char *const sections = "particles, model, flow, domain, time, solver, output, fit";
 
 static int find(const char *section, const char *key)
@@ -555,6 +581,35 @@ void ef_case_help(FILE *fp)
                 pe > 0 ? "" : ", fixed step only");
     }
     fputc('\n', fp);
+}
+
+static const char *value_text(const ef_case *c, const char *section, const char *key, char *buf,
+                              size_t size);
+
+int ef_case_notes(const ef_case *c, FILE *fp)
+{
+    int n = 0;
+    char v[EF_PATH_MAX + 32], where[EF_PATH_MAX + 64];
+    for (size_t k = 0; k < sizeof relevances / sizeof relevances[0]; k++) {
+        const relevance *r = &relevances[k];
+        int i = find(r->section, r->key);
+        if (i < 0 || c->line[i] == 0) continue; /* default: nothing to say */
+        value_text(c, r->on_section, r->on_key, v, sizeof v);
+        if (in_choices(r->values, v)) continue;
+        fprintf(fp, "ellipflow: note: %s has no effect with [%s] %s = %s\n",
+                ef_case_where(c, r->section, r->key, where, sizeof where), r->on_section, r->on_key, v);
+        n++;
+    }
+    return n;
+}
+
+static const char *value_text(const ef_case *c, const char *section, const char *key, char *buf,
+                              size_t size)
+{
+    int k = find(section, key);
+    buf[0] = 0;
+    if (k >= 0) format_value(c, &table[k], buf, size);
+    return buf;
 }
 
 void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size)

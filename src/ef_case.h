@@ -75,6 +75,10 @@ int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err);
 /* Cross-field checks (l > d, whole frame count, solver needs...). */
 int ef_case_validate(const ef_case *c, ef_err *err);
 
+/* Notes on fp for keys set in the case that have no effect with the kinds
+ * chosen (umax with a shear flow, ...); returns their number. */
+int ef_case_notes(const ef_case *c, FILE *fp);
+
 /* Write every parameter, defaults included, as INI sections. */
 void ef_case_write(const ef_case *c, FILE *fp);
 

@@ -152,6 +152,7 @@ static int cmd_run(int argc, char **argv)
         else snprintf(dir, sizeof dir, "out/%s", c.name);
         if (opts.outdir || c.path[0]) ef_output_clear(dir);
     }
+    if (!rc) ef_case_notes(&c, stderr);
     if (!rc) rc = ef_run(&c, &opts, &err);
     ef_case_fini(&c);
     if (rc) return fail(&err);
