@@ -75,6 +75,13 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
         ef_output_clear(outdir);
         return err->code;
     }
+    if (strcmp(c->initial, "random") && !opts->quiet) {
+        size_t walls, pairs = ef_system_contacts(ef_sim_system(r.sim), ef_sim_state(r.sim), &walls);
+        if (pairs || walls)
+            fprintf(stderr, "ellipflow: note: the initial state has %zu overlapping particle pairs and "
+                            "%zu particle-wall overlaps (q < 1): the potential will push them apart\n",
+                    pairs, walls);
+    }
     obs = ef_observe_create(ef_sim_system(r.sim), err);
     if (!obs) {
         ef_sim_free(r.sim);

@@ -185,6 +185,7 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
 }
 
 ef_system *ef_sim_system(const ef_sim *s) { return s->sys; }
+const double *ef_sim_state(const ef_sim *s) { return s->y; }
 long ef_sim_frames(const ef_sim *s) { return s->nframes; }
 long ef_sim_frame_index(const ef_sim *s) { return s->next; }
 double ef_sim_time(const ef_sim *s) { return s->t; }

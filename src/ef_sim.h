@@ -31,6 +31,7 @@ void ef_sim_free(ef_sim *s);
 int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef_err *err);
 
 ef_system *ef_sim_system(const ef_sim *s);
+const double *ef_sim_state(const ef_sim *s); /* the current state, 6 N numbers */
 long ef_sim_frames(const ef_sim *s);     /* frames in all */
 long ef_sim_frame_index(const ef_sim *s); /* frames given so far */
 double ef_sim_time(const ef_sim *s);     /* model time reached */
