@@ -27,8 +27,9 @@ echo "== summary (reference: SYNTHETIC, made by the model at gammabar = 0.36, B 
 echo "  best grid point   gammabar = $(get best_gammabar), B = $(get best_B): pooled e = $(get best_e_pooled) +- $(get best_e_pooled_se), replica mean e = $(get best_e_mean) +- $(get best_e_sem)"
 echo "  sigma             $(get best_sigma) (reference $(get reference_sigma)), e_sigma = $(get best_e_sigma)"
 if [ -n "$(get refined_gammabar)" ]; then
-  echo "  refined           gammabar = $(get refined_gammabar) +- $(get refined_gammabar_se), B = $(get refined_B) +- $(get refined_B_se) (extrapolated: $(get refined_extrapolated))"
+  echo "  refined           gammabar = $(get refined_gammabar) +- $(get refined_gammabar_se), B = $(get refined_B) +- $(get refined_B_se); determined by the data: $(get refined_determined)"
 fi
+echo "  (docs/paper.md: on this flow the histogram does not single out gammabar; B is bounded, B <~ 1)"
 echo "  the paper         gammabar = 0.36, B = 0.5, sigma = 0.987 against 0.997, e_sigma = 0.01"
 echo "  figures           $out/{flow,snapshots,histogram,fit,residence}.png"
 echo "  time              $((t1 - t0)) s"
