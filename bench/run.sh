@@ -175,6 +175,11 @@ if [ -f "$tmp/n10000.1.ini" ]; then
     fi
   done
 fi
+echo "bench: the channel fit (5 x 7 grid, 8 replicas, both cores)" >&2
+fit_t0=$(date +%s.%N)
+fit_ok=yes
+"$bin" fit cases/channel/channel.ini --quiet --out "$tmp/fit" >"$tmp/fit.txt" 2>&1 || fit_ok=no
+fit_t1=$(date +%s.%N)
 echo "bench: weak-error study (ellipflow verify weak)" >&2
 "$bin" verify weak >"$tmp/weak.txt" 2>&1 || true
 
@@ -328,6 +333,13 @@ EOF
       printf "evaluation per step). A Dormand-Prince step evaluates the right-hand side %.1f times, so per\n", e[k] / s[k]
       printf "right-hand side this is %.3g particle-evaluations/s, %.1f times the rate of the reference.\n", n[k] * e[k] / w[k], n[k] * e[k] / w[k] / ref
     }' "$tmp/metrics"
+  echo
+  echo "## The fit"
+  echo
+  runs=$(awk -F' *= *' '$1 == "replicas" {r = $2} END {print 35 * r}' cases/channel/channel.ini)
+  awk -v a="$fit_t0" -v b="$fit_t1" -v n="$runs" -v ok="$fit_ok" 'BEGIN {
+    printf "\`ellipflow fit cases/channel/channel.ini\` (the paper'"'"'s 5 x 7 grid, %d runs of the 15 s channel case\n", n
+    printf "with baoab at h = 0.002 s, threads on both cores): %s, %.1f s wall, %.2f runs per second.\n", ok == "yes" ? "completed" : "FAILED", b - a, n / (b - a) }'
   echo
   echo "## Stochastic kinds"
   echo
