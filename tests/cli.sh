@@ -168,13 +168,14 @@ out="$tmp/stale"
 rc=$?
 if [ $rc -eq 2 ] && [ ! -e "$out/frames.csv" ] && [ ! -e "$out/run.ini" ]; then ok "a refused rerun leaves no earlier complete-looking result"; else nok "stale result after a refused rerun" "rc=$rc $(ls "$out")"; fi
 
-# the committed CFD field: upper and lower channel fluxes balance, the largest
-# speed is the jet's; and the paper's case with B = 0.5 runs 60 s in it
+# the committed CFD field: upper and lower channel fluxes balance and carry
+# the inflow (7.36 cm^2/s) within 5 %; and the paper's case runs 60 s in it
 fi=$("$bin" flow-info cases/channel/channel.ini 2>&1)
 up=$(printf '%s\n' "$fi" | awk '/x = 14.5  y in \[2.75, 5\]/ {print $NF}')
 lo=$(printf '%s\n' "$fi" | awk '/x = 14.5  y in \[0, 2.25\]/ {print $NF}')
-if awk -v u="$up" -v l="$lo" 'BEGIN { s = u + l; if (s < 0) s = -s; exit !(u < -7.36 && l > 7.36 && s < 0.01 * l) }'; then
-  ok "channel field: upper ($up) and lower ($lo) fluxes balance and exceed the 7.36 cm^2/s inflow"
+if awk -v u="$up" -v l="$lo" 'BEGIN { s = u + l; if (s < 0) s = -s; d = l - 7.36; if (d < 0) d = -d
+       exit !(u < 0 && s < 0.01 * l && d < 0.05 * 7.36) }'; then
+  ok "channel field: upper ($up) and lower ($lo) fluxes balance and carry the 7.36 cm^2/s inflow"
 else
   nok "channel field fluxes" "$fi"
 fi
