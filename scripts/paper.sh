@@ -29,7 +29,7 @@ echo "  sigma             $(get best_sigma) (reference $(get reference_sigma)), 
 if [ -n "$(get refined_gammabar)" ]; then
   echo "  refined           gammabar = $(get refined_gammabar) +- $(get refined_gammabar_se), B = $(get refined_B) +- $(get refined_B_se); determined by the data: $(get refined_determined)"
 fi
-echo "  (docs/paper.md: on this flow the histogram does not single out gammabar; B is bounded, B <~ 1)"
+echo "  (docs/paper.md: on this flow the orientation histogram barely depends on (gammabar, B): the fit is flat within its noise)"
 echo "  the paper         gammabar = 0.36, B = 0.5, sigma = 0.987 against 0.997, e_sigma = 0.01"
 echo "  figures           $out/{flow,snapshots,histogram,fit,residence}.png"
 echo "  time              $((t1 - t0)) s"
