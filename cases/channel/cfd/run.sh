@@ -16,17 +16,21 @@
 #   sh cases/channel/cfd/run.sh --stats FILE.vtk    fluxes, max speed of a field
 #   sh cases/channel/cfd/run.sh --compare REF.vtk OTHER.vtk
 #                                                   rms difference of two fields
+#   sh cases/channel/cfd/run.sh --export DIR        resample the latest time of
+#                                                   a scratch case into DIR/flow.vtk
 # Environment (all optional):
-#   CFD_RES  cells per cm (default 9: 10,972 cells in 2D); the argument wins
-#   CFD_T0   start of the averaging window in s (default 20: the spin-up)
-#   CFD_T1   end time in s (default 40)
+#   CFD_RES  cells per cm (default 17: 38,318 cells in 2D; 9 gives 10,972,
+#            13 gives 22,386); the argument wins
+#   CFD_T0   start of the averaging window in s (default 40: the spin-up)
+#   CFD_T1   end time in s (default 60)
 #   CFD_DIM  2 (default) or 3: the 3D case of the paper (see the README;
-#            hours of CPU time even on the coarse mesh)
+#            a day or more of CPU time)
 #   CFD_OUT  output file (default cases/channel/flow.vtk)
 # Scratch: out/cfd/<dim>d-n<res>-t<T0>-<T1>/ under the repository root (the
 # OpenFOAM case, logs, time directories); it is wiped at the start of a run.
-# Runs serially on one core. Needs the Debian package openfoam (v1912):
-# scripts/deps.sh cfd installs it when run as root.
+# Runs serially on one core; the default run takes about 1.5 hours. Needs the
+# Debian package openfoam (v1912): scripts/deps.sh cfd installs it when run
+# as root.
 set -eu
 
 here=$(cd "$(dirname "$0")" && pwd)
@@ -129,17 +133,87 @@ compare() {
     }' "$1" "$2"
 }
 
+# --- export_field PROV: sample UMean of the latest time of the case in the
+# current directory at the grid nodes that are neither wall nor solid, and
+# write ./flow.vtk (cm, cm/s) with PROV as its provenance line.
+export_field() {
+prov=$1
+# Metres, mid-plane z = 1.25 cm. Inlet and outlet nodes lie on the boundary
+# x = 29 cm: they are moved 1e-6 m inside so that the point search finds
+# their cell; the shift is under 1/1000 of a cell, so cellPoint gives the
+# boundary value.
+awk "$grid_awk"'
+BEGIN {
+    grid_setup()
+    print "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object sampleGrid;\n}"
+    print "functions\n{\n    grid\n    {\n        type sets;\n        libs (\"libsampling.so\");"
+    print "        setFormat raw;\n        interpolationScheme cellPoint;\n        fields (UMean);"
+    print "        sets\n        (\n            grid\n            {\n                type cloud;\n                axis xyz;\n                points\n                ("
+    for (j = 0; j < NY; j++) for (i = 0; i < NX; i++) {
+        k = kind(i, j)
+        if (k == "wall" || k == "solid") continue
+        x = i * H / 100; if (i == IMAX) x -= 1e-6
+        printf "                    (%.9g %.9g 0.0125)\n", x, j * H / 100
+    }
+    print "                );\n            }\n        );\n    }\n}"
+}' > system/sampleGrid
+postProcess -dict system/sampleGrid -latestTime -fields '(UMean)' > log.sample 2>&1 ||
+    { echo "run.sh: postProcess failed, see $(pwd)/log.sample" >&2; exit 1; }
+raw=$(find postProcessing/grid -name 'grid_UMean*' | head -n 1)
+[ -n "$raw" ] && [ -s "$raw" ] || { echo "run.sh: postProcess wrote no samples, see $(pwd)/log.sample" >&2; exit 1; }
+
+awk -v prov="$prov" "$grid_awk"'
+BEGIN { grid_setup() }
+/^#/ || NF < 5 { next }
+{   # x y z Ux Uy [Uz] in m and m/s; the node index from the rounded position
+    i = int($1 * 100 / H + 0.5); j = int($2 * 100 / H + 0.5); n = i + NX * j
+    if (kind(i, j) == "wall" || kind(i, j) == "solid" || (n in vx)) { bad = 1; exit }
+    vx[n] = $4 * 100; vy[n] = $5 * 100
+}
+END {
+    if (bad) { print "run.sh: unexpected sample point " $1 " " $2 > "/dev/stderr"; exit 1 }
+    print "# vtk DataFile Version 3.0"
+    print "ellipflow flow grid: " prov
+    print "ASCII\nDATASET STRUCTURED_POINTS"
+    printf "DIMENSIONS %d %d 1\nORIGIN 0 0 0\nSPACING %g %g 1\nPOINT_DATA %d\n", NX, NY, H, H, NX * NY
+    print "VECTORS velocity double"
+    miss = 0
+    for (j = 0; j < NY; j++) for (i = 0; i < NX; i++) {
+        n = i + NX * j; k = kind(i, j)
+        if (k == "wall" || k == "solid") { print "0 0 0"; continue }
+        if (!(n in vx)) { miss++; print "0 0 0"; continue }
+        printf "%.7g %.7g 0\n", vx[n], vy[n]
+    }
+    print "SCALARS solid int 1\nLOOKUP_TABLE default"
+    for (j = 0; j < NY; j++) for (i = 0; i < NX; i++) print (kind(i, j) == "solid") ? 1 : 0
+    if (miss) { print "run.sh: " miss " fluid nodes were not sampled" > "/dev/stderr"; exit 1 }
+}' "$raw" > flow.vtk
+}
+
 case "${1:-}" in
     --stats) [ $# -eq 2 ] || { echo "usage: $0 --stats FILE.vtk" >&2; exit 2; }
              stats "$2"; exit 0 ;;
     --compare) [ $# -eq 3 ] || { echo "usage: $0 --compare REF.vtk OTHER.vtk" >&2; exit 2; }
              compare "$2" "$3"; exit 0 ;;
+    --export) [ $# -eq 2 ] || { echo "usage: $0 --export SCRATCH_CASE_DIR" >&2; exit 2; }
+             # Resample a finished or extended (restarted) scratch case.
+             export WM_PROJECT_DIR=/usr/share/openfoam
+             cd "$2"
+             cells=$(sed -n 's/.*nCells:\([0-9]*\).*/\1/p' constant/polyMesh/owner)
+             ts=$(foamDictionary -entry functions/UMean/timeStart -value system/controlDict)
+             te=$(foamDictionary -entry endTime -value system/controlDict)
+             ui=$(foamDictionary -entry boundaryField/inlet/value -value 0/U | awk '{ gsub(/[()]/, " "); print -$2 }')
+             mesh=$(sed -n 's/.*run\.sh[: (]*\([23]D\), \([0-9]*\) cells per cm.*/\1, CELLS cells (\2\/cm)/p' system/blockMeshDict)
+             mesh=$(echo "$mesh" | sed "s/CELLS/$cells/")
+             export_field "OpenFOAM v1912 pimpleFoam laminar $mesh, inlet $ui m/s (66.24 l/h), UMean over t = $ts-$te s, cellPoint at z = 1.25 cm; run.sh --export $(basename "$2")"
+             stats flow.vtk
+             echo "run.sh: wrote $(pwd)/flow.vtk"; exit 0 ;;
     -h|--help) sed -n '2,/^set -eu/p' "$0" | sed '$d; s/^# \{0,1\}//'; exit 0 ;;
 esac
 
-res=${1:-${CFD_RES:-9}}
-t0=${CFD_T0:-20}
-t1=${CFD_T1:-40}
+res=${1:-${CFD_RES:-17}}
+t0=${CFD_T0:-40}
+t1=${CFD_T1:-60}
 dim=${CFD_DIM:-2}
 out=${CFD_OUT:-$root/cases/channel/flow.vtk}
 case "$out" in /*) ;; *) out="$(pwd)/$out" ;; esac    # run.sh cds into the scratch case
@@ -169,7 +243,7 @@ cd "$work"
 # z in {0, 2.5} (2D, one cell, empty) or {0, 1.1, 1.4, 2.25, 2.5} (3D: the
 # inlet opening z 1.1..1.4 and the outlet z 0..2.25), in cm. Each block edge
 # gets round(length * res) cells (at least 2), so cells are about 1/res cm
-# and uniform: the slot gets 3 cells at res 9, 4 at res 13.
+# and uniform: the slot gets 3 cells at res 9, 4 at res 13, 5 at res 17.
 awk -v res="$res" -v dim="$dim" '
 function count(len,   n) { n = int(len * res + 0.5); return n < 2 ? 2 : n }
 function vid(i, j, k) { return (i - 1) + nx * ((j - 1) + ny * (k - 1)) }
@@ -218,10 +292,10 @@ BEGIN {
     print ");\n\nmergePatchPairs\n(\n);"
 }' > system/blockMeshDict
 
-foamDictionary -entry endTime -set "$t1" system/controlDict > /dev/null
-foamDictionary -entry writeInterval -set "$t1" system/controlDict > /dev/null
-foamDictionary -entry functions/UMean/timeStart -set "$t0" system/controlDict > /dev/null
-foamDictionary -entry boundaryField/inlet/value -set "uniform (-$uin 0 0)" 0/U > /dev/null
+foamDictionary -precision 10 -entry endTime -set "$t1" system/controlDict > /dev/null
+foamDictionary -precision 10 -entry writeInterval -set "$t1" system/controlDict > /dev/null
+foamDictionary -precision 10 -entry functions/UMean/timeStart -set "$t0" system/controlDict > /dev/null
+foamDictionary -precision 10 -entry boundaryField/inlet/value -set "uniform (-$uin 0 0)" 0/U > /dev/null
 
 blockMesh > log.blockMesh 2>&1 || { echo "run.sh: blockMesh failed, see $work/log.blockMesh" >&2; exit 1; }
 checkMesh > log.checkMesh 2>&1 || { echo "run.sh: checkMesh failed, see $work/log.checkMesh" >&2; exit 1; }
@@ -250,59 +324,9 @@ spin=$(tr -d '()' < postProcessing/probes/0/U | awk -v a="$t0" -v b="$t1" '
 set -- $spin
 echo "run.sh: lower-channel probe mean ux $2 and $3 cm/s in the two halves of the window"
 
-# --- Sample UMean at the grid nodes that are not wall or solid. ------------
-# Metres, mid-plane z = 1.25 cm. Inlet and outlet nodes lie on the boundary
-# x = 29 cm: they are moved 1e-6 m inside so that the point search finds
-# their cell; the shift is under 1/1000 of a cell, so cellPoint gives the
-# boundary value).
-awk "$grid_awk"'
-BEGIN {
-    grid_setup()
-    print "FoamFile\n{\n    version 2.0;\n    format ascii;\n    class dictionary;\n    object sampleGrid;\n}"
-    print "functions\n{\n    grid\n    {\n        type sets;\n        libs (\"libsampling.so\");"
-    print "        setFormat raw;\n        interpolationScheme cellPoint;\n        fields (UMean);"
-    print "        sets\n        (\n            grid\n            {\n                type cloud;\n                axis xyz;\n                points\n                ("
-    for (j = 0; j < NY; j++) for (i = 0; i < NX; i++) {
-        k = kind(i, j)
-        if (k == "wall" || k == "solid") continue
-        x = i * H / 100; if (i == IMAX) x -= 1e-6
-        printf "                    (%.9g %.9g 0.0125)\n", x, j * H / 100
-    }
-    print "                );\n            }\n        );\n    }\n}"
-}' > system/sampleGrid
-postProcess -dict system/sampleGrid -latestTime -fields '(UMean)' > log.sample 2>&1 ||
-    { echo "run.sh: postProcess failed, see $work/log.sample" >&2; exit 1; }
-raw=$(find postProcessing/grid -name 'grid_UMean*' | head -n 1)
-[ -n "$raw" ] && [ -s "$raw" ] || { echo "run.sh: postProcess wrote no samples, see $work/log.sample" >&2; exit 1; }
-
-# --- Write the grid file (cm, cm/s), atomically. ---------------------------
+# --- Sample, write the grid file (cm, cm/s), install it atomically. ---------
 prov="OpenFOAM v1912 pimpleFoam laminar ${dim}D, $cells cells ($res/cm), inlet $uin m/s (66.24 l/h), UMean over t = $t0-$t1 s, cellPoint at z = 1.25 cm"
-awk -v prov="$prov" "$grid_awk"'
-BEGIN { grid_setup() }
-/^#/ || NF < 5 { next }
-{   # x y z Ux Uy [Uz] in m and m/s; the node index from the rounded position
-    i = int($1 * 100 / H + 0.5); j = int($2 * 100 / H + 0.5); n = i + NX * j
-    if (kind(i, j) == "wall" || kind(i, j) == "solid" || (n in vx)) { bad = 1; exit }
-    vx[n] = $4 * 100; vy[n] = $5 * 100
-}
-END {
-    if (bad) { print "run.sh: unexpected sample point " $1 " " $2 > "/dev/stderr"; exit 1 }
-    print "# vtk DataFile Version 3.0"
-    print "ellipflow flow grid: " prov
-    print "ASCII\nDATASET STRUCTURED_POINTS"
-    printf "DIMENSIONS %d %d 1\nORIGIN 0 0 0\nSPACING %g %g 1\nPOINT_DATA %d\n", NX, NY, H, H, NX * NY
-    print "VECTORS velocity double"
-    miss = 0
-    for (j = 0; j < NY; j++) for (i = 0; i < NX; i++) {
-        n = i + NX * j; k = kind(i, j)
-        if (k == "wall" || k == "solid") { print "0 0 0"; continue }
-        if (!(n in vx)) { miss++; print "0 0 0"; continue }
-        printf "%.7g %.7g 0\n", vx[n], vy[n]
-    }
-    print "SCALARS solid int 1\nLOOKUP_TABLE default"
-    for (j = 0; j < NY; j++) for (i = 0; i < NX; i++) print (kind(i, j) == "solid") ? 1 : 0
-    if (miss) { print "run.sh: " miss " fluid nodes were not sampled" > "/dev/stderr"; exit 1 }
-}' "$raw" > flow.vtk
+export_field "$prov"
 stats flow.vtk
 if [ "$1" != ok ]; then
     echo "run.sh: the flow was still spinning up in [$t0, $t1] s: $out left as it was." >&2
