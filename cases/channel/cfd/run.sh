@@ -309,8 +309,8 @@ steps=$(grep -c '^Time = ' log.pimpleFoam)
 echo "run.sh: pimpleFoam done, $steps time steps, $cpu s CPU"
 
 # Spin-up check. The jet needs a while to attach to the top wall and drive
-# the counter-clockwise circulation, and how long is not predictable: 8-17 s
-# on the 11,000 and 22,000 cell meshes, about 30 s on a 38,000 cell one. The
+# the counter-clockwise circulation, and how long is not predictable: about
+# 20, 15 and 35 s on the 10,972, 22,386 and 38,318 cell meshes. The
 # lower-channel probe (x = 14.5, y = 1.125 cm) must flow to +x with means in
 # the two halves of the averaging window within 15% of each other; otherwise
 # the average holds the start-up, and flow.vtk is not replaced.
