@@ -14,26 +14,31 @@
 
 typedef struct line_ctx {
     const ef_flow *flow;
-    double x;
+    const ef_flowinfo_section *sec;
 } line_ctx;
 
-static double ux_at(double y, void *p)
+/* the normal velocity at s along the section */
+static double un_at(double s, void *p)
 {
     const line_ctx *l = p;
-    ef_flow_sample s;
-    ef_flow_eval(l->flow, l->x, y, &s);
-    return s.u[0];
+    ef_flow_sample fs;
+    if (l->sec->axis == 'x') {
+        ef_flow_eval(l->flow, l->sec->at, s, &fs);
+        return fs.u[0];
+    }
+    ef_flow_eval(l->flow, s, l->sec->at, &fs);
+    return fs.u[1];
 }
 
-static double flux(const ef_flow *flow, double x, double y0, double y1)
+static double flux(const ef_flow *flow, const ef_flowinfo_section *sec)
 {
-    line_ctx l = { flow, x };
-    gsl_function f = { ux_at, &l };
+    line_ctx l = { flow, sec };
+    gsl_function f = { un_at, &l };
     gsl_integration_workspace *w = gsl_integration_workspace_alloc(1000);
     double r = NAN, abserr;
     /* a failed tolerance (a kink at a solid) still leaves the best estimate in r;
      * main() turns GSL's abort-on-error handler off */
-    gsl_integration_qag(&f, y0, y1, 1e-9, 1e-7, 1000, GSL_INTEG_GAUSS21, w, &r, &abserr);
+    gsl_integration_qag(&f, sec->s0, sec->s1, 1e-9, 1e-7, 1000, GSL_INTEG_GAUSS21, w, &r, &abserr);
     gsl_integration_workspace_free(w);
     return r;
 }
@@ -120,22 +125,23 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
         }
     /* cross-sections */
     if (!strcmp(c->domain_kind, "channel")) {
-        const double xs[3] = { 6.5, 14.5, 22.5 };
+        /* MODEL.md's channel: divider [2.5, 26.5] x [2.25, 2.75], outlet
+         * x = 29, y in [0, 2.25]; the inlet slot's grid flux reads low
+         * (its end nodes are wall corners), so the balance uses the outlet */
+        static const double xs[3] = { 6.5, 14.5, 22.5 };
         for (int k = 0; k < 3; k++) {
-            int u = fi->nsections++, l = fi->nsections++;
-            fi->sec_x[u] = fi->sec_x[l] = xs[k];
-            fi->sec_y0[u] = 2.75, fi->sec_y1[u] = 5.0;
-            fi->sec_y0[l] = 0.0, fi->sec_y1[l] = 2.25;
+            fi->sec[fi->nsections++] = (ef_flowinfo_section){ "upper channel", 'x', xs[k], 2.75, 5.0, 0 };
+            fi->sec[fi->nsections++] = (ef_flowinfo_section){ "lower channel", 'x', xs[k], 0.0, 2.25, 0 };
         }
+        fi->sec[fi->nsections++] = (ef_flowinfo_section){ "outlet", 'x', 29.0, 0.0, 2.25, 0 };
+        fi->sec[fi->nsections++] = (ef_flowinfo_section){ "riser (up)", 'y', 2.5, 26.5, 29.0, 0 };
     } else {
-        for (int k = 1; k <= 3; k++) {
-            int i = fi->nsections++;
-            fi->sec_x[i] = box[0] + k * (box[1] - box[0]) / 4;
-            fi->sec_y0[i] = box[2], fi->sec_y1[i] = box[3];
-        }
+        for (int k = 1; k <= 3; k++)
+            fi->sec[fi->nsections++] = (ef_flowinfo_section){ "", 'x', box[0] + k * (box[1] - box[0]) / 4,
+                                                              box[2], box[3], 0 };
     }
     for (int k = 0; k < fi->nsections; k++)
-        fi->flux[k] = flux(flow, fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k]);
+        fi->sec[k].flux = flux(flow, &fi->sec[k]);
 done:
     ef_domain_free(dom);
     ef_flow_free(flow);
@@ -153,13 +159,17 @@ void ef_flowinfo_print(const ef_case *c, const ef_flowinfo *fi, FILE *fp)
     fprintf(fp, "  speed on the walls  max %.3g cm/s (no slip: 0; openings such as an inlet or outlet,\n"
                 "                      closed by ghosts in the particle model, show their speed)\n",
             fi->wall_umax);
-    fprintf(fp, "  volume flux per unit depth, integral of u_x dy (cm^2/s):\n");
-    for (int k = 0; k < fi->nsections; k++)
-        fprintf(fp, "    x = %-5g y in [%g, %g]: %+.7g\n", fi->sec_x[k], fi->sec_y0[k], fi->sec_y1[k],
-                fi->flux[k]);
+    fprintf(fp, "  volume flux per unit depth (cm^2/s), integral of the normal velocity:\n");
+    for (int k = 0; k < fi->nsections; k++) {
+        const ef_flowinfo_section *q = &fi->sec[k];
+        char other = q->axis == 'x' ? 'y' : 'x';
+        fprintf(fp, "    %c = %-5g %c in [%g, %g]: %+.7g  %s\n", q->axis, q->at, other, q->s0, q->s1, q->flux,
+                q->label);
+    }
     if (!strcmp(c->domain_kind, "channel"))
-        fprintf(fp, "  (the inflow, the paper's 66.24 l/h over the 2.5 cm depth, is 7.36 cm^2/s.  Mass\n"
-                    "   conservation makes the upper (leftward, negative) and lower (rightward) fluxes\n"
-                    "   balance; beyond the inflow they carry the circulation the jet drives around the\n"
-                    "   divider)\n");
+        fprintf(fp, "  (the inflow, the paper's 66.24 l/h over the 2.5 cm depth, is 7.36 cm^2/s.  The left\n"
+                    "   end is closed, so the upper (leftward) and lower (rightward) fluxes balance; the right\n"
+                    "   end joins the channels, so lower = outlet + riser: the loop carries the inflow plus\n"
+                    "   what the jet drags back up the right end.  Grid fluxes at the openings read a few\n"
+                    "   per cent low: their end nodes are wall corners)\n");
 }

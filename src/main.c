@@ -207,7 +207,8 @@ static int cmd_flowinfo(int argc, char **argv)
     if (has_help(argc, argv)) {
         printf("usage: ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...]\n\n"
                "Checks the case's flow in its domain: largest speed, divergence, speed on the walls,\n"
-               "volume flux through cross-sections (upper and lower channel for the channel).\n"
+               "volume flux through cross-sections (for the channel: upper and lower channel, outlet\n"
+               "and riser, which balance when the field conserves mass).\n"
                "--sample writes x,y,ux,uy,speed on a grid (default spacing 0.5 cm) for plotting.\n");
         return 0;
     }

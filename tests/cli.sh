@@ -168,14 +168,19 @@ out="$tmp/stale"
 rc=$?
 if [ $rc -eq 2 ] && [ ! -e "$out/frames.csv" ] && [ ! -e "$out/run.ini" ]; then ok "a refused rerun leaves no earlier complete-looking result"; else nok "stale result after a refused rerun" "rc=$rc $(ls "$out")"; fi
 
-# the committed CFD field: upper and lower channel fluxes balance and carry
-# the inflow (7.36 cm^2/s) within 5 %; and the paper's case runs 60 s in it
+# the committed CFD field conserves mass: the left end is closed, so the upper
+# and lower channel fluxes balance (1 %); the right end joins the channels,
+# so lower = outlet + riser (3 %); the outlet carries the 7.36 cm^2/s inflow
+# (5 %: the grid flux at an opening reads low, its end nodes are corners)
 fi=$("$bin" flow-info cases/channel/channel.ini 2>&1)
-up=$(printf '%s\n' "$fi" | awk '/x = 14.5  y in \[2.75, 5\]/ {print $NF}')
-lo=$(printf '%s\n' "$fi" | awk '/x = 14.5  y in \[0, 2.25\]/ {print $NF}')
-if awk -v u="$up" -v l="$lo" 'BEGIN { s = u + l; if (s < 0) s = -s; d = l - 7.36; if (d < 0) d = -d
-       exit !(u < 0 && s < 0.01 * l && d < 0.05 * 7.36) }'; then
-  ok "channel field: upper ($up) and lower ($lo) fluxes balance and carry the 7.36 cm^2/s inflow"
+up=$(printf '%s\n' "$fi" | awk '/x = 14.5 .*upper channel/ {print $(NF-2)}')
+lo=$(printf '%s\n' "$fi" | awk '/x = 14.5 .*lower channel/ {print $(NF-2)}')
+out=$(printf '%s\n' "$fi" | awk '/ outlet$/ {print $(NF-1)}')
+ris=$(printf '%s\n' "$fi" | awk '/riser \(up\)$/ {print $(NF-2)}')
+if awk -v u="$up" -v l="$lo" -v o="$out" -v r="$ris" 'function abs(a) { return a < 0 ? -a : a }
+       BEGIN { exit !(u < 0 && l > 0 && abs(u + l) < 0.01 * l && abs(l - o - r) < 0.03 * l \
+                      && abs(o - 7.36) < 0.05 * 7.36) }'; then
+  ok "channel field conserves mass: upper $up = -lower $lo, lower = outlet $out + riser $ris, outlet ~ inflow 7.36"
 else
   nok "channel field fluxes" "$fi"
 fi
