@@ -5,9 +5,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 #include <unistd.h>
 
+#include "ef_clock.h"
 #include "ef_observe.h"
 #include "ef_output.h"
 #include "ef_shape.h"
@@ -20,13 +20,6 @@ typedef struct run_state {
     size_t nghost;
     double wall_s;
 } run_state;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* The run record: every parameter, then [run] (ignored on input). */
 static void record(FILE *fp, void *ctx)
@@ -61,7 +54,7 @@ static FILE *open_output(void *out, const char *name, ef_err *err)
 
 int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
 {
-    double t0 = now();
+    double t0 = ef_clock_s();
     char outdir[EF_PATH_MAX + 8];
     run_state r = { c, NULL, 0, 0.0 };
     ef_output *out = NULL;
@@ -112,7 +105,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     if (rc == 1) rc = ef_observe_write(obs, open_output, out, err); /* every frame given */
     if (tty) fputc('\n', stderr);
 
-    r.wall_s = now() - t0;
+    r.wall_s = ef_clock_s() - t0;
     ef_err cerr = { 0 };
     int crc = ef_output_close(out, rc == 0, rc ? err->msg : NULL, record, &r, &cerr);
     if (rc) ef_err_prefix(err, "run failed, frames so far in %s/frames.partial.csv", outdir);

@@ -9,9 +9,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include "ef_cells.h"
+#include "ef_clock.h"
 #include "ef_potential.h"
 #include "ef_shape.h"
 
@@ -31,13 +31,6 @@ struct ef_system {
     long force_evals;
     double force_seconds;
 };
-
-static double clock_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds)
 {
@@ -187,7 +180,7 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
 double ef_system_forces(ef_system *s, const double *y, double *acc)
 {
     const size_t n = s->model.n;
-    double t0 = clock_s();
+    double t0 = ef_clock_s();
     double U = 0.0;
     orientations(s, y);
     if (s->model.eps0 > 0 && (s->model.n > 1 || (s->nghost && s->model.wall_factor > 0)))
@@ -201,7 +194,7 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
         acc[3 * i + 2] *= fi;
     }
     s->force_evals++;
-    s->force_seconds += clock_s() - t0;
+    s->force_seconds += ef_clock_s() - t0;
     return U / (double)n;
 }
 

@@ -10,26 +10,19 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 #include <gsl/gsl_statistics_double.h>
 
+#include "ef_clock.h"
 #include "ef_domain.h"
 #include "ef_flow.h"
 #include "ef_rng.h"
 #include "ef_solver.h"
 #include "ef_system.h"
 #include "ef_verify.h"
-
-static double wall_clock(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 typedef struct path {
     size_t m;        /* sample paths (particles) */
@@ -200,9 +193,9 @@ int ef_verify_weak(const char *kind, size_t M, ef_weak *w, ef_err *err)
     for (int k = 0; k < 4 && !rc; k++) {
         /* the cost of the scheme itself: a run on its own streams (the
          * shared path costs the same at every step, which would hide it) */
-        double t0 = wall_clock();
+        double t0 = ef_clock_s();
         if ((rc = sde_run(kind, &mo, &fd, y0, T, ns[k], NULL, yh, err))) break;
-        w->seconds[k] = wall_clock() - t0;
+        w->seconds[k] = ef_clock_s() - t0;
         if ((rc = sde_run(kind, &mo, &fd, y0, T, ns[k], &p, yh, err))) break;
         for (size_t i = 0; i < M; i++) {
             double x = yh[EF_NSTATE * i] - y0[EF_NSTATE * i], v = yh[EF_NSTATE * i + 2];
