@@ -3,6 +3,12 @@
  * Ranking: by e_pooled, the error of the histogram pooled over a point's
  * replicas, with a bootstrap standard error over replicas; fit.csv also
  * gives the replica mean e_mean and its s.e. (the paper's one-run error).
+ * A point's distance from the best, z_best, is its excess error over the
+ * standard error of that excess, from a paired bootstrap: replica r of both
+ * points ran on the same seed, so each resample takes the same replicas at
+ * both and the noise they share cancels.  Points with z_best < 2 are
+ * consistent with the best; their span on each axis is what the data leave
+ * open.
  *
  * Refinement: a quadratic response surface e(u, w) = c0 + c1 u + c2 w +
  * c3 u^2 + c4 u w + c5 w^2 in grid units (u, w) is fitted by weighted least
@@ -179,6 +185,8 @@ static void refine(ef_fit_result *res, const double *gb, const double *B)
     gsl_rng_free(r);
     res->gb_se = nb_ok > 1 ? gsl_stats_sd(bg, 1, (size_t)nb_ok) : NAN;
     res->B_se = nb_ok > 1 ? gsl_stats_sd(bB, 1, (size_t)nb_ok) : NAN;
+    /* determined: inside the block, and known to better than the grid's span */
+    res->determined = !res->extrapolated && res->gb_se < gb[ng - 1] - gb[0] && res->B_se < B[nb - 1] - B[0];
 }
 
 /* e of the replicas' pooled histogram, and its standard error by a
@@ -210,10 +218,34 @@ static void pooled_error(ef_fit_point *p, const task_out *out, int R, const doub
     gsl_rng_free(g);
 }
 
+/* s.e. of e_pooled(b) - e_pooled(a) by a paired bootstrap over the
+ * replicas that succeeded at both points. */
+static double paired_se(const task_out *oa, const task_out *ob, int R, const double *ref, unsigned long seed)
+{
+    int ok[4096], n = 0;
+    for (int r = 0; r < R && n < 4096; r++)
+        if (oa[r].ok && ob[r].ok) ok[n++] = r;
+    if (n < 2) return NAN;
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(g, seed);
+    double d[400];
+    for (int it = 0; it < 400; it++) {
+        double ha[EF_NBINS] = { 0 }, hb[EF_NBINS] = { 0 };
+        for (int a = 0; a < n; a++) {
+            int r = ok[gsl_rng_uniform_int(g, (unsigned long)n)];
+            for (int b = 0; b < EF_NBINS; b++) ha[b] += oa[r].hist[b], hb[b] += ob[r].hist[b];
+        }
+        d[it] = ef_hist_error(hb, ref) - ef_hist_error(ha, ref);
+    }
+    gsl_rng_free(g);
+    return gsl_stats_sd(d, 1, 400);
+}
+
 static void summarise(ef_fit_result *res, const task_out *out, int R, const ef_reference *refh)
 {
     const double ref_sigma = refh->sigma;
-    for (int k = 0; k < res->ng * res->nb; k++) {
+    const int np = res->ng * res->nb;
+    for (int k = 0; k < np; k++) {
         ef_fit_point *p = &res->p[k];
         pooled_error(p, out + k * R, R, refh->freq, k);
         double e[4096], sg[4096];
@@ -236,12 +268,30 @@ static void summarise(ef_fit_result *res, const task_out *out, int R, const ef_r
      * between the model's distribution and the reference as replicas grow,
      * where the replica mean keeps a noise floor of its own */
     res->best = -1;
-    for (int k = 0; k < res->ng * res->nb; k++)
+    for (int k = 0; k < np; k++)
         if (res->p[k].replicas && (res->best < 0 || res->p[k].e_pooled < res->p[res->best].e_pooled))
             res->best = k;
+    if (res->best < 0) return;
+    const ef_fit_point *bp = &res->p[res->best];
+    res->gb_lo = res->gb_hi = bp->gammabar, res->B_lo = res->B_hi = bp->B;
+    for (int k = 0; k < np; k++) {
+        ef_fit_point *p = &res->p[k];
+        p->z_best = NAN;
+        if (k == res->best) p->z_best = 0;
+        else if (p->replicas) {
+            double se = paired_se(out + res->best * R, out + k * R, R, refh->freq, 5000u + (unsigned long)k);
+            double d = p->e_pooled - bp->e_pooled;
+            p->z_best = se > 0 ? d / se : (d > 0 ? INFINITY : 0);
+        }
+        if (p->z_best < 2) {
+            res->nconsistent++;
+            res->gb_lo = fmin(res->gb_lo, p->gammabar), res->gb_hi = fmax(res->gb_hi, p->gammabar);
+            res->B_lo = fmin(res->B_lo, p->B), res->B_hi = fmax(res->B_hi, p->B);
+        }
+    }
     for (int q = 0; q < 3; q++) {
         res->runner[q] = -1;
-        for (int k = 0; k < res->ng * res->nb; k++) {
+        for (int k = 0; k < np; k++) {
             if (k == res->best || !res->p[k].replicas) continue;
             int used = 0;
             for (int s = 0; s < q; s++) used |= res->runner[s] == k;
@@ -249,12 +299,7 @@ static void summarise(ef_fit_result *res, const task_out *out, int R, const ef_r
             if (res->runner[q] < 0 || res->p[k].e_pooled < res->p[res->runner[q]].e_pooled)
                 res->runner[q] = k;
         }
-        if (res->runner[q] >= 0 && res->best >= 0) {
-            const ef_fit_point *a = &res->p[res->best], *b = &res->p[res->runner[q]];
-            double s = hypot(isnan(a->e_pooled_se) ? 0 : a->e_pooled_se,
-                             isnan(b->e_pooled_se) ? 0 : b->e_pooled_se);
-            res->z[q] = s > 0 ? (b->e_pooled - a->e_pooled) / s : INFINITY;
-        }
+        if (res->runner[q] >= 0) res->z[q] = res->p[res->runner[q]].z_best;
     }
 }
 
@@ -265,11 +310,11 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
     snprintf(a, sizeof a, "%s/fit.csv.part", dir);
     FILE *fp = fopen(a, "w");
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", a, strerror(errno));
-    fputs("gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma,e_pooled,e_pooled_se\n", fp);
+    fputs("gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma,e_pooled,e_pooled_se,z_best\n", fp);
     for (int k = 0; k < res->ng * res->nb; k++) {
         const ef_fit_point *p = &res->p[k];
-        fprintf(fp, "%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", p->gammabar, p->B, p->replicas,
-                p->e_mean, p->e_sem, p->sigma, p->e_sigma, p->e_pooled, p->e_pooled_se);
+        fprintf(fp, "%.6g,%.6g,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g\n", p->gammabar, p->B, p->replicas,
+                p->e_mean, p->e_sem, p->sigma, p->e_sigma, p->e_pooled, p->e_pooled_se, p->z_best);
     }
     int bad = ferror(fp);
     if (fclose(fp) || bad) return ef_err_set(err, EF_EIO, "%s: write error", a);
@@ -289,17 +334,16 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
             fprintf(fp, "runner_up_%d = %.6g, %.6g, e_pooled = %.6g, %.2f standard errors above the best\n",
                     q + 1, res->p[res->runner[q]].gammabar, res->p[res->runner[q]].B,
                     res->p[res->runner[q]].e_pooled, res->z[q]);
+    fprintf(fp, "; consistent with the best: the points less than 2 standard errors above it\n"
+                "consistent_points = %d\nconsistent_gammabar = %.6g, %.6g\nconsistent_B = %.6g, %.6g\n",
+            res->nconsistent, res->gb_lo, res->gb_hi, res->B_lo, res->B_hi);
     if (res->refined)
         fprintf(fp, "refined_gammabar = %.6g\nrefined_gammabar_se = %.3g\nrefined_B = %.6g\n"
                     "refined_B_se = %.3g\nrefined_e = %.6g\nrefined_extrapolated = %s\n",
                 res->gb_hat, res->gb_se, res->B_hat, res->B_se, res->e_hat,
                 res->extrapolated ? "yes" : "no");
-    if (res->refined) {
-        double gspan = c->fit_gammabar.v[res->ng - 1] - c->fit_gammabar.v[0];
-        double bspan = c->fit_B.v[res->nb - 1] - c->fit_B.v[0];
-        int det = !res->extrapolated && res->gb_se < gspan && res->B_se < bspan;
-        fprintf(fp, "refined_determined = %s\n", det ? "yes" : "no (flat within noise or extrapolated)");
-    }
+    if (res->refined)
+        fprintf(fp, "refined_determined = %s\n", res->determined ? "yes" : "no (flat within noise or extrapolated)");
     else
         fputs("refined = no (the response surface around the best point has no minimum)\n", fp);
     int failed = 0;
@@ -394,17 +438,19 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
             fprintf(report, "  runner-up %d: gammabar = %g, B = %g: pooled e = %.4f, %.1f standard errors above\n",
                     q + 1, res->p[res->runner[q]].gammabar, res->p[res->runner[q]].B,
                     res->p[res->runner[q]].e_pooled, res->z[q]);
-    const double gspan = c->fit_gammabar.v[ng - 1] - c->fit_gammabar.v[0];
-    const double bspan = c->fit_B.v[nb - 1] - c->fit_B.v[0];
-    if (res->refined)
+    fprintf(report, "consistent with the best (less than 2 standard errors above it): %d of %d points, "
+                    "gammabar in [%g, %g], B in [%g, %g]\n", res->nconsistent, ng * nb, res->gb_lo, res->gb_hi,
+            res->B_lo, res->B_hi);
+    if (!res->refined)
+        fprintf(report, "no refinement: the surface around the best point has no minimum\n");
+    else {
         fprintf(report, "refined (quadratic response surface, bootstrap s.e.): gammabar = %.4g +- %.2g, "
                         "B = %.4g +- %.2g%s\n", res->gb_hat, res->gb_se, res->B_hat, res->B_se,
                 res->extrapolated ? " (extrapolated beyond the grid block)" : "");
-    if (res->refined && (res->extrapolated || !(res->gb_se < gspan) || !(res->B_se < bspan)))
-        fprintf(report, "  -> not determined by the data: the error surface is flat within its noise\n"
-                        "     (more replicas, or a longer reference, would be needed)\n");
-    else
-        fprintf(report, "no refinement: the surface around the best point has no minimum\n");
+        if (!res->determined)
+            fprintf(report, "  -> not determined by the data: the error surface is flat within its noise\n"
+                            "     (more replicas, or a longer reference, would be needed)\n");
+    }
     int failed = 0;
     for (int k = 0; k < ng * nb; k++) failed += res->p[k].failed;
     if (failed) fprintf(report, "%d runs failed (see fit.ini)\n", failed);

@@ -4,7 +4,8 @@
  *
  * Replica r of every grid point runs with the seed ef_rng_derive(seed, r):
  * common random numbers across the grid, so differences between points are
- * not drowned by seed-to-seed noise.  Runs are spread over threads; the
+ * not drowned by seed-to-seed noise; their standard errors come from a
+ * paired bootstrap over replicas, which keeps that pairing.  Runs are spread over threads; the
  * result does not depend on their number. */
 #ifndef EF_FIT_H
 #define EF_FIT_H
@@ -20,6 +21,7 @@ typedef struct ef_fit_point {
     double e_mean, e_sem;    /* relative L1 error of each replica's histogram: mean, s.e. */
     double e_pooled, e_pooled_se; /* error of the replicas' pooled histogram; bootstrap s.e. */
     double sigma, e_sigma;   /* mean sigma of the replicas; its error vs the reference */
+    double z_best;           /* (e_pooled - best's) over the s.e. of that difference */
     char failure[200];       /* first failure message */
 } ef_fit_point;
 
@@ -29,8 +31,11 @@ typedef struct ef_fit_result {
     int best;
     int runner[3];           /* the next best points (-1 if none) */
     double z[3];             /* their distance from the best in standard errors */
+    int nconsistent;         /* points with z_best < 2, the best included */
+    double gb_lo, gb_hi, B_lo, B_hi; /* the range those points span on each axis */
     int refined;             /* 1 if the response surface has a minimum */
     int extrapolated;        /* 1 if that minimum lies outside the fitted block */
+    int determined;          /* 1 if inside it, with s.e. below the grid's span */
     double gb_hat, B_hat, gb_se, B_se, e_hat;
     double ref_sigma;
 } ef_fit_result;

@@ -126,9 +126,16 @@ if "$bin" run "$fitcase" --quiet --out "$tmp/fitref" --set particles.seed=31337 
    && "$bin" fit "$fitcase" --quiet --reference "$tmp/fitref/histogram.csv" --out "$tmp/fit" >"$tmp/fit.txt" 2>&1; then
   head=$(head -1 "$tmp/fit/fit.csv")
   rows=$(($(wc -l <"$tmp/fit/fit.csv") - 1))
-  case $head in "gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma,"*) hok=1 ;; *) hok=0 ;; esac
+  case $head in "gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma,"*",z_best") hok=1 ;; *) hok=0 ;; esac
   if [ $hok = 1 ] && [ "$rows" -eq 9 ]; then ok "fit.csv has its header and one row per grid point"; else nok "fit.csv" "$head / $rows"; fi
   if grep -q '^best_gammabar = 0.6$' "$tmp/fit/fit.ini" && grep -q '^best_B = 0.5$' "$tmp/fit/fit.ini"; then ok "the fit recovers (gammabar, B) = (0.6, 0.5) from its synthetic reference"; else nok "fit recovery" "$(cat "$tmp/fit.txt")"; fi
+  if awk -F, 'NR > 1 && $1 == 0.6 && $2 == 0.5 && $10 == 0 { t = 1 } NR > 1 && $2 == 2.5 && !($10 > 2) { bad = 1 }
+             END { exit !(t && !bad) }' "$tmp/fit/fit.csv" \
+     && grep -q '^consistent_points = ' "$tmp/fit/fit.ini"; then
+    ok "the fit's paired comparison keeps the true point and rules out B = 2.5 (z_best > 2)"
+  else
+    nok "fit consistency set" "$(cat "$tmp/fit/fit.csv")"
+  fi
   "$bin" fit "$fitcase" --quiet --threads 1 --reference "$tmp/fitref/histogram.csv" --out "$tmp/fit1" >/dev/null 2>&1
   if cmp -s "$tmp/fit/fit.csv" "$tmp/fit1/fit.csv"; then ok "fit.csv does not depend on the number of threads"; else nok "fit thread independence"; fi
 else
