@@ -26,10 +26,11 @@ echo
 echo "== summary (reference: SYNTHETIC, made by the model at gammabar = 0.36, B = 0.5)"
 echo "  best grid point   gammabar = $(get best_gammabar), B = $(get best_B): pooled e = $(get best_e_pooled) +- $(get best_e_pooled_se), replica mean e = $(get best_e_mean) +- $(get best_e_sem)"
 echo "  sigma             $(get best_sigma) (reference $(get reference_sigma)), e_sigma = $(get best_e_sigma)"
+echo "  consistent        $(get consistent_points) of 35 grid points within 2 s.e. of the best: gammabar in [$(get consistent_gammabar)], B in [$(get consistent_B)]"
 if [ -n "$(get refined_gammabar)" ]; then
-  echo "  refined           gammabar = $(get refined_gammabar) +- $(get refined_gammabar_se), B = $(get refined_B) +- $(get refined_B_se); determined by the data: $(get refined_determined)"
+  echo "  refined           gammabar = $(get refined_gammabar) +- $(get refined_gammabar_se) (determined: $(get refined_gammabar_determined)), B = $(get refined_B) +- $(get refined_B_se) (determined: $(get refined_B_determined))"
 fi
-echo "  (docs/paper.md: on this flow the orientation histogram barely depends on (gammabar, B): the fit is flat within its noise)"
+echo "  (docs/paper.md: in this flow the histogram pins B down far better than gammabar)"
 echo "  the paper         gammabar = 0.36, B = 0.5, sigma = 0.987 against 0.997, e_sigma = 0.01"
 echo "  figures           $out/{flow,snapshots,histogram,fit,residence}.png"
 echo "  time              $((t1 - t0)) s"

@@ -122,6 +122,8 @@ static const param table[] = {
       "independent runs per grid point (seeds derived from [particles] seed)" },
     { "fit", "reference", T_STRING, F(reference), "", 0, 0, 0, NULL, "",
       "measured histogram or angle list (see 'ellipflow fit --help')" },
+    { "fit", "reference_runs", T_DOUBLE, F(reference_runs), "0", 0, INF, 0, NULL, "",
+      "the reference's data volume in runs of this case (films of [time] duration); 0 = estimate" },
 };
 enum { NPARAMS = sizeof table / sizeof table[0] };
 

@@ -54,6 +54,7 @@ typedef struct ef_case {
     ef_list fit_gammabar, fit_B;
     int replicas;
     char reference[EF_PATH_MAX];
+    double reference_runs; /* 0: estimated by the fit */
 
     /* where the case came from */
     char path[EF_PATH_MAX]; /* case file as given */

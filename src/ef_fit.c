@@ -10,13 +10,10 @@
  * consistent with the best; their span on each axis is what the data leave
  * open.
  *
- * Refinement: a quadratic response surface e(u, w) = c0 + c1 u + c2 w +
- * c3 u^2 + c4 u w + c5 w^2 in grid units (u, w) is fitted by weighted least
- * squares (weights 1/se^2, gsl_multifit_wlinear) to e_pooled over
- * the 3 x 3 block around the best point (5 x 5 if the block holds fewer
- * than 6 points); its minimum is the refined estimate.  Its uncertainty is
- * a parametric bootstrap: the errors are redrawn from N(e, se^2), the
- * surface refitted, and the spread of the minima reported. */
+ * Refinement (below, "refinement"): a quadratic surrogate of the
+ * histogram over the 3 x 3 block of grid points around the best, its e
+ * minimised by GSL's simplex, a bootstrap for the uncertainty (model and
+ * reference noise), and a check run at the refined point. */
 #include "ef_fit.h"
 
 #include <errno.h>
@@ -27,7 +24,9 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit.h>
+#include <gsl/gsl_multimin.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 #include <gsl/gsl_statistics_double.h>
@@ -99,42 +98,167 @@ static void *worker(void *arg)
     return NULL;
 }
 
-/* Fit the quadratic to points (u, w, e, sem); fills the minimum.  Returns 1
- * if the Hessian is positive definite. */
-static int quad_min(int n, const double *u, const double *w, const double *e, const double *sem,
-                    double *um, double *wm, double *em)
+/* Runs every task of j on `threads` threads (0: one per online core). */
+static void run_job(job *j, int threads, int tty)
 {
-    gsl_matrix *X = gsl_matrix_alloc((size_t)n, 6), *cov = gsl_matrix_alloc(6, 6);
-    gsl_vector *y = gsl_vector_alloc((size_t)n), *wt = gsl_vector_alloc((size_t)n);
-    gsl_vector *c = gsl_vector_alloc(6);
-    gsl_multifit_linear_workspace *ws = gsl_multifit_linear_alloc((size_t)n, 6);
-    double chisq;
-    for (int k = 0; k < n; k++) {
-        double row[6] = { 1, u[k], w[k], u[k] * u[k], u[k] * w[k], w[k] * w[k] };
-        for (int q = 0; q < 6; q++) gsl_matrix_set(X, (size_t)k, (size_t)q, row[q]);
-        gsl_vector_set(y, (size_t)k, e[k]);
-        double s = fmax(sem[k], 1e-6);
-        gsl_vector_set(wt, (size_t)k, 1.0 / (s * s));
+    atomic_init(&j->next, 0);
+    pthread_mutex_init(&j->lock, NULL);
+    j->done = 0, j->tty = tty;
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    int nt = threads > 0 ? threads : (int)(cores > 0 ? cores : 1);
+    if (nt > j->ntasks) nt = j->ntasks;
+    if (nt > 64) nt = 64;
+    pthread_t th[64];
+    for (int k = 1; k < nt; k++) pthread_create(&th[k], NULL, worker, j);
+    worker(j);
+    for (int k = 1; k < nt; k++) pthread_join(th[k], NULL);
+    if (tty) fputc('\n', stderr);
+    pthread_mutex_destroy(&j->lock);
+}
+
+/* ---- refinement: a surrogate of the histogram, then a minimiser ----
+ *
+ * e is an L1 distance, so near its minimum it has a kink, not a parabola,
+ * and a quadratic fitted to e itself is biased.  The histogram is what
+ * depends smoothly on the parameters: each bin's pooled frequency is
+ * fitted by least squares with a quadratic in the grid offsets (u, w) over
+ * the block around the best point, and e of that surrogate histogram is
+ * minimised inside the block by GSL's Nelder-Mead simplex.  (The bins'
+ * fits add up to 1, as the data do: least squares is linear and the model
+ * has a constant.)  Uncertainty: a bootstrap over replicas, resampling the
+ * same replica indices at every block point (they share seeds). */
+
+static const char *const edge_name[] = { "interior", "block edge", "grid edge" };
+static const char *const edge_note[] = { "", " (on the edge of the block around the best point)",
+                                         " (on the edge of the grid: the minimum may lie beyond it)" };
+
+typedef struct block {
+    int n, ncol;                       /* points; quadratic terms in use */
+    int k[9];                          /* grid index of each point */
+    double u[9], w[9];                 /* offsets from the best, grid steps */
+    double umin, umax, wmin, wmax;
+    int terms[6];                      /* which of 1, u, w, u^2, uw, w^2 */
+    int curved_u, curved_w;            /* the axis has the quadratic term */
+} block;
+
+typedef struct surrogate {
+    const block *b;
+    const double *ref;
+    double coef[EF_NBINS][6];
+} surrogate;
+
+static double term(int t, double u, double w)
+{
+    switch (t) {
+    case 0: return 1;
+    case 1: return u;
+    case 2: return w;
+    case 3: return u * u;
+    case 4: return u * w;
+    default: return w * w;
     }
-    gsl_multifit_wlinear(X, wt, y, c, cov, &chisq, ws);
-    double c1 = gsl_vector_get(c, 1), c2 = gsl_vector_get(c, 2), c3 = gsl_vector_get(c, 3);
-    double c4 = gsl_vector_get(c, 4), c5 = gsl_vector_get(c, 5);
-    double a = 2 * c3, b = c4, d = 2 * c5, det = a * d - b * b;
-    int ok = a > 0 && det > 0;
-    if (ok) {
-        *um = (-c1 * d + c2 * b) / det;
-        *wm = (-c2 * a + c1 * b) / det;
-        *em = gsl_vector_get(c, 0) + c1 * *um + c2 * *wm + c3 * *um * *um + c4 * *um * *wm
-              + c5 * *wm * *wm;
+}
+
+/* The block around the best point: on each axis the three grid values
+ * nearest it (all of them if the axis has fewer), shifted inwards at the
+ * grid's edge so that every axis with three values gets its curvature.  A
+ * term enters the quadratic only if its axis has enough distinct values. */
+static int make_block(block *b, const ef_fit_result *res)
+{
+    const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
+    const int i0 = ng <= 3 ? 0 : (ib - 1 < 0 ? 0 : (ib + 1 > ng - 1 ? ng - 3 : ib - 1));
+    const int j0 = nb <= 3 ? 0 : (jb - 1 < 0 ? 0 : (jb + 1 > nb - 1 ? nb - 3 : jb - 1));
+    const int i1 = ng <= 3 ? ng - 1 : i0 + 2, j1 = nb <= 3 ? nb - 1 : j0 + 2;
+    memset(b, 0, sizeof *b);
+    b->umin = i0 - ib, b->umax = i1 - ib, b->wmin = j0 - jb, b->wmax = j1 - jb;
+    for (int i = i0; i <= i1; i++)
+        for (int j = j0; j <= j1; j++) {
+            if (res->p[i * nb + j].replicas < 2) continue;
+            b->k[b->n] = i * nb + j, b->u[b->n] = i - ib, b->w[b->n] = j - jb;
+            b->n++;
+        }
+    int du = i1 - i0 + 1, dw = j1 - j0 + 1;
+    b->terms[b->ncol++] = 0;
+    if (du >= 2) b->terms[b->ncol++] = 1;
+    if (dw >= 2) b->terms[b->ncol++] = 2;
+    if (du >= 3) b->terms[b->ncol++] = 3;
+    if (du >= 2 && dw >= 2) b->terms[b->ncol++] = 4;
+    if (dw >= 3) b->terms[b->ncol++] = 5;
+    b->curved_u = du >= 3, b->curved_w = dw >= 3;
+    return b->n > b->ncol && b->ncol > 1;
+}
+
+/* Pooled frequencies of one point over the replicas pick[0..n-1]. */
+static void pooled_freq(const task_out *o, const int *pick, int n, double *f)
+{
+    double s = 0;
+    memset(f, 0, EF_NBINS * sizeof *f);
+    for (int a = 0; a < n; a++)
+        if (o[pick[a]].ok)
+            for (int q = 0; q < EF_NBINS; q++) f[q] += o[pick[a]].hist[q];
+    for (int q = 0; q < EF_NBINS; q++) s += f[q];
+    for (int q = 0; q < EF_NBINS; q++) f[q] = s > 0 ? f[q] / s : 0;
+}
+
+static void surrogate_fit(surrogate *sg, const double (*freq)[EF_NBINS])
+{
+    const block *b = sg->b;
+    gsl_matrix *X = gsl_matrix_alloc((size_t)b->n, (size_t)b->ncol);
+    gsl_matrix *cov = gsl_matrix_alloc((size_t)b->ncol, (size_t)b->ncol);
+    gsl_vector *y = gsl_vector_alloc((size_t)b->n), *c = gsl_vector_alloc((size_t)b->ncol);
+    gsl_multifit_linear_workspace *ws = gsl_multifit_linear_alloc((size_t)b->n, (size_t)b->ncol);
+    for (int k = 0; k < b->n; k++)
+        for (int t = 0; t < b->ncol; t++) gsl_matrix_set(X, (size_t)k, (size_t)t, term(b->terms[t], b->u[k], b->w[k]));
+    for (int q = 0; q < EF_NBINS; q++) {
+        double chisq;
+        for (int k = 0; k < b->n; k++) gsl_vector_set(y, (size_t)k, freq[k][q]);
+        gsl_multifit_linear(X, y, c, cov, &chisq, ws);
+        memset(sg->coef[q], 0, sizeof sg->coef[q]);
+        for (int t = 0; t < b->ncol; t++) sg->coef[q][b->terms[t]] = gsl_vector_get(c, (size_t)t);
     }
     gsl_multifit_linear_free(ws);
     gsl_matrix_free(X), gsl_matrix_free(cov);
-    gsl_vector_free(y), gsl_vector_free(wt), gsl_vector_free(c);
-    return ok;
+    gsl_vector_free(y), gsl_vector_free(c);
 }
 
-/* Grid value at a fractional index (linear between nodes, beyond the ends
- * by the end spacing). */
+/* e of the surrogate at (u, w), clamped into the block; the distance
+ * outside is added so that the simplex walks back in. */
+static double surrogate_e(const gsl_vector *x, void *p)
+{
+    const surrogate *sg = p;
+    double u = gsl_vector_get(x, 0), w = gsl_vector_get(x, 1);
+    double uc = fmin(fmax(u, sg->b->umin), sg->b->umax), wc = fmin(fmax(w, sg->b->wmin), sg->b->wmax);
+    double h[EF_NBINS];
+    for (int q = 0; q < EF_NBINS; q++) {
+        double f = 0;
+        for (int t = 0; t < 6; t++) f += sg->coef[q][t] * term(t, uc, wc);
+        h[q] = fmax(f, 0); /* a frequency */
+    }
+    return ef_hist_error(h, sg->ref) + fabs(u - uc) + fabs(w - wc);
+}
+
+static int surrogate_min(surrogate *sg, double *u, double *w, double *e)
+{
+    gsl_multimin_function fn = { surrogate_e, 2, sg };
+    gsl_vector *x = gsl_vector_calloc(2), *step = gsl_vector_alloc(2);
+    gsl_vector_set_all(step, 0.5);
+    gsl_multimin_fminimizer *m = gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, 2);
+    gsl_multimin_fminimizer_set(m, &fn, x, step);
+    int status = GSL_CONTINUE;
+    for (int it = 0; it < 1000 && status == GSL_CONTINUE; it++) {
+        if (gsl_multimin_fminimizer_iterate(m)) break;
+        status = gsl_multimin_test_size(gsl_multimin_fminimizer_size(m), 1e-5);
+    }
+    const block *b = sg->b;
+    *u = fmin(fmax(gsl_vector_get(m->x, 0), b->umin), b->umax);
+    *w = fmin(fmax(gsl_vector_get(m->x, 1), b->wmin), b->wmax);
+    *e = m->fval;
+    gsl_multimin_fminimizer_free(m);
+    gsl_vector_free(x), gsl_vector_free(step);
+    return status == GSL_SUCCESS;
+}
+
+/* Grid value at a fractional index (linear between nodes). */
 static double grid_at(const double *v, int n, double idx)
 {
     if (n == 1) return v[0];
@@ -143,50 +267,120 @@ static double grid_at(const double *v, int n, double idx)
     return v[k] + (idx - k) * (v[k + 1] - v[k]);
 }
 
-static void refine(ef_fit_result *res, const double *gb, const double *B)
+/* How many runs of the model the reference's own noise is worth, judged
+ * from its distance to the best point.  With E1 the L1 distance of one run
+ * from the truth, e(pooled of n runs, ref) ~ E1 sqrt(1/n + 1/K) (independent
+ * noise: variances add bin by bin), and E1 follows from the leave-one-out
+ * distances e(run r, pooled of the others) ~ E1 sqrt(1 + 1/(n - 1)).  A
+ * misfit of the model makes K smaller, the uncertainty larger: the safe
+ * side.  INFINITY: the reference looks noiseless at this resolution. */
+static double reference_runs(const task_out *o, int R, double e_pooled)
 {
-    const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
-    double u[25], w[25], e[25], s[25];
+    double tot[EF_NBINS] = { 0 }, loo = 0;
     int n = 0;
-    for (int half = 1; half <= 2 && n < 6; half++) {
-        n = 0;
-        for (int i = ib - half; i <= ib + half; i++)
-            for (int j = jb - half; j <= jb + half; j++) {
-                if (i < 0 || j < 0 || i >= ng || j >= nb) continue;
-                const ef_fit_point *p = &res->p[i * nb + j];
-                if (p->replicas < 2) continue;
-                u[n] = i - ib, w[n] = j - jb, e[n] = p->e_pooled, s[n] = p->e_pooled_se, n++;
-            }
-    }
+    for (int r = 0; r < R; r++)
+        if (o[r].ok) {
+            n++;
+            for (int q = 0; q < EF_NBINS; q++) tot[q] += o[r].hist[q];
+        }
+    if (n < 3) return INFINITY;
+    for (int r = 0; r < R; r++)
+        if (o[r].ok) {
+            double rest[EF_NBINS];
+            for (int q = 0; q < EF_NBINS; q++) rest[q] = tot[q] - o[r].hist[q];
+            loo += ef_hist_error(o[r].hist, rest);
+        }
+    double e1 = loo / n / sqrt(1 + 1.0 / (n - 1));
+    double inv_k = (e_pooled / e1) * (e_pooled / e1) - 1.0 / n;
+    return inv_k > 0 ? 1 / inv_k : INFINITY;
+}
+
+static void refine(ef_fit_result *res, const task_out *out, int R, const double *ref, const double *gb,
+                   const double *B, double ref_runs)
+{
+    block b;
+    if (!make_block(&b, res)) return;
+    const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
+    surrogate sg = { &b, ref, { { 0 } } };
+    double freq[9][EF_NBINS];
+    int all[4096];
+    const int nr = R < 4096 ? R : 4096;
+    for (int r = 0; r < nr; r++) all[r] = r;
+    for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, all, nr, freq[k]);
+    surrogate_fit(&sg, (const double (*)[EF_NBINS])freq);
     double um, wm, em;
-    if (n < 6 || !quad_min(n, u, w, e, s, &um, &wm, &em)) return;
-    double umin = u[0], umax = u[0], wmin = w[0], wmax = w[0];
-    for (int k = 1; k < n; k++) {
-        umin = fmin(umin, u[k]), umax = fmax(umax, u[k]);
-        wmin = fmin(wmin, w[k]), wmax = fmax(wmax, w[k]);
-    }
+    if (!surrogate_min(&sg, &um, &wm, &em)) return;
     res->refined = 1;
-    res->extrapolated = um < umin || um > umax || wm < wmin || wm > wmax;
+    /* where the minimum sits: on an edge of the block inside the grid (the
+     * surface falls further out), or on an edge of the grid itself */
+    const double eps = 1e-3; /* grid steps */
+    int lo_u = b.umax > b.umin && um < b.umin + eps, hi_u = b.umax > b.umin && um > b.umax - eps;
+    int lo_w = b.wmax > b.wmin && wm < b.wmin + eps, hi_w = b.wmax > b.wmin && wm > b.wmax - eps;
+    int grid_edge = (lo_u && ib + b.umin == 0) || (hi_u && ib + b.umax == ng - 1)
+                    || (lo_w && jb + b.wmin == 0) || (hi_w && jb + b.wmax == nb - 1);
+    res->edge = grid_edge ? EF_FIT_GRID_EDGE : (lo_u || hi_u || lo_w || hi_w) ? EF_FIT_BLOCK_EDGE : EF_FIT_INTERIOR;
     res->gb_hat = grid_at(gb, ng, ib + um);
     res->B_hat = grid_at(B, nb, jb + wm);
     res->e_hat = em;
-    /* parametric bootstrap of the minimum */
+    /* bootstrap: the model's noise by resampling replicas (the same picks
+     * at every block point), the reference's by adding to it the deviation
+     * of K resampled runs at the best point from their mean, K its worth in
+     * runs (reference_runs) */
+    const task_out *ob = out + res->best * R;
+    res->ref_runs_how = "given";
+    res->ref_runs = ref_runs;
+    if (!(ref_runs > 0)) {
+        res->ref_runs = reference_runs(ob, R, res->p[res->best].e_pooled);
+        res->ref_runs_how = "estimated";
+        /* closer than the noise allows: the best point's e is the least of
+         * many noisy values, biased low; do not trust the reference beyond
+         * the pooled replicas */
+        if (!isfinite(res->ref_runs) || res->ref_runs > R) res->ref_runs = R, res->ref_runs_how = "capped at the replicas";
+    }
+    const int kref = (int)fmin(fmax(round(res->ref_runs), 1), 4096);
+    double pbest[EF_NBINS], qref[EF_NBINS], refb[EF_NBINS];
+    pooled_freq(ob, all, nr, pbest);
+    sg.ref = refb;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(r, 12345);
-    double bg[1000], bB[1000], eb[25];
-    int nb_ok = 0;
-    for (int it = 0; it < 1000; it++) {
-        for (int k = 0; k < n; k++) eb[k] = e[k] + s[k] * gsl_ran_gaussian(r, 1.0);
+    enum { NBOOT = 200 };
+    double bu[NBOOT], bw[NBOOT], bg[NBOOT], bB[NBOOT];
+    int pick[4096], nok = 0;
+    for (int it = 0; it < NBOOT; it++) {
+        for (int a = 0; a < nr; a++) pick[a] = (int)gsl_rng_uniform_int(r, (unsigned long)nr);
+        for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, pick, nr, freq[k]);
+        surrogate_fit(&sg, (const double (*)[EF_NBINS])freq);
+        memcpy(refb, ref, sizeof refb);
+        {
+            for (int a = 0; a < kref; a++) pick[a] = (int)gsl_rng_uniform_int(r, (unsigned long)nr);
+            pooled_freq(ob, pick, kref, qref);
+            for (int q = 0; q < EF_NBINS; q++) refb[q] = fmax(ref[q] + qref[q] - pbest[q], 0);
+        }
         double uu, ww, ee;
-        if (!quad_min(n, u, w, eb, s, &uu, &ww, &ee)) continue;
-        bg[nb_ok] = grid_at(gb, ng, ib + uu);
-        bB[nb_ok++] = grid_at(B, nb, jb + ww);
+        if (!surrogate_min(&sg, &uu, &ww, &ee)) continue;
+        bu[nok] = uu, bw[nok] = ww;
+        bg[nok] = grid_at(gb, ng, ib + uu), bB[nok++] = grid_at(B, nb, jb + ww);
     }
     gsl_rng_free(r);
-    res->gb_se = nb_ok > 1 ? gsl_stats_sd(bg, 1, (size_t)nb_ok) : NAN;
-    res->B_se = nb_ok > 1 ? gsl_stats_sd(bB, 1, (size_t)nb_ok) : NAN;
-    /* determined: inside the block, and known to better than the grid's span */
-    res->determined = !res->extrapolated && res->gb_se < gb[ng - 1] - gb[0] && res->B_se < B[nb - 1] - B[0];
+    res->gb_se = nok > 1 ? gsl_stats_sd(bg, 1, (size_t)nok) : NAN;
+    res->B_se = nok > 1 ? gsl_stats_sd(bB, 1, (size_t)nok) : NAN;
+    /* determined, per axis: the surrogate has the axis's curvature, the
+     * minimum is off the block's edges, the bootstrap pins it to less than
+     * half a grid step (a minimum wandering at random over the three values
+     * would spread by about 0.6 steps) ... */
+    double su = nok > 1 ? gsl_stats_sd(bu, 1, (size_t)nok) : NAN;
+    double sw = nok > 1 ? gsl_stats_sd(bw, 1, (size_t)nok) : NAN;
+    res->gb_block[0] = grid_at(gb, ng, ib + b.umin), res->gb_block[1] = grid_at(gb, ng, ib + b.umax);
+    res->B_block[0] = grid_at(B, nb, jb + b.wmin), res->B_block[1] = grid_at(B, nb, jb + b.wmax);
+    /* ... and the grid's own test already confines it to the block: the
+     * points consistent with the best lie inside it.  (The bootstrap of an
+     * argmin of a noisy L1 surface under-states its spread where the
+     * surface is flat: docs/paper.md measures it, hence this condition.) */
+    int in_gb = res->gb_lo >= res->gb_block[0] && res->gb_hi <= res->gb_block[1];
+    int in_B = res->B_lo >= res->B_block[0] && res->B_hi <= res->B_block[1];
+    res->det_gb = ng == 1 || (b.curved_u && !lo_u && !hi_u && su < 0.5 && in_gb);
+    res->det_B = nb == 1 || (b.curved_w && !lo_w && !hi_w && sw < 0.5 && in_B);
+    res->determined = res->det_gb && res->det_B;
 }
 
 /* e of the replicas' pooled histogram, and its standard error by a
@@ -241,29 +435,30 @@ static double paired_se(const task_out *oa, const task_out *ob, int R, const dou
     return gsl_stats_sd(d, 1, 400);
 }
 
+/* A point's statistics from its R replicas o[0..R-1]; k seeds its bootstrap. */
+static void point_stats(ef_fit_point *p, const task_out *o, int R, const ef_reference *refh, int k)
+{
+    pooled_error(p, o, R, refh->freq, k);
+    double e[4096], sg[4096];
+    int n = 0;
+    for (int r = 0; r < R; r++) {
+        if (o[r].ok && n < 4096) e[n] = o[r].e, sg[n++] = o[r].sigma;
+        else if (!o[r].ok) {
+            if (!p->failed) snprintf(p->failure, sizeof p->failure, "%s", o[r].msg);
+            p->failed++;
+        }
+    }
+    p->replicas = n;
+    p->e_mean = n ? gsl_stats_mean(e, 1, (size_t)n) : NAN;
+    p->e_sem = n > 1 ? gsl_stats_sd(e, 1, (size_t)n) / sqrt((double)n) : NAN;
+    p->sigma = n ? gsl_stats_mean(sg, 1, (size_t)n) : NAN;
+    p->e_sigma = n && !isnan(refh->sigma) ? ef_sigma_error(p->sigma, refh->sigma) : NAN;
+}
+
 static void summarise(ef_fit_result *res, const task_out *out, int R, const ef_reference *refh)
 {
-    const double ref_sigma = refh->sigma;
     const int np = res->ng * res->nb;
-    for (int k = 0; k < np; k++) {
-        ef_fit_point *p = &res->p[k];
-        pooled_error(p, out + k * R, R, refh->freq, k);
-        double e[4096], sg[4096];
-        int n = 0;
-        for (int r = 0; r < R; r++) {
-            const task_out *o = &out[k * R + r];
-            if (o->ok && n < 4096) e[n] = o->e, sg[n++] = o->sigma;
-            else if (!o->ok) {
-                if (!p->failed) snprintf(p->failure, sizeof p->failure, "%s", o->msg);
-                p->failed++;
-            }
-        }
-        p->replicas = n;
-        p->e_mean = n ? gsl_stats_mean(e, 1, (size_t)n) : NAN;
-        p->e_sem = n > 1 ? gsl_stats_sd(e, 1, (size_t)n) / sqrt((double)n) : NAN;
-        p->sigma = n ? gsl_stats_mean(sg, 1, (size_t)n) : NAN;
-        p->e_sigma = n && !isnan(ref_sigma) ? ef_sigma_error(p->sigma, ref_sigma) : NAN;
-    }
+    for (int k = 0; k < np; k++) point_stats(&res->p[k], out + k * R, R, refh, k);
     /* rank by the pooled histogram's error: it converges to the distance
      * between the model's distribution and the reference as replicas grow,
      * where the replica mean keeps a noise floor of its own */
@@ -337,15 +532,20 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
     fprintf(fp, "; consistent with the best: the points less than 2 standard errors above it\n"
                 "consistent_points = %d\nconsistent_gammabar = %.6g, %.6g\nconsistent_B = %.6g, %.6g\n",
             res->nconsistent, res->gb_lo, res->gb_hi, res->B_lo, res->B_hi);
-    if (res->refined)
-        fprintf(fp, "refined_gammabar = %.6g\nrefined_gammabar_se = %.3g\nrefined_B = %.6g\n"
-                    "refined_B_se = %.3g\nrefined_e = %.6g\nrefined_extrapolated = %s\n",
-                res->gb_hat, res->gb_se, res->B_hat, res->B_se, res->e_hat,
-                res->extrapolated ? "yes" : "no");
-    if (res->refined)
-        fprintf(fp, "refined_determined = %s\n", res->determined ? "yes" : "no (flat within noise or extrapolated)");
-    else
-        fputs("refined = no (the response surface around the best point has no minimum)\n", fp);
+    if (res->refined) {
+        fprintf(fp, "; refined: the minimum of e over a quadratic surrogate of the histogram, bootstrap s.e.\n"
+                    "refined_gammabar = %.6g\nrefined_gammabar_se = %.3g\nrefined_B = %.6g\n"
+                    "refined_B_se = %.3g\nrefined_e = %.6g\nrefined_where = %s\nrefined_determined = %s\n"
+                    "refined_gammabar_determined = %s\nrefined_B_determined = %s\n",
+                res->gb_hat, res->gb_se, res->B_hat, res->B_se, res->e_hat, edge_name[res->edge],
+                res->determined ? "yes" : "no", res->det_gb ? "yes" : "no", res->det_B ? "yes" : "no");
+        fprintf(fp, "; the check: the same replicas run at the refined point\n"
+                    "check_replicas = %d\ncheck_e_pooled = %.6g\ncheck_e_pooled_se = %.6g\ncheck_sigma = %.6g\n"
+                    "check_z = %.3g\nreference_runs = %.4g (%s)\n",
+                res->check.replicas, res->check.e_pooled, res->check.e_pooled_se, res->check.sigma, res->check_z,
+                res->ref_runs, res->ref_runs_how);
+    } else
+        fputs("refined = no (the surrogate's minimiser did not converge, or too few points)\n", fp);
     int failed = 0;
     for (int k = 0; k < res->ng * res->nb; k++) failed += res->p[k].failed;
     fprintf(fp, "failed_runs = %d\n", failed);
@@ -394,31 +594,34 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     job j = { .base = c, .flow = flow, .ref = &ref, .gb = c->fit_gammabar.v, .B = c->fit_B.v,
               .nb = nb, .R = R, .ntasks = ng * nb * R };
     j.out = calloc((size_t)j.ntasks, sizeof *j.out);
-    if (!res->p || !j.out) {
-        free(j.out);
+    task_out *check = calloc((size_t)R, sizeof *check);
+    if (!res->p || !j.out || !check) {
+        free(j.out), free(check);
         ef_flow_free(flow);
         return ef_err_set(err, EF_ENOMEM, "out of memory");
     }
     for (int k = 0; k < ng * nb; k++) res->p[k].gammabar = j.gb[k / nb], res->p[k].B = j.B[k % nb];
-    atomic_init(&j.next, 0);
-    pthread_mutex_init(&j.lock, NULL);
-    j.tty = !o->quiet && isatty(fileno(stderr));
-    long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    int nt = o->threads > 0 ? o->threads : (int)(cores > 0 ? cores : 1);
-    if (nt > j.ntasks) nt = j.ntasks;
-    pthread_t th[64];
-    if (nt > 64) nt = 64;
-    for (int k = 1; k < nt; k++) pthread_create(&th[k], NULL, worker, &j);
-    worker(&j);
-    for (int k = 1; k < nt; k++) pthread_join(th[k], NULL);
-    if (j.tty) fputc('\n', stderr);
-    pthread_mutex_destroy(&j.lock);
-
+    const int tty = !o->quiet && isatty(fileno(stderr));
+    run_job(&j, o->threads, tty);
     summarise(res, j.out, R, &ref);
+    if (res->best >= 0) refine(res, j.out, R, ref.freq, c->fit_gammabar.v, c->fit_B.v, c->reference_runs);
+    if (res->refined) {
+        /* the check: R replicas at the refined point, on the same seeds; a
+         * surrogate that misleads shows as a worse fit than the best point's */
+        job jc = { .base = c, .flow = flow, .ref = &ref, .gb = &res->gb_hat, .B = &res->B_hat,
+                   .nb = 1, .R = R, .ntasks = R, .out = check };
+        run_job(&jc, o->threads, tty);
+        res->check.gammabar = res->gb_hat, res->check.B = res->B_hat;
+        point_stats(&res->check, check, R, &ref, ng * nb);
+        double se = paired_se(j.out + res->best * R, check, R, ref.freq, 7000u);
+        double d = res->check.e_pooled - res->p[res->best].e_pooled;
+        res->check_z = se > 0 ? d / se : 0;
+        if (!(res->check_z < 2)) res->determined = res->det_gb = res->det_B = 0;
+    }
     free(j.out);
+    free(check);
     ef_flow_free(flow);
     if (res->best < 0) return ef_err_set(err, EF_ESOLVER, "every run of the fit failed: %s", res->p[0].failure);
-    refine(res, c->fit_gammabar.v, c->fit_B.v);
 
     if (o->outdir) snprintf(outdir, sizeof outdir, "%s", o->outdir);
     else snprintf(outdir, sizeof outdir, "out/%s", c->name);
@@ -442,14 +645,24 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
                     "gammabar in [%g, %g], B in [%g, %g]\n", res->nconsistent, ng * nb, res->gb_lo, res->gb_hi,
             res->B_lo, res->B_hi);
     if (!res->refined)
-        fprintf(report, "no refinement: the surface around the best point has no minimum\n");
+        fprintf(report, "no refinement: too few grid points around the best, or the minimiser did not converge\n");
     else {
-        fprintf(report, "refined (quadratic response surface, bootstrap s.e.): gammabar = %.4g +- %.2g, "
-                        "B = %.4g +- %.2g%s\n", res->gb_hat, res->gb_se, res->B_hat, res->B_se,
-                res->extrapolated ? " (extrapolated beyond the grid block)" : "");
-        if (!res->determined)
-            fprintf(report, "  -> not determined by the data: the error surface is flat within its noise\n"
-                            "     (more replicas, or a longer reference, would be needed)\n");
+        fprintf(report, "refined (surrogate histogram, GSL simplex, bootstrap s.e.), e = %.4f%s:\n", res->e_hat,
+                edge_note[res->edge]);
+        fprintf(report, "  gammabar = %.4g +- %.2g: %s [%g, %g]\n", res->gb_hat, res->gb_se,
+                res->det_gb ? "determined within the block" : "NOT determined within the block", res->gb_block[0],
+                res->gb_block[1]);
+        fprintf(report, "  B        = %.4g +- %.2g: %s [%g, %g]\n", res->B_hat, res->B_se,
+                res->det_B ? "determined within the block" : "NOT determined within the block", res->B_block[0],
+                res->B_block[1]);
+        fprintf(report, "  check, %d replicas at the refined point: pooled e = %.4f +- %.4f, %.1f standard errors "
+                        "from the best grid point's%s\n", res->check.replicas, res->check.e_pooled,
+                res->check.e_pooled_se, res->check_z, res->check_z < 2 ? "" : ": the surrogate misleads here");
+        fprintf(report, "  (the s.e. counts the reference's own noise as that of %.3g runs of the model: %s;\n"
+                        "   [fit] reference_runs sets it.  Determined: the points consistent with the best lie\n"
+                        "   in the block, and the minimum is off its edges, pinned below half a grid step by\n"
+                        "   the bootstrap and confirmed by the check)\n",
+                res->ref_runs, res->ref_runs_how);
     }
     int failed = 0;
     for (int k = 0; k < ng * nb; k++) failed += res->p[k].failed;

@@ -25,6 +25,9 @@ typedef struct ef_fit_point {
     char failure[200];       /* first failure message */
 } ef_fit_point;
 
+/* where the refined minimum lies in the block of grid points around the best */
+enum { EF_FIT_INTERIOR, EF_FIT_BLOCK_EDGE, EF_FIT_GRID_EDGE };
+
 typedef struct ef_fit_result {
     int ng, nb;              /* grid: gammabar fastest? no: point k = i * nb + j */
     ef_fit_point *p;         /* ng * nb points */
@@ -33,10 +36,17 @@ typedef struct ef_fit_result {
     double z[3];             /* their distance from the best in standard errors */
     int nconsistent;         /* points with z_best < 2, the best included */
     double gb_lo, gb_hi, B_lo, B_hi; /* the range those points span on each axis */
-    int refined;             /* 1 if the response surface has a minimum */
-    int extrapolated;        /* 1 if that minimum lies outside the fitted block */
-    int determined;          /* 1 if inside it, with s.e. below the grid's span */
+    int refined;             /* 1 if the surrogate's minimiser converged */
+    int edge;                /* where its minimum is: EF_FIT_INTERIOR, ... */
+    int determined;          /* det_gb && det_B */
+    int det_gb, det_B;       /* per axis: off the block's edge, pinned below half a
+                                grid step by the bootstrap, and the check agrees */
     double gb_hat, B_hat, gb_se, B_se, e_hat;
+    double gb_block[2], B_block[2]; /* the block the refinement searched */
+    double ref_runs;         /* the reference's noise, in runs of the model */
+    const char *ref_runs_how; /* "given", "estimated", ... */
+    ef_fit_point check;      /* the replicas rerun at (gb_hat, B_hat) */
+    double check_z;          /* its e over the best point's, in paired s.e. */
     double ref_sigma;
 } ef_fit_result;
 

@@ -136,6 +136,13 @@ if "$bin" run "$fitcase" --quiet --out "$tmp/fitref" --set particles.seed=31337 
   else
     nok "fit consistency set" "$(cat "$tmp/fit/fit.csv")"
   fi
+  if awk -F' *= *' '{ v[$1] = $2 } END { dg = v["refined_gammabar"] - 0.6; db = v["refined_B"] - 0.5
+             exit !(v["refined_determined"] == "yes" && dg * dg < 4 * v["refined_gammabar_se"] ^ 2 \
+                    && db * db < 4 * v["refined_B_se"] ^ 2) }' "$tmp/fit/fit.ini"; then
+    ok "the refined estimate is determined and within 2 s.e. of the true (0.6, 0.5)"
+  else
+    nok "fit refinement" "$(cat "$tmp/fit.txt")"
+  fi
   "$bin" fit "$fitcase" --quiet --threads 1 --reference "$tmp/fitref/histogram.csv" --out "$tmp/fit1" >/dev/null 2>&1
   if cmp -s "$tmp/fit/fit.csv" "$tmp/fit1/fit.csv"; then ok "fit.csv does not depend on the number of threads"; else nok "fit thread independence"; fi
 else
