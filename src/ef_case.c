@@ -118,7 +118,7 @@ static const param table[] = {
       "1/s", "fit grid of gammabar (comma-separated, at most 32)" },
     { "fit", "B", T_LIST, F(fit_B), "0, 0.25, 0.5, 0.75, 1, 1.5, 2", 0, INF, 0, NULL, "1/s^1.5",
       "fit grid of B (comma-separated, at most 32)" },
-    { "fit", "replicas", T_INT, F(replicas), "8", 1, 10000, 0, NULL, "",
+    { "fit", "replicas", T_INT, F(replicas), "8", 1, EF_MAX_REPLICAS, 0, NULL, "",
       "independent runs per grid point (seeds derived from [particles] seed)" },
     { "fit", "reference", T_STRING, F(reference), "", 0, 0, 0, NULL, "",
       "measured histogram or angle list (see 'ellipflow fit --help')" },
@@ -469,6 +469,14 @@ int ef_case_validate(const ef_case *c, ef_err *err)
             return ef_err_set(err, EF_EINPUT, "%s: expected ymin < ymax (got %g, %g)",
                               WHERE("domain", "ymax"), c->ymin, c->ymax);
     }
+    /* the fit's refinement interpolates between grid neighbours */
+    const ef_list *lists[2] = { &c->fit_gammabar, &c->fit_B };
+    const char *lkeys[2] = { "gammabar", "B" };
+    for (int q = 0; q < 2; q++)
+        for (int k = 1; k < lists[q]->n; k++)
+            if (!(lists[q]->v[k] > lists[q]->v[k - 1]))
+                return ef_err_set(err, EF_EINPUT, "%s: expected strictly increasing values (%g then %g)",
+                                  WHERE("fit", lkeys[q]), lists[q]->v[k - 1], lists[q]->v[k]);
     if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
         return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",
                           WHERE("flow", "file"));

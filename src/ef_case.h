@@ -17,6 +17,8 @@
 enum { EF_PATH_MAX = 1024, EF_NAME_MAX = 64, EF_LIST_MAX = 32 };
 
 /* A list of numbers from a case file ("0.2, 0.24, 0.28"). */
+enum { EF_MAX_REPLICAS = 4096 }; /* [fit] replicas */
+
 typedef struct ef_list {
     int n;
     double v[EF_LIST_MAX];

@@ -6,7 +6,7 @@
  * A point's distance from the best, z_best, is its excess error over the
  * standard error of that excess, from a paired bootstrap: replica r of both
  * points ran on the same seed, so each resample takes the same replicas at
- * both and the noise they share cancels.  Points with z_best < 2 are
+ * both, and whatever noise they share cancels.  Points with z_best < 2 are
  * consistent with the best; their span on each axis is what the data leave
  * open.
  *
@@ -109,7 +109,11 @@ static void run_job(job *j, int threads, int tty)
     if (nt > j->ntasks) nt = j->ntasks;
     if (nt > 64) nt = 64;
     pthread_t th[64];
-    for (int k = 1; k < nt; k++) pthread_create(&th[k], NULL, worker, j);
+    for (int k = 1; k < nt; k++)
+        if (pthread_create(&th[k], NULL, worker, j)) {
+            nt = k; /* fewer threads; the tasks still all run */
+            break;
+        }
     worker(j);
     for (int k = 1; k < nt; k++) pthread_join(th[k], NULL);
     if (tty) fputc('\n', stderr);
@@ -163,12 +167,13 @@ static double term(int t, double u, double w)
  * nearest it (all of them if the axis has fewer), shifted inwards at the
  * grid's edge so that every axis with three values gets its curvature.  A
  * term enters the quadratic only if its axis has enough distinct values. */
+static int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
 static int make_block(block *b, const ef_fit_result *res)
 {
     const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
-    const int i0 = ng <= 3 ? 0 : (ib - 1 < 0 ? 0 : (ib + 1 > ng - 1 ? ng - 3 : ib - 1));
-    const int j0 = nb <= 3 ? 0 : (jb - 1 < 0 ? 0 : (jb + 1 > nb - 1 ? nb - 3 : jb - 1));
-    const int i1 = ng <= 3 ? ng - 1 : i0 + 2, j1 = nb <= 3 ? nb - 1 : j0 + 2;
+    const int i0 = clampi(ib - 1, 0, ng > 3 ? ng - 3 : 0), i1 = i0 + 2 < ng ? i0 + 2 : ng - 1;
+    const int j0 = clampi(jb - 1, 0, nb > 3 ? nb - 3 : 0), j1 = j0 + 2 < nb ? j0 + 2 : nb - 1;
     memset(b, 0, sizeof *b);
     b->umin = i0 - ib, b->umax = i1 - ib, b->wmin = j0 - jb, b->wmax = j1 - jb;
     for (int i = i0; i <= i1; i++)
@@ -185,7 +190,7 @@ static int make_block(block *b, const ef_fit_result *res)
     if (du >= 2 && dw >= 2) b->terms[b->ncol++] = 4;
     if (dw >= 3) b->terms[b->ncol++] = 5;
     b->curved_u = du >= 3, b->curved_w = dw >= 3;
-    return b->n > b->ncol && b->ncol > 1;
+    return b->n >= b->ncol && b->ncol > 1;
 }
 
 /* Pooled frequencies of one point over the replicas pick[0..n-1]. */
@@ -303,8 +308,8 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
     const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
     surrogate sg = { &b, ref, { { 0 } } };
     double freq[9][EF_NBINS];
-    int all[4096];
-    const int nr = R < 4096 ? R : 4096;
+    int all[EF_MAX_REPLICAS];
+    const int nr = R;
     for (int r = 0; r < nr; r++) all[r] = r;
     for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, all, nr, freq[k]);
     surrogate_fit(&sg, (const double (*)[EF_NBINS])freq);
@@ -337,22 +342,25 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
          * the pooled replicas */
         if (!isfinite(res->ref_runs) || res->ref_runs > R) res->ref_runs = R, res->ref_runs_how = "capped at the replicas";
     }
-    const int kref = (int)fmin(fmax(round(res->ref_runs), 1), 4096);
+    const int kref = (int)fmin(fmax(round(res->ref_runs), 1), EF_MAX_REPLICAS);
     double pbest[EF_NBINS], qref[EF_NBINS], refb[EF_NBINS];
     pooled_freq(ob, all, nr, pbest);
+    int okb[EF_MAX_REPLICAS], nokb = 0; /* the reference's noise: drawn from successful runs */
+    for (int q = 0; q < R; q++)
+        if (ob[q].ok) okb[nokb++] = q;
     sg.ref = refb;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(r, 12345);
     enum { NBOOT = 200 };
     double bu[NBOOT], bw[NBOOT], bg[NBOOT], bB[NBOOT];
-    int pick[4096], nok = 0;
+    int pick[EF_MAX_REPLICAS], nok = 0;
     for (int it = 0; it < NBOOT; it++) {
         for (int a = 0; a < nr; a++) pick[a] = (int)gsl_rng_uniform_int(r, (unsigned long)nr);
         for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, pick, nr, freq[k]);
         surrogate_fit(&sg, (const double (*)[EF_NBINS])freq);
         memcpy(refb, ref, sizeof refb);
         {
-            for (int a = 0; a < kref; a++) pick[a] = (int)gsl_rng_uniform_int(r, (unsigned long)nr);
+            for (int a = 0; a < kref; a++) pick[a] = okb[gsl_rng_uniform_int(r, (unsigned long)nokb)];
             pooled_freq(ob, pick, kref, qref);
             for (int q = 0; q < EF_NBINS; q++) refb[q] = fmax(ref[q] + qref[q] - pbest[q], 0);
         }
@@ -370,16 +378,19 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
      * would spread by about 0.6 steps) ... */
     double su = nok > 1 ? gsl_stats_sd(bu, 1, (size_t)nok) : NAN;
     double sw = nok > 1 ? gsl_stats_sd(bw, 1, (size_t)nok) : NAN;
-    res->gb_block[0] = grid_at(gb, ng, ib + b.umin), res->gb_block[1] = grid_at(gb, ng, ib + b.umax);
-    res->B_block[0] = grid_at(B, nb, jb + b.wmin), res->B_block[1] = grid_at(B, nb, jb + b.wmax);
+    res->gb_block[0] = gb[ib + (int)b.umin], res->gb_block[1] = gb[ib + (int)b.umax];
+    res->B_block[0] = B[jb + (int)b.wmin], res->B_block[1] = B[jb + (int)b.wmax];
     /* ... and the grid's own test already confines it to the block: the
      * points consistent with the best lie inside it.  (The bootstrap of an
      * argmin of a noisy L1 surface under-states its spread where the
      * surface is flat: docs/paper.md measures it, hence this condition.) */
     int in_gb = res->gb_lo >= res->gb_block[0] && res->gb_hi <= res->gb_block[1];
     int in_B = res->B_lo >= res->B_block[0] && res->B_hi <= res->B_block[1];
-    res->det_gb = ng == 1 || (b.curved_u && !lo_u && !hi_u && su < 0.5 && in_gb);
-    res->det_B = nb == 1 || (b.curved_w && !lo_w && !hi_w && sw < 0.5 && in_B);
+    /* ... with replicas enough for a bootstrap: with n of them it sees
+     * only (2n - 1 choose n) distinct resamples (3 at n = 2) */
+    const int enough = nokb >= 5;
+    res->det_gb = ng == 1 || (enough && b.curved_u && !lo_u && !hi_u && su < 0.5 && in_gb);
+    res->det_B = nb == 1 || (enough && b.curved_w && !lo_w && !hi_w && sw < 0.5 && in_B);
     res->determined = res->det_gb && res->det_B;
 }
 
@@ -387,8 +398,8 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
  * bootstrap over replicas (gsl_rng seeded per point: reproducible). */
 static void pooled_error(ef_fit_point *p, const task_out *out, int R, const double *ref, int k)
 {
-    int ok[4096], n = 0;
-    for (int r = 0; r < R && n < 4096; r++)
+    int ok[EF_MAX_REPLICAS], n = 0;
+    for (int r = 0; r < R && n < EF_MAX_REPLICAS; r++)
         if (out[r].ok) ok[n++] = r;
     p->e_pooled = p->e_pooled_se = NAN;
     if (!n) return;
@@ -416,8 +427,8 @@ static void pooled_error(ef_fit_point *p, const task_out *out, int R, const doub
  * replicas that succeeded at both points. */
 static double paired_se(const task_out *oa, const task_out *ob, int R, const double *ref, unsigned long seed)
 {
-    int ok[4096], n = 0;
-    for (int r = 0; r < R && n < 4096; r++)
+    int ok[EF_MAX_REPLICAS], n = 0;
+    for (int r = 0; r < R && n < EF_MAX_REPLICAS; r++)
         if (oa[r].ok && ob[r].ok) ok[n++] = r;
     if (n < 2) return NAN;
     gsl_rng *g = gsl_rng_alloc(gsl_rng_taus2);
@@ -439,10 +450,10 @@ static double paired_se(const task_out *oa, const task_out *ob, int R, const dou
 static void point_stats(ef_fit_point *p, const task_out *o, int R, const ef_reference *refh, int k)
 {
     pooled_error(p, o, R, refh->freq, k);
-    double e[4096], sg[4096];
+    double e[EF_MAX_REPLICAS], sg[EF_MAX_REPLICAS];
     int n = 0;
     for (int r = 0; r < R; r++) {
-        if (o[r].ok && n < 4096) e[n] = o[r].e, sg[n++] = o[r].sigma;
+        if (o[r].ok && n < EF_MAX_REPLICAS) e[n] = o[r].e, sg[n++] = o[r].sigma;
         else if (!o[r].ok) {
             if (!p->failed) snprintf(p->failure, sizeof p->failure, "%s", o[r].msg);
             p->failed++;
@@ -546,13 +557,13 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
                 res->ref_runs, res->ref_runs_how);
     } else
         fputs("refined = no (the surrogate's minimiser did not converge, or too few points)\n", fp);
-    int failed = 0;
-    for (int k = 0; k < res->ng * res->nb; k++) failed += res->p[k].failed;
-    fprintf(fp, "failed_runs = %d\n", failed);
-    for (int k = 0; k < res->ng * res->nb; k++)
-        if (res->p[k].failed)
-            fprintf(fp, "failure = gammabar %.6g, B %.6g: %d runs: %s\n", res->p[k].gammabar,
-                    res->p[k].B, res->p[k].failed, res->p[k].failure);
+    fprintf(fp, "failed_runs = %d\n", res->failed);
+    for (int k = 0; k <= res->ng * res->nb; k++) {
+        const ef_fit_point *p = k < res->ng * res->nb ? &res->p[k] : &res->check;
+        if (p->failed)
+            fprintf(fp, "failure = %sgammabar %.6g, B %.6g: %d runs: %s\n", p == &res->check ? "check, " : "",
+                    p->gammabar, p->B, p->failed, p->failure);
+    }
     bad = ferror(fp);
     if (fclose(fp) || bad) return ef_err_set(err, EF_EIO, "%s: write error", b);
     char fa[EF_PATH_MAX + 64], fb[EF_PATH_MAX + 64];
@@ -566,6 +577,15 @@ void ef_fit_result_free(ef_fit_result *res)
 {
     free(res->p);
     res->p = NULL;
+}
+
+static void report_axis(FILE *fp, const char *name, int n, double hat, double se, int det, const double *range)
+{
+    if (n == 1)
+        fprintf(fp, "  %s = %.4g: fixed (one grid value)\n", name, hat);
+    else
+        fprintf(fp, "  %s = %.4g +- %.2g: %s within the block [%g, %g]\n", name, hat, se,
+                det ? "determined" : "NOT determined", range[0], range[1]);
 }
 
 int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, ef_err *err)
@@ -615,11 +635,13 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         point_stats(&res->check, check, R, &ref, ng * nb);
         double se = paired_se(j.out + res->best * R, check, R, ref.freq, 7000u);
         double d = res->check.e_pooled - res->p[res->best].e_pooled;
-        res->check_z = se > 0 ? d / se : 0;
+        res->check_z = se > 0 ? d / se : (d > 0 ? INFINITY : d <= 0 ? 0 : NAN); /* NaN: every check run failed */
         if (!(res->check_z < 2)) res->determined = res->det_gb = res->det_B = 0;
     }
     free(j.out);
     free(check);
+    for (int k = 0; k < ng * nb; k++) res->failed += res->p[k].failed;
+    res->failed += res->check.failed;
     ef_flow_free(flow);
     if (res->best < 0) return ef_err_set(err, EF_ESOLVER, "every run of the fit failed: %s", res->p[0].failure);
 
@@ -649,12 +671,8 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     else {
         fprintf(report, "refined (surrogate histogram, GSL simplex, bootstrap s.e.), e = %.4f%s:\n", res->e_hat,
                 edge_note[res->edge]);
-        fprintf(report, "  gammabar = %.4g +- %.2g: %s [%g, %g]\n", res->gb_hat, res->gb_se,
-                res->det_gb ? "determined within the block" : "NOT determined within the block", res->gb_block[0],
-                res->gb_block[1]);
-        fprintf(report, "  B        = %.4g +- %.2g: %s [%g, %g]\n", res->B_hat, res->B_se,
-                res->det_B ? "determined within the block" : "NOT determined within the block", res->B_block[0],
-                res->B_block[1]);
+        report_axis(report, "gammabar", ng, res->gb_hat, res->gb_se, res->det_gb, res->gb_block);
+        report_axis(report, "B       ", nb, res->B_hat, res->B_se, res->det_B, res->B_block);
         fprintf(report, "  check, %d replicas at the refined point: pooled e = %.4f +- %.4f, %.1f standard errors "
                         "from the best grid point's%s\n", res->check.replicas, res->check.e_pooled,
                 res->check.e_pooled_se, res->check_z, res->check_z < 2 ? "" : ": the surrogate misleads here");
@@ -664,9 +682,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
                         "   the bootstrap and confirmed by the check)\n",
                 res->ref_runs, res->ref_runs_how);
     }
-    int failed = 0;
-    for (int k = 0; k < ng * nb; k++) failed += res->p[k].failed;
-    if (failed) fprintf(report, "%d runs failed (see fit.ini)\n", failed);
+    if (res->failed) fprintf(report, "%d runs failed (see fit.ini)\n", res->failed);
     fprintf(report, "wrote %s/fit.csv and %s/fit.ini\n", outdir, outdir);
     return 0;
 }

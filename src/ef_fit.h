@@ -3,10 +3,12 @@
  * R replicas per grid point, then a refinement around the best point.
  *
  * Replica r of every grid point runs with the seed ef_rng_derive(seed, r):
- * common random numbers across the grid, so differences between points are
- * not drowned by seed-to-seed noise; their standard errors come from a
- * paired bootstrap over replicas, which keeps that pairing.  Runs are spread over threads; the
- * result does not depend on their number. */
+ * common random numbers across the grid.  Differences between points get
+ * their standard errors from a paired bootstrap over replicas, which keeps
+ * that pairing; the runs are chaotic (collisions), so the pairing removes
+ * little of the noise after a few seconds of model time, but it never adds
+ * any.  Runs are spread over threads; the result does not depend on their
+ * number. */
 #ifndef EF_FIT_H
 #define EF_FIT_H
 
@@ -47,6 +49,7 @@ typedef struct ef_fit_result {
     const char *ref_runs_how; /* "given", "estimated", ... */
     ef_fit_point check;      /* the replicas rerun at (gb_hat, B_hat) */
     double check_z;          /* its e over the best point's, in paired s.e. */
+    int failed;              /* failed runs, the check's included */
     double ref_sigma;
 } ef_fit_result;
 

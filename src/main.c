@@ -124,11 +124,11 @@ static int cmd_fit(int argc, char **argv)
     ef_case c;
     ef_err err = { 0 };
     ef_fit_opts fo = { 0 };
-    ef_fit_result res;
+    ef_fit_result res = { 0 };
     ef_case_init(&c);
     int rc = read_case_args_fit(argc, argv, &c, &fo.outdir, &fo.quiet, &fo, &err);
     if (!rc) rc = ef_fit(&c, &fo, &res, stdout, &err);
-    if (!rc) ef_fit_result_free(&res);
+    ef_fit_result_free(&res); /* also after a failed fit */
     ef_case_fini(&c);
     return rc ? fail(&err) : 0;
 }
