@@ -2,7 +2,7 @@
 # Figures with gnuplot (PNG, pngcairo), from ellipflow's outputs.
 #   scripts/figures.sh flow CASE.ini OUT.png            the flow: speed as colour, arrows, walls
 #   scripts/figures.sh snapshots RUNDIR CASE.ini OUT.png ellipses at t = 0, 2.5, 7.5, 10 s of the record
-#   scripts/figures.sh histogram RUNDIR REF.csv OUT.png  orientation histogram beside the reference
+#   scripts/figures.sh histogram RUNDIR [REF.csv] OUT.png  orientation histogram (beside the reference)
 #   scripts/figures.sh fit FITDIR OUT.png                the fit's error over the grid, best point marked
 #   scripts/figures.sh residence RUNDIR OUT.png          the residence density over the domain
 # ELLIPFLOW names the program (default bin/ellipflow).
@@ -38,7 +38,7 @@ set xlabel "x (cm)"; set ylabel "y (cm)"
 set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
 set cblabel "speed (cm/s)"
 set palette defined (0 "white", 1 "#a6cee3", 2 "#1f78b4", 3 "#08306b")
-set title "flow of $(basename "$case"): speed (colour), direction (arrows, scaled to the largest $umax cm/s), walls (red)"
+set title "flow of $(basename "$case"): speed (colour), direction (arrows; the longest drawn, on a 0.5 cm grid, is $umax cm/s), walls (red)"
 plot "$tmp/dense.dat" using 1:2:5 with image notitle, \
      "$tmp/arrows.dat" using 1:2:(0.45*\$3/$umax):(0.45*\$4/$umax) with vectors head size 0.08,20 lc rgb "#222222" notitle, \
      "$tmp/walls.dat" using 1:2:3:4 with vectors nohead lw 2 lc rgb "red" notitle
@@ -77,11 +77,11 @@ unset multiplot
 EOP
   finish "$out" ;;
 histogram)
-  dir=$2 ref=$3 out=$4
+  if [ $# -ge 4 ]; then dir=$2 ref=$3 out=$4; else dir=$2 ref="" out=$3; fi
   awk -F, 'NR > 1 {print $1 + 5, $4}' "$dir/histogram.csv" >"$tmp/run.dat"
   # the reference as ef_reference reads it: a frequency or count column
   # (18 bins), or a list of angles binned mod 180 degrees
-  awk -F, '/^#/ || NF == 0 {next}
+  [ -z "$ref" ] || awk -F, '/^#/ || NF == 0 {next}
            !h {for (i = 1; i <= NF; i++) {g = $i; gsub(/ /, "", g)
                  if (g == "frequency") f = i; if (g == "count" && !f) c = i
                  if (g == "angle_deg") a = i; if (g == "angle_rad") r = i}; h = 1; next}
@@ -100,8 +100,12 @@ set offsets 0, 0, graph 0.15, 0
 set key top center
 set style fill solid 0.6 border -1
 set boxwidth 4
-plot "$tmp/run.dat" using (\$1-2.2):2 with boxes lc rgb "#3182bd" title "simulation ($(basename "$dir"))", \
-     "$tmp/ref.dat" using (\$1+2.2):2 with boxes lc rgb "#e6550d" title "reference ($(basename "$ref"))"
+$(if [ -n "$ref" ]; then
+  echo "plot \"$tmp/run.dat\" using (\$1-2.2):2 with boxes lc rgb \"#3182bd\" title \"simulation ($(basename "$dir"))\", \\"
+  echo "     \"$tmp/ref.dat\" using (\$1+2.2):2 with boxes lc rgb \"#e6550d\" title \"reference ($(basename "$ref"))\""
+else
+  echo "plot \"$tmp/run.dat\" using 1:2:(8) with boxes lc rgb \"#3182bd\" title \"simulation ($(basename "$dir"))\""
+fi)
 EOP
   finish "$out" ;;
 fit)

@@ -24,13 +24,15 @@ t1=$(date +%s)
 get() { awk -F' *= *' -v k="$1" '$1 == k {print $2; exit}' "$out/fit.ini"; }
 echo
 echo "== summary (reference: SYNTHETIC, made by the model at gammabar = 0.36, B = 0.5)"
-echo "  best grid point   gammabar = $(get best_gammabar), B = $(get best_B): pooled e = $(get best_e_pooled) +- $(get best_e_pooled_se), replica mean e = $(get best_e_mean) +- $(get best_e_sem)"
-echo "  sigma             $(get best_sigma) (reference $(get reference_sigma)), e_sigma = $(get best_e_sigma)"
+num() { awk -v x="$1" 'BEGIN { printf "%.4g", x }'; }
+echo "  best grid point   gammabar = $(get best_gammabar), B = $(get best_B): pooled e = $(num "$(get best_e_pooled)") +- $(num "$(get best_e_pooled_se)"), replica mean e = $(num "$(get best_e_mean)") +- $(num "$(get best_e_sem)")"
+echo "  sigma             $(num "$(get best_sigma)") (reference $(num "$(get reference_sigma)")), e_sigma = $(num "$(get best_e_sigma)")"
 echo "  consistent        $(get consistent_points) of 35 grid points within 2 s.e. of the best: gammabar in [$(get consistent_gammabar)], B in [$(get consistent_B)]"
 if [ -n "$(get refined_gammabar)" ]; then
-  echo "  refined           gammabar = $(get refined_gammabar) +- $(get refined_gammabar_se) (determined: $(get refined_gammabar_determined)), B = $(get refined_B) +- $(get refined_B_se) (determined: $(get refined_B_determined))"
+  echo "  refined           gammabar = $(num "$(get refined_gammabar)") +- $(num "$(get refined_gammabar_se)") (determined: $(get refined_gammabar_determined)), B = $(num "$(get refined_B)") +- $(num "$(get refined_B_se)") (determined: $(get refined_B_determined))"
 fi
-echo "  (docs/paper.md: in this flow the histogram pins B down far better than gammabar)"
+echo "  (the reference is 8 runs of the model: with it, the data leave gammabar open and bound B;"
+echo "   docs/paper.md, 'The fit', shows what more data recover)"
 echo "  the paper         gammabar = 0.36, B = 0.5, sigma = 0.987 against 0.997, e_sigma = 0.01"
 echo "  figures           $out/{flow,snapshots,histogram,fit,residence}.png"
 echo "  time              $((t1 - t0)) s"

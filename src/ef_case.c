@@ -599,17 +599,28 @@ static const char *value_text(const ef_case *c, const char *section, const char 
 int ef_case_notes(const ef_case *c, FILE *fp)
 {
     int n = 0;
-    char v[EF_PATH_MAX + 32], where[EF_PATH_MAX + 64];
+    char v[EF_PATH_MAX + 32], dv[EF_PATH_MAX + 32], where[EF_PATH_MAX + 64];
+    /* the defaults, to stay quiet about keys set to them (a run.ini sets every key) */
+    ef_case *d = malloc(sizeof *d);
+    if (!d || ef_case_init(d)) {
+        free(d);
+        return 0;
+    }
     for (size_t k = 0; k < sizeof relevances / sizeof relevances[0]; k++) {
         const relevance *r = &relevances[k];
         int i = find(r->section, r->key);
         if (i < 0 || c->line[i] == 0) continue; /* default: nothing to say */
+        format_value(c, &table[i], v, sizeof v);
+        format_value(d, &table[i], dv, sizeof dv);
+        if (!strcmp(v, dv)) continue;
         value_text(c, r->on_section, r->on_key, v, sizeof v);
         if (in_choices(r->values, v)) continue;
         fprintf(fp, "ellipflow: note: %s has no effect with [%s] %s = %s\n",
                 ef_case_where(c, r->section, r->key, where, sizeof where), r->on_section, r->on_key, v);
         n++;
     }
+    ef_case_fini(d);
+    free(d);
     return n;
 }
 

@@ -677,9 +677,9 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
                         "from the best grid point's%s\n", res->check.replicas, res->check.e_pooled,
                 res->check.e_pooled_se, res->check_z, res->check_z < 2 ? "" : ": the surrogate misleads here");
         fprintf(report, "  (the s.e. counts the reference's own noise as that of %.3g runs of the model: %s;\n"
-                        "   [fit] reference_runs sets it.  Determined: the points consistent with the best lie\n"
-                        "   in the block, and the minimum is off its edges, pinned below half a grid step by\n"
-                        "   the bootstrap and confirmed by the check)\n",
+                        "   [fit] reference_runs sets it.  A parameter counts as determined when the points\n"
+                        "   consistent with the best lie in the block and the minimum is off its edges,\n"
+                        "   pinned below half a grid step by the bootstrap and confirmed by the check)\n",
                 res->ref_runs, res->ref_runs_how);
     }
     if (res->failed) fprintf(report, "%d runs failed (see fit.ini)\n", res->failed);

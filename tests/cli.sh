@@ -99,6 +99,17 @@ fi
 "$bin" run "$base" --quiet --out "$tmp/s3" --set particles.seed=8 >/dev/null 2>&1
 if cmp -s "$tmp/s1/frames.csv" "$tmp/s2/frames.csv" && ! cmp -s "$tmp/s1/frames.csv" "$tmp/s3/frames.csv"; then ok "same seed gives identical frames, another seed differs"; else nok "determinism"; fi
 
+# a key without effect gets a note; a rerun of run.ini (every key set, most to defaults) gets none
+printf '[flow]\nkind = shear\nrate = 1\nux = 3\n[domain]\nkind = box\nxmin = 0\nxmax = 4\nymin = 0\nymax = 2\n[particles]\ncount = 3\n[time]\nduration = 0.2\n' >"$tmp/note.ini"
+"$bin" run "$tmp/note.ini" --quiet --out "$tmp/note" 2>"$tmp/note.err" >/dev/null
+"$bin" run "$tmp/note/run.ini" --quiet --out "$tmp/note2" 2>"$tmp/note2.err" >/dev/null
+if grep -q "note.ini:4: \[flow\] ux has no effect with \[flow\] kind = shear" "$tmp/note.err" \
+   && [ "$(grep -c 'has no effect' "$tmp/note2.err")" = 1 ] && grep -q 'ux' "$tmp/note2.err"; then
+  ok "a key without effect gets a note naming file:line; a rerun of run.ini notes only that key"
+else
+  nok "notes" "$(cat "$tmp/note.err" "$tmp/note2.err")"
+fi
+
 # params reproduces the paper's friction table as MODEL.md reads it
 p=$("$bin" params "$base" 2>&1)
 case $p in *"0.116     0.133     0.200     0.364"*) ok "params prints 0.116 0.133 0.200 0.364 for the paper's particle" ;; *) nok "params table" "$p" ;; esac
