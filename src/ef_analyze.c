@@ -69,6 +69,10 @@ static int read_frames(const char *path, ef_observe *o, double *y, size_t n, ef_
     size_t seen = 0;
     while (fgets(buf, sizeof buf, fp)) {
         line++;
+        if (!strchr(buf, '\n')) {
+            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: the line has no newline: the file is cut off", path, line);
+            break;
+        }
         double v[8];
         char *p = buf, *end;
         int k;
@@ -133,6 +137,12 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
     if (!rc) {
         snprintf(path, sizeof path, "%s/frames.csv", dir);
         rc = read_frames(path, o, y, m.n, err);
+        /* frames at t = warmup + k / fps, k = 0 .. duration * fps */
+        long want = lround(c.duration * c.fps) + 1;
+        if (!rc && ef_observe_frames(o) != want)
+            rc = ef_err_set(err, EF_EINPUT, "%s: %ld frames, but run.ini's [time] (duration %g s at %g fps) "
+                            "makes %ld: the file is cut off or from another run", path, ef_observe_frames(o),
+                            c.duration, c.fps, want);
     }
     if (!rc) {
         writer w = { dir, 0, { { 0 } }, { 0 } };

@@ -67,11 +67,13 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot open the reference: %s", path, strerror(errno));
     char buf[1024], header[1024] = "";
     long line = 0, hline = 0;
-    int rc = 0, kind = 0, col = -1, lo = -1, rows = 0; /* kind 1 counts, 2 freq, 3 deg, 4 rad */
-    double h[EF_NBINS] = { 0 };
+    int rc = 0, kind = 0, col = -1, lo = -1, cnt = -1, rows = 0; /* kind 1 counts, 2 freq, 3 deg, 4 rad */
+    int newline = 1;
+    double h[EF_NBINS] = { 0 }, counts[EF_NBINS] = { 0 };
     gsl_rstat_workspace *st = gsl_rstat_alloc();
     while (fgets(buf, sizeof buf, fp)) {
         line++;
+        newline = strchr(buf, '\n') != NULL;
         char *s = trim(buf);
         if (!*s) continue;
         if (*s == '#') {
@@ -115,6 +117,7 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
                 break;
             }
             lo = column(s, "bin_lo_deg");
+            if (kind == 2) cnt = column(s, "count"); /* both given: they must agree */
             continue;
         }
         double v;
@@ -143,10 +146,19 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
             rc = ef_err_set(err, EF_EINPUT, "%s:%ld: bin_lo_deg: expected %d", path, line, 10 * rows);
             break;
         }
+        if (cnt >= 0 && field(s, cnt, &counts[rows])) {
+            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d (count): expected a finite number", path, line,
+                            cnt + 1);
+            break;
+        }
         h[rows++] = v;
         if (kind == 1) ref->samples += (size_t)v;
     }
     fclose(fp);
+    /* a cut-off file ends inside its last line; every writer ends lines */
+    if (!rc && !newline)
+        rc = ef_err_set(err, EF_EINPUT, "%s:%ld: the last line has no newline: the file may be truncated "
+                        "(end it with a newline if it is complete)", path, line);
     if (!rc && !kind) rc = ef_err_set(err, EF_EINPUT, "%s: empty reference (expected a header line)", path);
     if (!rc && kind <= 2 && rows != EF_NBINS)
         rc = ef_err_set(err, EF_EINPUT, "%s: %d bin rows after the header on line %ld; expected 18",
@@ -156,6 +168,18 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
     double sum = 0;
     for (int k = 0; k < EF_NBINS; k++) sum += h[k];
     if (!rc && !(sum > 0)) rc = ef_err_set(err, EF_EINPUT, "%s: the bins sum to 0", path);
+    if (!rc && kind == 2 && fabs(sum - 1) > 5e-3)
+        rc = ef_err_set(err, EF_EINPUT, "%s: the frequency column sums to %.6g, expected 1 (within 0.5 %%); "
+                        "unnormalised values go in a 'count' column", path, sum);
+    if (!rc && cnt >= 0) {
+        double sc = 0;
+        for (int k = 0; k < EF_NBINS; k++) sc += counts[k];
+        for (int k = 0; k < EF_NBINS && !rc; k++)
+            if (!(sc > 0) || fabs(counts[k] / sc - h[k] / sum) > 1e-6 + 1e-3 * h[k] / sum)
+                rc = ef_err_set(err, EF_EINPUT, "%s: bin %d (%d-%d degrees): count %g of %g disagrees with "
+                                "frequency %g", path, k + 1, 10 * k, 10 * k + 10, counts[k], sc, h[k]);
+        if (!rc) ref->samples = (size_t)sc;
+    }
     if (!rc) {
         for (int k = 0; k < EF_NBINS; k++) ref->freq[k] = h[k] / sum;
         if (kind >= 3 && isnan(ref->sigma)) ref->sigma = gsl_rstat_sd(st);

@@ -110,6 +110,26 @@ else
   nok "notes" "$(cat "$tmp/note.err" "$tmp/note2.err")"
 fi
 
+# analyze recomputes a run's observables from frames.csv, byte for byte, and
+# refuses a frames.csv cut at a frame boundary or inside a line
+"$bin" run cases/channel/channel.ini --quiet --out "$tmp/an" --set time.duration=2 --set output.vtk=no >/dev/null 2>&1
+mkdir -p "$tmp/an2" "$tmp/an3" "$tmp/an4"
+cp "$tmp/an/frames.csv" "$tmp/an/run.ini" "$tmp/an2/"
+if "$bin" analyze "$tmp/an2" >/dev/null 2>&1 && cmp -s "$tmp/an/histogram.csv" "$tmp/an2/histogram.csv" \
+   && cmp -s "$tmp/an/residence.csv" "$tmp/an2/residence.csv" && cmp -s "$tmp/an/regions.csv" "$tmp/an2/regions.csv"; then
+  ok "analyze reproduces the run's histogram, residence and regions files byte for byte"
+else
+  nok "analyze reproduction"
+fi
+cp "$tmp/an/run.ini" "$tmp/an3/"; head -n 251 "$tmp/an/frames.csv" >"$tmp/an3/frames.csv"   # 10 whole frames of 25
+cp "$tmp/an/run.ini" "$tmp/an4/"; head -c 5000 "$tmp/an/frames.csv" >"$tmp/an4/frames.csv"
+if ! "$bin" analyze "$tmp/an3" 2>"$tmp/an3.err" && grep -q "10 frames, but run.ini" "$tmp/an3.err" && [ ! -e "$tmp/an3/histogram.csv" ] \
+   && ! "$bin" analyze "$tmp/an4" 2>"$tmp/an4.err" && grep -q "frames.csv:[0-9]*: the line has no newline" "$tmp/an4.err"; then
+  ok "analyze refuses a frames.csv cut at a frame boundary or inside a line, and writes nothing"
+else
+  nok "analyze truncation" "$(cat "$tmp/an3.err" "$tmp/an4.err")"
+fi
+
 # params reproduces the paper's friction table as MODEL.md reads it
 p=$("$bin" params "$base" 2>&1)
 case $p in *"0.116     0.133     0.200     0.364"*) ok "params prints 0.116 0.133 0.200 0.364 for the paper's particle" ;; *) nok "params table" "$p" ;; esac

@@ -119,7 +119,7 @@ static void reference_readers_accept_counts_frequencies_and_angle_lists(void **s
     remove(p);
 }
 
-static void bad_reference_files_are_refused_with_file_and_line(void **state)
+static void bad_truncated_or_inconsistent_references_are_refused_with_file_and_line(void **state)
 {
     (void)state;
     const char *cases[][2] = {
@@ -129,6 +129,12 @@ static void bad_reference_files_are_refused_with_file_and_line(void **state)
         { "angle_deg\n12\nabc\n", ":3: column 1: expected a finite number" },
         { "# sigma = -1\ncount\n", ":1: sigma must be a number > 0" },
         { "", "empty reference" },
+        { "count\n1\n2\n3", ":4: the last line has no newline" },
+        { "frequency\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n",
+          "frequency column sums to 1.8, expected 1" },
+        { "count,frequency\n2,0.5\n2,0.5\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n0,0\n"
+          "0,0\n0,0\n1,0\n",
+          "bin 1 (0-10 degrees): count 2 of 5 disagrees with frequency 0.5" },
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         ef_reference r;
@@ -153,7 +159,7 @@ int main(void)
         cmocka_unit_test(relative_l1_error_and_sigma_error_follow_their_definitions),
         cmocka_unit_test(histogram_counts_every_frame_inside_the_detection_region),
         cmocka_unit_test(reference_readers_accept_counts_frequencies_and_angle_lists),
-        cmocka_unit_test(bad_reference_files_are_refused_with_file_and_line),
+        cmocka_unit_test(bad_truncated_or_inconsistent_references_are_refused_with_file_and_line),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
