@@ -353,7 +353,7 @@ typedef struct reader {
     int too_long;
     ef_case *c;
     ef_err *err;
-    int failed;
+    int failed; /* the line of the first refused key, 0 if none */
 } reader;
 
 /* An ini_reader that counts lines, so the handler knows where it is. */
@@ -374,7 +374,7 @@ static int handler(void *user, const char *section, const char *key, const char 
     if (r->failed) return 0;
     snprintf(where, sizeof where, "%s:%d", r->path, r->line);
     if (assign(r->c, section, key, value, r->line, where, r->err) != 0) {
-        r->failed = 1;
+        r->failed = r->line;
         return 0;
     }
     return 1;
@@ -401,10 +401,13 @@ int ef_case_read(ef_case *c, const char *path, ef_err *err)
     split_path(c, path);
     int rc = ini_parse_stream(read_line, &r, handler, &r);
     fclose(r.fp);
-    if (r.failed) return EF_EINPUT;
     if (r.too_long)
         return ef_err_set(err, EF_EINPUT, "%s: a line is longer than %d characters", path,
                           ini_max_line - 3);
+    /* inih returns the first error's line, a refused key's included, and
+     * goes on past a malformed line; one before the first refused key makes
+     * the keys after it look misplaced, so it is the one to name */
+    if (r.failed && !(rc > 0 && rc < r.failed)) return EF_EINPUT;
     if (rc > 0)
         return ef_err_set(err, EF_EINPUT,
                           "%s:%d: cannot parse this line (expected '[section]', "
@@ -659,5 +662,15 @@ ef_flow_def ef_case_flow_def(const ef_case *c, char *pathbuf, size_t size)
     ef_case_path(c, c->flow_file, pathbuf, size);
     f.file = c->flow_file[0] ? pathbuf : NULL;
     f.length_scale = c->length_scale, f.velocity_scale = c->velocity_scale;
+    return f;
+}
+
+ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
+{
+    char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
+    ef_flow_def d = ef_case_flow_def(c, path, sizeof path);
+    ef_flow *f = ef_flow_create(&d, err);
+    if (!f && d.file) ef_err_prefix(err, "%s", ef_case_where(c, "flow", "file", where, sizeof where));
+    else if (!f) ef_err_prefix(err, "%s", c->path);
     return f;
 }

@@ -97,6 +97,8 @@ long ef_case_frames(const ef_case *c);
 /* The model, flow definition, as the other modules take them. */
 ef_model ef_case_model(const ef_case *c);
 ef_flow_def ef_case_flow_def(const ef_case *c, char *pathbuf, size_t size);
+/* The case's flow; a failure names the case and, for a grid, its [flow] file. */
+ef_flow *ef_case_flow(const ef_case *c, ef_err *err);
 
 /* "file:line", "--set #k" or "default" for a key (for messages). */
 const char *ef_case_where(const ef_case *c, const char *section, const char *key,

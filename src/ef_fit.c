@@ -591,7 +591,7 @@ static void report_axis(FILE *fp, const char *name, int n, double hat, double se
 int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, ef_err *err)
 {
     memset(res, 0, sizeof *res);
-    char refpath[EF_PATH_MAX], outdir[EF_PATH_MAX + 8], fpath[EF_PATH_MAX];
+    char refpath[EF_PATH_MAX], outdir[EF_PATH_MAX + 8];
     if (o->reference) snprintf(refpath, sizeof refpath, "%s", o->reference);
     else if (c->reference[0]) ef_case_path(c, c->reference, refpath, sizeof refpath);
     else return ef_err_set(err, EF_EINPUT, "fit needs a reference: --reference FILE or [fit] reference");
@@ -604,9 +604,8 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
                           "(lie, strang, baoab or em), not %s", c->path, c->solver_kind);
     ef_reference ref;
     if ((rc = ef_reference_read(refpath, &ref, err))) return rc;
-    ef_flow_def fdef = ef_case_flow_def(c, fpath, sizeof fpath);
-    ef_flow *flow = ef_flow_create(&fdef, err);
-    if (!flow) return ef_err_prefix(err, "%s", c->path);
+    ef_flow *flow = ef_case_flow(c, err);
+    if (!flow) return err->code;
 
     const int ng = c->fit_gammabar.n, nb = c->fit_B.n, R = c->replicas;
     res->ng = ng, res->nb = nb, res->ref_sigma = ref.sigma;

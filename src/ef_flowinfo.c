@@ -48,10 +48,8 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
     memset(fi, 0, sizeof *fi);
     int rc = ef_case_validate(c, err);
     if (rc) return rc;
-    char fpath[EF_PATH_MAX];
-    ef_flow_def fd = ef_case_flow_def(c, fpath, sizeof fpath);
-    ef_flow *flow = ef_flow_create(&fd, err);
-    if (!flow) return ef_err_prefix(err, "%s", c->path);
+    ef_flow *flow = ef_case_flow(c, err);
+    if (!flow) return err->code;
     ef_domain *dom = ef_domain_create(c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax, err);
     double box[4];
     if (dom && !ef_domain_bounds(dom, box)) {

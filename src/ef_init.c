@@ -179,10 +179,14 @@ int ef_init_read_csv(const char *path, const ef_domain *dom, double **yout, size
             double v = strtod(p, &end);
             while (*end == ' ' || *end == '\t') end++;
             int sep_ok = (k < EF_NSTATE - 1) ? *end == ',' : *end == 0;
+            if (end != p && k < EF_NSTATE - 1 && *end == 0) {
+                rc = ef_err_set(err, EF_EINPUT, "%s:%ld: the row has %d of 6 columns (x,y,vx,vy,theta,omega)",
+                                path, line, k + 1);
+                goto done;
+            }
             if (end == p || errno == ERANGE || !isfinite(v) || !sep_ok) {
-                rc = ef_err_set(err, EF_EINPUT,
-                                "%s:%ld: column %d (%s): expected %s finite number%s", path, line,
-                                k + 1, cols[k], k ? "a" : "a", k < EF_NSTATE - 1 ? " followed by ','" : " ending the row (6 columns)");
+                rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d (%s): expected a finite number%s", path, line,
+                                k + 1, cols[k], k < EF_NSTATE - 1 ? " followed by ','" : " ending the row (6 columns)");
                 goto done;
             }
             y[EF_NSTATE * n + k] = v;

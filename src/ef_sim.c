@@ -70,6 +70,18 @@ ef_sim *ef_sim_create(ef_case *c, ef_err *err)
     return ef_sim_create_shared(c, NULL, err);
 }
 
+/* A case path (relative to the case file) made absolute in place; left as
+ * it is if it does not resolve (the reader reports it). */
+static void absolute(const ef_case *c, char *path, size_t size)
+{
+    if (!path[0]) return;
+    char rel[EF_PATH_MAX];
+    ef_case_path(c, path, rel, sizeof rel);
+    char *abs = realpath(rel, NULL);
+    if (abs) snprintf(path, size, "%s", abs);
+    free(abs);
+}
+
 ef_sim *ef_sim_create_shared(ef_case *c, const ef_flow *shared, ef_err *err)
 {
     if (ef_case_validate(c, err)) return NULL;
@@ -79,25 +91,11 @@ ef_sim *ef_sim_create_shared(ef_case *c, const ef_flow *shared, ef_err *err)
         return NULL;
     }
     s->c = c;
-    char fpath[EF_PATH_MAX];
-    ef_flow_def fdef = ef_case_flow_def(c, fpath, sizeof fpath);
-    s->uflow = shared ? shared : (s->flow = ef_flow_create(&fdef, err));
-    if (!s->uflow) {
-        ef_err_prefix(err, "%s", c->path);
-        goto fail;
-    }
-    if (c->reference[0]) { /* absolute, so the run record's fit finds it */
-        char rp[EF_PATH_MAX];
-        ef_case_path(c, c->reference, rp, sizeof rp);
-        char *abs = realpath(rp, NULL);
-        if (abs) snprintf(c->reference, sizeof c->reference, "%s", abs);
-        free(abs);
-    }
-    if (fdef.file) {
-        char *abs = realpath(fdef.file, NULL);
-        if (abs) snprintf(c->flow_file, sizeof c->flow_file, "%s", abs);
-        free(abs);
-    }
+    s->uflow = shared ? shared : (s->flow = ef_case_flow(c, err));
+    if (!s->uflow) goto fail;
+    /* absolute, so that the run record finds them from its own directory */
+    absolute(c, c->reference, sizeof c->reference);
+    absolute(c, c->flow_file, sizeof c->flow_file);
     s->dom = ef_domain_create(c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax, err);
     if (!s->dom) {
         ef_err_prefix(err, "%s", c->path);
