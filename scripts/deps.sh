@@ -20,7 +20,7 @@ missing=""
 for p in $want; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
 done
-[ -z "$missing" ] && exit 0
+if [ -z "$missing" ]; then echo "scripts/deps.sh: the Debian packages are installed:" $want; exit 0; fi
 
 if [ "$(id -u)" -ne 0 ]; then
   echo "ellipflow needs these Debian packages:$missing" >&2

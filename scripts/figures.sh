@@ -111,7 +111,7 @@ EOP
 fit)
   dir=$2 out=$3
   awk -F, 'NR > 1 {if (!($1 in gi)) {gi[$1] = ng++; gv[ng-1] = $1}; if (!($2 in bi)) {bi[$2] = nb++; bv[nb-1] = $2}
-           print gi[$1], bi[$2], $8}
+           print gi[$1], bi[$2], $8, ($10 != "nan" && $10 < 2 ? 1 : 0)}
            END {for (i = 0; i < ng; i++) printf "%s\"%s\" %d", (i ? "," : ""), gv[i], i > "/dev/stderr"}' "$dir/fit.csv" >"$tmp/grid.dat" 2>"$tmp/gt"
   awk -F, 'NR > 1 && !($2 in s) {s[$2] = n++; printf "%s\"%s\" %d", (n > 1 ? "," : ""), $2, n - 1}' "$dir/fit.csv" >"$tmp/bt"
   bg=$(awk -F' *= *' '$1 == "best_gammabar" {print $2}' "$dir/fit.ini")
@@ -121,7 +121,7 @@ fit)
   gnuplot <<EOP
 set terminal pngcairo noenhanced size 900,700 font ",11"
 set output "$tmp/out.png"
-set title "relative L1 error e of the replicas' pooled orientation histogram\nbest (circle): gammabar = $bg, B = $bb"
+set title "relative L1 error e of the replicas' pooled orientation histogram\nbest (thick box): gammabar = $bg, B = $bb; thin boxes: consistent with it (less than 2 s.e. above)"
 unset key
 set xlabel "gammabar (1/s)"; set ylabel "B"
 set cblabel "e"
@@ -129,7 +129,8 @@ set xtics ($(cat "$tmp/gt")); set ytics ($(cat "$tmp/bt"))
 set palette defined (0 "#ffffcc", 1 "#fd8d3c", 2 "#800026")
 plot "$tmp/grid.dat" using 1:2:3 with image notitle, \
      "$tmp/grid.dat" using 1:2:(sprintf("%.3f", \$3)) with labels font ",9" notitle, \
-     "$tmp/best.dat" using 1:2 with points pt 6 ps 5 lw 3 lc rgb "blue" notitle
+     "$tmp/grid.dat" using 1:(\$4 > 0 ? \$2 : NaN):(0.46):(0.46) with boxxyerror fs empty lc rgb "#333333" lw 1 notitle, \
+     "$tmp/best.dat" using 1:2:(0.46):(0.46) with boxxyerror fs empty lc rgb "blue" lw 4 notitle
 EOP
   finish "$out" ;;
 residence)
