@@ -528,7 +528,10 @@ static int write_outputs(const char *dir, const ef_case *c, const ef_fit_result 
     if (!(fp = fopen(b, "w"))) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", b, strerror(errno));
     const ef_fit_point *bp = &res->p[res->best];
     fprintf(fp, "; ellipflow fit summary (fit.csv holds every grid point)\n[fit_result]\n"
-                "case = %s\nreference = %s\nreplicas = %d\nseed = %llu\n", c->path, refpath, c->replicas, c->seed);
+                "case = %s\nreference = %s\nreplicas = %d\nseed = %llu\n"
+                "; replica r runs on ef_rng_derive(seed, r); the bootstraps draw from GSL taus2 streams with\n"
+                "; fixed seeds (1000 + point, 5000 + point, 7000, 12345), so the same runs give the same errors\n",
+            c->path, refpath, c->replicas, c->seed);
     fprintf(fp, "; points are ranked by e_pooled, the error of the replicas' pooled histogram\n"
                 "best_gammabar = %.6g\nbest_B = %.6g\nbest_e_pooled = %.6g\nbest_e_pooled_se = %.6g\n"
                 "best_e_mean = %.6g\nbest_e_sem = %.6g\n"
