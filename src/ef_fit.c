@@ -40,7 +40,8 @@
 
 typedef struct task_out {
     int ok;
-    double e, sigma;
+    double e, sigma, mean;  /* sigma and mean of theta mod pi over the run's samples */
+    size_t n;
     double hist[EF_NBINS]; /* counts, for the pooled histogram */
     char msg[200];
 } task_out;
@@ -78,6 +79,8 @@ static void run_task(job *j, int t)
         memcpy(o->hist, hist, sizeof hist);
         o->e = ef_hist_error(hist, j->ref->freq);
         o->sigma = ef_observe_sigma(obs);
+        o->mean = ef_observe_theta_mean(obs);
+        o->n = ef_observe_histogram(obs, hist);
     } else {
         snprintf(o->msg, sizeof o->msg, "%.190s", rc == 1 ? "no samples in the detection region" : err.msg);
     }
@@ -450,19 +453,31 @@ static double paired_se(const task_out *oa, const task_out *ob, int R, const dou
 static void point_stats(ef_fit_point *p, const task_out *o, int R, const ef_reference *refh, int k)
 {
     pooled_error(p, o, R, refh->freq, k);
-    double e[EF_MAX_REPLICAS], sg[EF_MAX_REPLICAS];
+    double e[EF_MAX_REPLICAS];
     int n = 0;
+    /* sigma over the pooled samples (as the histogram, and as the reference's):
+     * the runs' means and sums of squares combine exactly */
+    double ns = 0, s1 = 0, ss = 0;
     for (int r = 0; r < R; r++) {
-        if (o[r].ok && n < EF_MAX_REPLICAS) e[n] = o[r].e, sg[n++] = o[r].sigma;
-        else if (!o[r].ok) {
+        if (o[r].ok) {
+            e[n++] = o[r].e;
+            ns += (double)o[r].n, s1 += (double)o[r].n * o[r].mean;
+        } else {
             if (!p->failed) snprintf(p->failure, sizeof p->failure, "%s", o[r].msg);
             p->failed++;
         }
     }
+    const double mall = ns > 0 ? s1 / ns : NAN;
+    for (int r = 0; r < R; r++)
+        if (o[r].ok && o[r].n > 1)
+            ss += ((double)o[r].n - 1) * o[r].sigma * o[r].sigma
+                  + (double)o[r].n * (o[r].mean - mall) * (o[r].mean - mall);
+        else if (o[r].ok)
+            ss += (double)o[r].n * (o[r].mean - mall) * (o[r].mean - mall);
     p->replicas = n;
     p->e_mean = n ? gsl_stats_mean(e, 1, (size_t)n) : NAN;
     p->e_sem = n > 1 ? gsl_stats_sd(e, 1, (size_t)n) / sqrt((double)n) : NAN;
-    p->sigma = n ? gsl_stats_mean(sg, 1, (size_t)n) : NAN;
+    p->sigma = ns > 1 ? sqrt(ss / (ns - 1)) : NAN;
     p->e_sigma = n && !isnan(refh->sigma) ? ef_sigma_error(p->sigma, refh->sigma) : NAN;
 }
 

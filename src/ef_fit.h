@@ -22,7 +22,7 @@ typedef struct ef_fit_point {
     int replicas, failed;    /* successful and failed runs */
     double e_mean, e_sem;    /* relative L1 error of each replica's histogram: mean, s.e. */
     double e_pooled, e_pooled_se; /* error of the replicas' pooled histogram; bootstrap s.e. */
-    double sigma, e_sigma;   /* mean sigma of the replicas; its error vs the reference */
+    double sigma, e_sigma;   /* sigma over the replicas' pooled samples; its error vs the reference */
     double z_best;           /* (e_pooled - best's) over the s.e. of that difference */
     char failure[200];       /* first failure message */
 } ef_fit_point;

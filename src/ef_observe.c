@@ -144,6 +144,7 @@ size_t ef_observe_histogram(const ef_observe *o, double count[EF_NBINS])
 }
 
 double ef_observe_sigma(const ef_observe *o) { return gsl_rstat_sd(o->theta); }
+double ef_observe_theta_mean(const ef_observe *o) { return gsl_rstat_mean(o->theta); }
 long ef_observe_frames(const ef_observe *o) { return o->frames; }
 
 int ef_observe_write(const ef_observe *o, FILE *(*open)(void *, const char *, ef_err *),

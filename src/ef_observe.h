@@ -34,6 +34,9 @@ void ef_observe_frame(ef_observe *o, const double *y);
  * number of samples. */
 size_t ef_observe_histogram(const ef_observe *o, double count[EF_NBINS]);
 double ef_observe_sigma(const ef_observe *o);
+/* The mean of theta mod pi over the same samples, so that sigma can be
+ * pooled over runs (ef_fit). */
+double ef_observe_theta_mean(const ef_observe *o);
 long ef_observe_frames(const ef_observe *o);
 
 /* The bin of an angle: theta (rad) mod pi, 10-degree bins, [0, 18). */
