@@ -82,6 +82,17 @@ case $msg in
   *) nok "escaping particle: message" "$msg" ;;
 esac
 
+# a particle that crosses the divider between two frames (back in the fluid
+# by the next frame) is caught at the step it enters the divider
+printf 'x,y,vx,vy,theta,omega\n10,3.0,0,-1,0,0\n' >"$tmp/divider.csv"
+msg=$("$bin" run cases/channel/channel.ini --quiet --out "$tmp/divider" --set "particles.initial=$tmp/divider.csv" \
+      --set particles.count=1 --set flow.kind=uniform --set model.gamma=0 --set model.wall_factor=0 --set model.B=0 \
+      --set time.warmup=0 --set time.duration=1 --set time.fps=1 --set solver.step=0.01 2>&1)
+case $msg in
+  *"particle 0 left the fluid domain at t = 0.26 s (step 26"*) ok "a particle crossing the divider between frames stops the run at that step" ;;
+  *) nok "divider crossing" "$msg" ;;
+esac
+
 # a good run: outputs, header, frame count, run record, rerun from run.ini
 out="$tmp/good"
 if "$bin" run "$base" --quiet --out "$out" >/dev/null 2>&1; then
