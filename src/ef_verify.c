@@ -394,6 +394,12 @@ static int ladder_kind(const char *kind, const char *table, double unit, error_f
         ef_solver_def sd = { .kind = kind, .table = table, .step = unit / ladder[k] };
         double e;
         int rc = f(&sd, &e, err);
+        /* a step so coarse that a particle is shot through a wall is far
+         * outside the asymptotic range: go on to the finer ones */
+        if (rc == EF_EDOMAIN && c->n == 0) {
+            err->code = 0, err->msg[0] = 0;
+            continue;
+        }
         if (rc) return rc;
         if (e > hi) continue;
         if (e < lo) break;

@@ -145,7 +145,9 @@ static void em_ou_moments_match_exact_within_4_standard_errors(void **state)
     ou_moments_for("em");
 }
 
-/* Six interacting particles in a walled box under shear. */
+/* Six interacting particles in a walled box under shear, for 1 s (by 1.5 s
+ * forward Euler has pumped enough energy into one to push it through the
+ * weak walls, which the solvers now stop at). */
 static const double BOX[4] = { 0.0, 3.1, 0.0, 2.3 };
 static const double Y6[6][6] = {
     { 0.6, 0.8, 0.4, 0.1, 0.2, 0.4 },  { 1.1, 0.85, -0.3, 0.0, 1.7, -0.2 },
@@ -163,7 +165,9 @@ static void final_state(const char *kind, double A, double B, unsigned long long
     run r;
     run_open(&r, &fd, "box", BOX, &m, &sd, &Y6[0][0]);
     ef_err err = { 0 };
-    assert_int_equal(ef_solver_advance(r.sol, 2.0, r.y, &err), 0);
+    int rc = ef_solver_advance(r.sol, 1.0, r.y, &err);
+    if (rc) print_error("%s: %s\n", kind, err.msg);
+    assert_int_equal(rc, 0);
     memcpy(out, r.y, 36 * sizeof *out);
     run_close(&r);
 }
@@ -199,7 +203,7 @@ static void zero_noise_em_is_forward_euler(void **state)
     ef_domain *dom = ef_domain_create("box", BOX[0], BOX[1], BOX[2], BOX[3], &err);
     ef_system *sys = ef_system_create(&m, fl, dom, &err);
     memcpy(y, Y6, sizeof y);
-    for (int k = 0; k < 500; k++) {
+    for (int k = 0; k < 250; k++) {
         ef_system_drift(sys, y, f, EF_DRIFT_OU_DAMPING);
         for (int c = 0; c < 36; c++) y[c] += 0.004 * f[c];
     }
