@@ -196,6 +196,15 @@ static int make_block(block *b, const ef_fit_result *res)
     return b->n >= b->ncol && b->ncol > 1;
 }
 
+/* The replicas that succeeded at a point (at both, if ob is given). */
+static int succeeded(const task_out *oa, const task_out *ob, int R, int *ok)
+{
+    int n = 0;
+    for (int r = 0; r < R; r++)
+        if (oa[r].ok && (!ob || ob[r].ok)) ok[n++] = r;
+    return n;
+}
+
 /* Pooled frequencies of one point over the replicas pick[0..n-1]. */
 static void pooled_freq(const task_out *o, const int *pick, int n, double *f)
 {
@@ -348,9 +357,8 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
     const int kref = (int)fmin(fmax(round(res->ref_runs), 1), EF_MAX_REPLICAS);
     double pbest[EF_NBINS], qref[EF_NBINS], refb[EF_NBINS];
     pooled_freq(ob, all, nr, pbest);
-    int okb[EF_MAX_REPLICAS], nokb = 0; /* the reference's noise: drawn from successful runs */
-    for (int q = 0; q < R; q++)
-        if (ob[q].ok) okb[nokb++] = q;
+    int okb[EF_MAX_REPLICAS]; /* the reference's noise: drawn from successful runs */
+    const int nokb = succeeded(ob, NULL, R, okb);
     sg.ref = refb;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(r, 12345);
@@ -401,26 +409,20 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
  * bootstrap over replicas (gsl_rng seeded per point: reproducible). */
 static void pooled_error(ef_fit_point *p, const task_out *out, int R, const double *ref, int k)
 {
-    int ok[EF_MAX_REPLICAS], n = 0;
-    for (int r = 0; r < R && n < EF_MAX_REPLICAS; r++)
-        if (out[r].ok) ok[n++] = r;
+    int ok[EF_MAX_REPLICAS], pick[EF_MAX_REPLICAS];
+    const int n = succeeded(out, NULL, R, ok);
+    double f[EF_NBINS], eb[400];
     p->e_pooled = p->e_pooled_se = NAN;
     if (!n) return;
-    double h[EF_NBINS] = { 0 };
-    for (int a = 0; a < n; a++)
-        for (int b = 0; b < EF_NBINS; b++) h[b] += out[ok[a]].hist[b];
-    p->e_pooled = ef_hist_error(h, ref);
+    pooled_freq(out, ok, n, f);
+    p->e_pooled = ef_hist_error(f, ref);
     if (n < 2) return;
     gsl_rng *g = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(g, 1000u + (unsigned long)k);
-    double eb[400];
     for (int it = 0; it < 400; it++) {
-        memset(h, 0, sizeof h);
-        for (int a = 0; a < n; a++) {
-            const task_out *o = &out[ok[gsl_rng_uniform_int(g, (unsigned long)n)]];
-            for (int b = 0; b < EF_NBINS; b++) h[b] += o->hist[b];
-        }
-        eb[it] = ef_hist_error(h, ref);
+        for (int a = 0; a < n; a++) pick[a] = ok[gsl_rng_uniform_int(g, (unsigned long)n)];
+        pooled_freq(out, pick, n, f);
+        eb[it] = ef_hist_error(f, ref);
     }
     p->e_pooled_se = gsl_stats_sd(eb, 1, 400);
     gsl_rng_free(g);
@@ -430,20 +432,17 @@ static void pooled_error(ef_fit_point *p, const task_out *out, int R, const doub
  * replicas that succeeded at both points. */
 static double paired_se(const task_out *oa, const task_out *ob, int R, const double *ref, unsigned long seed)
 {
-    int ok[EF_MAX_REPLICAS], n = 0;
-    for (int r = 0; r < R && n < EF_MAX_REPLICAS; r++)
-        if (oa[r].ok && ob[r].ok) ok[n++] = r;
+    int ok[EF_MAX_REPLICAS], pick[EF_MAX_REPLICAS];
+    const int n = succeeded(oa, ob, R, ok);
     if (n < 2) return NAN;
     gsl_rng *g = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(g, seed);
-    double d[400];
+    double d[400], fa[EF_NBINS], fb[EF_NBINS];
     for (int it = 0; it < 400; it++) {
-        double ha[EF_NBINS] = { 0 }, hb[EF_NBINS] = { 0 };
-        for (int a = 0; a < n; a++) {
-            int r = ok[gsl_rng_uniform_int(g, (unsigned long)n)];
-            for (int b = 0; b < EF_NBINS; b++) ha[b] += oa[r].hist[b], hb[b] += ob[r].hist[b];
-        }
-        d[it] = ef_hist_error(hb, ref) - ef_hist_error(ha, ref);
+        for (int a = 0; a < n; a++) pick[a] = ok[gsl_rng_uniform_int(g, (unsigned long)n)];
+        pooled_freq(oa, pick, n, fa);
+        pooled_freq(ob, pick, n, fb);
+        d[it] = ef_hist_error(fb, ref) - ef_hist_error(fa, ref);
     }
     gsl_rng_free(g);
     return gsl_stats_sd(d, 1, 400);
