@@ -320,7 +320,15 @@ static int assign(ef_case *c, const char *section, const char *key, const char *
                   int line, const char *where, ef_err *err)
 {
     char keys[512];
-    if (!strcmp(section, "run")) return 0; /* run record, written by us: ignored */
+    if (!strcmp(section, "run")) { /* run record, written by us: ignored, */
+        if (!strcmp(key, "case")) {   /* but a rerun keeps the case's name (out/<name>) */
+            const char *slash = strrchr(value, '/');
+            snprintf(c->name, sizeof c->name, "%s", slash ? slash + 1 : value);
+            char *dot = strrchr(c->name, '.');
+            if (dot && dot != c->name) *dot = 0;
+        }
+        return 0;
+    }
     if (!section[0])
         return ef_err_set(err, EF_EINPUT, "%s: key '%s' is outside any section (expected a "
                           "[section] line first: %s)", where, key, sections);

@@ -104,6 +104,8 @@ if "$bin" run "$base" --quiet --out "$out" >/dev/null 2>&1; then
   last=$(tail -1 "$out/frames.csv" | cut -d, -f1)
   if [ "$last" = "0.4" ]; then ok "last frame at t = warmup + duration"; else nok "last frame time" "$last"; fi
   if "$bin" run "$out/run.ini" --quiet --out "$tmp/rerun" >/dev/null 2>&1 && cmp -s "$out/frames.csv" "$tmp/rerun/frames.csv"; then ok "rerunning run.ini reproduces frames.csv byte for byte"; else nok "rerun from run.ini"; fi
+  absbin=$(cd "$(dirname "$bin")" && pwd)/$(basename "$bin")
+  if (cd "$tmp" && "$absbin" run "$out/run.ini" --quiet >/dev/null 2>&1) && [ -e "$tmp/out/base/frames.csv" ]; then ok "a rerun of run.ini without --out writes to out/<the case's name>"; else nok "rerun output directory" "$(ls "$tmp/out" 2>&1)"; fi
 else
   nok "good run failed"
 fi
