@@ -29,6 +29,7 @@ sigma=$(awk '{s += $1; q += $1 * $1; n++} END {m = s / n; printf "%.6f", sqrt((q
   echo "# SYNTHETIC reference, not a measurement: made by ellipflow itself (scripts/make_reference.sh)"
   echo "# case $case at gammabar = $gb, B = $B, $R runs pooled, seeds 900001..$((900000 + R)), $(wc -l <"$tmp/theta") samples"
   echo "# sigma = $sigma"
+  echo "# runs = $R"
   echo "bin_lo_deg,bin_hi_deg,count,frequency"
   awk -F, '{for (i = 1; i <= NF; i++) c[i] += $i} END {for (i = 1; i <= 18; i++) s += c[i];
            for (i = 1; i <= 18; i++) printf "%d,%d,%d,%.9g\n", 10 * (i - 1), 10 * i, c[i], c[i] / s}' "$tmp/counts"

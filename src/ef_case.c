@@ -123,7 +123,7 @@ static const param table[] = {
     { "fit", "reference", T_STRING, F(reference), "", 0, 0, 0, NULL, "",
       "measured histogram or angle list (see 'ellipflow fit --help')" },
     { "fit", "reference_runs", T_DOUBLE, F(reference_runs), "0", 0, INF, 0, NULL, "",
-      "the reference's data volume in runs of this case (films of [time] duration); 0 = estimate" },
+      "the reference's data volume in runs of this case (films of [time] duration); 0 = its '# runs' line, else estimate" },
 };
 enum { NPARAMS = sizeof table / sizeof table[0] };
 

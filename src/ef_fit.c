@@ -640,7 +640,10 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     const int tty = !o->quiet && isatty(fileno(stderr));
     run_job(&j, o->threads, tty);
     summarise(res, j.out, R, &ref);
-    if (res->best >= 0) refine(res, j.out, R, ref.freq, c->fit_gammabar.v, c->fit_B.v, c->reference_runs);
+    /* the reference's worth in runs: the case's, else the file's, else estimated */
+    const double kref = c->reference_runs > 0 ? c->reference_runs : (ref.runs > 0 ? ref.runs : 0);
+    if (res->best >= 0) refine(res, j.out, R, ref.freq, c->fit_gammabar.v, c->fit_B.v, kref);
+    if (res->refined && !(c->reference_runs > 0) && ref.runs > 0) res->ref_runs_how = "from the reference's '# runs'";
     if (res->refined) {
         /* the check: R replicas at the refined point, on the same seeds; a
          * surrogate that misleads shows as a worse fit than the best point's */
@@ -693,9 +696,10 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
                         "from the best grid point's%s\n", res->check.replicas, res->check.e_pooled,
                 res->check.e_pooled_se, res->check_z, res->check_z < 2 ? "" : ": the surrogate misleads here");
         fprintf(report, "  (the s.e. counts the reference's own noise as that of %.3g runs of the model: %s;\n"
-                        "   [fit] reference_runs sets it.  A parameter counts as determined when the points\n"
-                        "   consistent with the best lie in the block and the minimum is off its edges,\n"
-                        "   pinned below half a grid step by the bootstrap and confirmed by the check)\n",
+                        "   [fit] reference_runs or a '# runs = N' line in the reference sets it.  A parameter\n"
+                        "   counts as determined when the points consistent with the best lie in the block and\n"
+                        "   the minimum is off its edges, pinned below half a grid step by the bootstrap and\n"
+                        "   confirmed by the check)\n",
                 res->ref_runs, res->ref_runs_how);
     }
     if (res->failed) fprintf(report, "%d runs failed (see fit.ini)\n", res->failed);

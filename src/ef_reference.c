@@ -62,7 +62,7 @@ static int field(const char *line, int k, double *v)
 int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
 {
     memset(ref, 0, sizeof *ref);
-    ref->sigma = NAN;
+    ref->sigma = ref->runs = NAN;
     FILE *fp = fopen(path, "r");
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot open the reference: %s", path, strerror(errno));
     char buf[1024], header[1024] = "";
@@ -77,30 +77,33 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
         char *s = trim(buf);
         if (!*s) continue;
         if (*s == '#') {
-            double v;
+            /* '# sigma = VALUE' (rad) and '# runs = VALUE': numbers > 0 */
+            static const char *const keys[2] = { "sigma", "runs" };
+            double *dest[2] = { &ref->sigma, &ref->runs };
             char *q = s + 1;
             while (*q == ' ' || *q == '\t') q++;
-            if (!strncmp(q, "sigma", 5)) {
-                char *e2 = q + 5;
+            for (int k = 0; k < 2 && !rc; k++) {
+                size_t len = strlen(keys[k]);
+                if (strncmp(q, keys[k], len)) continue;
+                char *e2 = q + len, *end = NULL;
                 while (*e2 == ' ' || *e2 == '\t') e2++;
+                double v = NAN;
                 int good = *e2 == '=';
                 if (good) {
-                    char *end;
                     v = strtod(e2 + 1, &end);
                     while (*end == ' ' || *end == '\t') end++;
                     good = end != e2 + 1 && !*end;
                 }
-                if (!good) {
-                    rc = ef_err_set(err, EF_EINPUT,
-                                    "%s:%ld: expected '# sigma = VALUE' (radians, a number > 0)", path, line);
-                    break;
-                }
-                if (!(v > 0) || !isfinite(v)) {
-                    rc = ef_err_set(err, EF_EINPUT, "%s:%ld: sigma must be a number > 0 (radians)", path, line);
-                    break;
-                }
-                ref->sigma = v;
+                if (!good)
+                    rc = ef_err_set(err, EF_EINPUT, "%s:%ld: expected '# %s = VALUE' (a number > 0%s)", path,
+                                    line, keys[k], k ? "" : ", radians");
+                else if (!(v > 0) || !isfinite(v))
+                    rc = ef_err_set(err, EF_EINPUT, "%s:%ld: %s must be a number > 0%s", path, line, keys[k],
+                                    k ? "" : " (radians)");
+                else
+                    *dest[k] = v;
             }
+            if (rc) break;
             continue;
         }
         if (!kind) {

@@ -8,7 +8,9 @@
  *   - a list of measured angles: the header `angle_deg` or `angle_rad`,
  *     then one angle a line (any range: taken mod 180 degrees).
  * A comment line `# sigma = VALUE` (radians) gives the measured standard
- * deviation of theta mod pi; an angle list implies it. */
+ * deviation of theta mod pi; an angle list implies it.  `# runs = VALUE`
+ * gives the data volume in runs (films) of the case's duration, for the
+ * fit's share of the reference's own noise. */
 #ifndef EF_REFERENCE_H
 #define EF_REFERENCE_H
 
@@ -20,6 +22,7 @@
 typedef struct ef_reference {
     double freq[EF_NBINS]; /* relative frequencies, summing to 1 */
     double sigma;          /* NAN if unknown */
+    double runs;           /* NAN if not given */
     size_t samples;        /* angles or counts; 0 if frequencies were given */
     char format[32];       /* "histogram counts", "histogram frequencies", "angles" */
 } ef_reference;

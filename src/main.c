@@ -115,10 +115,11 @@ static int cmd_fit(int argc, char **argv)
                "consistent with the best, a refined estimate from a quadratic surrogate of the\n"
                "histogram with bootstrap errors and a check run, failures).\n"
                "Lists: --set fit.B=\"0, 0.5, 1\".  [fit] reference_runs: the reference's data volume\n"
-               "in runs of the case, for its share of the uncertainty (0: estimated).\n\n"
+               "in runs of the case, for its share of the uncertainty (0: the file's, else estimated).\n\n"
                "Reference FILE: a CSV histogram of 18 bins of 10 degrees (a 'count' or 'frequency'\n"
                "column, optional bin_lo_deg) or a list of angles (header angle_deg or angle_rad);\n"
-               "a comment line '# sigma = VALUE' gives the measured sigma (rad).\n");
+               "a comment line '# sigma = VALUE' gives the measured sigma (rad), '# runs = N' its data\n"
+               "volume in runs of the case (as [fit] reference_runs).\n");
         return 0;
     }
     ef_case c;

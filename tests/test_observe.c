@@ -92,11 +92,12 @@ static void reference_readers_accept_counts_frequencies_and_angle_lists(void **s
     (void)state;
     ef_reference r;
     ef_err err = { 0 };
-    char buf[2048] = "# sigma = 0.997\nbin_lo_deg,bin_hi_deg,count\n";
+    char buf[2048] = "# sigma = 0.997\n# runs = 12\nbin_lo_deg,bin_hi_deg,count\n";
     for (int b = 0; b < 18; b++) sprintf(buf + strlen(buf), "%d,%d,%d\n", 10 * b, 10 * b + 10, b == 0 ? 30 : 10);
     const char *p = write_file(buf);
     assert_int_equal(ef_reference_read(p, &r, &err), 0);
     assert_true(fabs(r.freq[0] - 30.0 / 200.0) < 1e-15 && fabs(r.sigma - 0.997) < 1e-15);
+    assert_true(r.runs == 12);
     assert_int_equal((int)r.samples, 200);
     remove(p);
 
@@ -128,6 +129,7 @@ static void bad_truncated_or_inconsistent_references_are_refused_with_file_and_l
         { "count\n1\n-2\n", ":3: a bin value must be >= 0" },
         { "angle_deg\n12\nabc\n", ":3: column 1: expected a finite number" },
         { "# sigma = -1\ncount\n", ":1: sigma must be a number > 0" },
+        { "# runs = many\ncount\n", ":1: expected '# runs = VALUE'" },
         { "", "empty reference" },
         { "count\n1\n2\n3", ":4: the last line has no newline" },
         { "frequency\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n0.1\n",
