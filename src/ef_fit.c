@@ -172,6 +172,20 @@ static double term(int t, double u, double w)
  * term enters the quadratic only if its axis has enough distinct values. */
 static int clampi(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
+/* The quadratic's terms for du x dw distinct grid values; 0 if too few points. */
+static int set_terms(block *b, int du, int dw)
+{
+    b->ncol = 0;
+    b->terms[b->ncol++] = 0;
+    if (du >= 2) b->terms[b->ncol++] = 1;
+    if (dw >= 2) b->terms[b->ncol++] = 2;
+    if (du >= 3) b->terms[b->ncol++] = 3;
+    if (du >= 2 && dw >= 2) b->terms[b->ncol++] = 4;
+    if (dw >= 3) b->terms[b->ncol++] = 5;
+    b->curved_u = du >= 3, b->curved_w = dw >= 3;
+    return b->n >= b->ncol && b->ncol > 1;
+}
+
 static int make_block(block *b, const ef_fit_result *res)
 {
     const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
@@ -185,15 +199,7 @@ static int make_block(block *b, const ef_fit_result *res)
             b->k[b->n] = i * nb + j, b->u[b->n] = i - ib, b->w[b->n] = j - jb;
             b->n++;
         }
-    int du = i1 - i0 + 1, dw = j1 - j0 + 1;
-    b->terms[b->ncol++] = 0;
-    if (du >= 2) b->terms[b->ncol++] = 1;
-    if (dw >= 2) b->terms[b->ncol++] = 2;
-    if (du >= 3) b->terms[b->ncol++] = 3;
-    if (du >= 2 && dw >= 2) b->terms[b->ncol++] = 4;
-    if (dw >= 3) b->terms[b->ncol++] = 5;
-    b->curved_u = du >= 3, b->curved_w = dw >= 3;
-    return b->n >= b->ncol && b->ncol > 1;
+    return set_terms(b, i1 - i0 + 1, j1 - j0 + 1);
 }
 
 /* The replicas that succeeded at a point (at both, if ob is given). */
@@ -273,6 +279,31 @@ static int surrogate_min(surrogate *sg, double *u, double *w, double *e)
     gsl_multimin_fminimizer_free(m);
     gsl_vector_free(x), gsl_vector_free(step);
     return status == GSL_SUCCESS;
+}
+
+int ef_fit_surrogate_min(int n, const double *u, const double *w, const double (*freq)[EF_NBINS],
+                         const double *ref, double *uhat, double *what, double *ehat)
+{
+    block b;
+    memset(&b, 0, sizeof b);
+    if (n < 1 || n > 9) return 0;
+    double us[9], ws[9];
+    int du = 0, dw = 0;
+    for (int k = 0; k < n; k++) {
+        int newu = 1, neww = 1;
+        for (int q = 0; q < du; q++) newu &= us[q] != u[k];
+        for (int q = 0; q < dw; q++) neww &= ws[q] != w[k];
+        if (newu) us[du++] = u[k];
+        if (neww) ws[dw++] = w[k];
+        b.u[k] = u[k], b.w[k] = w[k];
+        b.umin = k ? fmin(b.umin, u[k]) : u[k], b.umax = k ? fmax(b.umax, u[k]) : u[k];
+        b.wmin = k ? fmin(b.wmin, w[k]) : w[k], b.wmax = k ? fmax(b.wmax, w[k]) : w[k];
+    }
+    b.n = n;
+    if (!set_terms(&b, du, dw)) return 0;
+    surrogate sg = { &b, ref, { { 0 } } };
+    surrogate_fit(&sg, freq);
+    return surrogate_min(&sg, uhat, what, ehat);
 }
 
 /* Grid value at a fractional index (linear between nodes). */

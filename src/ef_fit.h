@@ -16,6 +16,7 @@
 
 #include "ef_case.h"
 #include "ef_err.h"
+#include "ef_observe.h"
 
 typedef struct ef_fit_point {
     double gammabar, B;
@@ -61,6 +62,14 @@ typedef struct ef_fit_opts {
 } ef_fit_opts;
 
 int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, ef_err *err);
+
+/* The refinement's core, exposed for its test: each bin's frequency at the
+ * n (<= 9) points (u, w) (grid offsets from the best, which is (0, 0)) is
+ * fitted with a quadratic, and e of the fitted histogram against ref is
+ * minimised inside the points' bounding box from (0, 0).  Returns 1 if the
+ * minimiser converged. */
+int ef_fit_surrogate_min(int n, const double *u, const double *w, const double (*freq)[EF_NBINS],
+                         const double *ref, double *uhat, double *what, double *ehat);
 void ef_fit_result_free(ef_fit_result *res);
 
 #endif
