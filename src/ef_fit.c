@@ -351,10 +351,9 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
     const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
     surrogate sg = { &b, ref, { { 0 } } };
     double freq[9][EF_NBINS];
-    int all[EF_MAX_REPLICAS];
-    const int nr = R;
-    for (int r = 0; r < nr; r++) all[r] = r;
-    for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, all, nr, freq[k]);
+    int all[EF_MAX_REPLICAS]; /* 0 .. R-1: pooled_freq skips the failed ones */
+    for (int r = 0; r < R; r++) all[r] = r;
+    for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, all, R, freq[k]);
     surrogate_fit(&sg, (const double (*)[EF_NBINS])freq);
     double um, wm, em;
     if (!surrogate_min(&sg, &um, &wm, &em)) return;
@@ -387,7 +386,7 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
     }
     const int kref = (int)fmin(fmax(round(res->ref_runs), 1), EF_MAX_REPLICAS);
     double pbest[EF_NBINS], qref[EF_NBINS], refb[EF_NBINS];
-    pooled_freq(ob, all, nr, pbest);
+    pooled_freq(ob, all, R, pbest);
     int okb[EF_MAX_REPLICAS]; /* the reference's noise: drawn from successful runs */
     const int nokb = succeeded(ob, NULL, R, okb);
     sg.ref = refb;
@@ -397,15 +396,12 @@ static void refine(ef_fit_result *res, const task_out *out, int R, const double 
     double bu[NBOOT], bw[NBOOT], bg[NBOOT], bB[NBOOT];
     int pick[EF_MAX_REPLICAS], nok = 0;
     for (int it = 0; it < NBOOT; it++) {
-        for (int a = 0; a < nr; a++) pick[a] = (int)gsl_rng_uniform_int(r, (unsigned long)nr);
-        for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, pick, nr, freq[k]);
+        for (int a = 0; a < R; a++) pick[a] = (int)gsl_rng_uniform_int(r, (unsigned long)R);
+        for (int k = 0; k < b.n; k++) pooled_freq(out + b.k[k] * R, pick, R, freq[k]);
         surrogate_fit(&sg, (const double (*)[EF_NBINS])freq);
-        memcpy(refb, ref, sizeof refb);
-        {
-            for (int a = 0; a < kref; a++) pick[a] = okb[gsl_rng_uniform_int(r, (unsigned long)nokb)];
-            pooled_freq(ob, pick, kref, qref);
-            for (int q = 0; q < EF_NBINS; q++) refb[q] = fmax(ref[q] + qref[q] - pbest[q], 0);
-        }
+        for (int a = 0; a < kref; a++) pick[a] = okb[gsl_rng_uniform_int(r, (unsigned long)nokb)];
+        pooled_freq(ob, pick, kref, qref);
+        for (int q = 0; q < EF_NBINS; q++) refb[q] = fmax(ref[q] + qref[q] - pbest[q], 0);
         double uu, ww, ee;
         if (!surrogate_min(&sg, &uu, &ww, &ee)) continue;
         bu[nok] = uu, bw[nok] = ww;
