@@ -315,18 +315,22 @@ void ef_case_fini(ef_case *c)
     c->line = NULL;
 }
 
+/* The case's name: its file name without directory and extension. */
+static void set_name(ef_case *c, const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    snprintf(c->name, sizeof c->name, "%s", slash ? slash + 1 : path);
+    char *dot = strrchr(c->name, '.');
+    if (dot && dot != c->name) *dot = 0;
+}
+
 /* Assign section.key = value from `where` (file:line or --set). */
 static int assign(ef_case *c, const char *section, const char *key, const char *value,
                   int line, const char *where, ef_err *err)
 {
     char keys[512];
     if (!strcmp(section, "run")) { /* run record, written by us: ignored, */
-        if (!strcmp(key, "case")) {   /* but a rerun keeps the case's name (out/<name>) */
-            const char *slash = strrchr(value, '/');
-            snprintf(c->name, sizeof c->name, "%s", slash ? slash + 1 : value);
-            char *dot = strrchr(c->name, '.');
-            if (dot && dot != c->name) *dot = 0;
-        }
+        if (!strcmp(key, "case")) set_name(c, value); /* but a rerun keeps the case's name */
         return 0;
     }
     if (!section[0])
@@ -395,10 +399,7 @@ static void split_path(ef_case *c, const char *path)
     if (slash) snprintf(c->dir, sizeof c->dir, "%.*s", (int)(slash - path), path);
     else strcpy(c->dir, ".");
     if (slash && slash == path) strcpy(c->dir, "/");
-    const char *base = slash ? slash + 1 : path;
-    snprintf(c->name, sizeof c->name, "%s", base);
-    char *dot = strrchr(c->name, '.');
-    if (dot && dot != c->name) *dot = 0;
+    set_name(c, path);
 }
 
 int ef_case_read(ef_case *c, const char *path, ef_err *err)
@@ -642,6 +643,12 @@ static const char *value_text(const ef_case *c, const char *section, const char 
     buf[0] = 0;
     if (k >= 0) format_value(c, &table[k], buf, size);
     return buf;
+}
+
+void ef_case_outdir(const ef_case *c, const char *given, char *out, size_t size)
+{
+    if (given) snprintf(out, size, "%s", given);
+    else snprintf(out, size, "out/%s", c->name);
 }
 
 void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size)

@@ -100,6 +100,9 @@ ef_flow_def ef_case_flow_def(const ef_case *c, char *pathbuf, size_t size);
 /* The case's flow; a failure names the case and, for a grid, its [flow] file. */
 ef_flow *ef_case_flow(const ef_case *c, ef_err *err);
 
+/* The output directory: `given` (--out) if not NULL, else out/<case name>. */
+void ef_case_outdir(const ef_case *c, const char *given, char *out, size_t size);
+
 /* "file:line", "--set #k" or "default" for a key (for messages). */
 const char *ef_case_where(const ef_case *c, const char *section, const char *key,
                           char *buf, size_t size);

@@ -691,8 +691,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     ef_flow_free(flow);
     if (res->best < 0) return ef_err_set(err, EF_ESOLVER, "every run of the fit failed: %s", res->p[0].failure);
 
-    if (o->outdir) snprintf(outdir, sizeof outdir, "%s", o->outdir);
-    else snprintf(outdir, sizeof outdir, "out/%s", c->name);
+    ef_case_outdir(c, o->outdir, outdir, sizeof outdir);
     if (ef_mkdirs(outdir) != 0)
         return ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", outdir, strerror(errno));
     if ((rc = write_outputs(outdir, c, res, refpath, err))) return rc;

@@ -61,8 +61,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     ef_observe *obs = NULL;
     int rc = 0;
 
-    if (opts->outdir) snprintf(outdir, sizeof outdir, "%s", opts->outdir);
-    else snprintf(outdir, sizeof outdir, "out/%s", c->name);
+    ef_case_outdir(c, opts->outdir, outdir, sizeof outdir);
     r.sim = ef_sim_create(c, err);
     if (!r.sim) {
         ef_output_clear(outdir);

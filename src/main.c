@@ -152,8 +152,7 @@ static int cmd_run(int argc, char **argv)
     if (rc) {
         /* a refused case must not leave an earlier result looking like its own */
         char dir[EF_PATH_MAX + 8];
-        if (opts.outdir) snprintf(dir, sizeof dir, "%s", opts.outdir);
-        else snprintf(dir, sizeof dir, "out/%s", c.name);
+        ef_case_outdir(&c, opts.outdir, dir, sizeof dir);
         if (opts.outdir || c.path[0]) ef_output_clear(dir);
     }
     if (!rc) ef_case_notes(&c, stderr);
