@@ -225,14 +225,11 @@ static int st_advance(void *p, double tout, double *y, ef_err *err)
         /* every step, not only at frames: a particle shot through the thin
          * divider would be back in the fluid, on the wrong side, by the next
          * frame (MODEL.md: leaving the domain is a failure, never ignored) */
-        long i = ef_system_first_outside(s->sys, s->y);
-        if (i >= 0) {
-            const double *q = s->y + EF_NSTATE * i;
+        if (ef_system_first_outside(s->sys, s->y) >= 0) { /* the message only on the way out */
+            char when[64];
+            snprintf(when, sizeof when, " (step %ld of h = %g s)", s->nstep, s->h);
             memcpy(y, s->y, EF_NSTATE * s->n * sizeof *y);
-            return ef_err_set(err, EF_EDOMAIN,
-                              "particle %ld left the fluid domain at t = %.6g s (step %ld of h = %g s): "
-                              "position (%.6g, %.6g) cm, velocity (%.4g, %.4g) cm/s",
-                              i, s->t0 + (double)s->nstep * s->h, s->nstep, s->h, q[0], q[1], q[2], q[3]);
+            return ef_system_check_inside(s->sys, s->y, s->t0 + (double)s->nstep * s->h, when, err);
         }
     }
     s->t = tout; /* exactly, whatever the rounding of t0 + n h */

@@ -147,12 +147,7 @@ static int advance(ef_sim *s, double tout, ef_err *err)
     int rc = ef_solver_advance(s->solver, tout, s->y, err);
     if (rc) return rc;
     s->t = tout;
-    long i = ef_system_first_outside(s->sys, s->y);
-    if (i < 0) return 0;
-    const double *p = s->y + EF_NSTATE * i;
-    return ef_err_set(err, EF_EDOMAIN,
-                      "particle %ld left the fluid domain at t = %.6g s: position (%.6g, %.6g) cm, "
-                      "velocity (%.4g, %.4g) cm/s", i, tout, p[0], p[1], p[2], p[3]);
+    return ef_system_check_inside(s->sys, s->y, tout, "", err);
 }
 
 int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef_err *err)

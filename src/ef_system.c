@@ -296,6 +296,16 @@ long ef_system_first_outside(const ef_system *s, const double *y)
     return -1;
 }
 
+int ef_system_check_inside(const ef_system *s, const double *y, double t, const char *when, ef_err *err)
+{
+    long i = ef_system_first_outside(s, y);
+    if (i < 0) return 0;
+    const double *p = y + EF_NSTATE * i;
+    return ef_err_set(err, EF_EDOMAIN,
+                      "particle %ld left the fluid domain at t = %.6g s%s: position (%.6g, %.6g) cm, "
+                      "velocity (%.4g, %.4g) cm/s", i, t, when, p[0], p[1], p[2], p[3]);
+}
+
 size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
 {
     orientations(s, y);

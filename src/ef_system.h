@@ -84,6 +84,10 @@ double ef_system_speed_scale(const ef_system *sys, const double *y);
 
 /* Index of the first particle outside the domain, or -1. */
 long ef_system_first_outside(const ef_system *sys, const double *y);
+/* 0 if every particle of y is inside the domain at time t; else EF_EDOMAIN
+ * with a message naming the first one outside, t (followed by `when`,
+ * e.g. " (step 26 of h = 0.01 s)", or ""), its position and velocity. */
+int ef_system_check_inside(const ef_system *sys, const double *y, double t, const char *when, ef_err *err);
 
 /* Work counters: force evaluations and the time spent in them (s, a
  * monotonic clock), for the run record and the benchmarks. */
