@@ -14,7 +14,7 @@ OPT      ?= -O2 -g
 WARN      = -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
             -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wwrite-strings \
             -Wundef -Wformat=2 -Wvla
-CPPFLAGS  = -D_DEFAULT_SOURCE -Isrc -Isolvers
+CPPFLAGS  = -D_DEFAULT_SOURCE -Imodel -Isolvers -Iverify -Isrc
 GSL_CFLAGS = $(shell pkg-config --cflags gsl 2>/dev/null)
 GSL_LIBS   = $(shell pkg-config --libs gsl 2>/dev/null || echo -lgsl -lgslcblas -lm)
 # SUNDIALS 6.4.1 on Debian has no pkg-config file.
@@ -28,7 +28,8 @@ BUILD    ?= build
 CFLAGS   ?= $(OPT)
 ALL_CFLAGS = $(CFLAGS) $(WARN) $(GSL_CFLAGS) -MMD -MP
 
-LIB_SRC  = $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard solvers/*.c)
+LIB_SRC  = $(wildcard model/*.c) $(wildcard solvers/*.c) $(wildcard verify/*.c) \
+           $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_OBJ  = $(patsubst %.c,$(BUILD)/%.o,$(LIB_SRC))
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))

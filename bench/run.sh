@@ -213,8 +213,8 @@ done
 # ---- the report ----------------------------------------------------------
 cpu=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo 2>/dev/null | head -n 1)
 commit=$(git rev-parse --short HEAD 2>/dev/null || echo "?")
-git diff --quiet HEAD -- src solvers Makefile 2>/dev/null \
-  || commit="$commit plus uncommitted changes in src/, solvers/ or Makefile"
+git diff --quiet HEAD -- model solvers verify src Makefile 2>/dev/null \
+  || commit="$commit plus uncommitted changes in model/, solvers/, verify/, src/ or Makefile"
 ccv=$(${CC:-cc} --version 2>/dev/null | head -n 1)
 
 {
