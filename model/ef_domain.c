@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ef_names.h"
+
 enum { MAXSEG = 8 };
 
 struct ef_domain {
@@ -17,6 +19,7 @@ struct ef_domain {
 
 struct kind_ops {
     const char *name;
+    const char *keys; /* the [domain] keys the kind reads, space-separated */
     int (*setup)(ef_domain *d, ef_err *err);
     int (*contains)(const ef_domain *d, double x, double y);
     int (*detect)(const ef_domain *d, double x, double y);
@@ -68,24 +71,27 @@ static double box_area(const ef_domain *d)
 }
 
 /* channel: the paper's Omega (MODEL.md) */
-#define CH_X1 29.0
-#define CH_Y1 5.0
-#define DIV_X0 2.5
-#define DIV_X1 26.5
-#define DIV_Y0 2.25
-#define DIV_Y1 2.75
+static const ef_channel_geometry CHANNEL = {
+    .length = 29.0, .height = 5.0,
+    .div_x0 = 2.5, .div_x1 = 26.5, .div_y0 = 2.25, .div_y1 = 2.75,
+    .outlet_y1 = 2.25,
+};
+
+const ef_channel_geometry *ef_domain_channel(void) { return &CHANNEL; }
 
 static int channel_setup(ef_domain *d, ef_err *err)
 {
     (void)err;
-    d->box[0] = 0.0, d->box[1] = CH_X1, d->box[2] = 0.0, d->box[3] = CH_Y1;
-    add_rect(d, 0.0, CH_X1, 0.0, CH_Y1);
-    add_rect(d, DIV_X0, DIV_X1, DIV_Y0, DIV_Y1);
+    const ef_channel_geometry *g = &CHANNEL;
+    d->box[0] = 0.0, d->box[1] = g->length, d->box[2] = 0.0, d->box[3] = g->height;
+    add_rect(d, 0.0, g->length, 0.0, g->height);
+    add_rect(d, g->div_x0, g->div_x1, g->div_y0, g->div_y1);
     return 0;
 }
 static int in_divider(double x, double y)
 {
-    return x >= DIV_X0 && x <= DIV_X1 && y >= DIV_Y0 && y <= DIV_Y1;
+    const ef_channel_geometry *g = &CHANNEL;
+    return x >= g->div_x0 && x <= g->div_x1 && y >= g->div_y0 && y <= g->div_y1;
 }
 static int channel_contains(const ef_domain *d, double x, double y)
 {
@@ -93,32 +99,44 @@ static int channel_contains(const ef_domain *d, double x, double y)
 }
 static int channel_detect(const ef_domain *d, double x, double y)
 {
-    return channel_contains(d, x, y) && x >= DIV_X0 && x <= DIV_X1;
+    return channel_contains(d, x, y) && x >= CHANNEL.div_x0 && x <= CHANNEL.div_x1;
 }
 static double channel_area(const ef_domain *d)
 {
     (void)d;
-    return CH_X1 * CH_Y1 - (DIV_X1 - DIV_X0) * (DIV_Y1 - DIV_Y0);
+    const ef_channel_geometry *g = &CHANNEL;
+    return g->length * g->height - (g->div_x1 - g->div_x0) * (g->div_y1 - g->div_y0);
 }
 
 static const struct kind_ops kinds[] = {
-    { "none", none_setup, none_contains, none_contains, none_area },
-    { "box", box_setup, box_contains, box_contains, box_area },
-    { "channel", channel_setup, channel_contains, channel_detect, channel_area },
+    { "none", "", none_setup, none_contains, none_contains, none_area },
+    { "box", "xmin xmax ymin ymax", box_setup, box_contains, box_contains, box_area },
+    { "channel", "", channel_setup, channel_contains, channel_detect, channel_area },
 };
 enum { NKINDS = sizeof kinds / sizeof kinds[0] };
 
-const char *ef_domain_kind_names(void) { return "none|box|channel"; }
+const char *ef_domain_kind_name(int i) { return i >= 0 && i < NKINDS ? kinds[i].name : NULL; }
 
-ef_domain *ef_domain_create(const char *kind, double xmin, double xmax,
-                            double ymin, double ymax, ef_err *err)
+static const struct kind_ops *find(const char *kind)
 {
-    const struct kind_ops *ops = NULL;
     for (int k = 0; k < NKINDS; k++)
-        if (kind && strcmp(kind, kinds[k].name) == 0) ops = &kinds[k];
+        if (kind && strcmp(kind, kinds[k].name) == 0) return &kinds[k];
+    return NULL;
+}
+
+int ef_domain_kind_reads(const char *kind, const char *key)
+{
+    const struct kind_ops *ops = find(kind);
+    return ops && ef_names_listed(ops->keys, key);
+}
+
+ef_domain *ef_domain_create(const ef_domain_def *def, ef_err *err)
+{
+    const struct kind_ops *ops = find(def->kind);
     if (!ops) {
+        char names[128];
         ef_err_set(err, EF_EINPUT, "unknown domain kind '%s' (expected %s)",
-                   kind ? kind : "", ef_domain_kind_names());
+                   def->kind ? def->kind : "", ef_names_join(ef_domain_kind_name, "|", names, sizeof names));
         return NULL;
     }
     ef_domain *d = calloc(1, sizeof *d);
@@ -127,7 +145,7 @@ ef_domain *ef_domain_create(const char *kind, double xmin, double xmax,
         return NULL;
     }
     d->ops = ops;
-    d->box[0] = xmin, d->box[1] = xmax, d->box[2] = ymin, d->box[3] = ymax;
+    d->box[0] = def->xmin, d->box[1] = def->xmax, d->box[2] = def->ymin, d->box[3] = def->ymax;
     if (ops->setup(d, err) != 0) {
         free(d);
         return NULL;

@@ -16,13 +16,32 @@ typedef struct ef_segment {
 
 typedef struct ef_domain ef_domain;
 
-/* box reads xmin < xmax, ymin < ymax; the other kinds ignore them. */
-ef_domain *ef_domain_create(const char *kind, double xmin, double xmax,
-                            double ymin, double ymax, ef_err *err);
+/* Every key of the [domain] section; each kind reads the ones it needs. */
+typedef struct ef_domain_def {
+    const char *kind;
+    double xmin, xmax, ymin, ymax; /* box: the walls, cm (xmin < xmax, ymin < ymax) */
+} ef_domain_def;
+
+/* The paper's channel (MODEL.md): Omega = [0, length] x [0, height] minus
+ * the divider [div_x0, div_x1] x [div_y0, div_y1]; the CFD's outflow is at
+ * x = length, y in [0, outlet_y1] (closed by ghosts in the particle model).
+ * The one place that holds these numbers: observables and flow-info ask. */
+typedef struct ef_channel_geometry {
+    double length, height;
+    double div_x0, div_x1, div_y0, div_y1;
+    double outlet_y1;
+} ef_channel_geometry;
+
+const ef_channel_geometry *ef_domain_channel(void);
+
+ef_domain *ef_domain_create(const ef_domain_def *def, ef_err *err);
 void ef_domain_free(ef_domain *dom);
 
 const char *ef_domain_kind(const ef_domain *dom);
-const char *ef_domain_kind_names(void);
+/* The i-th kind's name (i = 0, 1, ...), NULL past the end (ef_names.h). */
+const char *ef_domain_kind_name(int i);
+/* 1 if domain kind `kind` reads [domain] key (box: xmin, ...). */
+int ef_domain_kind_reads(const char *kind, const char *key);
 
 /* 1 if (x, y) lies in the open fluid domain (always 1 for none). */
 int ef_domain_contains(const ef_domain *dom, double x, double y);

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ef_names.h"
+
 struct ef_flow {
     const ef_flow_kind_ops *ops;
     void *state;
@@ -79,11 +81,12 @@ static void poiseuille_eval(const void *st, double x, double y, ef_flow_sample *
     s->J[0][1] = 4.0 * d->umax * (1.0 - 2.0 * t) / h;
 }
 
-static const ef_flow_kind_ops uniform_ops = { "uniform", analytic_create, uniform_eval, free };
-static const ef_flow_kind_ops shear_ops = { "shear", analytic_create, shear_eval, free };
-static const ef_flow_kind_ops extension_ops = { "extension", analytic_create, extension_eval, free };
-static const ef_flow_kind_ops rotation_ops = { "rotation", analytic_create, rotation_eval, free };
-static const ef_flow_kind_ops poiseuille_ops = { "poiseuille", analytic_create, poiseuille_eval, free };
+static const ef_flow_kind_ops uniform_ops = { "uniform", "ux uy", analytic_create, uniform_eval, free };
+static const ef_flow_kind_ops shear_ops = { "shear", "rate", analytic_create, shear_eval, free };
+static const ef_flow_kind_ops extension_ops = { "extension", "rate", analytic_create, extension_eval, free };
+static const ef_flow_kind_ops rotation_ops = { "rotation", "rate", analytic_create, rotation_eval, free };
+static const ef_flow_kind_ops poiseuille_ops = { "poiseuille", "umax y0 height", analytic_create,
+                                                 poiseuille_eval, free };
 
 static const ef_flow_kind_ops *const kinds[] = {
     &uniform_ops, &shear_ops, &extension_ops, &rotation_ops, &poiseuille_ops,
@@ -91,19 +94,28 @@ static const ef_flow_kind_ops *const kinds[] = {
 };
 enum { NKINDS = sizeof kinds / sizeof kinds[0] };
 
-const char *ef_flow_kind_names(void)
+const char *ef_flow_kind_name(int i) { return i >= 0 && i < NKINDS ? kinds[i]->name : NULL; }
+
+static const ef_flow_kind_ops *find(const char *kind)
 {
-    return "uniform|shear|extension|rotation|poiseuille|grid";
+    for (int k = 0; k < NKINDS; k++)
+        if (kind && strcmp(kind, kinds[k]->name) == 0) return kinds[k];
+    return NULL;
+}
+
+int ef_flow_kind_reads(const char *kind, const char *key)
+{
+    const ef_flow_kind_ops *ops = find(kind);
+    return ops && ef_names_listed(ops->keys, key);
 }
 
 ef_flow *ef_flow_create(const ef_flow_def *def, ef_err *err)
 {
-    const ef_flow_kind_ops *ops = NULL;
-    for (int k = 0; k < NKINDS; k++)
-        if (def->kind && strcmp(def->kind, kinds[k]->name) == 0) ops = kinds[k];
+    const ef_flow_kind_ops *ops = find(def->kind);
     if (!ops) {
-        ef_err_set(err, EF_EINPUT, "unknown flow kind '%s' (expected %s)",
-                   def->kind ? def->kind : "", ef_flow_kind_names());
+        char names[128];
+        ef_err_set(err, EF_EINPUT, "unknown flow kind '%s' (expected %s)", def->kind ? def->kind : "",
+                   ef_names_join(ef_flow_kind_name, "|", names, sizeof names));
         return NULL;
     }
     ef_flow *f = malloc(sizeof *f);

@@ -35,14 +35,16 @@ void ef_flow_free(ef_flow *flow);
 /* u and grad u at (x, y). */
 void ef_flow_eval(const ef_flow *flow, double x, double y, ef_flow_sample *s);
 
-/* The name of the kind, and the list of kind names ("uniform|shear|..."). */
+/* The name of the flow's kind; the i-th kind's name (i = 0, 1, ...; NULL
+ * past the end, ef_names.h); 1 if kind `kind` reads [flow] key. */
 const char *ef_flow_kind(const ef_flow *flow);
-const char *ef_flow_kind_names(void);
+const char *ef_flow_kind_name(int i);
+int ef_flow_kind_reads(const char *kind, const char *key);
 
 /* Jeffery's rotation rate g(theta, r) = curl(u)/2 + lambda p^T E n, with
  * n = (c, s), p = (-s, c), E = (J + J^T)/2 (MODEL.md):
  * p^T E n = E12 (c^2 - s^2) + (E22 - E11) c s. */
-static inline double ef_jeffery_rate(const ef_flow_sample *f, double lambda,
+static inline double ef_flow_jeffery_rate(const ef_flow_sample *f, double lambda,
                                      double c, double s)
 {
     double curl = f->J[1][0] - f->J[0][1];
@@ -55,6 +57,7 @@ static inline double ef_jeffery_rate(const ef_flow_sample *f, double lambda,
 
 typedef struct ef_flow_kind_ops {
     const char *name;
+    const char *keys; /* the [flow] keys it reads, space-separated */
     /* Build the kind's private state from def; NULL with *err on failure. */
     void *(*create)(const ef_flow_def *def, ef_err *err);
     void (*eval)(const void *state, double x, double y, ef_flow_sample *s);

@@ -989,4 +989,5 @@ static void *grid_create(const ef_flow_def *def, ef_err *err)
     return g;
 }
 
-const ef_flow_kind_ops ef_flow_grid_ops = { "grid", grid_create, grid_eval, grid_free };
+const ef_flow_kind_ops ef_flow_grid_ops = { "grid", "file length_scale velocity_scale", grid_create,
+                                             grid_eval, grid_free };

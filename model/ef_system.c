@@ -32,6 +32,18 @@ struct ef_system {
     double force_seconds;
 };
 
+static const char *const rotation_names[] = { [EF_ROT_INERTIAL] = "inertial", [EF_ROT_JEFFERY] = "jeffery" };
+
+const char *ef_system_rotation_name(int i)
+{
+    return i >= 0 && i < (int)(sizeof rotation_names / sizeof *rotation_names) ? rotation_names[i] : NULL;
+}
+
+ef_rotation ef_system_rotation(const char *name)
+{
+    return name && !strcmp(name, rotation_names[EF_ROT_JEFFERY]) ? EF_ROT_JEFFERY : EF_ROT_INERTIAL;
+}
+
 void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds)
 {
     *force_evals = s->force_evals;
@@ -202,8 +214,8 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
 {
     const ef_model *m = &s->model;
     const size_t n = m->n;
-    const double dA = (flags & EF_DRIFT_OU_DAMPING) ? 0.5 * m->A * m->A : 0.0;
-    const double dB = (flags & EF_DRIFT_OU_DAMPING) ? 0.5 * m->B * m->B : 0.0;
+    double dA = 0.0, dB = 0.0;
+    if (flags & EF_DRIFT_OU_DAMPING) ef_system_damping(s, &dA, &dB);
     const double *acc = NULL;
     if (!(flags & EF_DRIFT_NO_FORCES)) {
         ef_system_forces(s, y, s->acc); /* also fills s->cs */
@@ -216,7 +228,7 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
         double *dp = ydot + EF_NSTATE * i;
         ef_flow_sample f;
         ef_flow_eval(s->flow, p[0], p[1], &f);
-        double g = ef_jeffery_rate(&f, s->lambda, s->cs[2 * i], s->cs[2 * i + 1]);
+        double g = ef_flow_jeffery_rate(&f, s->lambda, s->cs[2 * i], s->cs[2 * i + 1]);
         dp[0] = p[2];
         dp[1] = p[3];
         dp[2] = m->gamma * (f.u[0] - p[2]) - dA * p[2];
@@ -235,6 +247,36 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
         }
     }
     return 0;
+}
+
+void ef_system_damping(const ef_system *s, double *kA, double *kB)
+{
+    *kA = 0.5 * s->model.A * s->model.A;
+    *kB = 0.5 * s->model.B * s->model.B;
+}
+
+void ef_system_relaxation(const ef_system *s, double *kappa, double *kappa_r)
+{
+    double kA, kB;
+    ef_system_damping(s, &kA, &kB);
+    *kappa = s->model.gamma + kA;
+    *kappa_r = s->model.gammabar + kB;
+}
+
+void ef_system_targets(const ef_system *s, const double *y, double *target)
+{
+    const ef_model *m = &s->model;
+    double kap, kr;
+    ef_system_relaxation(s, &kap, &kr);
+    for (size_t i = 0; i < m->n; i++) {
+        const double *p = y + EF_NSTATE * i;
+        double *q = target + 3 * i;
+        ef_flow_sample f;
+        ef_flow_eval(s->flow, p[0], p[1], &f);
+        q[0] = kap > 0 ? m->gamma * f.u[0] / kap : 0;
+        q[1] = kap > 0 ? m->gamma * f.u[1] / kap : 0;
+        q[2] = kr > 0 ? m->gammabar * ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4])) / kr : 0;
+    }
 }
 
 double ef_system_energy(ef_system *s, const double *y)
@@ -268,7 +310,7 @@ void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
         const double *p = y + EF_NSTATE * i;
         ef_flow_sample f;
         ef_flow_eval(s->flow, p[0], p[1], &f);
-        omega[i] = ef_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]));
+        omega[i] = ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]));
     }
 }
 
@@ -280,7 +322,7 @@ double ef_system_speed_scale(const ef_system *s, const double *y)
         ef_flow_sample f;
         ef_flow_eval(s->flow, p[0], p[1], &f);
         double om = s->model.rotation == EF_ROT_JEFFERY
-                        ? ef_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]))
+                        ? ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]))
                         : p[5];
         double v = hypot(p[2], p[3]) + hypot(f.u[0], f.u[1]) + fabs(om) * 0.5 * s->model.l;
         if (v > vmax) vmax = v;

@@ -24,6 +24,11 @@ enum { EF_NSTATE = 6 }; /* numbers per particle */
 
 typedef enum ef_rotation { EF_ROT_INERTIAL = 0, EF_ROT_JEFFERY = 1 } ef_rotation;
 
+/* The rotation laws by name: the i-th ("inertial", "jeffery"; NULL past
+ * the end, ef_names.h), and the law of a name (inertial if unknown). */
+const char *ef_system_rotation_name(int i);
+ef_rotation ef_system_rotation(const char *name);
+
 /* Model parameters, one value per field (MODEL.md's symbols). */
 typedef struct ef_model {
     size_t n;           /* mobile particles, N */
@@ -62,6 +67,22 @@ size_t ef_system_ghosts(const ef_system *sys, const double **ghosts);
 /* ydot = deterministic drift at y (t does not enter: the flow is steady).
  * Returns 0. */
 int ef_system_drift(ef_system *sys, const double *y, double *ydot, unsigned flags);
+
+/* The friction terms of MODEL.md as relaxations, with r and theta frozen:
+ *   dv     = -kappa   (v - v*) dt + ...,  kappa   = gamma + A^2/2,    v* = gamma u(r) / kappa
+ *   domega = -kappa_r (omega - omega*) dt + ..., kappa_r = gammabar + B^2/2,
+ *            omega* = gammabar g(theta, r) / kappa_r
+ * (the drag, Jeffery's relaxation and the noise's own damping together;
+ * a target is 0 where its rate is).  ef_system_damping gives the noise's
+ * own damping rates A^2/2 and B^2/2 alone (the O part of a splitting that
+ * leaves drag and Jeffery's term to the drift); ef_system_relaxation the
+ * full rates;
+ * ef_system_targets fills target[3 i + k] = (v*_x, v*_y, omega*) of each
+ * particle, one flow evaluation a particle.  The Ornstein-Uhlenbeck steps
+ * of the stochastic integrators take these, so the terms live here only. */
+void ef_system_damping(const ef_system *sys, double *kA, double *kB);
+void ef_system_relaxation(const ef_system *sys, double *kappa, double *kappa_r);
+void ef_system_targets(const ef_system *sys, const double *y, double *target);
 
 /* Potential accelerations: acc[3 i] = F_x / (m N), acc[3 i + 1] = F_y / (m N),
  * acc[3 i + 2] = torque / (I N); returns the potential energy

@@ -11,11 +11,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ef_domain.h"
 #include "ef_init.h"
 
 struct ef_sim {
-    ef_case *c;
+    ef_sim_def def;        /* a copy; def.y0 and def.label are not kept */
     ef_flow *flow;         /* owned, or NULL when shared */
     const ef_flow *uflow;  /* the flow in use */
     ef_domain *dom;
@@ -27,94 +26,20 @@ struct ef_sim {
     int warmed;
 };
 
-/* The initial state; count is set from a CSV. */
-static int initial_state(ef_case *c, const ef_domain *dom, double **y, ef_err *err)
+ef_sim_def ef_sim_def_default(void)
 {
-    if (!strcmp(c->initial, "random")) {
-        ef_model m = ef_case_model(c);
-        *y = malloc(EF_NSTATE * m.n * sizeof **y);
-        if (!*y) return ef_err_set(err, EF_ENOMEM, "out of memory");
-        char where[EF_PATH_MAX + 64];
-        int rc = ef_init_random(&m, dom, c->seed, *y, err);
-        return rc ? ef_err_prefix(err, "%s", ef_case_where(c, "particles", "initial", where, sizeof where)) : 0;
-    }
-    char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
-    size_t n;
-    ef_case_path(c, c->initial, path, sizeof path);
-    int rc = ef_init_read_csv(path, dom, y, &n, err);
-    if (rc) return ef_err_prefix(err, "%s", ef_case_where(c, "particles", "initial", where, sizeof where));
-    ef_case_where(c, "particles", "count", where, sizeof where);
-    if (!strstr(where, "(default)") && (size_t)c->count != n)
-        return ef_err_set(err, EF_EINPUT, "%s = %d, but %s has %zu particle rows", where,
-                          c->count, path, n);
-    c->count = (int)n;
-    /* keep an absolute path, so the run record reruns from anywhere */
-    char *abs = realpath(path, NULL);
-    if (abs) {
-        snprintf(c->initial, sizeof c->initial, "%s", abs);
-        free(abs);
-    }
-    return 0;
-}
-
-static ef_solver_def solver_def(const ef_case *c)
-{
-    ef_solver_def d = { .kind = c->solver_kind, .table = c->table, .rtol = c->rtol,
-                        .atol = c->atol, .step = c->step, .max_step = c->max_step,
-                        .max_steps = c->max_steps, .seed = c->seed };
+    ef_sim_def d = { 0 };
+    d.model = (ef_model){ .n = 25, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = 0.115,
+                          .gammabar = 0.36, .A = 0, .B = 0, .eps0 = 1000, .wall_factor = 10,
+                          .rotation = EF_ROT_INERTIAL };
+    d.flow = (ef_flow_def){ .kind = "uniform", .height = 1, .length_scale = 1, .velocity_scale = 1 };
+    d.domain = (ef_domain_def){ .kind = "none", .xmin = NAN, .xmax = NAN, .ymin = NAN, .ymax = NAN };
+    d.solver = (ef_solver_def){ .kind = "erk", .table = "ARKODE_DORMAND_PRINCE_7_4_5", .rtol = 1e-6,
+                                .atol = 1e-9, .max_steps = 1000000 };
+    d.seed = 1;
+    d.duration = 1, d.fps = 25;
+    d.bound_step = 1;
     return d;
-}
-
-ef_sim *ef_sim_create(ef_case *c, ef_err *err)
-{
-    return ef_sim_create_shared(c, NULL, err);
-}
-
-/* A case path (relative to the case file) made absolute in place; left as
- * it is if it does not resolve (the reader reports it). */
-static void absolute(const ef_case *c, char *path, size_t size)
-{
-    if (!path[0]) return;
-    char rel[EF_PATH_MAX];
-    ef_case_path(c, path, rel, sizeof rel);
-    char *abs = realpath(rel, NULL);
-    if (abs) snprintf(path, size, "%s", abs);
-    free(abs);
-}
-
-ef_sim *ef_sim_create_shared(ef_case *c, const ef_flow *shared, ef_err *err)
-{
-    if (ef_case_validate(c, err)) return NULL;
-    ef_sim *s = calloc(1, sizeof *s);
-    if (!s) {
-        ef_err_set(err, EF_ENOMEM, "out of memory");
-        return NULL;
-    }
-    s->c = c;
-    s->uflow = shared ? shared : (s->flow = ef_case_flow(c, err));
-    if (!s->uflow) goto fail;
-    /* absolute, so that the run record finds them from its own directory */
-    absolute(c, c->reference, sizeof c->reference);
-    absolute(c, c->flow_file, sizeof c->flow_file);
-    s->dom = ef_domain_create(c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax, err);
-    if (!s->dom) {
-        ef_err_prefix(err, "%s", c->path);
-        goto fail;
-    }
-    if (initial_state(c, s->dom, &s->y, err)) goto fail;
-    ef_model model = ef_case_model(c);
-    if (!(s->sys = ef_system_create(&model, s->uflow, s->dom, err))) goto fail;
-    if (!(s->omega = malloc((model.n + 1) * sizeof *s->omega))) {
-        ef_err_set(err, EF_ENOMEM, "out of memory");
-        goto fail;
-    }
-    ef_solver_def sdef = solver_def(c);
-    if (!(s->solver = ef_solver_create(&sdef, s->sys, 0.0, s->y, err))) goto fail;
-    s->nframes = ef_case_frames(c);
-    return s;
-fail:
-    ef_sim_free(s);
-    return NULL;
 }
 
 void ef_sim_free(ef_sim *s)
@@ -129,21 +54,53 @@ void ef_sim_free(ef_sim *s)
     free(s);
 }
 
-/* Bound adaptive steps so no step moves a particle more than d/4: the
- * potential has compact support, so a free flight has a zero error
- * estimate and the step would otherwise grow past a collision. */
+/* Prefix a set-up error with the definition's label. */
+static ef_sim *setup_failed(ef_sim *s, const ef_sim_def *def, ef_err *err)
+{
+    if (def->label && def->label[0]) ef_err_prefix(err, "%s", def->label);
+    ef_sim_free(s);
+    return NULL;
+}
+
+ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err)
+{
+    ef_sim *s = calloc(1, sizeof *s);
+    const size_t n = def->model.n;
+    if (!s || !(s->y = malloc((EF_NSTATE * n + 1) * sizeof *s->y))
+        || !(s->omega = malloc((n + 1) * sizeof *s->omega))) {
+        ef_err_set(err, EF_ENOMEM, "out of memory for %zu particles", n);
+        ef_sim_free(s);
+        return NULL;
+    }
+    s->def = *def;
+    s->def.y0 = NULL, s->def.label = NULL;
+    s->def.solver.seed = def->seed;
+    s->uflow = def->shared_flow ? def->shared_flow : (s->flow = ef_flow_create(&def->flow, err));
+    if (!s->uflow || !(s->dom = ef_domain_create(&def->domain, err))) return setup_failed(s, def, err);
+    if (def->y0) memcpy(s->y, def->y0, EF_NSTATE * n * sizeof *s->y);
+    else if (ef_init_random(&def->model, s->dom, def->seed, s->y, err)) return setup_failed(s, def, err);
+    if (!(s->sys = ef_system_create(&def->model, s->uflow, s->dom, err))
+        || !(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
+        ef_sim_free(s);
+        return NULL;
+    }
+    s->nframes = (long)llround(def->duration * def->fps) + 1;
+    return s;
+}
+
+/* The automatic step bound (ef_sim_def.bound_step) for the next interval. */
 static void bound_step(ef_sim *s, double interval)
 {
-    const ef_case *c = s->c;
-    if (c->max_step > 0 || c->step > 0) return;
+    const ef_sim_def *d = &s->def;
+    if (!d->bound_step || d->solver.max_step > 0 || d->solver.step > 0) return;
     double v = ef_system_speed_scale(s->sys, s->y);
-    double h = v > 0 ? 0.25 * c->width / v : interval;
+    double h = v > 0 ? 0.25 * d->model.d / v : interval;
     ef_solver_set_max_step(s->solver, fmin(h, interval));
 }
 
-static int advance(ef_sim *s, double tout, ef_err *err)
+int ef_sim_advance(ef_sim *s, double tout, ef_err *err)
 {
-    bound_step(s, 1.0 / s->c->fps);
+    bound_step(s, 1.0 / s->def.fps);
     int rc = ef_solver_advance(s->solver, tout, s->y, err);
     if (rc) return rc;
     s->t = tout;
@@ -152,26 +109,25 @@ static int advance(ef_sim *s, double tout, ef_err *err)
 
 int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef_err *err)
 {
-    const ef_case *c = s->c;
-    const double dt = 1.0 / c->fps;
+    const ef_sim_def *d = &s->def;
+    const double dt = 1.0 / d->fps;
     if (s->next >= s->nframes) return 1;
     if (!s->warmed) {
-        long nw = (long)ceil(c->warmup / dt - 1e-9);
+        long nw = (long)ceil(d->warmup / dt - 1e-9);
         for (long k = 1; k <= nw; k++) {
-            int rc = advance(s, k == nw ? c->warmup : (double)k * dt, err);
+            int rc = ef_sim_advance(s, k == nw ? d->warmup : (double)k * dt, err);
             if (rc) return rc;
         }
         s->warmed = 1;
     }
-    double tk = c->warmup + (double)s->next * dt;
+    double tk = d->warmup + (double)s->next * dt;
     if (tk > s->t) {
-        int rc = advance(s, tk, err);
+        int rc = ef_sim_advance(s, tk, err);
         if (rc) return rc;
     }
-    const ef_model *m = ef_system_model(s->sys);
-    if (m->rotation == EF_ROT_JEFFERY) ef_system_omega_jeffery(s->sys, s->y, s->omega);
+    if (d->model.rotation == EF_ROT_JEFFERY) ef_system_omega_jeffery(s->sys, s->y, s->omega);
     else
-        for (size_t i = 0; i < m->n; i++) s->omega[i] = s->y[EF_NSTATE * i + 5];
+        for (size_t i = 0; i < d->model.n; i++) s->omega[i] = s->y[EF_NSTATE * i + 5];
     s->next++;
     *t = tk, *y = s->y, *omega = s->omega;
     return 0;

@@ -1,27 +1,50 @@
-/* ef_sim — one simulation of a case, frame by frame, without any file
- * output: the set-up (flow, domain, initial state, system, integrator) and
- * the time loop.  `ellipflow run` writes what it yields; the fit only
- * observes it. */
+/* ef_sim — one simulation, frame by frame, without any file output: the
+ * set-up (flow, domain, initial state, system, integrator) and the time
+ * loop.  It takes one definition, never a case file: `ellipflow run` and
+ * the fit make it from a case (ef_case_sim_def), the verification studies
+ * and the tests fill it themselves.  Box2D's def-struct habit: start from
+ * ef_sim_def_default(), set what differs, so a new field never breaks a
+ * caller. */
 #ifndef EF_SIM_H
 #define EF_SIM_H
 
 #include <stddef.h>
 
-#include "ef_case.h"
+#include "ef_domain.h"
 #include "ef_err.h"
 #include "ef_flow.h"
 #include "ef_solver.h"
 #include "ef_system.h"
 
+typedef struct ef_sim_def {
+    ef_model model;             /* model.n mobile particles */
+    ef_flow_def flow;           /* the flow ef_sim builds, unless shared_flow is set */
+    const ef_flow *shared_flow; /* borrowed; flow evaluation is pure, so concurrent
+                                   simulations may share one (the fit's runs do) */
+    ef_domain_def domain;
+    ef_solver_def solver;       /* its seed is replaced by `seed` */
+    const double *y0;           /* 6 n numbers (copied), or NULL: random placement */
+    unsigned long long seed;    /* every random stream of the run: placement, noise */
+    double warmup;              /* s before the first frame */
+    double duration, fps;       /* frames at warmup + k/fps, k = 0 .. duration * fps */
+    int bound_step;             /* 1: adaptive steps no longer than d/4 over the fastest
+                                   speed, renewed every frame interval (when
+                                   solver.max_step = 0): the potential has compact
+                                   support, so a free flight has a zero error estimate
+                                   and the step would otherwise grow past a collision */
+    const char *label;          /* set-up errors (flow, domain, placement) start with it */
+} ef_sim_def;
+
+/* The defaults: the paper's particle and model (MODEL.md), a uniform flow
+ * at rest, no domain, ERK Dormand-Prince at rtol 1e-6, one frame interval
+ * of 1/25 s for 1 s, seed 1, step bound on.  The case table's defaults are
+ * the same values (tests/test_case.c holds them to it). */
+ef_sim_def ef_sim_def_default(void);
+
 typedef struct ef_sim ef_sim;
 
-/* Validate the case and set everything up (may set c->count from an
- * initial CSV and make its file paths absolute).  NULL with *err. */
-ef_sim *ef_sim_create(ef_case *c, ef_err *err);
-
-/* The same with a flow built once and shared (borrowed; flow evaluation is
- * pure, so concurrent simulations may share it), e.g. by the fit. */
-ef_sim *ef_sim_create_shared(ef_case *c, const ef_flow *flow, ef_err *err);
+/* Set everything up; NULL with *err. */
+ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err);
 void ef_sim_free(ef_sim *s);
 
 /* Advance to the next frame (the first call integrates the warm-up) and
@@ -29,6 +52,11 @@ void ef_sim_free(ef_sim *s);
  * rotation = jeffery the Jeffery rates).  Returns 0, 1 when every frame has
  * been given, or an error (a particle left the domain: EF_EDOMAIN). */
 int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef_err *err);
+
+/* Integrate to tout (> the time reached), whatever the frames, and check
+ * that every particle is still in the fluid domain (for studies that
+ * sample their own times). */
+int ef_sim_advance(ef_sim *s, double tout, ef_err *err);
 
 ef_system *ef_sim_system(const ef_sim *s);
 const double *ef_sim_state(const ef_sim *s); /* the current state, 6 N numbers */

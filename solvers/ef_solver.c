@@ -4,6 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ef_names.h"
+
 struct ef_solver {
     const ef_solver_ops *ops;
     void *impl;
@@ -22,9 +24,12 @@ static const ef_solver_ops *find(const char *name)
     return NULL;
 }
 
-const char *ef_solver_kind_names(void)
+const char *ef_solver_kind_name(int i) { return i >= 0 && i < NKINDS ? kinds[i]->name : NULL; }
+
+int ef_solver_kind_reads(const char *kind, const char *key)
 {
-    return "cvode-bdf|cvode-adams|erk|lie|strang|baoab|em";
+    const ef_solver_ops *ops = find(kind);
+    return ops && ef_names_listed(ops->keys, key);
 }
 
 int ef_solver_kind_info(const char *kind, int *stochastic, int *needs_step)
@@ -41,8 +46,9 @@ ef_solver *ef_solver_create(const ef_solver_def *def, ef_system *sys,
 {
     const ef_solver_ops *ops = find(def->kind);
     if (!ops) {
-        ef_err_set(err, EF_EINPUT, "unknown solver kind '%s' (expected %s)",
-                   def->kind ? def->kind : "", ef_solver_kind_names());
+        char names[128];
+        ef_err_set(err, EF_EINPUT, "unknown solver kind '%s' (expected %s)", def->kind ? def->kind : "",
+                   ef_names_join(ef_solver_kind_name, "|", names, sizeof names));
         return NULL;
     }
     ef_solver *s = malloc(sizeof *s);

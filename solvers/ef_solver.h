@@ -62,10 +62,12 @@ void ef_solver_set_max_step(ef_solver *s, double hmax);
 
 void ef_solver_get_stats(const ef_solver *s, ef_solver_stats *st);
 
-/* Kind names "cvode-bdf|..."; 1 if kind is known, with *stochastic and
- * *needs_step telling what it requires. */
-const char *ef_solver_kind_names(void);
+/* The i-th kind's name (i = 0, 1, ...; NULL past the end, ef_names.h);
+ * 1 if kind is known, with *stochastic and *needs_step telling what it
+ * requires; 1 if kind `kind` reads [solver] key. */
+const char *ef_solver_kind_name(int i);
 int ef_solver_kind_info(const char *kind, int *stochastic, int *needs_step);
+int ef_solver_kind_reads(const char *kind, const char *key);
 
 /* ARKODE ERK table by name: 1 and its orders if known, else 0. */
 int ef_erk_table_info(const char *name, int *order, int *embedded_order, int *stages);
@@ -76,6 +78,7 @@ const char *ef_erk_table_name(int i);
 
 typedef struct ef_solver_ops {
     const char *name;
+    const char *keys; /* the [solver] keys it reads, space-separated */
     int stochastic;
     int needs_step;
     void *(*create)(const ef_solver_def *def, ef_system *sys, double t0,

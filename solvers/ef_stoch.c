@@ -76,7 +76,8 @@ static double ou_scale(double k, double h)
 /* O(tau) from time t: the exact OU step of every v and omega. */
 static void ou_step(stoch *s, double t, double tau)
 {
-    const double kA = 0.5 * s->m->A * s->m->A, kB = 0.5 * s->m->B * s->m->B;
+    double kA, kB;
+    ef_system_damping(s->sys, &kA, &kB);
     const double eA = exp(-kA * tau), eB = exp(-kB * tau);
     const double sA = s->m->A * ou_scale(kA, tau), sB = s->m->B * ou_scale(kB, tau);
     for (size_t i = 0; i < s->n; i++) {
@@ -143,30 +144,29 @@ static void baoab_kick(stoch *s, double tau)
     }
 }
 
-/* O(h) of baoab: exact OU of v towards gamma u/kappa and of omega towards
- * gammabar g/kappa_r, with r and theta frozen. */
+/* O(h) of baoab: the exact OU step of each velocity towards its target
+ * (ef_system_targets: drag, Jeffery's relaxation and the noise's damping),
+ * with r and theta frozen.  Only the OU algebra is here. */
 static void baoab_ou(stoch *s)
 {
     const ef_model *m = s->m;
-    const double kap = m->gamma + 0.5 * m->A * m->A, kr = m->gammabar + 0.5 * m->B * m->B;
+    double kap, kr;
+    ef_system_relaxation(s->sys, &kap, &kr);
     const double e = exp(-kap * s->h), er = exp(-kr * s->h);
     const double sA = m->A * ou_scale(kap, s->h), sB = m->B * ou_scale(kr, s->h);
     const int jeffery = m->rotation == EF_ROT_JEFFERY;
-    ef_system_omega_jeffery(s->sys, s->y, s->f); /* g(theta_i, r_i) */
+    ef_system_targets(s->sys, s->y, s->f);
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
-        ef_flow_sample fs;
-        ef_flow_eval(ef_system_flow(s->sys), p[0], p[1], &fs);
-        double vx = kap > 0 ? m->gamma * fs.u[0] / kap : 0, vy = kap > 0 ? m->gamma * fs.u[1] / kap : 0;
-        p[2] = vx + (p[2] - vx) * e;
-        p[3] = vy + (p[3] - vy) * e;
+        const double *q = s->f + 3 * i;
+        p[2] = q[0] + (p[2] - q[0]) * e;
+        p[3] = q[1] + (p[3] - q[1]) * e;
         if (m->A > 0) {
             p[2] += sA * xi(s, i, 0, s->t, s->h);
             p[3] += sA * xi(s, i, 1, s->t, s->h);
         }
         if (jeffery) continue;
-        double om = kr > 0 ? m->gammabar * s->f[i] / kr : 0;
-        p[5] = om + (p[5] - om) * er;
+        p[5] = q[2] + (p[5] - q[2]) * er;
         if (m->B > 0) p[5] += sB * xi(s, i, 2, s->t, s->h);
     }
 }
@@ -339,7 +339,11 @@ static void st_stats(const void *p, ef_solver_stats *st)
     }
 }
 
-const ef_solver_ops ef_solver_lie = { "lie", 1, 1, lie_create, st_advance, NULL, st_stats, st_free };
-const ef_solver_ops ef_solver_strang = { "strang", 1, 1, strang_create, st_advance, NULL, st_stats, st_free };
-const ef_solver_ops ef_solver_baoab = { "baoab", 1, 1, baoab_create, st_advance, NULL, st_stats, st_free };
-const ef_solver_ops ef_solver_em = { "em", 1, 1, em_create, st_advance, NULL, st_stats, st_free };
+/* lie and strang integrate D with ERKStep's table at one step h */
+const ef_solver_ops ef_solver_lie = { "lie", "table step", 1, 1, lie_create, st_advance, NULL, st_stats,
+                                      st_free };
+const ef_solver_ops ef_solver_strang = { "strang", "table step", 1, 1, strang_create, st_advance, NULL,
+                                         st_stats, st_free };
+const ef_solver_ops ef_solver_baoab = { "baoab", "step", 1, 1, baoab_create, st_advance, NULL, st_stats,
+                                        st_free };
+const ef_solver_ops ef_solver_em = { "em", "step", 1, 1, em_create, st_advance, NULL, st_stats, st_free };

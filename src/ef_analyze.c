@@ -113,7 +113,7 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
 {
     char path[EF_PATH_MAX + 32];
     ef_case c;
-    if (ef_case_init(&c)) return ef_err_set(err, EF_ENOMEM, "out of memory");
+    if (ef_case_init(&c, err)) return err->code;
     snprintf(path, sizeof path, "%s/run.failed.ini", dir);
     FILE *failed = fopen(path, "r");
     if (failed) {
@@ -126,10 +126,13 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
     int rc = ef_case_read(&c, path, err);
     ef_reference ref;
     if (!rc && reference) rc = ef_reference_read(reference, &ref, err);
-    ef_flow_def fd = { .kind = "uniform" }; /* the flow does not enter the observables */
+    /* the run's model and domain; the flow does not enter the observables */
+    ef_sim_def def;
+    ef_case_sim_def(&c, NULL, &def);
+    ef_flow_def fd = { .kind = "uniform" };
     ef_flow *flow = rc ? NULL : ef_flow_create(&fd, err);
-    ef_domain *dom = rc ? NULL : ef_domain_create(c.domain_kind, c.xmin, c.xmax, c.ymin, c.ymax, err);
-    ef_model m = ef_case_model(&c);
+    ef_domain *dom = rc ? NULL : ef_domain_create(&def.domain, err);
+    const ef_model m = def.model;
     ef_system *sys = (flow && dom) ? ef_system_create(&m, flow, dom, err) : NULL;
     ef_observe *o = sys ? ef_observe_create(sys, err) : NULL;
     double *y = o ? calloc(EF_NSTATE * m.n, sizeof *y) : NULL;

@@ -1,4 +1,6 @@
-/* ef_case — the parameter table and everything it drives; see ef_case.h. */
+/* ef_case — the parameter table and everything it drives: parsing, range
+ * checks, --help, the echo in run.ini, the notes on keys without effect;
+ * see ef_case.h. */
 #include "ef_case.h"
 
 #include <errno.h>
@@ -9,6 +11,7 @@
 #include <string.h>
 
 #include "ef_domain.h"
+#include "ef_names.h"
 #include "ef_solver.h"
 
 typedef enum { T_DOUBLE, T_INT, T_SEED, T_STRING, T_CHOICE, T_BOOL, T_LIST } ptype;
@@ -22,10 +25,40 @@ typedef struct param {
     const char *def;     /* default as text; "" = unset */
     double lo, hi;       /* allowed range of numbers */
     unsigned open;       /* LO_OPEN, HI_OPEN */
-    const char *choices; /* T_CHOICE: "a|b|c" */
+    ef_name_fn names;    /* T_CHOICE: the names allowed, from their family's table */
     const char *units;
     const char *doc;
 } param;
+
+/* Keys that only matter for some kinds of a family: a key set in the case
+ * but without effect gets a note (it is not an error: a case may keep
+ * values for kinds it is not using).  Each family's table says which keys
+ * its kinds read; a key that no kind reads (viscosity) concerns them all. */
+static int rotation_reads(const char *kind, const char *key)
+{
+    return !strcmp(key, "gammabar") && ef_system_rotation(kind) == EF_ROT_INERTIAL;
+}
+
+typedef struct family {
+    const char *section, *on_key;                  /* the kind is [section] on_key */
+    int (*reads)(const char *kind, const char *key);
+    ef_name_fn names;
+} family;
+
+static const family families[] = {
+    { "flow", "kind", ef_flow_kind_reads, ef_flow_kind_name },
+    { "domain", "kind", ef_domain_kind_reads, ef_domain_kind_name },
+    { "solver", "kind", ef_solver_kind_reads, ef_solver_kind_name },
+    { "model", "rotation", rotation_reads, ef_system_rotation_name },
+};
+
+/* 1 if some kind of family f reads key */
+static int kind_specific(const family *f, const char *key)
+{
+    for (int i = 0; f->names(i); i++)
+        if (f->reads(f->names(i), key)) return 1;
+    return 0;
+}
 
 #define F(field) offsetof(ef_case, field), sizeof(((ef_case *)0)->field)
 #define INF HUGE_VAL
@@ -59,11 +92,11 @@ static const param table[] = {
       "pair potential strength" },
     { "model", "wall_factor", T_DOUBLE, F(wall_factor), "10", 0, INF, 0, NULL, "",
       "wall ghosts interact with eps0 * wall_factor" },
-    { "model", "rotation", T_CHOICE, F(rotation), "inertial", 0, 0, 0, "inertial|jeffery", "",
+    { "model", "rotation", T_CHOICE, F(rotation), "inertial", 0, 0, 0, ef_system_rotation_name, "",
       "inertial: the omega equation; jeffery: theta' = g (gammabar -> infinity)" },
 
-    { "flow", "kind", T_CHOICE, F(flow_kind), "uniform", 0, 0, 0,
-      "uniform|shear|extension|rotation|poiseuille|grid", "", "fluid velocity field u(r)" },
+    { "flow", "kind", T_CHOICE, F(flow_kind), "uniform", 0, 0, 0, ef_flow_kind_name, "",
+      "fluid velocity field u(r)" },
     { "flow", "viscosity", T_DOUBLE, F(viscosity), "0.01", 0, INF, LO_OPEN, NULL, "g/(cm s)",
       "dynamic viscosity (used by 'params' only: Perrin friction)" },
     { "flow", "ux", T_DOUBLE, F(ux), "0", -INF, INF, 0, NULL, "cm/s", "uniform: u_x" },
@@ -82,7 +115,7 @@ static const param table[] = {
     { "flow", "velocity_scale", T_DOUBLE, F(velocity_scale), "1", 0, INF, LO_OPEN, NULL, "cm/s",
       "grid: one file velocity unit in cm/s (100 for m/s)" },
 
-    { "domain", "kind", T_CHOICE, F(domain_kind), "none", 0, 0, 0, "none|box|channel", "",
+    { "domain", "kind", T_CHOICE, F(domain_kind), "none", 0, 0, 0, ef_domain_kind_name, "",
       "fluid domain; box and channel are walled by ghost particles" },
     { "domain", "xmin", T_DOUBLE, F(xmin), "", -INF, INF, 0, NULL, "cm", "box: left wall" },
     { "domain", "xmax", T_DOUBLE, F(xmax), "", -INF, INF, 0, NULL, "cm", "box: right wall" },
@@ -96,7 +129,7 @@ static const param table[] = {
     { "time", "fps", T_DOUBLE, F(fps), "25", 0, INF, LO_OPEN, NULL, "1/s",
       "frames per second; duration * fps must be whole" },
 
-    { "solver", "kind", T_STRING, F(solver_kind), "erk", 0, 0, 0, NULL, "",
+    { "solver", "kind", T_CHOICE, F(solver_kind), "erk", 0, 0, 0, ef_solver_kind_name, "",
       "integrator (see the list below)" },
     { "solver", "table", T_STRING, F(table), "ARKODE_DORMAND_PRINCE_7_4_5", 0, 0, 0, NULL, "",
       "ARKODE ERK Butcher table (see the list below)" },
@@ -127,32 +160,6 @@ static const param table[] = {
 };
 enum { NPARAMS = sizeof table / sizeof table[0] };
 
-/* Keys that only matter for some values of another key: a key set in the
- * case but without effect gets a note (it is not an error: a case may keep
- * values for kinds it is not using). */
-typedef struct relevance {
-    const char *section, *key;   /* the key */
-    const char *on_section, *on_key, *values; /* matters when on_key is one of values */
-} relevance;
-
-static const relevance relevances[] = {
-    { "flow", "ux", "flow", "kind", "uniform" },
-    { "flow", "uy", "flow", "kind", "uniform" },
-    { "flow", "rate", "flow", "kind", "shear|extension|rotation" },
-    { "flow", "umax", "flow", "kind", "poiseuille" },
-    { "flow", "y0", "flow", "kind", "poiseuille" },
-    { "flow", "height", "flow", "kind", "poiseuille" },
-    { "flow", "file", "flow", "kind", "grid" },
-    { "flow", "length_scale", "flow", "kind", "grid" },
-    { "flow", "velocity_scale", "flow", "kind", "grid" },
-    { "domain", "xmin", "domain", "kind", "box" },
-    { "domain", "xmax", "domain", "kind", "box" },
-    { "domain", "ymin", "domain", "kind", "box" },
-    { "domain", "ymax", "domain", "kind", "box" },
-    { "solver", "table", "solver", "kind", "erk|lie|strang" },
-    { "model", "gammabar", "model", "rotation", "inertial" },
-};
-
 static const char *const sections = "particles, model, flow, domain, time, solver, output, fit";
 
 static int find(const char *section, const char *key)
@@ -180,23 +187,11 @@ static void keys_of(const char *section, char *out, size_t size)
     }
 }
 
-static int in_choices(const char *choices, const char *v)
-{
-    size_t n = strlen(v);
-    for (const char *p = choices; *p;) {
-        const char *bar = strchr(p, '|');
-        size_t len = bar ? (size_t)(bar - p) : strlen(p);
-        if (len == n && strncmp(p, v, n) == 0) return 1;
-        if (!bar) break;
-        p = bar + 1;
-    }
-    return 0;
-}
-
 static void describe_range(const param *p, char *buf, size_t size)
 {
     if (p->type == T_CHOICE) {
-        snprintf(buf, size, "one of %s", p->choices);
+        char names[256];
+        snprintf(buf, size, "one of %s", ef_names_join(p->names, "|", names, sizeof names));
         return;
     }
     if (p->type == T_BOOL) {
@@ -281,7 +276,7 @@ static int parse_value(ef_case *c, const param *p, const char *text)
         else return -1;
         return 0;
     case T_CHOICE:
-        if (!in_choices(p->choices, text)) return -1;
+        if (!ef_names_has(p->names, text)) return -1;
         /* fall through */
     case T_STRING:
         if (strlen(text) >= p->size) return -1;
@@ -291,11 +286,11 @@ static int parse_value(ef_case *c, const param *p, const char *text)
     return -1;
 }
 
-int ef_case_init(ef_case *c)
+int ef_case_init(ef_case *c, ef_err *err)
 {
     memset(c, 0, sizeof *c);
     c->line = calloc(NPARAMS, sizeof *c->line);
-    if (!c->line) return EF_ENOMEM;
+    if (!c->line) return ef_err_set(err, EF_ENOMEM, "out of memory for the case's %d keys", NPARAMS);
     for (int k = 0; k < NPARAMS; k++) {
         const param *p = &table[k];
         if (p->def[0]) {
@@ -312,7 +307,9 @@ int ef_case_init(ef_case *c)
 void ef_case_fini(ef_case *c)
 {
     free(c->line);
+    free(c->y_initial);
     c->line = NULL;
+    c->y_initial = NULL;
 }
 
 /* The case's name: its file name without directory and extension. */
@@ -438,6 +435,12 @@ int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err)
     return assign(c, section, key, eq + 1, -k, where, err);
 }
 
+int ef_case_is_set(const ef_case *c, const char *section, const char *key)
+{
+    int k = find(section, key);
+    return k >= 0 && c->line[k] != 0;
+}
+
 const char *ef_case_where(const ef_case *c, const char *section, const char *key, char *buf,
                           size_t size)
 {
@@ -447,80 +450,6 @@ const char *ef_case_where(const ef_case *c, const char *section, const char *key
     else if (line < 0) snprintf(buf, size, "--set #%d %s.%s", -line, section, key);
     else snprintf(buf, size, "%s: [%s] %s (default)", c->path[0] ? c->path : "case", section, key);
     return buf;
-}
-
-long ef_case_frames(const ef_case *c)
-{
-    return (long)llround(c->duration * c->fps) + 1;
-}
-
-int ef_case_validate(const ef_case *c, ef_err *err)
-{
-    char w[EF_PATH_MAX + 64];
-#define WHERE(s, k) ef_case_where(c, s, k, w, sizeof w)
-    if (!(c->width < c->length))
-        return ef_err_set(err, EF_EINPUT,
-                          "%s: width d = %g must be smaller than length l = %g (l is the long axis)",
-                          WHERE("particles", "width"), c->width, c->length);
-    double nf = c->duration * c->fps;
-    if (fabs(nf - nearbyint(nf)) > 1e-9 * fmax(1.0, nf))
-        return ef_err_set(err, EF_EINPUT,
-                          "%s: duration * fps = %g * %g = %.12g is not a whole number of frames",
-                          WHERE("time", "duration"), c->duration, c->fps, nf);
-    if (!strcmp(c->domain_kind, "box")) {
-        const char *k4[4] = { "xmin", "xmax", "ymin", "ymax" };
-        const double v4[4] = { c->xmin, c->xmax, c->ymin, c->ymax };
-        for (int k = 0; k < 4; k++)
-            if (!isfinite(v4[k]))
-                return ef_err_set(err, EF_EINPUT, "%s = box needs %s (the wall position, cm)",
-                                  WHERE("domain", "kind"), k4[k]);
-        if (!(c->xmin < c->xmax))
-            return ef_err_set(err, EF_EINPUT, "%s: expected xmin < xmax (got %g, %g)",
-                              WHERE("domain", "xmax"), c->xmin, c->xmax);
-        if (!(c->ymin < c->ymax))
-            return ef_err_set(err, EF_EINPUT, "%s: expected ymin < ymax (got %g, %g)",
-                              WHERE("domain", "ymax"), c->ymin, c->ymax);
-    }
-    /* the fit's refinement interpolates between grid neighbours */
-    const ef_list *lists[2] = { &c->fit_gammabar, &c->fit_B };
-    const char *lkeys[2] = { "gammabar", "B" };
-    for (int q = 0; q < 2; q++)
-        for (int k = 1; k < lists[q]->n; k++)
-            if (!(lists[q]->v[k] > lists[q]->v[k - 1]))
-                return ef_err_set(err, EF_EINPUT, "%s: expected strictly increasing values (%g then %g)",
-                                  WHERE("fit", lkeys[q]), lists[q]->v[k - 1], lists[q]->v[k]);
-    if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
-        return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",
-                          WHERE("flow", "file"));
-    int stochastic, needs_step;
-    if (!ef_solver_kind_info(c->solver_kind, &stochastic, &needs_step))
-        return ef_err_set(err, EF_EINPUT, "%s = '%s': expected one of %s",
-                          WHERE("solver", "kind"), c->solver_kind, ef_solver_kind_names());
-    int q, p;
-    if (!ef_erk_table_info(c->table, &q, &p, NULL))
-        return ef_err_set(err, EF_EINPUT,
-                          "%s = '%s': not an ARKODE ERK table (see 'ellipflow run --help')",
-                          WHERE("solver", "table"), c->table);
-    if (!stochastic && (c->A > 0 || c->B > 0))
-        return ef_err_set(err, EF_EINPUT,
-                          "%s: A = %g, B = %g need a stochastic solver kind, but [solver] kind = %s",
-                          WHERE("model", c->A > 0 ? "A" : "B"), c->A, c->B, c->solver_kind);
-    if (needs_step && !(c->step > 0))
-        return ef_err_set(err, EF_EINPUT, "%s: solver kind %s needs a fixed step > 0",
-                          WHERE("solver", "step"), c->solver_kind);
-    if (needs_step) {
-        double per = 1.0 / (c->fps * c->step), w0 = c->warmup / c->step;
-        if (fabs(per - nearbyint(per)) > 1e-9 * per || fabs(w0 - nearbyint(w0)) > 1e-9 * fmax(1, w0))
-            return ef_err_set(err, EF_EINPUT,
-                              "%s = %g: frame times (warmup %g + k/%g) must be multiples of the step",
-                              WHERE("solver", "step"), c->step, c->warmup, c->fps);
-    }
-    if (!strcmp(c->rotation, "jeffery") && c->B > 0)
-        return ef_err_set(err, EF_EINPUT,
-                          "%s: rotation = jeffery has no angular velocity to add noise to; set B = 0",
-                          WHERE("model", "rotation"));
-    return 0;
-#undef WHERE
 }
 
 /* The shortest of %.15g, %.16g, %.17g that reads back exactly. */
@@ -595,7 +524,9 @@ void ef_case_help(FILE *fp)
                 p->units, p->units[0] ? "]" : "");
         fprintf(fp, "%-19s default %s; %s\n", "", p->def[0] ? p->def : "(unset)", range);
     }
-    fprintf(fp, "\n  [solver] kind: %s\n  [solver] table:", ef_solver_kind_names());
+    char kinds[256];
+    fprintf(fp, "\n  [solver] kind: %s\n  [solver] table:",
+            ef_names_join(ef_solver_kind_name, "|", kinds, sizeof kinds));
     for (int i = 0; ef_erk_table_name(i); i++) {
         int q, pe;
         ef_erk_table_info(ef_erk_table_name(i), &q, &pe, NULL);
@@ -603,37 +534,6 @@ void ef_case_help(FILE *fp)
                 pe > 0 ? "" : ", fixed step only");
     }
     fputc('\n', fp);
-}
-
-static const char *value_text(const ef_case *c, const char *section, const char *key, char *buf,
-                              size_t size);
-
-int ef_case_notes(const ef_case *c, FILE *fp)
-{
-    int n = 0;
-    char v[EF_PATH_MAX + 32], dv[EF_PATH_MAX + 32], where[EF_PATH_MAX + 64];
-    /* the defaults, to stay quiet about keys set to them (a run.ini sets every key) */
-    ef_case *d = malloc(sizeof *d);
-    if (!d || ef_case_init(d)) {
-        free(d);
-        return 0;
-    }
-    for (size_t k = 0; k < sizeof relevances / sizeof relevances[0]; k++) {
-        const relevance *r = &relevances[k];
-        int i = find(r->section, r->key);
-        if (i < 0 || c->line[i] == 0) continue; /* default: nothing to say */
-        format_value(c, &table[i], v, sizeof v);
-        format_value(d, &table[i], dv, sizeof dv);
-        if (!strcmp(v, dv)) continue;
-        value_text(c, r->on_section, r->on_key, v, sizeof v);
-        if (in_choices(r->values, v)) continue;
-        fprintf(fp, "ellipflow: note: %s has no effect with [%s] %s = %s\n",
-                ef_case_where(c, r->section, r->key, where, sizeof where), r->on_section, r->on_key, v);
-        n++;
-    }
-    ef_case_fini(d);
-    free(d);
-    return n;
 }
 
 static const char *value_text(const ef_case *c, const char *section, const char *key, char *buf,
@@ -645,47 +545,34 @@ static const char *value_text(const ef_case *c, const char *section, const char 
     return buf;
 }
 
-void ef_case_outdir(const ef_case *c, const char *given, char *out, size_t size)
+int ef_case_notes(const ef_case *c, FILE *fp)
 {
-    if (given) snprintf(out, size, "%s", given);
-    else snprintf(out, size, "out/%s", c->name);
+    int n = 0;
+    char v[EF_PATH_MAX + 32], dv[EF_PATH_MAX + 32], kind[EF_NAME_MAX + 32], where[EF_PATH_MAX + 64];
+    /* the defaults, to stay quiet about keys set to them (a run.ini sets every key) */
+    ef_case *d = malloc(sizeof *d);
+    if (!d || ef_case_init(d, NULL)) {
+        free(d);
+        return 0;
+    }
+    for (size_t f = 0; f < sizeof families / sizeof families[0]; f++) {
+        const family *fam = &families[f];
+        value_text(c, fam->section, fam->on_key, kind, sizeof kind);
+        for (int i = 0; i < NPARAMS; i++) {
+            const param *p = &table[i];
+            if (strcmp(p->section, fam->section) || !strcmp(p->key, fam->on_key)) continue;
+            if (c->line[i] == 0 || !kind_specific(fam, p->key)) continue; /* default, or for every kind */
+            format_value(c, p, v, sizeof v);
+            format_value(d, p, dv, sizeof dv);
+            if (!strcmp(v, dv) || fam->reads(kind, p->key)) continue;
+            fprintf(fp, "ellipflow: note: %s has no effect with [%s] %s = %s\n",
+                    ef_case_where(c, p->section, p->key, where, sizeof where), fam->section, fam->on_key, kind);
+            n++;
+        }
+    }
+    ef_case_fini(d);
+    free(d);
+    return n;
 }
 
-void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size)
-{
-    if (rel[0] == '/' || !strcmp(c->dir, ".")) snprintf(out, size, "%s", rel);
-    else snprintf(out, size, "%s/%s", c->dir, rel);
-}
 
-ef_model ef_case_model(const ef_case *c)
-{
-    ef_model m = { 0 };
-    m.n = (size_t)c->count;
-    m.l = c->length, m.d = c->width, m.m = c->mass, m.I = c->inertia;
-    m.gamma = c->gamma, m.gammabar = c->gammabar, m.A = c->A, m.B = c->B;
-    m.eps0 = c->eps0, m.wall_factor = c->wall_factor;
-    m.rotation = strcmp(c->rotation, "jeffery") ? EF_ROT_INERTIAL : EF_ROT_JEFFERY;
-    return m;
-}
-
-ef_flow_def ef_case_flow_def(const ef_case *c, char *pathbuf, size_t size)
-{
-    ef_flow_def f = { 0 };
-    f.kind = c->flow_kind;
-    f.ux = c->ux, f.uy = c->uy, f.rate = c->rate, f.umax = c->umax;
-    f.y0 = c->y0, f.height = c->height;
-    ef_case_path(c, c->flow_file, pathbuf, size);
-    f.file = c->flow_file[0] ? pathbuf : NULL;
-    f.length_scale = c->length_scale, f.velocity_scale = c->velocity_scale;
-    return f;
-}
-
-ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
-{
-    char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
-    ef_flow_def d = ef_case_flow_def(c, path, sizeof path);
-    ef_flow *f = ef_flow_create(&d, err);
-    if (!f && d.file) ef_err_prefix(err, "%s", ef_case_where(c, "flow", "file", where, sizeof where));
-    else if (!f) ef_err_prefix(err, "%s", c->path);
-    return f;
-}

@@ -1,10 +1,14 @@
 /* ef_case — a case file: every parameter of a run, read from INI (libinih)
- * and from --set overrides, validated, echoed into the run record.
+ * and from --set overrides, validated, echoed into the run record, and
+ * turned once into the definition of a simulation (ef_sim_def).
  *
  * One table (ef_case.c) lists every key with its type, default, range,
  * units and doc; it drives parsing, validation, --help and the echo, so a
  * new parameter is one table row and one struct field.  Errors name the
- * file and line (or the --set argument), the key, and what was expected. */
+ * file and line (or the --set argument), the key, and what was expected.
+ * ef_case_def.c checks the keys together, resolves the case (paths, the
+ * initial state) and makes the definitions: the time loop never sees a
+ * case. */
 #ifndef EF_CASE_H
 #define EF_CASE_H
 
@@ -12,18 +16,17 @@
 
 #include "ef_err.h"
 #include "ef_flow.h"
-#include "ef_system.h"
+#include "ef_sim.h"
 
 enum { EF_PATH_MAX = 1024, EF_NAME_MAX = 64, EF_LIST_MAX = 32 };
 
-/* A list of numbers from a case file ("0.2, 0.24, 0.28"). */
 enum { EF_MAX_REPLICAS = 4096 }; /* [fit] replicas */
 
+/* A list of numbers from a case file ("0.2, 0.24, 0.28"): [fit] axes. */
 typedef struct ef_list {
     int n;
     double v[EF_LIST_MAX];
 } ef_list;
-
 typedef struct ef_case {
     /* [particles] */
     int count;
@@ -63,10 +66,14 @@ typedef struct ef_case {
     char dir[EF_PATH_MAX];  /* its directory: relative paths start here */
     char name[EF_NAME_MAX]; /* file name without directory and .ini */
     int *line;              /* per parameter: file line, 0 default, -k --set #k */
+    /* set by ef_case_resolve */
+    double *y_initial;      /* the initial CSV's state, 6 count numbers; NULL for random */
 } ef_case;
 
+/* ef_case.c: the table */
+
 /* Fill every field with its default (the paper's values where it has one). */
-int ef_case_init(ef_case *c);
+int ef_case_init(ef_case *c, ef_err *err);
 void ef_case_fini(ef_case *c);
 
 /* Read a case file over the current values. */
@@ -75,8 +82,12 @@ int ef_case_read(ef_case *c, const char *path, ef_err *err);
 /* Apply one "section.key=value" override (the k-th --set). */
 int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err);
 
-/* Cross-field checks (l > d, whole frame count, solver needs...). */
-int ef_case_validate(const ef_case *c, ef_err *err);
+/* 1 if [section] key was set by the case file or a --set (not a default). */
+int ef_case_is_set(const ef_case *c, const char *section, const char *key);
+
+/* "file:line: [s] k", "--set #k s.k" or "file: [s] k (default)" (for messages). */
+const char *ef_case_where(const ef_case *c, const char *section, const char *key,
+                          char *buf, size_t size);
 
 /* Notes on fp for keys set in the case that have no effect with the kinds
  * chosen (umax with a shear flow, ...); returns their number. */
@@ -88,23 +99,28 @@ void ef_case_write(const ef_case *c, FILE *fp);
 /* Print the parameter table (section, key, default, range, units, doc). */
 void ef_case_help(FILE *fp);
 
-/* Resolve a path from the case against the case file's directory. */
-void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size);
+/* ef_case_def.c: the case as a whole, and the definitions made from it */
 
-/* Number of recorded frames: duration * fps + 1. */
-long ef_case_frames(const ef_case *c);
+/* Cross-field checks (l > d, whole frame count, solver needs...). */
+int ef_case_validate(const ef_case *c, ef_err *err);
 
-/* The model, flow definition, as the other modules take them. */
-ef_model ef_case_model(const ef_case *c);
-ef_flow_def ef_case_flow_def(const ef_case *c, char *pathbuf, size_t size);
+/* Validate, make the case's file paths absolute (so the run record reruns
+ * from anywhere) and read an initial CSV into c->y_initial, its row count into
+ * [particles] count (which must agree if it was set).  Once per case. */
+int ef_case_resolve(ef_case *c, ef_err *err);
+
+/* The simulation the case defines, with `flow` as its shared flow (NULL:
+ * ef_sim builds it from the flow definition); call ef_case_resolve first,
+ * whose paths and initial state it borrows. */
+void ef_case_sim_def(const ef_case *c, const ef_flow *flow, ef_sim_def *def);
+
 /* The case's flow; a failure names the case and, for a grid, its [flow] file. */
 ef_flow *ef_case_flow(const ef_case *c, ef_err *err);
 
+/* Resolve a path from the case against the case file's directory. */
+void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size);
+
 /* The output directory: `given` (--out) if not NULL, else out/<case name>. */
 void ef_case_outdir(const ef_case *c, const char *given, char *out, size_t size);
-
-/* "file:line", "--set #k" or "default" for a key (for messages). */
-const char *ef_case_where(const ef_case *c, const char *section, const char *key,
-                          char *buf, size_t size);
 
 #endif

@@ -47,8 +47,7 @@ typedef struct task_out {
 } task_out;
 
 typedef struct job {
-    const ef_case *base;
-    const ef_flow *flow;
+    const ef_sim_def *base;  /* the case's simulation; gammabar, B and the seed vary */
     const ef_reference *ref;
     const double *gb, *B;
     int nb, R, ntasks;
@@ -63,12 +62,12 @@ static void run_task(job *j, int t)
 {
     int point = t / j->R, r = t % j->R;
     task_out *o = &j->out[t];
-    ef_case c = *j->base; /* a private copy; `line` is only read */
-    c.gammabar = j->gb[point / j->nb];
-    c.B = j->B[point % j->nb];
-    c.seed = ef_rng_derive(j->base->seed, (unsigned long long)r);
+    ef_sim_def def = *j->base;
+    def.model.gammabar = j->gb[point / j->nb];
+    def.model.B = j->B[point % j->nb];
+    def.seed = ef_rng_derive(j->base->seed, (unsigned long long)r);
     ef_err err = { 0 };
-    ef_sim *sim = ef_sim_create_shared(&c, j->flow, &err);
+    ef_sim *sim = ef_sim_create(&def, &err);
     ef_observe *obs = sim ? ef_observe_create(ef_sim_system(sim), &err) : NULL;
     int rc = obs ? 0 : -1;
     double t_, hist[EF_NBINS];
@@ -639,7 +638,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     if (o->reference) snprintf(refpath, sizeof refpath, "%s", o->reference);
     else if (c->reference[0]) ef_case_path(c, c->reference, refpath, sizeof refpath);
     else return ef_err_set(err, EF_EINPUT, "fit needs a reference: --reference FILE or [fit] reference");
-    int rc = ef_case_validate(c, err);
+    int rc = ef_case_resolve(c, err);
     if (rc) return rc;
     int stochastic = 0;
     ef_solver_kind_info(c->solver_kind, &stochastic, NULL);
@@ -650,11 +649,13 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     if ((rc = ef_reference_read(refpath, &ref, err))) return rc;
     ef_flow *flow = ef_case_flow(c, err);
     if (!flow) return err->code;
+    ef_sim_def base;
+    ef_case_sim_def(c, flow, &base);
 
     const int ng = c->fit_gammabar.n, nb = c->fit_B.n, R = c->replicas;
     res->ng = ng, res->nb = nb, res->ref_sigma = ref.sigma;
     res->p = calloc((size_t)(ng * nb), sizeof *res->p);
-    job j = { .base = c, .flow = flow, .ref = &ref, .gb = c->fit_gammabar.v, .B = c->fit_B.v,
+    job j = { .base = &base, .ref = &ref, .gb = c->fit_gammabar.v, .B = c->fit_B.v,
               .nb = nb, .R = R, .ntasks = ng * nb * R };
     j.out = calloc((size_t)j.ntasks, sizeof *j.out);
     task_out *check = calloc((size_t)R, sizeof *check);
@@ -674,7 +675,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     if (res->refined) {
         /* the check: R replicas at the refined point, on the same seeds; a
          * surrogate that misleads shows as a worse fit than the best point's */
-        job jc = { .base = c, .flow = flow, .ref = &ref, .gb = &res->gb_hat, .B = &res->B_hat,
+        job jc = { .base = &base, .ref = &ref, .gb = &res->gb_hat, .B = &res->B_hat,
                    .nb = 1, .R = R, .ntasks = R, .out = check };
         run_job(&jc, o->threads, tty);
         res->check.gammabar = res->gb_hat, res->check.B = res->B_hat;

@@ -50,7 +50,9 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
     if (rc) return rc;
     ef_flow *flow = ef_case_flow(c, err);
     if (!flow) return err->code;
-    ef_domain *dom = ef_domain_create(c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax, err);
+    ef_sim_def def;
+    ef_case_sim_def(c, flow, &def);
+    ef_domain *dom = ef_domain_create(&def.domain, err);
     double box[4];
     if (dom && !ef_domain_bounds(dom, box)) {
         rc = ef_err_set(err, EF_EINPUT, "%s: flow-info needs a bounded domain (box or channel)", c->path);
@@ -123,16 +125,20 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
         }
     /* cross-sections */
     if (!strcmp(c->domain_kind, "channel")) {
-        /* MODEL.md's channel: divider [2.5, 26.5] x [2.25, 2.75], outlet
-         * x = 29, y in [0, 2.25]; the inlet slot's grid flux reads low
-         * (its end nodes are wall corners), so the balance uses the outlet */
-        static const double xs[3] = { 6.5, 14.5, 22.5 };
-        for (int k = 0; k < 3; k++) {
-            fi->sec[fi->nsections++] = (ef_flowinfo_section){ "upper channel", 'x', xs[k], 2.75, 5.0, 0 };
-            fi->sec[fi->nsections++] = (ef_flowinfo_section){ "lower channel", 'x', xs[k], 0.0, 2.25, 0 };
+        /* MODEL.md's channel (ef_domain_channel): the upper and lower channel
+         * at 1/6, 1/2 and 5/6 of the divider's length, the outlet, and the
+         * right end above the divider's centre line; the inlet slot's grid
+         * flux reads low (its end nodes are wall corners), so the balance
+         * uses the outlet */
+        const ef_channel_geometry *g = ef_domain_channel();
+        for (int k = 1; k <= 5; k += 2) {
+            double x = g->div_x0 + (g->div_x1 - g->div_x0) * k / 6;
+            fi->sec[fi->nsections++] = (ef_flowinfo_section){ "upper channel", 'x', x, g->div_y1, g->height, 0 };
+            fi->sec[fi->nsections++] = (ef_flowinfo_section){ "lower channel", 'x', x, 0.0, g->div_y0, 0 };
         }
-        fi->sec[fi->nsections++] = (ef_flowinfo_section){ "outlet", 'x', 29.0, 0.0, 2.25, 0 };
-        fi->sec[fi->nsections++] = (ef_flowinfo_section){ "riser (up)", 'y', 2.5, 26.5, 29.0, 0 };
+        fi->sec[fi->nsections++] = (ef_flowinfo_section){ "outlet", 'x', g->length, 0.0, g->outlet_y1, 0 };
+        fi->sec[fi->nsections++] = (ef_flowinfo_section){ "riser (up)", 'y', 0.5 * (g->div_y0 + g->div_y1),
+                                                          g->div_x1, g->length, 0 };
     } else {
         for (int k = 1; k <= 3; k++)
             fi->sec[fi->nsections++] = (ef_flowinfo_section){ "", 'x', box[0] + k * (box[1] - box[0]) / 4,

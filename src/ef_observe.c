@@ -22,6 +22,7 @@ struct ef_observe {
     ef_system *sys;
     const ef_domain *dom;
     int channel;
+    double divide;           /* channel: the divider's centre line y, upper above */
     double l;
     gsl_histogram *hist;     /* degrees, [0, 180) */
     gsl_rstat_workspace *theta;
@@ -68,6 +69,7 @@ ef_observe *ef_observe_create(ef_system *sys, ef_err *err)
     o->sys = sys;
     o->dom = ef_system_domain(sys);
     o->channel = !strcmp(ef_domain_kind(o->dom), "channel");
+    o->divide = 0.5 * (ef_domain_channel()->div_y0 + ef_domain_channel()->div_y1);
     o->l = ef_system_model(sys)->l;
     if (!(o->hist = gsl_histogram_alloc(EF_NBINS))) goto nomem;
     gsl_histogram_set_ranges_uniform(o->hist, 0.0, 180.0);
@@ -131,7 +133,7 @@ void ef_observe_frame(ef_observe *o, const double *y)
         gsl_rstat_add(t, o->theta);
         double speed = hypot(p[2], p[3]), c2 = cos(2.0 * p[4]);
         add_region(o, R_ALL, speed, t, c2);
-        if (o->channel) add_region(o, p[1] > 2.5 ? R_UPPER : R_LOWER, speed, t, c2);
+        if (o->channel) add_region(o, p[1] > o->divide ? R_UPPER : R_LOWER, speed, t, c2);
         if (wall_distance(o->dom, p[0], p[1]) < o->l) add_region(o, R_WALL, speed, t, c2);
     }
 }

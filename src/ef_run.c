@@ -62,8 +62,14 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     int rc = 0;
 
     ef_case_outdir(c, opts->outdir, outdir, sizeof outdir);
-    r.sim = ef_sim_create(c, err);
+    ef_flow *flow = NULL;
+    ef_sim_def def;
+    if (!ef_case_resolve(c, err) && (flow = ef_case_flow(c, err))) {
+        ef_case_sim_def(c, flow, &def);
+        r.sim = ef_sim_create(&def, err);
+    }
     if (!r.sim) {
+        ef_flow_free(flow);
         ef_output_clear(outdir);
         return err->code;
     }
@@ -75,14 +81,11 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
                     pairs, walls);
     }
     obs = ef_observe_create(ef_sim_system(r.sim), err);
-    if (!obs) {
-        ef_sim_free(r.sim);
-        return err->code;
-    }
-    out = ef_output_open(outdir, c->vtk, err);
+    out = obs ? ef_output_open(outdir, c->vtk, err) : NULL;
     if (!out) {
         ef_observe_free(obs);
         ef_sim_free(r.sim);
+        ef_flow_free(flow);
         return err->code;
     }
     const double *ghosts;
@@ -114,5 +117,6 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
                ef_sim_time(r.sim), r.wall_s, outdir);
     ef_observe_free(obs);
     ef_sim_free(r.sim);
+    ef_flow_free(flow);
     return rc;
 }

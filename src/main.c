@@ -126,7 +126,7 @@ static int cmd_fit(int argc, char **argv)
     ef_err err = { 0 };
     ef_fit_opts fo = { 0 };
     ef_fit_result res = { 0 };
-    ef_case_init(&c);
+    if (ef_case_init(&c, &err)) return fail(&err);
     int rc = read_case_args_fit(argc, argv, &c, &fo.outdir, &fo.quiet, &fo, &err);
     if (!rc) rc = ef_fit(&c, &fo, &res, stdout, &err);
     ef_fit_result_free(&res); /* also after a failed fit */
@@ -147,7 +147,7 @@ static int cmd_run(int argc, char **argv)
     ef_case c;
     ef_err err = { 0 };
     ef_run_opts opts = { NULL, 0 };
-    if (ef_case_init(&c)) return fail(&err);
+    if (ef_case_init(&c, &err)) return fail(&err);
     int rc = read_case_args(argc, argv, &c, &opts.outdir, &opts.quiet, &err);
     if (rc) {
         /* a refused case must not leave an earlier result looking like its own */
@@ -172,7 +172,7 @@ static int cmd_params(int argc, char **argv)
     }
     ef_case c;
     ef_err err = { 0 };
-    ef_case_init(&c);
+    if (ef_case_init(&c, &err)) return fail(&err);
     int rc = read_case_args(argc, argv, &c, NULL, NULL, &err);
     if (!rc) rc = ef_case_validate(&c, &err);
     if (!rc) ef_params_print(&c, stdout);
@@ -233,7 +233,10 @@ static int cmd_flowinfo(int argc, char **argv)
     }
     ef_case c;
     ef_flowinfo fi;
-    ef_case_init(&c);
+    if (ef_case_init(&c, &err)) {
+        free(rest);
+        return fail(&err);
+    }
     int rc = read_case_args(nrest, rest, &c, NULL, NULL, &err);
     if (!rc) rc = ef_flowinfo_run(&c, &fi, sample, spacing, &err);
     if (!rc) ef_flowinfo_print(&c, &fi, stdout);

@@ -20,7 +20,9 @@
 
 #include "ef_domain.h"
 #include "ef_flow.h"
+#include "ef_names.h"
 #include "ef_shape.h"
+#include "ef_sim.h"
 #include "ef_solver.h"
 #include "ef_system.h"
 #include "ef_verify.h"
@@ -665,7 +667,7 @@ static void missing_file_and_bad_scales_are_refused(void **state)
     assert_null(ef_flow_create(&d, &err));
     assert_int_equal(err.code, EF_EINPUT);
     assert_non_null(strstr(err.msg, "must be positive"));
-    assert_non_null(strstr(ef_flow_kind_names(), "|grid"));
+    assert_true(ef_names_has(ef_flow_kind_name, "grid"));
 }
 
 /* ---- Jeffery orbits -------------------------------------------------- */
@@ -691,47 +693,30 @@ static void jeffery_rate_in_a_grid_shear_flow_matches_the_analytic_rate(void **s
         ef_flow_sample a, g;
         ef_flow_eval(analytic, x, y, &a);
         ef_flow_eval(grid, x, y, &g);
-        diff = fmax(diff, fabs(ef_jeffery_rate(&a, lambda, cos(th), sin(th))
-                               - ef_jeffery_rate(&g, lambda, cos(th), sin(th))));
+        diff = fmax(diff, fabs(ef_flow_jeffery_rate(&a, lambda, cos(th), sin(th))
+                               - ef_flow_jeffery_rate(&g, lambda, cos(th), sin(th))));
     }
     assert_true(diff < 1e-12);
     ef_flow_free(grid);
     ef_flow_free(analytic);
 }
 
-typedef struct run {
-    ef_domain *dom;
-    ef_system *sys;
-    ef_solver *solver;
-    double y[EF_NSTATE];
-} run;
-
 /* One particle (l/d = 1.96) starting at rest at (0.31, 0.17), theta 0.3,
  * dragged by the flow (gamma 0.7/s), Jeffery rotation; ERK 7(4)5 adaptive. */
-static void run_open(run *r, const ef_flow *flow)
+static ef_sim *run_open(const ef_flow *flow)
 {
     ef_err err = { 0 };
-    ef_model m = { 0 };
-    m.n = 1, m.l = 0.49, m.d = 0.25, m.m = 0.97, m.I = 0.25;
-    m.gamma = 0.7, m.eps0 = 1.0, m.wall_factor = 10.0, m.rotation = EF_ROT_JEFFERY;
-    ef_solver_def sd = { .kind = "erk", .table = "ARKODE_DORMAND_PRINCE_7_4_5",
-                         .rtol = 1e-11, .atol = 1e-14 };
+    ef_sim_def d = ef_sim_def_default();
+    d.model = (ef_model){ .n = 1, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = 0.7,
+                          .eps0 = 1.0, .wall_factor = 10.0, .rotation = EF_ROT_JEFFERY };
+    d.solver = (ef_solver_def){ .kind = "erk", .table = "ARKODE_DORMAND_PRINCE_7_4_5", .rtol = 1e-11,
+                                .atol = 1e-14 };
     const double y0[EF_NSTATE] = { 0.31, 0.17, 0, 0, 0.3, 0 };
-    memcpy(r->y, y0, sizeof y0);
-    r->dom = ef_domain_create("none", 0, 0, 0, 0, &err);
-    assert_non_null(r->dom);
-    r->sys = ef_system_create(&m, flow, r->dom, &err);
-    assert_non_null(r->sys);
-    r->solver = ef_solver_create(&sd, r->sys, 0.0, y0, &err);
-    if (!r->solver) print_message("%s\n", err.msg);
-    assert_non_null(r->solver);
-}
-
-static void run_close(run *r)
-{
-    ef_solver_free(r->solver);
-    ef_system_free(r->sys);
-    ef_domain_free(r->dom);
+    d.y0 = y0, d.shared_flow = flow, d.bound_step = 0;
+    ef_sim *s = ef_sim_create(&d, &err);
+    if (!s) print_message("%s\n", err.msg);
+    assert_non_null(s);
+    return s;
 }
 
 static void jeffery_orbit_in_a_grid_shear_flow_matches_the_analytic_run(void **state)
@@ -741,26 +726,25 @@ static void jeffery_orbit_in_a_grid_shear_flow_matches_the_analytic_run(void **s
     ef_err err = { 0 };
     ef_flow *analytic = ef_flow_create(&ad, &err), *grid = shear_grid();
     assert_non_null(analytic);
-    run a, g;
-    run_open(&a, analytic);
-    run_open(&g, grid);
+    ef_sim *sa = run_open(analytic), *sg = run_open(grid);
+    const double *a = ef_sim_state(sa), *g = ef_sim_state(sg);
     const double r = 1.96, period = M_PI * (r * r + 1) / (G * r);
     double dth = 0.0, dx = 0.0;
     for (int k = 1; k <= 100; k++) {
         double t = 2.0 * period * k / 100.0;
-        assert_int_equal(ef_solver_advance(a.solver, t, a.y, &err), 0);
-        assert_int_equal(ef_solver_advance(g.solver, t, g.y, &err), 0);
-        dth = fmax(dth, fabs(a.y[4] - g.y[4]));
-        dx = fmax(dx, fmax(fabs(a.y[0] - g.y[0]), fabs(a.y[1] - g.y[1])));
+        assert_int_equal(ef_sim_advance(sa, t, &err), 0);
+        assert_int_equal(ef_sim_advance(sg, t, &err), 0);
+        dth = fmax(dth, fabs(a[4] - g[4]));
+        dx = fmax(dx, fmax(fabs(a[0] - g[0]), fabs(a[1] - g[1])));
     }
     print_message("two Jeffery periods: max |dtheta| %.2e rad, max |dr| %.2e cm; theta %.6f, "
-                  "x %.6f\n", dth, dx, a.y[4], a.y[0]);
-    assert_true(a.y[4] < 0.3 - 2 * M_PI + 0.1); /* it did turn twice */
-    assert_true(a.y[0] > 2.0);                  /* and travelled with the flow */
+                  "x %.6f\n", dth, dx, a[4], a[0]);
+    assert_true(a[4] < 0.3 - 2 * M_PI + 0.1); /* it did turn twice */
+    assert_true(a[0] > 2.0);                  /* and travelled with the flow */
     assert_true(dth < 1e-9);
     assert_true(dx < 1e-9);
-    run_close(&g);
-    run_close(&a);
+    ef_sim_free(sg);
+    ef_sim_free(sa);
     ef_flow_free(grid);
     ef_flow_free(analytic);
 }

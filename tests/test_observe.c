@@ -57,7 +57,7 @@ static void histogram_counts_every_frame_inside_the_detection_region(void **stat
     ef_err err = { 0 };
     ef_flow_def fd = { .kind = "uniform" };
     ef_flow *f = ef_flow_create(&fd, &err);
-    ef_domain *d = ef_domain_create("channel", 0, 0, 0, 0, &err);
+    ef_domain *d = ef_domain_create(&(ef_domain_def){ .kind = "channel" }, &err);
     ef_model m = { .n = 3, .l = 0.49, .d = 0.25, .m = 1, .I = 1, .eps0 = 0, .wall_factor = 0 };
     ef_system *s = ef_system_create(&m, f, d, &err);
     ef_observe *o = ef_observe_create(s, &err);

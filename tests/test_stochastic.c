@@ -14,41 +14,30 @@
 
 #include "ef_domain.h"
 #include "ef_flow.h"
+#include "ef_sim.h"
 #include "ef_solver.h"
 #include "ef_system.h"
 #include "ef_verify.h"
 
 typedef struct run {
-    ef_flow *flow;
-    ef_domain *dom;
-    ef_system *sys;
-    ef_solver *sol;
-    double *y;
+    ef_sim *sim;
+    const double *y; /* the state */
 } run;
 
-static void run_open(run *r, const ef_flow_def *fd, const char *dom, const double *box,
-                     const ef_model *m, const ef_solver_def *sd, const double *y0)
+static void run_open(run *r, const ef_flow_def *fd, const ef_domain_def *dom, const ef_model *m,
+                     const ef_solver_def *sd, const double *y0)
 {
     ef_err err = { 0 };
-    r->flow = ef_flow_create(fd, &err);
-    r->dom = box ? ef_domain_create(dom, box[0], box[1], box[2], box[3], &err)
-                 : ef_domain_create(dom, 0, 0, 0, 0, &err);
-    r->sys = ef_system_create(m, r->flow, r->dom, &err);
-    r->y = malloc(EF_NSTATE * m->n * sizeof *r->y);
-    memcpy(r->y, y0, EF_NSTATE * m->n * sizeof *r->y);
-    r->sol = ef_solver_create(sd, r->sys, 0.0, y0, &err);
-    if (!r->sol) print_error("%s\n", err.msg);
-    assert_non_null(r->sol);
+    ef_sim_def d = ef_sim_def_default();
+    d.model = *m, d.flow = *fd, d.solver = *sd, d.y0 = y0, d.seed = sd->seed;
+    if (dom) d.domain = *dom;
+    r->sim = ef_sim_create(&d, &err);
+    if (!r->sim) print_error("%s\n", err.msg);
+    assert_non_null(r->sim);
+    r->y = ef_sim_state(r->sim);
 }
 
-static void run_close(run *r)
-{
-    ef_solver_free(r->sol);
-    ef_system_free(r->sys);
-    ef_domain_free(r->dom);
-    ef_flow_free(r->flow);
-    free(r->y);
-}
+static void run_close(run *r) { ef_sim_free(r->sim); }
 
 /* |got - want| <= 4 standard errors */
 static void near(const char *what, double t, double got, double want, double se)
@@ -75,7 +64,7 @@ static void ou_moments_for(const char *kind)
         p[0] = 5.0 * (i % 100), p[1] = 5.0 * (i / 100), p[2] = v0, p[3] = -0.2, p[4] = th0, p[5] = om0;
     }
     run r;
-    run_open(&r, &fd, "none", NULL, &m, &sd, y0);
+    run_open(&r, &fd, NULL, &m, &sd, y0);
     double *x = malloc(N * sizeof *x), *v = malloc(N * sizeof *v);
     double *th = malloc(N * sizeof *th), *om = malloc(N * sizeof *om);
     const double kap = gamma + 0.5 * A * A, kr = gbar + 0.5 * B * B, vinf = gamma * ux / kap;
@@ -83,7 +72,7 @@ static void ou_moments_for(const char *kind)
     for (int k = 0; k < 2; k++) {
         double t = times[k];
         ef_err err = { 0 };
-        assert_int_equal(ef_solver_advance(r.sol, t, r.y, &err), 0);
+        assert_int_equal(ef_sim_advance(r.sim, t, &err), 0);
         for (int i = 0; i < N; i++) {
             x[i] = r.y[EF_NSTATE * i] - y0[EF_NSTATE * i];
             v[i] = r.y[EF_NSTATE * i + 2];
@@ -116,7 +105,7 @@ static void ou_moments_for(const char *kind)
     }
     /* stationary variance A^2 / (2 gamma + A^2), reached after many 1/kap */
     ef_err err = { 0 };
-    assert_int_equal(ef_solver_advance(r.sol, 6.0, r.y, &err), 0);
+    assert_int_equal(ef_sim_advance(r.sim, 6.0, &err), 0);
     for (int i = 0; i < N; i++) v[i] = r.y[EF_NSTATE * i + 2];
     double vs = A * A / (2 * gamma + A * A);
     near("stationary var v", 6.0, gsl_stats_variance(v, 1, N), vs, vs * sqrt(2.0 / N));
@@ -148,7 +137,7 @@ static void em_ou_moments_match_exact_within_4_standard_errors(void **state)
 /* Six interacting particles in a walled box under shear, for 1 s (by 1.5 s
  * forward Euler has pumped enough energy into one to push it through the
  * weak walls, which the solvers now stop at). */
-static const double BOX[4] = { 0.0, 3.1, 0.0, 2.3 };
+static const ef_domain_def BOX = { "box", 0.0, 3.1, 0.0, 2.3 };
 static const double Y6[6][6] = {
     { 0.6, 0.8, 0.4, 0.1, 0.2, 0.4 },  { 1.1, 0.85, -0.3, 0.0, 1.7, -0.2 },
     { 1.5, 0.35, 0.0, 0.3, 2.6, 0.1 }, { 2.2, 1.35, -0.1, -0.3, -0.9, 0.0 },
@@ -163,9 +152,9 @@ static void final_state(const char *kind, double A, double B, unsigned long long
     ef_solver_def sd = { .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5", .step = 0.004,
                           .seed = seed };
     run r;
-    run_open(&r, &fd, "box", BOX, &m, &sd, &Y6[0][0]);
+    run_open(&r, &fd, &BOX, &m, &sd, &Y6[0][0]);
     ef_err err = { 0 };
-    int rc = ef_solver_advance(r.sol, 1.0, r.y, &err);
+    int rc = ef_sim_advance(r.sim, 1.0, &err);
     if (rc) print_error("%s: %s\n", kind, err.msg);
     assert_int_equal(rc, 0);
     memcpy(out, r.y, 36 * sizeof *out);
@@ -200,7 +189,7 @@ static void zero_noise_em_is_forward_euler(void **state)
                    .gammabar = 0.36, .eps0 = 10, .wall_factor = 10 };
     ef_err err = { 0 };
     ef_flow *fl = ef_flow_create(&fd, &err);
-    ef_domain *dom = ef_domain_create("box", BOX[0], BOX[1], BOX[2], BOX[3], &err);
+    ef_domain *dom = ef_domain_create(&BOX, &err);
     ef_system *sys = ef_system_create(&m, fl, dom, &err);
     memcpy(y, Y6, sizeof y);
     for (int k = 0; k < 250; k++) {

@@ -14,6 +14,7 @@
 #include "ef_flow.h"
 #include "ef_potential.h"
 #include "ef_shape.h"
+#include "ef_sim.h"
 #include "ef_solver.h"
 #include "ef_system.h"
 
@@ -52,47 +53,37 @@ void ef_conv_fit_corrected(ef_conv *c)
     gsl_matrix_free(X), gsl_matrix_free(cov), gsl_vector_free(y), gsl_vector_free(b);
 }
 
-/* ---- a small simulation, built without a case file ------------------ */
+/* ---- a small simulation, defined without a case file ---------------- */
 
 typedef struct sim {
-    ef_flow *flow;
-    ef_domain *dom;
+    ef_sim *sim;
     ef_system *sys;
-    ef_solver *solver;
-    double *y;
+    const double *y; /* the state, current after each advance */
 } sim;
 
 static void sim_close(sim *s)
 {
-    ef_solver_free(s->solver);
-    ef_system_free(s->sys);
-    ef_domain_free(s->dom);
-    ef_flow_free(s->flow);
-    free(s->y);
+    ef_sim_free(s->sim);
     memset(s, 0, sizeof *s);
 }
 
-static int sim_open(sim *s, const ef_flow_def *fd, const char *dom, const double *box,
-                    const ef_model *m, const ef_solver_def *sd, const double *y0, ef_err *err)
+/* dom: NULL for no domain.  The studies measure the integrator's own step
+ * control, so the run's automatic step bound is off. */
+static int sim_open(sim *s, const ef_flow_def *fd, const ef_domain_def *dom, const ef_model *m,
+                    const ef_solver_def *sd, const double *y0, ef_err *err)
 {
+    ef_sim_def d = ef_sim_def_default();
+    d.model = *m, d.flow = *fd, d.solver = *sd, d.y0 = y0;
+    if (dom) d.domain = *dom;
+    d.bound_step = 0;
     memset(s, 0, sizeof *s);
-    s->flow = ef_flow_create(fd, err);
-    if (!s->flow) return err->code;
-    s->dom = box ? ef_domain_create(dom, box[0], box[1], box[2], box[3], err)
-                 : ef_domain_create(dom, 0, 0, 0, 0, err);
-    if (!s->dom) goto fail;
-    s->sys = ef_system_create(m, s->flow, s->dom, err);
-    if (!s->sys) goto fail;
-    s->y = malloc(EF_NSTATE * m->n * sizeof *s->y);
-    if (!s->y) goto fail;
-    memcpy(s->y, y0, EF_NSTATE * m->n * sizeof *s->y);
-    s->solver = ef_solver_create(sd, s->sys, 0.0, y0, err);
-    if (!s->solver) goto fail;
+    if (!(s->sim = ef_sim_create(&d, err))) return err->code ? err->code : EF_ENOMEM;
+    s->sys = ef_sim_system(s->sim);
+    s->y = ef_sim_state(s->sim);
     return 0;
-fail:
-    sim_close(s);
-    return err->code ? err->code : EF_ENOMEM;
 }
+
+static int sim_advance(sim *s, double t, ef_err *err) { return ef_sim_advance(s->sim, t, err); }
 
 static ef_model one_particle(double gamma, double gammabar, ef_rotation rot)
 {
@@ -223,7 +214,7 @@ int ef_verify_jeffery(double G, double r, double periods, double rtol, double *m
     const double th0 = 0.3;
     double y0[6] = { 0, 0, 0, 0, th0, 0 };
     sim s;
-    int rc = sim_open(&s, &fd, "none", NULL, &m, &sd, y0, err);
+    int rc = sim_open(&s, &fd, NULL, &m, &sd, y0, err);
     if (rc) return rc;
     *period_exact = M_PI * (r * r + 1) / (G * r);
     const int per_period = 100;
@@ -232,7 +223,7 @@ int ef_verify_jeffery(double G, double r, double periods, double rtol, double *m
     *max_err = 0.0;
     for (int k = 1; k <= nsteps; k++) {
         double t = k * dt;
-        if ((rc = ef_solver_advance(s.solver, t, s.y, err))) break;
+        if ((rc = sim_advance(&s, t, err))) break;
         *max_err = fmax(*max_err, fabs(s.y[4] - jeffery_exact(G, r, th0, t)));
         /* theta falls by pi per period: the j-th crossing of th0 - j pi */
         double target = th0 - (crossings + 1) * M_PI;
@@ -264,7 +255,7 @@ int ef_verify_inertial(double G, double r, const double *gammabar, int n, double
         double th0 = 0.0;
         double y0[6] = { 0, 0, 0, 0, th0, jeffery_rate_exact(G, r, th0) };
         sim s;
-        int rc = sim_open(&s, &fd, "none", NULL, &m, &sd, y0, err);
+        int rc = sim_open(&s, &fd, NULL, &m, &sd, y0, err);
         if (rc) return rc;
         /* let the fast transient (rate gammabar) die, then time 4 periods */
         double dt = *T_J / 200, t = 0, prev_t = 0, prev = th0, prev_om = y0[5];
@@ -272,7 +263,7 @@ int ef_verify_inertial(double G, double r, const double *gammabar, int n, double
         int crossings = 0, j0 = -1;
         while (crossings < 5 && !rc) {
             t += dt;
-            if ((rc = ef_solver_advance(s.solver, t, s.y, err))) break;
+            if ((rc = sim_advance(&s, t, err))) break;
             double jnow = floor(-s.y[4] / M_PI), jprev = floor(-prev / M_PI);
             if (t > t_skip && jnow > jprev) {
                 double target = -jnow * M_PI;
@@ -325,12 +316,12 @@ static int translation_case(const char *kind, double rtol, double G, double ux, 
     sd.kind = kind;
     double y0[6] = { 0.31, -0.17, 1.1, -0.6, 0.2, 0 }, ex[4];
     sim s;
-    int rc = sim_open(&s, &fd, "none", NULL, &m, &sd, y0, err);
+    int rc = sim_open(&s, &fd, NULL, &m, &sd, y0, err);
     if (rc) return rc;
     *maxerr = 0;
     for (int k = 1; k <= 40 && !rc; k++) {
         double t = 0.2 * k;
-        if ((rc = ef_solver_advance(s.solver, t, s.y, err))) break;
+        if ((rc = sim_advance(&s, t, err))) break;
         translation_exact(gamma, G, ux, uy, y0, t, ex);
         for (int c = 0; c < 4; c++) {
             double scale = fmax(1.0, fabs(ex[c]));
@@ -365,12 +356,12 @@ static int exact_problem_error(const ef_solver_def *sd, double *e, ef_err *err)
     ef_model m = one_particle(ORDER_GAMMA, 0.0, EF_ROT_JEFFERY);
     double y0[6] = { 0.31, -0.17, 1.1, -0.6, 1.1, 0 }, ex[4];
     sim s;
-    int rc = sim_open(&s, &fd, "none", NULL, &m, sd, y0, err);
+    int rc = sim_open(&s, &fd, NULL, &m, sd, y0, err);
     if (rc) return rc;
     const double r = L_LEN / D_WID;
     *e = 0.0;
     for (int k = 1; k <= ORDER_T && !rc; k++) {
-        if ((rc = ef_solver_advance(s.solver, k, s.y, err))) break;
+        if ((rc = sim_advance(&s, k, err))) break;
         translation_exact(ORDER_GAMMA, ORDER_G, 0, 0, y0, k, ex);
         *e = fmax(*e, fabs(s.y[4] - jeffery_exact(ORDER_G, r, y0[4], k)));
         for (int c = 0; c < 4; c++) *e = fmax(*e, fabs(s.y[c] - ex[c]));
@@ -456,7 +447,7 @@ int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err)
 
 /* Five particles in a box, moving towards each other and the walls:
  * gamma = gammabar = 0, no flow, no noise; E is conserved exactly. */
-static const double CONS_BOX[4] = { 0.0, 2.3, 0.0, 1.7 };
+static const ef_domain_def CONS_BOX = { "box", 0.0, 2.3, 0.0, 1.7 };
 static const double CONS_Y0[5][6] = {
     { 0.6, 0.8, 0.36, 0.052, 0.2, 0.44 },  { 1.5, 0.85, -0.32, -0.02, 1.7, -0.24 },
     { 1.1, 0.35, 0.04, 0.28, 2.6, 0.16 },  { 1.2, 1.35, -0.08, -0.3, -0.9, 0.0 },
@@ -476,7 +467,7 @@ static int energy_drift(const ef_solver_def *sd, int walls, double T, double *dE
     ef_flow_def fd = { .kind = "uniform" };
     ef_model m = cons_model();
     sim s;
-    int rc = sim_open(&s, &fd, walls ? "box" : "none", walls ? CONS_BOX : NULL, &m, sd,
+    int rc = sim_open(&s, &fd, walls ? &CONS_BOX : NULL, &m, sd,
                       &CONS_Y0[0][0], err);
     if (rc) return rc;
     double E0 = ef_system_energy(s.sys, s.y), p0[2], L0, p[2], L;
@@ -488,7 +479,7 @@ static int energy_drift(const ef_solver_def *sd, int walls, double T, double *dE
     }
     *dE = 0, *dp = 0, *dL = 0;
     for (int k = 1; k <= (int)nearbyint(T / 0.2) && !rc; k++) {
-        rc = ef_solver_advance(s.solver, 0.2 * k, s.y, err);
+        rc = sim_advance(&s, 0.2 * k, err);
         if (rc) break;
         ef_system_momentum(s.sys, s.y, p, &L);
         *dE = fmax(*dE, fabs(ef_system_energy(s.sys, s.y) - E0) / escale);

@@ -17,10 +17,9 @@
 #include <gsl/gsl_statistics_double.h>
 
 #include "ef_clock.h"
-#include "ef_domain.h"
 #include "ef_flow.h"
 #include "ef_rng.h"
-#include "ef_solver.h"
+#include "ef_sim.h"
 #include "ef_system.h"
 #include "ef_verify.h"
 
@@ -77,20 +76,16 @@ static void path_close(path *p)
 static int sde_run(const char *kind, const ef_model *m, const ef_flow_def *fd, const double *y0,
                    double T, long n, path *p, double *y, ef_err *err)
 {
-    ef_flow *flow = ef_flow_create(fd, err);
-    ef_domain *dom = ef_domain_create("none", 0, 0, 0, 0, err);
-    ef_system *sys = flow && dom ? ef_system_create(m, flow, dom, err) : NULL;
     ef_noise noise = { path_dW, p };
-    ef_solver_def sd = { .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5",
-                         .step = T / (double)n, .noise = p ? &noise : NULL, .seed = 77 };
-    ef_solver *s = sys ? ef_solver_create(&sd, sys, 0.0, y0, err) : NULL;
-    int rc = s ? 0 : (err->code ? err->code : EF_ENOMEM);
+    ef_sim_def d = ef_sim_def_default();
+    d.model = *m, d.flow = *fd, d.y0 = y0, d.seed = 77;
+    d.solver = (ef_solver_def){ .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5", .step = T / (double)n,
+                                .noise = p ? &noise : NULL };
     if (p) path_reset(p);
-    if (!rc) rc = ef_solver_advance(s, T, y, err);
-    ef_solver_free(s);
-    ef_system_free(sys);
-    ef_domain_free(dom);
-    ef_flow_free(flow);
+    ef_sim *s = ef_sim_create(&d, err);
+    int rc = s ? ef_sim_advance(s, T, err) : (err->code ? err->code : EF_ENOMEM);
+    if (!rc) memcpy(y, ef_sim_state(s), EF_NSTATE * m->n * sizeof *y);
+    ef_sim_free(s);
     return rc;
 }
 

@@ -1,0 +1,177 @@
+/* ef_case_def — a case as a whole: the checks across keys, the resolution
+ * of its paths and initial state, and the definitions (ef_sim_def) made
+ * from it; see ef_case.h. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ef_case.h"
+#include "ef_domain.h"
+#include "ef_init.h"
+#include "ef_solver.h"
+
+int ef_case_validate(const ef_case *c, ef_err *err)
+{
+    char w[EF_PATH_MAX + 64];
+#define WHERE(s, k) ef_case_where(c, s, k, w, sizeof w)
+    if (!(c->width < c->length))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: width d = %g must be smaller than length l = %g (l is the long axis)",
+                          WHERE("particles", "width"), c->width, c->length);
+    double nf = c->duration * c->fps;
+    if (fabs(nf - nearbyint(nf)) > 1e-9 * fmax(1.0, nf))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: duration * fps = %g * %g = %.12g is not a whole number of frames",
+                          WHERE("time", "duration"), c->duration, c->fps, nf);
+    if (!strcmp(c->domain_kind, "box")) {
+        const char *k4[4] = { "xmin", "xmax", "ymin", "ymax" };
+        const double v4[4] = { c->xmin, c->xmax, c->ymin, c->ymax };
+        for (int k = 0; k < 4; k++)
+            if (!isfinite(v4[k]))
+                return ef_err_set(err, EF_EINPUT, "%s = box needs %s (the wall position, cm)",
+                                  WHERE("domain", "kind"), k4[k]);
+        if (!(c->xmin < c->xmax))
+            return ef_err_set(err, EF_EINPUT, "%s: expected xmin < xmax (got %g, %g)",
+                              WHERE("domain", "xmax"), c->xmin, c->xmax);
+        if (!(c->ymin < c->ymax))
+            return ef_err_set(err, EF_EINPUT, "%s: expected ymin < ymax (got %g, %g)",
+                              WHERE("domain", "ymax"), c->ymin, c->ymax);
+    }
+    /* the fit's refinement interpolates between grid neighbours */
+    const ef_list *lists[2] = { &c->fit_gammabar, &c->fit_B };
+    const char *lkeys[2] = { "gammabar", "B" };
+    for (int q = 0; q < 2; q++)
+        for (int k = 1; k < lists[q]->n; k++)
+            if (!(lists[q]->v[k] > lists[q]->v[k - 1]))
+                return ef_err_set(err, EF_EINPUT, "%s: expected strictly increasing values (%g then %g)",
+                                  WHERE("fit", lkeys[q]), lists[q]->v[k - 1], lists[q]->v[k]);
+    if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
+        return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",
+                          WHERE("flow", "file"));
+    int stochastic = 0, needs_step = 0; /* [solver] kind is one of the table's (parse_value) */
+    ef_solver_kind_info(c->solver_kind, &stochastic, &needs_step);
+    int q, p;
+    if (!ef_erk_table_info(c->table, &q, &p, NULL))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s = '%s': not an ARKODE ERK table (see 'ellipflow run --help')",
+                          WHERE("solver", "table"), c->table);
+    if (!stochastic && (c->A > 0 || c->B > 0))
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: A = %g, B = %g need a stochastic solver kind, but [solver] kind = %s",
+                          WHERE("model", c->A > 0 ? "A" : "B"), c->A, c->B, c->solver_kind);
+    if (needs_step && !(c->step > 0))
+        return ef_err_set(err, EF_EINPUT, "%s: solver kind %s needs a fixed step > 0",
+                          WHERE("solver", "step"), c->solver_kind);
+    if (needs_step) {
+        double per = 1.0 / (c->fps * c->step), w0 = c->warmup / c->step;
+        if (fabs(per - nearbyint(per)) > 1e-9 * per || fabs(w0 - nearbyint(w0)) > 1e-9 * fmax(1, w0))
+            return ef_err_set(err, EF_EINPUT,
+                              "%s = %g: frame times (warmup %g + k/%g) must be multiples of the step",
+                              WHERE("solver", "step"), c->step, c->warmup, c->fps);
+    }
+    if (!strcmp(c->rotation, "jeffery") && c->B > 0)
+        return ef_err_set(err, EF_EINPUT,
+                          "%s: rotation = jeffery has no angular velocity to add noise to; set B = 0",
+                          WHERE("model", "rotation"));
+    return 0;
+#undef WHERE
+}
+
+
+/* A case path (relative to the case file) made absolute in place; left as
+ * it is if it does not resolve (the reader reports it). */
+static void absolute(const ef_case *c, char *path, size_t size)
+{
+    if (!path[0]) return;
+    char rel[EF_PATH_MAX];
+    ef_case_path(c, path, rel, sizeof rel);
+    char *abs = realpath(rel, NULL);
+    if (abs) snprintf(path, size, "%s", abs);
+    free(abs);
+}
+
+static ef_domain_def domain_def(const ef_case *c)
+{
+    return (ef_domain_def){ c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax };
+}
+
+/* The initial CSV into c->y_initial; its rows set [particles] count. */
+static int read_initial(ef_case *c, ef_err *err)
+{
+    char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
+    ef_domain_def dd = domain_def(c);
+    ef_domain *dom = ef_domain_create(&dd, err);
+    if (!dom) return ef_err_prefix(err, "%s", c->path);
+    size_t n = 0;
+    ef_case_path(c, c->initial, path, sizeof path);
+    int rc = ef_init_read_csv(path, dom, &c->y_initial, &n, err);
+    ef_domain_free(dom);
+    if (rc) return ef_err_prefix(err, "%s", ef_case_where(c, "particles", "initial", where, sizeof where));
+    if (ef_case_is_set(c, "particles", "count") && (size_t)c->count != n)
+        return ef_err_set(err, EF_EINPUT, "%s = %d, but %s has %zu particle rows",
+                          ef_case_where(c, "particles", "count", where, sizeof where), c->count, path, n);
+    c->count = (int)n;
+    return 0;
+}
+
+int ef_case_resolve(ef_case *c, ef_err *err)
+{
+    int rc = ef_case_validate(c, err);
+    if (rc) return rc;
+    if (strcmp(c->initial, "random") && !c->y_initial && (rc = read_initial(c, err))) return rc;
+    /* absolute, so that the run record finds them from its own directory */
+    if (c->y_initial) absolute(c, c->initial, sizeof c->initial);
+    absolute(c, c->reference, sizeof c->reference);
+    absolute(c, c->flow_file, sizeof c->flow_file);
+    return 0;
+}
+
+void ef_case_outdir(const ef_case *c, const char *given, char *out, size_t size)
+{
+    if (given) snprintf(out, size, "%s", given);
+    else snprintf(out, size, "out/%s", c->name);
+}
+
+void ef_case_path(const ef_case *c, const char *rel, char *out, size_t size)
+{
+    if (rel[0] == '/' || !strcmp(c->dir, ".")) snprintf(out, size, "%s", rel);
+    else snprintf(out, size, "%s/%s", c->dir, rel);
+}
+
+void ef_case_sim_def(const ef_case *c, const ef_flow *flow, ef_sim_def *def)
+{
+    *def = ef_sim_def_default();
+    ef_model *m = &def->model;
+    m->n = (size_t)c->count;
+    m->l = c->length, m->d = c->width, m->m = c->mass, m->I = c->inertia;
+    m->gamma = c->gamma, m->gammabar = c->gammabar, m->A = c->A, m->B = c->B;
+    m->eps0 = c->eps0, m->wall_factor = c->wall_factor;
+    m->rotation = ef_system_rotation(c->rotation);
+    def->flow = (ef_flow_def){ .kind = c->flow_kind, .ux = c->ux, .uy = c->uy, .rate = c->rate,
+                               .umax = c->umax, .y0 = c->y0, .height = c->height,
+                               .file = c->flow_file[0] ? c->flow_file : NULL,
+                               .length_scale = c->length_scale, .velocity_scale = c->velocity_scale };
+    def->shared_flow = flow;
+    def->domain = domain_def(c);
+    def->solver = (ef_solver_def){ .kind = c->solver_kind, .table = c->table, .rtol = c->rtol,
+                                   .atol = c->atol, .step = c->step, .max_step = c->max_step,
+                                   .max_steps = c->max_steps };
+    def->y0 = c->y_initial;
+    def->seed = c->seed;
+    def->warmup = c->warmup, def->duration = c->duration, def->fps = c->fps;
+    def->bound_step = 1;
+    def->label = c->path[0] ? c->path : "case";
+}
+
+ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
+{
+    char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
+    ef_sim_def def;
+    ef_case_sim_def(c, NULL, &def);
+    ef_case_path(c, c->flow_file, path, sizeof path);
+    def.flow.file = c->flow_file[0] ? path : NULL;
+    ef_flow *f = ef_flow_create(&def.flow, err);
+    if (!f && def.flow.file) ef_err_prefix(err, "%s", ef_case_where(c, "flow", "file", where, sizeof where));
+    else if (!f) ef_err_prefix(err, "%s", c->path);
+    return f;
+}
