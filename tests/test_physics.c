@@ -11,6 +11,8 @@
 
 #include "ef_potential.h"
 #include "ef_verify.h"
+#include "ef_verify_model.h"
+#include "ef_verify_order.h"
 
 static void potential_derivatives_match_central_differences_at_order_2(void **state)
 {
@@ -18,9 +20,8 @@ static void potential_derivatives_match_central_differences_at_order_2(void **st
     ef_conv f, t;
     double sym, outside;
     assert_int_equal(ef_verify_potential(&f, &t, &sym, &outside), 0);
-    assert_true(fabs(f.slope - 2.0) < 0.1);
-    assert_true(fabs(t.slope - 2.0) < 0.1);
-    assert_true(f.err[f.n - 1] < 1e-3 && t.err[t.n - 1] < 1e-3);
+    print_message("force order %.3f, torque order %.3f\n", f.slope, t.slope);
+    assert_true(ef_verify_potential_ok(&f, &t, sym, outside));
 }
 
 static void pair_is_symmetric_and_forces_equal_and_opposite(void **state)
@@ -52,8 +53,7 @@ static void jeffery_orbit_matches_exact_angle_and_period(void **state)
     double e, T, TJ;
     ef_err err = { 0 };
     assert_int_equal(ef_verify_jeffery(1.3, 1.96, 3.0, 1e-10, &e, &T, &TJ, &err), 0);
-    assert_true(e < 1e-7);
-    assert_true(fabs(T - TJ) / TJ < 1e-7);
+    assert_true(ef_verify_jeffery_ok(e, T, TJ));
 }
 
 static void inertial_period_approaches_jeffery_as_gammabar_squared(void **state)
@@ -63,16 +63,10 @@ static void inertial_period_approaches_jeffery_as_gammabar_squared(void **state)
     double T[4], Tp[4], TJ;
     ef_err err = { 0 };
     assert_int_equal(ef_verify_inertial(1.3, 1.96, gb, 4, T, Tp, &TJ, &err), 0);
-    const double c2 = 2 * M_PI * (1.3 / (1.96 * 1.96 + 1)) * 0.96 * 0.96;
-    for (int k = 0; k < 4; k++) {
-        /* the correction term is right to O(gammabar^-2) relative */
-        double rel = fabs((TJ - T[k]) * gb[k] * gb[k] - c2) / c2;
-        assert_true(rel < 2.0 / (gb[k] * gb[k]) * 10);
-    }
-    ef_conv c = { .n = 4 };
-    for (int k = 0; k < 4; k++) c.h[k] = 1 / gb[k], c.err[k] = fabs(T[k] - Tp[k]);
-    ef_conv_fit(&c);
-    assert_true(fabs(c.slope - 4.0) < 0.4);
+    double slope = NAN;
+    int ok = ef_verify_inertial_ok(1.3, 1.96, gb, 4, T, Tp, TJ, &slope);
+    print_message("remainder order %.3f\n", slope);
+    assert_true(ok);
 }
 
 static void translation_matches_exact_solutions_in_uniform_and_shear_flow(void **state)
@@ -83,8 +77,7 @@ static void translation_matches_exact_solutions_in_uniform_and_shear_flow(void *
         double eu, es;
         ef_err err = { 0 };
         assert_int_equal(ef_verify_translation(kinds[k], 1e-9, &eu, &es, &err), 0);
-        assert_true(eu < 1e-6);
-        assert_true(es < 1e-6);
+        assert_true(ef_verify_translation_ok(eu, es));
     }
 }
 
@@ -99,7 +92,7 @@ static void energy_drift_falls_at_the_integrator_order(void **state)
         ef_err err = { 0 };
         assert_int_equal(ef_verify_energy(tables[k], &c, &q, &err), 0);
         print_message("%s: energy drift order %.3f (table %d)\n", tables[k], c.slope, q);
-        assert_true(fabs(c.slope - q) < 0.3);
+        assert_true(ef_verify_order_ok(&c, q));
     }
 }
 
@@ -109,9 +102,7 @@ static void momentum_exact_and_angular_momentum_conserved_without_walls(void **s
     double dp, dL, dE;
     ef_err err = { 0 };
     assert_int_equal(ef_verify_momentum(&dp, &dL, &dE, &err), 0);
-    assert_true(dp < 1e-12); /* a linear invariant: exact for any RK */
-    assert_true(dL < 1e-7);
-    assert_true(dE < 1e-7);
+    assert_true(ef_verify_momentum_ok(dp, dL, dE));
 }
 
 static void perrin_coefficients_reach_the_sphere_limits(void **state)
@@ -120,14 +111,7 @@ static void perrin_coefficients_reach_the_sphere_limits(void **state)
     const double delta[4] = { 1e-1, 1e-2, 1e-3, 1e-4 };
     double rel[4][4];
     ef_verify_perrin(delta, 4, rel);
-    for (int c = 0; c < 4; c++) {
-        for (int k = 1; k < 4; k++) {
-            /* first order in 1 - D/L: ten times closer per decade */
-            double ratio = rel[k - 1][c] / rel[k][c];
-            assert_true(ratio > 8 && ratio < 12);
-        }
-        assert_true(rel[3][c] < 1e-3);
-    }
+    assert_true(ef_verify_perrin_ok(4, (const double (*)[4])rel));
 }
 
 int main(void)

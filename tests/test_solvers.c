@@ -10,6 +10,7 @@
 
 #include "ef_solver.h"
 #include "ef_verify.h"
+#include "ef_verify_order.h"
 
 static void every_erk_table_converges_at_its_order(void **state)
 {
@@ -20,7 +21,7 @@ static void every_erk_table_converges_at_its_order(void **state)
         ef_err err = { 0 };
         assert_int_equal(ef_verify_erk_order(ef_erk_table_name(i), &c, &q, &err), 0);
         print_message("%s: measured %.3f, table %d\n", ef_erk_table_name(i), c.slope, q);
-        assert_true(fabs(c.slope - q) < 0.3);
+        assert_true(ef_verify_order_ok(&c, q));
     }
 }
 
@@ -32,8 +33,8 @@ static void cvode_error_falls_with_tolerance(void **state)
         ef_conv c;
         ef_err err = { 0 };
         assert_int_equal(ef_verify_cvode_tol(kinds[k], &c, &err), 0);
-        assert_true(c.slope > 0.7);
-        assert_true(c.err[c.n - 1] < 1e-4 * c.err[0]);
+        print_message("%s: error against rtol, slope %.3f\n", kinds[k], c.slope);
+        assert_true(ef_verify_cvode_ok(&c));
     }
 }
 

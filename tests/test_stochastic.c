@@ -18,6 +18,7 @@
 #include "ef_solver.h"
 #include "ef_system.h"
 #include "ef_verify.h"
+#include "ef_verify_order.h"
 
 typedef struct run {
     ef_sim *sim;
@@ -209,7 +210,7 @@ static void zero_noise_baoab_is_velocity_verlet_with_energy_error_of_order_2(voi
     ef_err err = { 0 };
     assert_int_equal(ef_verify_energy_baoab(&c, &err), 0);
     print_message("baoab energy error order %.3f\n", c.slope);
-    assert_true(fabs(c.slope - 2.0) < 0.3);
+    assert_true(ef_verify_order_ok(&c, 2));
 }
 
 static void same_seed_same_path_other_seed_differs(void **state)

@@ -1,86 +1,52 @@
-/* ef_verify — the verification studies: each runs the model or an
- * integrator against an exact answer and measures an error, an order or a
- * drift.  `ellipflow verify` prints their tables; the tests call the same
- * functions and assert on what they return. */
+/* ef_verify — the verification studies as `ellipflow verify` prints them,
+ * and the one pass criterion of each: the studies and the tests judge a
+ * result by the same function (tests/test_physics.c, test_solvers.c,
+ * test_sde_orders.c), so a table marked PASS and a green test mean the same.
+ * The studies themselves: ef_verify_model.h (model terms), ef_verify_order.h
+ * (integrator orders, conservation), ef_verify_sde.h (stochastic orders). */
 #ifndef EF_VERIFY_H
 #define EF_VERIFY_H
 
-#include <stddef.h>
 #include <stdio.h>
 
+#include "ef_conv.h"
 #include "ef_err.h"
+#include "ef_verify_sde.h"
 
-enum { EF_CONV_MAX = 24 };
+/* ---- pass criteria (1 = pass) ------------------------------------------ */
 
-/* A convergence table: error against a parameter h, and the fitted slope
- * of log(err) against log(h) with its standard error (gsl_fit_linear). */
-typedef struct ef_conv {
-    int n;
-    double h[EF_CONV_MAX], err[EF_CONV_MAX];
-    double slope, slope_se;
-} ef_conv;
+/* Both derivatives converge at order 2 +- 0.1 to below 1e-3; the pair is
+ * symmetric to 1e-13; U is exactly 0 outside the support. */
+int ef_verify_potential_ok(const ef_conv *force, const ef_conv *torque, double sym, double outside);
+/* theta within 1e-7 rad of the exact orbit and the period within 1e-7. */
+int ef_verify_jeffery_ok(double max_err, double period, double period_exact);
+/* (T_J - T) gammabar^2 within 20/gammabar^2 (relative) of 2 pi kappa (r-1)^2
+ * at every gammabar, and the remainder |T - T_pred| falls as gammabar^-4
+ * (slope 4 +- 0.4 against 1/gammabar). */
+int ef_verify_inertial_ok(double G, double r, const double *gammabar, int n, const double *T,
+                          const double *T_pred, double T_J, double *slope);
+/* every state component within 1e-6 of the exact solution at rtol 1e-9 */
+int ef_verify_translation_ok(double err_uniform, double err_shear);
+/* a fitted order within 0.3 of the nominal one (ERK tables, energy drift) */
+int ef_verify_order_ok(const ef_conv *c, int order);
+/* CVODE: error against rtol with slope > 0.7, falling 1e4-fold over the tolerances */
+int ef_verify_cvode_ok(const ef_conv *c);
+/* momentum to 1e-12 (a linear invariant: exact for any RK), angular
+ * momentum and energy to 1e-7 */
+int ef_verify_momentum_ok(double dp, double dL, double dE);
+/* each coefficient ten times (8 to 12) closer to its sphere limit per decade
+ * of 1 - D/L, within 1e-3 at the last; rel[k][c] for delta[k] = 10^-(k+1) */
+int ef_verify_perrin_ok(int n, const double (*rel)[4]);
+/* strong order 1 +- 0.2 (additive noise), the error 8 times smaller over
+ * the 16-fold step range */
+int ef_verify_strong_ok(const ef_conv *c);
+/* weak order of the kind (lie, em 1; strang, baoab 2) within what 8000
+ * coupled paths support (0.25, 0.3, 0.5, 0.25: the slopes' statistical
+ * errors are 0.01-0.12, docs/stochastic.md), and the fine run within 4
+ * standard errors of the exact moments */
+int ef_verify_weak_ok(const char *kind, const ef_weak *w);
 
-/* Fit the log-log slope of c (fills slope, slope_se). */
-void ef_conv_fit(ef_conv *c);
-/* The same with a first correction term, log e = a + q log h + b h. */
-void ef_conv_fit_corrected(ef_conv *c);
-
-/* 1. Potential: force and torques against central differences of U.
- * force/torque: max error over sampled configurations against the FD step;
- * *sym: max |U_ij - U_ji| + |F_i + F_j| relative; *outside: max |U| found
- * at sampled q >= 1 (must be exactly 0). */
-int ef_verify_potential(ef_conv *force, ef_conv *torque, double *sym, double *outside);
-
-/* 2. Jeffery orbit in shear (rotation = jeffery): max |theta - exact| over
- * `periods` periods with ERK adaptive at rtol; measured period vs exact. */
-int ef_verify_jeffery(double G, double r, double periods, double rtol, double *max_err,
-                      double *period, double *period_exact, ef_err *err);
-
-/* 3. Inertial rotation in shear: period T(gammabar) for each gammabar[k];
- * the prediction T_J - 2 pi kappa (r-1)^2/gammabar^2. */
-int ef_verify_inertial(double G, double r, const double *gammabar, int n, double *T,
-                       double *T_pred, double *T_J, ef_err *err);
-
-/* 4. Translation in uniform and in shear flow against the exact solutions:
- * max state error over [0, T] with `kind` at rtol (adaptive). */
-int ef_verify_translation(const char *kind, double rtol, double *err_uniform,
-                          double *err_shear, ef_err *err);
-
-/* 5. Fixed-step global error of an ERK table on the exact shear + Jeffery
- * problem, over 4+ steps; *order gets the table's order. */
-int ef_verify_erk_order(const char *table, ef_conv *c, int *order, ef_err *err);
-/* CVODE: error against rtol (h = rtol in the table). */
-int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err);
-
-/* 6. Conservation with walls, no friction, noise or flow: energy drift
- * against the fixed step (table's order); momentum and angular momentum
- * drift without walls (ERK adaptive, tight tolerance). */
-int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err);
-int ef_verify_energy_baoab(ef_conv *c, ef_err *err); /* baoab at A = B = 0: velocity Verlet */
-int ef_verify_momentum(double *dp_rel, double *dL_rel, double *dE_rel, ef_err *err);
-
-/* 7. Perrin sphere limits: relative distance of the four coefficients
- * from 6 pi eta L, 8 pi eta L^3 at D = L (1 - delta[k]). */
-void ef_verify_perrin(const double *delta, int n, double (*rel)[4]);
-
-/* 8. Stochastic kinds on one Brownian path per particle shared by all
- * step sizes.  Strong: root-mean-square state error at T = 2 s against the
- * kind's own run at step T/2048, for steps T/16 .. T/256 (free particles in
- * shear, A = 0.4, B = 0.7). */
-int ef_verify_strong(const char *kind, ef_conv *c, ef_err *err);
-
-/* Weak: error of E[vx^2] + E[x^2]/T^2 at T = 2 s in a uniform flow (exact
- * OU moments), estimated on M paths coupled to the kind's own fine run to
- * cut the sampling error: steps T/8 .. T/64 against T/2048 for lie and em,
- * T/2 .. T/16 against T/512 for strang and baoab. */
-typedef struct ef_weak {
-    ef_conv c;                 /* |E f_h - E f| against h, fitted slope */
-    double bias[EF_CONV_MAX];  /* coupled E f_h - E f_ref */
-    double bias_se[EF_CONV_MAX];
-    double ref, ref_se, exact; /* E f_ref (plain mean, its s.e.) and the exact E f */
-    double seconds[EF_CONV_MAX]; /* wall time of a run at each step (M particles, own streams) */
-} ef_weak;
-int ef_verify_weak(const char *kind, size_t M, ef_weak *w, ef_err *err);
+/* ---- the study table --------------------------------------------------- */
 
 /* The study table, and running one (name) or all (NULL). *failed counts
  * studies whose check failed. */

@@ -21,7 +21,7 @@
 #include "ef_rng.h"
 #include "ef_sim.h"
 #include "ef_system.h"
-#include "ef_verify.h"
+#include "ef_verify_sde.h"
 
 typedef struct path {
     size_t m;        /* sample paths (particles) */
