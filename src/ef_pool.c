@@ -1,0 +1,54 @@
+/* ef_pool — see ef_pool.h.  The next task is an atomic counter, so each
+ * thread takes the next free one: runs of different cost balance
+ * themselves, and task t's result lands in its own slot whatever thread ran
+ * it. */
+#include "ef_pool.h"
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <unistd.h>
+
+typedef struct pool {
+    void (*task)(void *ctx, int t);
+    void *ctx;
+    int ntasks;
+    atomic_int next;
+    pthread_mutex_t lock;
+    int done;
+    const char *progress;
+} pool;
+
+static void *worker(void *arg)
+{
+    pool *p = arg;
+    for (int t; (t = atomic_fetch_add(&p->next, 1)) < p->ntasks;) {
+        p->task(p->ctx, t);
+        pthread_mutex_lock(&p->lock);
+        p->done++;
+        if (p->progress) fprintf(stderr, "\r%s: %d of %d runs", p->progress, p->done, p->ntasks);
+        pthread_mutex_unlock(&p->lock);
+    }
+    return NULL;
+}
+
+void ef_pool_run(int ntasks, int threads, void (*task)(void *ctx, int t), void *ctx, const char *progress)
+{
+    pool p = { .task = task, .ctx = ctx, .ntasks = ntasks, .progress = progress };
+    atomic_init(&p.next, 0);
+    pthread_mutex_init(&p.lock, NULL);
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    int nt = threads > 0 ? threads : (int)(cores > 0 ? cores : 1);
+    if (nt > ntasks) nt = ntasks;
+    if (nt > EF_POOL_MAX) nt = EF_POOL_MAX;
+    pthread_t th[EF_POOL_MAX];
+    for (int k = 1; k < nt; k++)
+        if (pthread_create(&th[k], NULL, worker, &p)) {
+            nt = k; /* fewer threads; the tasks still all run */
+            break;
+        }
+    worker(&p);
+    for (int k = 1; k < nt; k++) pthread_join(th[k], NULL);
+    if (progress) fputc('\n', stderr);
+    pthread_mutex_destroy(&p.lock);
+}

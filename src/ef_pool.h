@@ -1,0 +1,12 @@
+/* ef_pool — independent tasks (a fit's runs) spread over threads. */
+#ifndef EF_POOL_H
+#define EF_POOL_H
+
+enum { EF_POOL_MAX = 64 }; /* threads at most */
+
+/* Run task(ctx, t) for t = 0 .. ntasks-1 on `threads` threads (0: one per
+ * online core, the calling thread among them); tasks must write only their
+ * own results.  progress != NULL: "progress: k of n runs" on stderr. */
+void ef_pool_run(int ntasks, int threads, void (*task)(void *ctx, int t), void *ctx, const char *progress);
+
+#endif
