@@ -28,11 +28,18 @@ BUILD    ?= build
 CFLAGS   ?= $(OPT)
 ALL_CFLAGS = $(CFLAGS) $(WARN) $(GSL_CFLAGS) -MMD -MP
 
-LIB_SRC  = $(wildcard model/*.c) $(wildcard solvers/*.c) $(wildcard verify/*.c) \
+# Layers, lowest first: model/ (the model, GSL only), solvers/ (the only
+# place that includes SUNDIALS), verify/ (the studies), src/ (the program).
+MODEL_SRC = $(wildcard model/*.c)
+MODEL_OBJ = $(patsubst %.c,$(BUILD)/%.o,$(MODEL_SRC))
+LIB_SRC  = $(MODEL_SRC) $(wildcard solvers/*.c) $(wildcard verify/*.c) \
            $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_OBJ  = $(patsubst %.c,$(BUILD)/%.o,$(LIB_SRC))
+# Tests of the model alone link libefmodel.a with GSL and nothing else.
+MODEL_TESTS = tests/test_field_readers.c
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+MODEL_TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(MODEL_TESTS))
 
 .PHONY: all build deps run reference plot-flow test check test-asan check-asan bench verify flow valgrind clean help
 
@@ -47,6 +54,9 @@ $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(ALL_CFLAGS) -c $< -o $@
 
+$(BUILD)/libefmodel.a: $(MODEL_OBJ)
+	ar rcs $@ $^
+
 $(BUILD)/libellipflow.a: $(LIB_OBJ)
 	ar rcs $@ $^
 
@@ -55,6 +65,9 @@ $(BUILD)/ellipflow: $(BUILD)/src/main.o $(BUILD)/libellipflow.a
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(BUILD)/libellipflow.a
 	$(CC) $(CFLAGS) $^ -lcmocka $(LIBS) -o $@
+
+$(MODEL_TEST_BIN): $(BUILD)/tests/%: $(BUILD)/tests/%.o $(BUILD)/libefmodel.a
+	$(CC) $(CFLAGS) $^ -lcmocka $(GSL_LIBS) -lm -o $@
 
 deps:
 	@sh scripts/deps.sh all

@@ -14,7 +14,7 @@ struct ef_domain {
     const struct kind_ops *ops;
     double box[4]; /* xmin, xmax, ymin, ymax */
     size_t nseg;
-    ef_segment seg[MAXSEG];
+    ef_domain_segment seg[MAXSEG];
 };
 
 struct kind_ops {
@@ -28,11 +28,11 @@ struct kind_ops {
 
 static void add_rect(ef_domain *d, double x0, double x1, double y0, double y1)
 {
-    ef_segment *s = d->seg + d->nseg;
-    s[0] = (ef_segment){ x0, y0, x1, y0 };
-    s[1] = (ef_segment){ x1, y0, x1, y1 };
-    s[2] = (ef_segment){ x1, y1, x0, y1 };
-    s[3] = (ef_segment){ x0, y1, x0, y0 };
+    ef_domain_segment *s = d->seg + d->nseg;
+    s[0] = (ef_domain_segment){ x0, y0, x1, y0 };
+    s[1] = (ef_domain_segment){ x1, y0, x1, y1 };
+    s[2] = (ef_domain_segment){ x1, y1, x0, y1 };
+    s[3] = (ef_domain_segment){ x0, y1, x0, y0 };
     d->nseg += 4;
 }
 
@@ -71,18 +71,18 @@ static double box_area(const ef_domain *d)
 }
 
 /* channel: the paper's Omega (MODEL.md) */
-static const ef_channel_geometry CHANNEL = {
+static const ef_domain_channel CHANNEL = {
     .length = 29.0, .height = 5.0,
     .div_x0 = 2.5, .div_x1 = 26.5, .div_y0 = 2.25, .div_y1 = 2.75,
     .outlet_y1 = 2.25,
 };
 
-const ef_channel_geometry *ef_domain_channel(void) { return &CHANNEL; }
+const ef_domain_channel *ef_domain_channel_geometry(void) { return &CHANNEL; }
 
 static int channel_setup(ef_domain *d, ef_err *err)
 {
     (void)err;
-    const ef_channel_geometry *g = &CHANNEL;
+    const ef_domain_channel *g = &CHANNEL;
     d->box[0] = 0.0, d->box[1] = g->length, d->box[2] = 0.0, d->box[3] = g->height;
     add_rect(d, 0.0, g->length, 0.0, g->height);
     add_rect(d, g->div_x0, g->div_x1, g->div_y0, g->div_y1);
@@ -90,7 +90,7 @@ static int channel_setup(ef_domain *d, ef_err *err)
 }
 static int in_divider(double x, double y)
 {
-    const ef_channel_geometry *g = &CHANNEL;
+    const ef_domain_channel *g = &CHANNEL;
     return x >= g->div_x0 && x <= g->div_x1 && y >= g->div_y0 && y <= g->div_y1;
 }
 static int channel_contains(const ef_domain *d, double x, double y)
@@ -104,7 +104,7 @@ static int channel_detect(const ef_domain *d, double x, double y)
 static double channel_area(const ef_domain *d)
 {
     (void)d;
-    const ef_channel_geometry *g = &CHANNEL;
+    const ef_domain_channel *g = &CHANNEL;
     return g->length * g->height - (g->div_x1 - g->div_x0) * (g->div_y1 - g->div_y0);
 }
 
@@ -176,7 +176,7 @@ int ef_domain_bounds(const ef_domain *dom, double box[4])
 
 double ef_domain_area(const ef_domain *dom) { return dom->ops->area(dom); }
 
-size_t ef_domain_walls(const ef_domain *dom, const ef_segment **walls)
+size_t ef_domain_walls(const ef_domain *dom, const ef_domain_segment **walls)
 {
     *walls = dom->seg;
     return dom->nseg;
@@ -186,7 +186,7 @@ size_t ef_domain_ghosts(const ef_domain *dom, double spacing, double *ghosts)
 {
     size_t n = 0;
     for (size_t k = 0; k < dom->nseg; k++) {
-        const ef_segment *s = &dom->seg[k];
+        const ef_domain_segment *s = &dom->seg[k];
         double dx = s->x1 - s->x0, dy = s->y1 - s->y0;
         double len = hypot(dx, dy);
         size_t gaps = (size_t)ceil(len / spacing - 1e-9);

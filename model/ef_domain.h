@@ -10,9 +10,9 @@
 
 #include "ef_err.h"
 
-typedef struct ef_segment {
+typedef struct ef_domain_segment {
     double x0, y0, x1, y1;
-} ef_segment;
+} ef_domain_segment;
 
 typedef struct ef_domain ef_domain;
 
@@ -26,13 +26,13 @@ typedef struct ef_domain_def {
  * the divider [div_x0, div_x1] x [div_y0, div_y1]; the CFD's outflow is at
  * x = length, y in [0, outlet_y1] (closed by ghosts in the particle model).
  * The one place that holds these numbers: observables and flow-info ask. */
-typedef struct ef_channel_geometry {
+typedef struct ef_domain_channel {
     double length, height;
     double div_x0, div_x1, div_y0, div_y1;
     double outlet_y1;
-} ef_channel_geometry;
+} ef_domain_channel;
 
-const ef_channel_geometry *ef_domain_channel(void);
+const ef_domain_channel *ef_domain_channel_geometry(void);
 
 ef_domain *ef_domain_create(const ef_domain_def *def, ef_err *err);
 void ef_domain_free(ef_domain *dom);
@@ -58,7 +58,7 @@ int ef_domain_bounds(const ef_domain *dom, double box[4]);
 double ef_domain_area(const ef_domain *dom);
 
 /* The wall segments; returns their count. */
-size_t ef_domain_walls(const ef_domain *dom, const ef_segment **walls);
+size_t ef_domain_walls(const ef_domain *dom, const ef_domain_segment **walls);
 
 /* Ghosts along every wall at spacing at most `spacing`, each oriented along
  * its wall; writes (x, y, theta) triples into ghosts (if not NULL) and

@@ -110,8 +110,6 @@ size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
     return s->nghost;
 }
 
-/* Raw forces and torques (not yet divided by m N, I N) into acc; returns
- * sum_{i<j} U_ij + sum U_ig. */
 /* s->cs = (cos theta_i, sin theta_i), used by the pair loop and the drift */
 static void orientations(ef_system *s, const double *y)
 {
@@ -121,7 +119,8 @@ static void orientations(ef_system *s, const double *y)
     }
 }
 
-/* Needs s->cs current for y. */
+/* Raw forces and torques (not yet divided by m N, I N) into acc; returns
+ * sum_{i<j} U_ij + sum U_ig.  Needs s->cs current for y. */
 static double pair_sums(ef_system *s, const double *y, double *acc)
 {
     const ef_cells *c = s->cells;

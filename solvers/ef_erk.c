@@ -25,12 +25,12 @@ static const char *const tables[] = {
 };
 enum { NTABLES = sizeof tables / sizeof tables[0] };
 
-const char *ef_erk_table_name(int i)
+const char *ef_solver_erk_table_name(int i)
 {
     return (i >= 0 && i < NTABLES) ? tables[i] : NULL;
 }
 
-int ef_erk_table_info(const char *name, int *order, int *embedded_order, int *stages)
+int ef_solver_erk_table_info(const char *name, int *order, int *embedded_order, int *stages)
 {
     int known = 0;
     for (int i = 0; i < NTABLES && name; i++) known |= strcmp(name, tables[i]) == 0;
@@ -42,27 +42,6 @@ int ef_erk_table_info(const char *name, int *order, int *embedded_order, int *st
     if (stages) *stages = B->stages;
     ARKodeButcherTable_Free(B);
     return 1;
-}
-
-/* SUNDIALS <= 6.6.2 (Debian ships 6.4.1) takes any table with c_s = 1 for
- * first-same-as-last and reuses its last stage as f(y_{n+1}) for the next
- * step (llnl/sundials issue 311, fixed in 6.7.0).  For tables whose last row
- * of A is not b this is wrong and cuts the global order to about 2 (seen
- * here: ARK324L2SA_ERK 2.0, VERNER_8_5_6 2.8).  The drift of ef_system does
- * not depend on t, and c enters ERKStep only through the stage times, so
- * moving c_s off 1 (the test has a tolerance: one ulp is not enough; any
- * value away from 1 does) changes no result and makes ERKStep evaluate
- * f(y_{n+1}) as it should.  Truly FSAL tables
- * (Dormand-Prince) keep their reuse. */
-void ef_erk_fix_table(ARKodeButcherTable B)
-{
-    int s = B->stages;
-    if (B->c[s - 1] != 1.0) return;
-    for (int j = 0; j < s; j++)
-        if (B->A[s - 1][j] != B->b[j]) {
-            B->c[s - 1] = 0.5;
-            return;
-        }
 }
 
 typedef struct erk_impl {
@@ -84,7 +63,7 @@ static void *erk_create(const ef_solver_def *def, ef_system *sys, double t0,
                         const double *y0, ef_err *err)
 {
     int q, p;
-    if (!ef_erk_table_info(def->table, &q, &p, NULL)) {
+    if (!ef_solver_erk_table_info(def->table, &q, &p, NULL)) {
         ef_err_set(err, EF_EINPUT, "unknown ERK table '%s' (see 'ellipflow run --help')",
                    def->table ? def->table : "");
         return NULL;
@@ -109,8 +88,7 @@ static void *erk_create(const ef_solver_def *def, ef_system *sys, double t0,
     if (!e->mem) goto fail;
     flag |= ERKStepSetErrHandlerFn(e->mem, ef_sun_errhandler, &e->sun);
     flag |= ERKStepSetUserData(e->mem, &e->sun);
-    ARKodeButcherTable B = ARKodeButcherTable_LoadERKByName(def->table);
-    if (B) ef_erk_fix_table(B);
+    ARKodeButcherTable B = ef_sun_erk_table(def->table);
     flag |= B ? ERKStepSetTable(e->mem, B) : -1;
     ARKodeButcherTable_Free(B);
     flag |= ERKStepSetMaxNumSteps(e->mem, def->max_steps > 0 ? def->max_steps : 1000000);

@@ -23,10 +23,10 @@
  * [t, t + tau].  NULL in ef_solver_def: each particle's own seeded stream,
  * sqrt(tau) xi.  A study passes one path at several step sizes through it,
  * so that the coarse increments are sums of the fine ones. */
-typedef struct ef_noise {
+typedef struct ef_solver_noise {
     double (*dW)(void *ctx, size_t i, int c, double t, double tau);
     void *ctx;
-} ef_noise;
+} ef_solver_noise;
 
 typedef struct ef_solver_def {
     const char *kind;
@@ -36,7 +36,7 @@ typedef struct ef_solver_def {
     double max_step;   /* adaptive step bound (s); 0 = none */
     long max_steps;    /* per advance; 0 = default */
     unsigned long long seed; /* stochastic kinds */
-    const ef_noise *noise;   /* stochastic kinds: NULL = seeded streams */
+    const ef_solver_noise *noise;   /* stochastic kinds: NULL = seeded streams */
 } ef_solver_def;
 
 typedef struct ef_solver_stats {
@@ -70,9 +70,9 @@ int ef_solver_kind_info(const char *kind, int *stochastic, int *needs_step);
 int ef_solver_kind_reads(const char *kind, const char *key);
 
 /* ARKODE ERK table by name: 1 and its orders if known, else 0. */
-int ef_erk_table_info(const char *name, int *order, int *embedded_order, int *stages);
+int ef_solver_erk_table_info(const char *name, int *order, int *embedded_order, int *stages);
 /* The i-th ERK table name (i = 0, 1, ...), or NULL past the end. */
-const char *ef_erk_table_name(int i);
+const char *ef_solver_erk_table_name(int i);
 
 /* --- for integrator kinds ------------------------------------------- */
 

@@ -48,7 +48,7 @@ typedef struct stoch {
     double *y, *f, *acc; /* state, drift scratch, baoab forces (3 N) */
     int acc_ok;    /* baoab: acc holds the forces at the current y */
     gsl_rng **rng;
-    ef_noise noise;
+    ef_solver_noise noise;
     long rhs_evals, force_evals;
 } stoch;
 
@@ -272,10 +272,10 @@ static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, do
     memcpy(s->y, y0, len * sizeof *s->y);
     for (size_t i = 0; i < s->n; i++)
         if (!(s->rng[i] = ef_rng_stream(def->seed, (uint32_t)i))) goto nomem;
-    s->noise = def->noise ? *def->noise : (ef_noise){ stream_dW, s };
+    s->noise = def->noise ? *def->noise : (ef_solver_noise){ stream_dW, s };
     if (kind == S_LIE || kind == S_STRANG) {
         int q, pe;
-        if (!ef_erk_table_info(def->table, &q, &pe, NULL)) {
+        if (!ef_solver_erk_table_info(def->table, &q, &pe, NULL)) {
             ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", def->table ? def->table : "");
             st_free(s);
             return NULL;
@@ -286,9 +286,8 @@ static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, do
         }
         s->sun.flags = 0; /* D leaves the OU damping to O */
         s->erk = ERKStepCreate(ef_sun_rhs, t0, s->sun.y, s->sun.ctx);
-        ARKodeButcherTable B = ARKodeButcherTable_LoadERKByName(def->table);
+        ARKodeButcherTable B = ef_sun_erk_table(def->table);
         int flag = s->erk && B ? 0 : -1;
-        if (B) ef_erk_fix_table(B);
         if (!flag) {
             flag |= ERKStepSetErrHandlerFn(s->erk, ef_sun_errhandler, &s->sun);
             flag |= ERKStepSetUserData(s->erk, &s->sun);

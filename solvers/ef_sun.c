@@ -4,6 +4,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include <arkode/arkode_butcher_erk.h>
+
 int ef_sun_init(ef_sun *s, ef_system *sys, const double *y0, ef_err *err)
 {
     memset(s, 0, sizeof *s);
@@ -49,4 +51,32 @@ void ef_sun_get(const ef_sun *s, double *y)
 {
     memcpy(y, N_VGetArrayPointer(s->y),
            (size_t)N_VGetLength(s->y) * sizeof(double));
+}
+
+/* SUNDIALS <= 6.6.2 (Debian ships 6.4.1) takes any table with c_s = 1 for
+ * first-same-as-last and reuses its last stage as f(y_{n+1}) for the next
+ * step (llnl/sundials issue 311, fixed in 6.7.0).  For tables whose last row
+ * of A is not b this is wrong and cuts the global order to about 2 (seen
+ * here: ARK324L2SA_ERK 2.0, VERNER_8_5_6 2.8).  The drift of ef_system does
+ * not depend on t, and c enters ERKStep only through the stage times, so
+ * moving c_s off 1 (the test has a tolerance: one ulp is not enough; any
+ * value away from 1 does) changes no result and makes ERKStep evaluate
+ * f(y_{n+1}) as it should.  Truly FSAL tables
+ * (Dormand-Prince) keep their reuse. */
+static void fix_fsal(ARKodeButcherTable B)
+{
+    int s = B->stages;
+    if (B->c[s - 1] != 1.0) return;
+    for (int j = 0; j < s; j++)
+        if (B->A[s - 1][j] != B->b[j]) {
+            B->c[s - 1] = 0.5;
+            return;
+        }
+}
+
+ARKodeButcherTable ef_sun_erk_table(const char *name)
+{
+    ARKodeButcherTable B = name ? ARKodeButcherTable_LoadERKByName(name) : NULL;
+    if (B) fix_fsal(B);
+    return B;
 }

@@ -35,7 +35,9 @@ void ef_sun_errhandler(int code, const char *module, const char *function,
 /* Copy the integrator's state into y. */
 void ef_sun_get(const ef_sun *s, double *y);
 
-/* Work around a false first-same-as-last in SUNDIALS <= 6.6.2 (ef_erk.c). */
-void ef_erk_fix_table(ARKodeButcherTable B);
+/* ARKODE's ERK table of that name (NULL if unknown; free it with
+ * ARKodeButcherTable_Free), with the false first-same-as-last of SUNDIALS
+ * <= 6.6.2 worked around (ef_sun.c says how and why). */
+ARKodeButcherTable ef_sun_erk_table(const char *name);
 
 #endif

@@ -160,9 +160,9 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
         fprintf(report, "%s: %ld frames, %zu samples in the detection region, sigma = %.4f rad\n", dir,
                 ef_observe_frames(o), ns, sigma);
         if (reference) {
-            fprintf(report, "reference %s (%s): e = %.4f", reference, ref.format, ef_hist_error(h, ref.freq));
+            fprintf(report, "reference %s (%s): e = %.4f", reference, ref.format, ef_reference_hist_error(h, ref.freq));
             if (!isnan(ref.sigma))
-                fprintf(report, ", sigma_ref = %.4f, e_sigma = %.4f", ref.sigma, ef_sigma_error(sigma, ref.sigma));
+                fprintf(report, ", sigma_ref = %.4f, e_sigma = %.4f", ref.sigma, ef_reference_sigma_error(sigma, ref.sigma));
             fputc('\n', report);
         }
         fprintf(report, "wrote histogram.csv, residence.csv, regions.csv, observables.ini\n");

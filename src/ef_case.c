@@ -251,7 +251,7 @@ static int parse_value(ef_case *c, const param *p, const char *text)
         return 0;
     }
     case T_LIST: {
-        ef_list *list = (ef_list *)base;
+        ef_case_list *list = (ef_case_list *)base;
         double *v = list->v;
         int n = 0;
         const char *q = text;
@@ -477,7 +477,7 @@ static void format_value(const ef_case *c, const param *p, char *buf, size_t siz
     case T_SEED: snprintf(buf, size, "%llu", *(const unsigned long long *)base); return;
     case T_BOOL: snprintf(buf, size, "%s", *(const int *)base ? "yes" : "no"); return;
     case T_LIST: {
-        const ef_list *list = (const ef_list *)base;
+        const ef_case_list *list = (const ef_case_list *)base;
         const double *v = list->v;
         int n = list->n;
         size_t used = 0;
@@ -527,10 +527,10 @@ void ef_case_help(FILE *fp)
     char kinds[256];
     fprintf(fp, "\n  [solver] kind: %s\n  [solver] table:",
             ef_names_join(ef_solver_kind_name, "|", kinds, sizeof kinds));
-    for (int i = 0; ef_erk_table_name(i); i++) {
+    for (int i = 0; ef_solver_erk_table_name(i); i++) {
         int q, pe;
-        ef_erk_table_info(ef_erk_table_name(i), &q, &pe, NULL);
-        fprintf(fp, "%s %s (order %d%s)", i % 2 ? "" : "\n   ", ef_erk_table_name(i), q,
+        ef_solver_erk_table_info(ef_solver_erk_table_name(i), &q, &pe, NULL);
+        fprintf(fp, "%s %s (order %d%s)", i % 2 ? "" : "\n   ", ef_solver_erk_table_name(i), q,
                 pe > 0 ? "" : ", fixed step only");
     }
     fputc('\n', fp);

@@ -23,10 +23,10 @@ enum { EF_PATH_MAX = 1024, EF_NAME_MAX = 64, EF_LIST_MAX = 32 };
 enum { EF_MAX_REPLICAS = 4096 }; /* [fit] replicas */
 
 /* A list of numbers from a case file ("0.2, 0.24, 0.28"): [fit] axes. */
-typedef struct ef_list {
+typedef struct ef_case_list {
     int n;
     double v[EF_LIST_MAX];
-} ef_list;
+} ef_case_list;
 typedef struct ef_case {
     /* [particles] */
     int count;
@@ -56,7 +56,7 @@ typedef struct ef_case {
     /* [output] */
     int vtk;
     /* [fit] */
-    ef_list fit_gammabar, fit_B;
+    ef_case_list fit_gammabar, fit_B;
     int replicas;
     char reference[EF_PATH_MAX];
     double reference_runs; /* 0: estimated by the fit */

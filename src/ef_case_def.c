@@ -38,7 +38,7 @@ int ef_case_validate(const ef_case *c, ef_err *err)
                               WHERE("domain", "ymax"), c->ymin, c->ymax);
     }
     /* the fit's refinement interpolates between grid neighbours */
-    const ef_list *lists[2] = { &c->fit_gammabar, &c->fit_B };
+    const ef_case_list *lists[2] = { &c->fit_gammabar, &c->fit_B };
     const char *lkeys[2] = { "gammabar", "B" };
     for (int q = 0; q < 2; q++)
         for (int k = 1; k < lists[q]->n; k++)
@@ -51,7 +51,7 @@ int ef_case_validate(const ef_case *c, ef_err *err)
     int stochastic = 0, needs_step = 0; /* [solver] kind is one of the table's (parse_value) */
     ef_solver_kind_info(c->solver_kind, &stochastic, &needs_step);
     int q, p;
-    if (!ef_erk_table_info(c->table, &q, &p, NULL))
+    if (!ef_solver_erk_table_info(c->table, &q, &p, NULL))
         return ef_err_set(err, EF_EINPUT,
                           "%s = '%s': not an ARKODE ERK table (see 'ellipflow run --help')",
                           WHERE("solver", "table"), c->table);

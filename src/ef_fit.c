@@ -63,7 +63,7 @@ static void run_task(void *ctx, int t)
     if (rc == 1 && ef_observe_histogram(obs, hist) > 0) {
         o->ok = 1;
         memcpy(o->hist, hist, sizeof hist);
-        o->e = ef_hist_error(hist, j->ref->freq);
+        o->e = ef_reference_hist_error(hist, j->ref->freq);
         o->sigma = ef_observe_sigma(obs);
         o->mean = ef_observe_theta_mean(obs);
         o->n = ef_observe_histogram(obs, hist);
@@ -191,7 +191,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     if (res->best < 0) return ef_err_set(err, EF_ESOLVER, "every run of the fit failed: %s", res->p[0].failure);
 
     ef_case_outdir(c, o->outdir, outdir, sizeof outdir);
-    if (ef_mkdirs(outdir) != 0)
+    if (ef_output_mkdirs(outdir) != 0)
         return ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", outdir, strerror(errno));
     if ((rc = ef_fit_write(outdir, c, res, refpath, err))) return rc;
 

@@ -32,7 +32,7 @@ typedef struct ef_fit_point {
 enum { EF_FIT_INTERIOR, EF_FIT_BLOCK_EDGE, EF_FIT_GRID_EDGE };
 
 typedef struct ef_fit_result {
-    int ng, nb;              /* grid: gammabar fastest? no: point k = i * nb + j */
+    int ng, nb;              /* grid: point k = i * nb + j is (gammabar[i], B[j]) */
     ef_fit_point *p;         /* ng * nb points */
     int best;
     int runner[3];           /* the next best points (-1 if none) */

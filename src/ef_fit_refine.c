@@ -123,7 +123,7 @@ static double surrogate_e(const gsl_vector *x, void *p)
         for (int t = 0; t < 6; t++) f += sg->coef[q][t] * term(t, uc, wc);
         h[q] = fmax(f, 0); /* a frequency */
     }
-    return ef_hist_error(h, sg->ref) + fabs(u - uc) + fabs(w - wc);
+    return ef_reference_hist_error(h, sg->ref) + fabs(u - uc) + fabs(w - wc);
 }
 
 static int surrogate_min(surrogate *sg, double *u, double *w, double *e)

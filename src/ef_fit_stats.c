@@ -40,14 +40,14 @@ void ef_fit_pooled_error(ef_fit_point *p, const ef_fit_run *out, int R, const do
     p->e_pooled = p->e_pooled_se = NAN;
     if (!n) return;
     ef_fit_pooled_freq(out, ok, n, f);
-    p->e_pooled = ef_hist_error(f, ref);
+    p->e_pooled = ef_reference_hist_error(f, ref);
     if (n < 2) return;
     gsl_rng *g = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(g, 1000u + (unsigned long)k);
     for (int it = 0; it < 400; it++) {
         for (int a = 0; a < n; a++) pick[a] = ok[gsl_rng_uniform_int(g, (unsigned long)n)];
         ef_fit_pooled_freq(out, pick, n, f);
-        eb[it] = ef_hist_error(f, ref);
+        eb[it] = ef_reference_hist_error(f, ref);
     }
     p->e_pooled_se = gsl_stats_sd(eb, 1, 400);
     gsl_rng_free(g);
@@ -67,7 +67,7 @@ double ef_fit_paired_se(const ef_fit_run *oa, const ef_fit_run *ob, int R, const
         for (int a = 0; a < n; a++) pick[a] = ok[gsl_rng_uniform_int(g, (unsigned long)n)];
         ef_fit_pooled_freq(oa, pick, n, fa);
         ef_fit_pooled_freq(ob, pick, n, fb);
-        d[it] = ef_hist_error(fb, ref) - ef_hist_error(fa, ref);
+        d[it] = ef_reference_hist_error(fb, ref) - ef_reference_hist_error(fa, ref);
     }
     gsl_rng_free(g);
     return gsl_stats_sd(d, 1, 400);
@@ -102,7 +102,7 @@ void ef_fit_point_stats(ef_fit_point *p, const ef_fit_run *o, int R, const ef_re
     p->e_mean = n ? gsl_stats_mean(e, 1, (size_t)n) : NAN;
     p->e_sem = n > 1 ? gsl_stats_sd(e, 1, (size_t)n) / sqrt((double)n) : NAN;
     p->sigma = ns > 1 ? sqrt(ss / (ns - 1)) : NAN;
-    p->e_sigma = n && !isnan(refh->sigma) ? ef_sigma_error(p->sigma, refh->sigma) : NAN;
+    p->e_sigma = n && !isnan(refh->sigma) ? ef_reference_sigma_error(p->sigma, refh->sigma) : NAN;
 }
 
 /* How many runs of the model the reference's own noise is worth, judged
@@ -126,7 +126,7 @@ double ef_fit_reference_runs(const ef_fit_run *o, int R, double e_pooled)
         if (o[r].ok) {
             double rest[EF_NBINS];
             for (int q = 0; q < EF_NBINS; q++) rest[q] = tot[q] - o[r].hist[q];
-            loo += ef_hist_error(o[r].hist, rest);
+            loo += ef_reference_hist_error(o[r].hist, rest);
         }
     double e1 = loo / n / sqrt(1 + 1.0 / (n - 1));
     double inv_k = (e_pooled / e1) * (e_pooled / e1) - 1.0 / n;

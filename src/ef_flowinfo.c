@@ -72,7 +72,7 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
         }
         fputs("x,y,ux,uy,speed\n", fp);
         /* the walls first, as comment lines "# wall x0 y0 x1 y1" for plots */
-        const ef_segment *ws;
+        const ef_domain_segment *ws;
         size_t nws = ef_domain_walls(dom, &ws);
         for (size_t k = 0; k < nws; k++)
             fprintf(fp, "# wall %g %g %g %g\n", ws[k].x0, ws[k].y0, ws[k].x1, ws[k].y1);
@@ -114,7 +114,7 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
         }
     }
     /* the walls: speed sampled along every segment */
-    const ef_segment *w;
+    const ef_domain_segment *w;
     size_t nw = ef_domain_walls(dom, &w);
     for (size_t k = 0; k < nw; k++)
         for (int i = 0; i <= 400; i++) {
@@ -130,7 +130,7 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
          * right end above the divider's centre line; the inlet slot's grid
          * flux reads low (its end nodes are wall corners), so the balance
          * uses the outlet */
-        const ef_channel_geometry *g = ef_domain_channel();
+        const ef_domain_channel *g = ef_domain_channel_geometry();
         for (int k = 1; k <= 5; k += 2) {
             double x = g->div_x0 + (g->div_x1 - g->div_x0) * k / 6;
             fi->sec[fi->nsections++] = (ef_flowinfo_section){ "upper channel", 'x', x, g->div_y1, g->height, 0 };

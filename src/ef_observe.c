@@ -32,7 +32,7 @@ struct ef_observe {
     double pair_contacts, wall_contacts, detected;
 };
 
-int ef_angle_bin(double theta)
+int ef_observe_angle_bin(double theta)
 {
     double t = fmod(theta, M_PI);
     if (t < 0) t += M_PI;
@@ -69,7 +69,7 @@ ef_observe *ef_observe_create(ef_system *sys, ef_err *err)
     o->sys = sys;
     o->dom = ef_system_domain(sys);
     o->channel = !strcmp(ef_domain_kind(o->dom), "channel");
-    o->divide = 0.5 * (ef_domain_channel()->div_y0 + ef_domain_channel()->div_y1);
+    o->divide = 0.5 * (ef_domain_channel_geometry()->div_y0 + ef_domain_channel_geometry()->div_y1);
     o->l = ef_system_model(sys)->l;
     if (!(o->hist = gsl_histogram_alloc(EF_NBINS))) goto nomem;
     gsl_histogram_set_ranges_uniform(o->hist, 0.0, 180.0);
@@ -96,7 +96,7 @@ nomem:
 /* distance from (x, y) to the nearest wall segment */
 static double wall_distance(const ef_domain *dom, double x, double y)
 {
-    const ef_segment *w;
+    const ef_domain_segment *w;
     size_t n = ef_domain_walls(dom, &w);
     double best = INFINITY;
     for (size_t k = 0; k < n; k++) {
@@ -128,8 +128,8 @@ void ef_observe_frame(ef_observe *o, const double *y)
         if (!ef_domain_in_detection(o->dom, p[0], p[1])) continue;
         o->detected += 1;
         double t = mod_pi(p[4]);
-        /* bin by ef_angle_bin, the one rule for edges (readers use it too) */
-        gsl_histogram_increment(o->hist, 10.0 * ef_angle_bin(p[4]) + 5.0);
+        /* bin by ef_observe_angle_bin, the one rule for edges (readers use it too) */
+        gsl_histogram_increment(o->hist, 10.0 * ef_observe_angle_bin(p[4]) + 5.0);
         gsl_rstat_add(t, o->theta);
         double speed = hypot(p[2], p[3]), c2 = cos(2.0 * p[4]);
         add_region(o, R_ALL, speed, t, c2);

@@ -40,7 +40,7 @@ double ef_observe_theta_mean(const ef_observe *o);
 long ef_observe_frames(const ef_observe *o);
 
 /* The bin of an angle: theta (rad) mod pi, 10-degree bins, [0, 18). */
-int ef_angle_bin(double theta);
+int ef_observe_angle_bin(double theta);
 
 /* Write histogram.csv, residence.csv, regions.csv and observables.ini
  * through `open` (which gives a FILE for a name, e.g. ef_output_file). */

@@ -42,7 +42,7 @@ static void path_of(const ef_output *o, const char *name, const char *suffix, ch
     snprintf(buf, size, "%s/%s%s", o->dir, name, suffix);
 }
 
-int ef_mkdirs(const char *dir)
+int ef_output_mkdirs(const char *dir)
 {
     char tmp[1024];
     snprintf(tmp, sizeof tmp, "%s", dir);
@@ -110,7 +110,7 @@ ef_output *ef_output_open(const char *dir, int vtk, ef_err *err)
     }
     snprintf(o->dir, sizeof o->dir, "%s", dir);
     o->vtk = vtk;
-    if (ef_mkdirs(dir) != 0) {
+    if (ef_output_mkdirs(dir) != 0) {
         ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", dir, strerror(errno));
         free(o);
         return NULL;

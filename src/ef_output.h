@@ -46,7 +46,7 @@ int ef_output_close(ef_output *out, int ok, const char *reason,
 void ef_output_clear(const char *dir);
 
 /* mkdir -p; 0 or -1 with errno. */
-int ef_mkdirs(const char *dir);
+int ef_output_mkdirs(const char *dir);
 
 /* The directory (for messages). */
 const char *ef_output_dir(const ef_output *out);

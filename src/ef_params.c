@@ -29,9 +29,9 @@ void ef_params_print(const ef_case *c, FILE *fp)
     const double Ls[2] = { l, 2 * l }, Ds[2] = { d, 2 * d };
     const char *names[2] = { "semi-axes as printed (L=l, D=d)", "printed radii doubled (L=2l, D=2d)" };
     for (int k = 0; k < 2; k++) {
-        double m = ef_spheroid_mass(Ls[k], Ds[k], rho);
+        double m = ef_shape_spheroid_mass(Ls[k], Ds[k], rho);
         fprintf(fp, "  %-34s %-6g %-7g %10.4f %12.5f\n", names[k], Ls[k], Ds[k], m,
-                ef_spheroid_inertia(m, Ls[k], Ds[k]));
+                ef_shape_spheroid_inertia(m, Ls[k], Ds[k]));
     }
     fprintf(fp, "  %-34s %-14s %10g %12g\n", "the case uses", "", c->mass, c->inertia);
     fprintf(fp, "  paper prints m = 0.97 g, I = 0.25 g cm^2 (for l = 0.49, d = 0.25, rho = 0.95):\n"
@@ -52,9 +52,9 @@ void ef_params_print(const ef_case *c, FILE *fp)
     double tl = 0, td = 0;
     for (int k = 0; k < 4; k++) {
         const reading *r = &rs[k];
-        double m = r->case_mass ? c->mass : ef_spheroid_mass(r->L, r->D, rho);
-        double I = r->case_mass ? c->inertia : ef_spheroid_inertia(m, r->L, r->D);
-        ef_perrin p = ef_perrin_eval(r->L, r->D, eta);
+        double m = r->case_mass ? c->mass : ef_shape_spheroid_mass(r->L, r->D, rho);
+        double I = r->case_mass ? c->inertia : ef_shape_spheroid_inertia(m, r->L, r->D);
+        ef_shape_perrin p = ef_shape_perrin_eval(r->L, r->D, eta);
         fprintf(fp, "  %-44s %9.3f %9.3f %9.3f %9.3f\n", r->name, p.Tt_L / m, p.Tt_D / m,
                 p.Tr_L / I, p.Tr_D / I);
         if (k == 0) tl = p.Tt_L / m, td = p.Tt_D / m;

@@ -9,7 +9,7 @@
 
 #include <gsl/gsl_rstat.h>
 
-double ef_hist_error(const double *h, const double *r)
+double ef_reference_hist_error(const double *h, const double *r)
 {
     double sh = 0, sr = 0, e = 0;
     for (int b = 0; b < EF_NBINS; b++) sh += h[b], sr += r[b];
@@ -18,7 +18,7 @@ double ef_hist_error(const double *h, const double *r)
     return e; /* sum |r_i / sr| = 1 */
 }
 
-double ef_sigma_error(double sigma, double sigma_ref)
+double ef_reference_sigma_error(double sigma, double sigma_ref)
 {
     return fabs(sigma_ref - sigma) / fabs(sigma_ref);
 }
@@ -130,7 +130,7 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
         }
         if (kind >= 3) {
             double th = kind == 3 ? v * M_PI / 180.0 : v;
-            h[ef_angle_bin(th)] += 1;
+            h[ef_observe_angle_bin(th)] += 1;
             double t = fmod(th, M_PI);
             gsl_rstat_add(t < 0 ? t + M_PI : t, st);
             ref->samples++;

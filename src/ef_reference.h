@@ -31,9 +31,9 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err);
 
 /* Relative L1 error e = sum |h_i - r_i| / sum |r_i| of two histograms, each
  * first normalised to relative frequencies (counts may be given). */
-double ef_hist_error(const double *h, const double *r);
+double ef_reference_hist_error(const double *h, const double *r);
 
 /* e_sigma = |sigma_ref - sigma| / |sigma_ref| */
-double ef_sigma_error(double sigma, double sigma_ref);
+double ef_reference_sigma_error(double sigma, double sigma_ref);
 
 #endif

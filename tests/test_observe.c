@@ -23,20 +23,20 @@
 static void angles_fall_in_their_10_degree_bins_mod_180(void **state)
 {
     (void)state;
-    assert_int_equal(ef_angle_bin(0.0), 0);
-    assert_int_equal(ef_angle_bin(5 * DEG), 0);
-    assert_int_equal(ef_angle_bin(15 * DEG), 1);
-    assert_int_equal(ef_angle_bin(175 * DEG), 17);
-    assert_int_equal(ef_angle_bin(185 * DEG), 0);        /* head and tail alike */
-    assert_int_equal(ef_angle_bin(-5 * DEG), 17);        /* negative: -5 = 175 */
-    assert_int_equal(ef_angle_bin(-175 * DEG), 0);
-    assert_int_equal(ef_angle_bin(2 * M_PI + 25 * DEG), 2); /* above 2 pi */
-    assert_int_equal(ef_angle_bin(-7 * M_PI + 95 * DEG), 9);
+    assert_int_equal(ef_observe_angle_bin(0.0), 0);
+    assert_int_equal(ef_observe_angle_bin(5 * DEG), 0);
+    assert_int_equal(ef_observe_angle_bin(15 * DEG), 1);
+    assert_int_equal(ef_observe_angle_bin(175 * DEG), 17);
+    assert_int_equal(ef_observe_angle_bin(185 * DEG), 0);        /* head and tail alike */
+    assert_int_equal(ef_observe_angle_bin(-5 * DEG), 17);        /* negative: -5 = 175 */
+    assert_int_equal(ef_observe_angle_bin(-175 * DEG), 0);
+    assert_int_equal(ef_observe_angle_bin(2 * M_PI + 25 * DEG), 2); /* above 2 pi */
+    assert_int_equal(ef_observe_angle_bin(-7 * M_PI + 95 * DEG), 9);
     /* at an edge, a bin holds its lower edge: 10.000001 degrees is bin 1 */
-    assert_int_equal(ef_angle_bin(10.000001 * DEG), 1);
-    assert_int_equal(ef_angle_bin(9.999999 * DEG), 0);
-    assert_int_equal(ef_angle_bin(M_PI), 0);
-    assert_int_equal(ef_angle_bin(nextafter(M_PI, 0)), 17);
+    assert_int_equal(ef_observe_angle_bin(10.000001 * DEG), 1);
+    assert_int_equal(ef_observe_angle_bin(9.999999 * DEG), 0);
+    assert_int_equal(ef_observe_angle_bin(M_PI), 0);
+    assert_int_equal(ef_observe_angle_bin(nextafter(M_PI, 0)), 17);
 }
 
 static void relative_l1_error_and_sigma_error_follow_their_definitions(void **state)
@@ -45,9 +45,9 @@ static void relative_l1_error_and_sigma_error_follow_their_definitions(void **st
     double h[EF_NBINS] = { 0 }, r[EF_NBINS] = { 0 };
     h[0] = 3, h[1] = 1;        /* frequencies 0.75, 0.25 */
     r[0] = 10, r[2] = 10;      /* frequencies 0.5, 0, 0.5 */
-    assert_true(fabs(ef_hist_error(h, r) - (0.25 + 0.25 + 0.5)) < 1e-15);
-    assert_true(fabs(ef_hist_error(r, r)) == 0.0);
-    assert_true(fabs(ef_sigma_error(0.987, 0.997) - 0.01 / 0.997) < 1e-15);
+    assert_true(fabs(ef_reference_hist_error(h, r) - (0.25 + 0.25 + 0.5)) < 1e-15);
+    assert_true(fabs(ef_reference_hist_error(r, r)) == 0.0);
+    assert_true(fabs(ef_reference_sigma_error(0.987, 0.997) - 0.01 / 0.997) < 1e-15);
 }
 
 /* A channel observer fed hand-made frames: counts only inside Omega_H. */

@@ -29,7 +29,7 @@ static void weak_orders_lie_1_strang_2_baoab_2_em_1(void **state)
 {
     (void)state;
     for (int k = 0; k < 4; k++) {
-        ef_weak w;
+        ef_verify_weak_result w;
         ef_err err = { 0 };
         assert_int_equal(ef_verify_weak(kinds[k], 8000, &w, &err), 0);
         print_message("%s: weak order %.3f +- %.3f\n", kinds[k], w.c.slope, w.c.slope_se);

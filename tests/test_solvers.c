@@ -15,12 +15,12 @@
 static void every_erk_table_converges_at_its_order(void **state)
 {
     (void)state;
-    for (int i = 0; ef_erk_table_name(i); i++) {
+    for (int i = 0; ef_solver_erk_table_name(i); i++) {
         ef_conv c;
         int q;
         ef_err err = { 0 };
-        assert_int_equal(ef_verify_erk_order(ef_erk_table_name(i), &c, &q, &err), 0);
-        print_message("%s: measured %.3f, table %d\n", ef_erk_table_name(i), c.slope, q);
+        assert_int_equal(ef_verify_erk_order(ef_solver_erk_table_name(i), &c, &q, &err), 0);
+        print_message("%s: measured %.3f, table %d\n", ef_solver_erk_table_name(i), c.slope, q);
         assert_true(ef_verify_order_ok(&c, q));
     }
 }
@@ -42,8 +42,8 @@ static void unknown_tables_and_kinds_are_refused(void **state)
 {
     (void)state;
     int q, p, s;
-    assert_int_equal(ef_erk_table_info("ARKODE_NO_SUCH_TABLE", &q, &p, &s), 0);
-    assert_int_equal(ef_erk_table_info("ARKODE_DORMAND_PRINCE_7_4_5", &q, &p, &s), 1);
+    assert_int_equal(ef_solver_erk_table_info("ARKODE_NO_SUCH_TABLE", &q, &p, &s), 0);
+    assert_int_equal(ef_solver_erk_table_info("ARKODE_DORMAND_PRINCE_7_4_5", &q, &p, &s), 1);
     assert_int_equal(q, 5);
     assert_int_equal(ef_solver_kind_info("rk4", NULL, NULL), 0);
     assert_int_equal(ef_solver_kind_info("cvode-bdf", NULL, NULL), 1);

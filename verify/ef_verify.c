@@ -64,7 +64,7 @@ int ef_verify_strong_ok(const ef_conv *c)
     return fabs(c->slope - 1.0) < 0.2 && c->err[c->n - 1] < c->err[0] / 8;
 }
 
-int ef_verify_weak_ok(const char *kind, const ef_weak *w)
+int ef_verify_weak_ok(const char *kind, const ef_verify_weak_result *w)
 {
     static const char *const kinds[4] = { "lie", "strang", "baoab", "em" };
     static const double want[4] = { 1, 2, 2, 1 }, tol[4] = { 0.25, 0.3, 0.5, 0.25 };
@@ -168,13 +168,13 @@ static int study_order(FILE *fp, int *failed, ef_err *err)
     fprintf(fp, "order: fixed-step global error at T = 4 s on the exact shear + Jeffery problem\n"
                 "  (one particle, G = 1.3, l/d = 1.96, gamma = 0.83); measured order vs the table's\n");
     int ok = 1;
-    for (int i = 0; ef_erk_table_name(i); i++) {
+    for (int i = 0; ef_solver_erk_table_name(i); i++) {
         ef_conv c;
         int q;
-        int rc = ef_verify_erk_order(ef_erk_table_name(i), &c, &q, err);
+        int rc = ef_verify_erk_order(ef_solver_erk_table_name(i), &c, &q, err);
         if (rc) return rc;
         int good = ef_verify_order_ok(&c, q);
-        fprintf(fp, "  %s (order %d): %s\n", ef_erk_table_name(i), q, good ? "ok" : "OFF");
+        fprintf(fp, "  %s (order %d): %s\n", ef_solver_erk_table_name(i), q, good ? "ok" : "OFF");
         print_conv(fp, "step (s)", &c);
         ok &= good;
     }
@@ -245,7 +245,7 @@ static int study_perrin(FILE *fp, int *failed, ef_err *err)
     for (int k = 0; k < 4; k++)
         fprintf(fp, "    %10.0e  %10.2e  %10.2e  %10.2e  %10.2e\n", delta[k], rel[k][0], rel[k][1],
                 rel[k][2], rel[k][3]);
-    ef_perrin p = ef_perrin_eval(0.98, 0.50, 0.01);
+    ef_shape_perrin p = ef_shape_perrin_eval(0.98, 0.50, 0.01);
     fprintf(fp, "  the paper's table (semi-axes 0.98, 0.50 cm, eta = 0.01, m = 0.97, I = 0.25):\n"
                 "    gamma_t^L %.3f  gamma_t^D %.3f  gamma_r^L %.3f  gamma_r^D %.3f\n"
                 "    (paper: 0.11, 0.12, 0.2, 1.36 read as 0.36)\n",
@@ -282,7 +282,7 @@ static int study_weak(FILE *fp, int *failed, ef_err *err)
                 "  order = slope of log |bias| weighted by precision, +- its statistical error\n");
     int ok = 1;
     for (int k = 0; k < 4; k++) {
-        ef_weak w;
+        ef_verify_weak_result w;
         int rc = ef_verify_weak(sde_kinds[k], 8000, &w, err);
         if (rc) return rc;
         fprintf(fp, "  %s: fine run E f = %.5f +- %.5f, exact %.5f\n", sde_kinds[k], w.ref, w.ref_se,

@@ -44,7 +44,7 @@ int ef_verify_strong_ok(const ef_conv *c);
  * coupled paths support (0.25, 0.3, 0.5, 0.25: the slopes' statistical
  * errors are 0.01-0.12, docs/stochastic.md), and the fine run within 4
  * standard errors of the exact moments */
-int ef_verify_weak_ok(const char *kind, const ef_weak *w);
+int ef_verify_weak_ok(const char *kind, const ef_verify_weak_result *w);
 
 /* ---- the study table --------------------------------------------------- */
 

@@ -196,7 +196,7 @@ void ef_verify_perrin(const double *delta, int n, double (*rel)[4])
 {
     const double L = 0.731, eta = 0.0113;
     for (int k = 0; k < n; k++) {
-        ef_perrin p = ef_perrin_eval(L, L * (1 - delta[k]), eta);
+        ef_shape_perrin p = ef_shape_perrin_eval(L, L * (1 - delta[k]), eta);
         double t = 6 * M_PI * eta * L, r = 8 * M_PI * eta * L * L * L;
         rel[k][0] = fabs(p.Tt_L / t - 1), rel[k][1] = fabs(p.Tt_D / t - 1);
         rel[k][2] = fabs(p.Tr_L / r - 1), rel[k][3] = fabs(p.Tr_D / r - 1);

@@ -40,7 +40,7 @@ static int exact_problem_error(const ef_solver_def *sd, double *e, ef_err *err)
 int ef_verify_erk_order(const char *table, ef_conv *c, int *order, ef_err *err)
 {
     int q, p;
-    if (!ef_erk_table_info(table, &q, &p, NULL))
+    if (!ef_solver_erk_table_info(table, &q, &p, NULL))
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
     return ef_conv_ladder("erk", table, 1.0, exact_problem_error, 5e-13, 1e-4, c, err);
@@ -116,7 +116,7 @@ static int energy_error(const ef_solver_def *sd, double *e, ef_err *err)
 int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err)
 {
     int q, p;
-    if (!ef_erk_table_info(table, &q, &p, NULL))
+    if (!ef_solver_erk_table_info(table, &q, &p, NULL))
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
     return ef_conv_ladder("erk", table, 0.2, energy_error, 1e-12, 1e-3, c, err);

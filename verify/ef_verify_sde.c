@@ -76,7 +76,7 @@ static void path_close(path *p)
 static int sde_run(const char *kind, const ef_model *m, const ef_flow_def *fd, const double *y0,
                    double T, long n, path *p, double *y, ef_err *err)
 {
-    ef_noise noise = { path_dW, p };
+    ef_solver_noise noise = { path_dW, p };
     ef_sim_def d = ef_sim_def_default();
     d.model = *m, d.flow = *fd, d.y0 = y0, d.seed = 77;
     d.solver = (ef_solver_def){ .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5", .step = T / (double)n,
@@ -135,7 +135,7 @@ int ef_verify_strong(const char *kind, ef_conv *c, ef_err *err)
 /* Slope of log |bias| against log h, each point weighted by its
  * statistical precision (sigma of log |bias| = se/|bias|): the slope's
  * standard error is then the statistical error of the order. */
-static void weighted_slope(ef_weak *w)
+static void weighted_slope(ef_verify_weak_result *w)
 {
     double lx[EF_CONV_MAX], ly[EF_CONV_MAX], wt[EF_CONV_MAX], c0, c1, c00, c01, c11, chi;
     for (int k = 0; k < w->c.n; k++) {
@@ -149,7 +149,7 @@ static void weighted_slope(ef_weak *w)
     w->c.slope_se = sqrt(c11);
 }
 
-int ef_verify_weak(const char *kind, size_t M, ef_weak *w, ef_err *err)
+int ef_verify_weak(const char *kind, size_t M, ef_verify_weak_result *w, ef_err *err)
 {
     /* uniform flow: the OU process of MODEL.md, with exact moments.
      * Observable E[vx^2] + E[x^2]/T^2 at T (a velocity and a position part). */

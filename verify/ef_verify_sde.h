@@ -1,5 +1,5 @@
 /* ef_verify_sde — strong and weak orders of the stochastic kinds, on one
- * Brownian path per particle shared by all step sizes (ef_noise). */
+ * Brownian path per particle shared by all step sizes (ef_solver_noise). */
 #ifndef EF_VERIFY_SDE_H
 #define EF_VERIFY_SDE_H
 
@@ -17,13 +17,13 @@ int ef_verify_strong(const char *kind, ef_conv *c, ef_err *err);
  * OU moments), estimated on M paths coupled to the kind's own fine run to
  * cut the sampling error: steps T/8 .. T/64 against T/2048 for lie and em,
  * T/2 .. T/16 against T/512 for strang and baoab. */
-typedef struct ef_weak {
+typedef struct ef_verify_weak_result {
     ef_conv c;                 /* |E f_h - E f| against h, fitted slope */
     double bias[EF_CONV_MAX];  /* coupled E f_h - E f_ref */
     double bias_se[EF_CONV_MAX];
     double ref, ref_se, exact; /* E f_ref (plain mean, its s.e.) and the exact E f */
     double seconds[EF_CONV_MAX]; /* wall time of a run at each step (M particles, own streams) */
-} ef_weak;
-int ef_verify_weak(const char *kind, size_t M, ef_weak *w, ef_err *err);
+} ef_verify_weak_result;
+int ef_verify_weak(const char *kind, size_t M, ef_verify_weak_result *w, ef_err *err);
 
 #endif
