@@ -60,6 +60,11 @@ double ef_domain_area(const ef_domain *dom);
 /* The wall segments; returns their count. */
 size_t ef_domain_walls(const ef_domain *dom, const ef_domain_segment **walls);
 
+/* The ghost spacing for particles of length l (MODEL.md, "Walls"): l/2,
+ * so that neighbouring ghosts' supports overlap and a particle meets a
+ * continuous wall. */
+static inline double ef_domain_ghost_spacing(double l) { return 0.5 * l; }
+
 /* Ghosts along every wall at spacing at most `spacing`, each oriented along
  * its wall; writes (x, y, theta) triples into ghosts (if not NULL) and
  * returns the count.  Every segment gets ceil(length/spacing) equal gaps;

@@ -1,11 +1,9 @@
-/* ef_field — see ef_field.h: the field's storage, and the choice of
- * reader. */
+/* ef_field — see ef_field.h: the field's storage, for the readers. */
 #include "ef_field.h"
 
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <strings.h>
 
 void ef_field_clear(ef_field *f)
 {
@@ -33,21 +31,4 @@ int ef_field_alloc(ef_field *f, int with_solid, ef_err *err)
         return ef_err_set(err, EF_ENOMEM, "out of memory for a %zu x %zu flow grid", f->nx, f->ny);
     }
     return 0;
-}
-
-static int ends_with(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), k = strlen(suffix);
-    return n >= k && strcasecmp(s + n - k, suffix) == 0;
-}
-
-int ef_field_read(const char *path, ef_field *f, ef_err *err)
-{
-    ef_scan r;
-    memset(f, 0, sizeof *f);
-    if (ef_scan_open(&r, path, err)) return err ? err->code : EF_EIO;
-    int vtk = ends_with(path, ".vtk") || strncasecmp((const char *)r.b, "# vtk", 5) == 0;
-    int rc = vtk ? ef_field_read_vtk(&r, f) : ef_field_read_text(&r, f);
-    ef_scan_close(&r);
-    return rc;
 }

@@ -6,9 +6,10 @@
  *     nodes (nonzero = solid); every other section is read and passed over;
  *   - a text grid (ef_field_text.c) of lines "x y ux uy [solid]" in any
  *     order ('#' starts a comment line) that must fill a regular grid.
- * A file whose name ends in .vtk or that starts with "# vtk" is read as
- * VTK.  Errors name the file and the line (or byte) and what was expected.
- * Internal to model/: ef_flow_grid scales it and interpolates it. */
+ * Errors name the file and the line (or byte) and what was expected.
+ * Internal to model/: ef_flow_grid chooses the reader (a file whose name
+ * ends in .vtk or that starts with "# vtk" is VTK), scales the field and
+ * interpolates it. */
 #ifndef EF_FIELD_H
 #define EF_FIELD_H
 
@@ -26,14 +27,13 @@ typedef struct ef_field {
     unsigned char *solid;  /* nx*ny, 1 = solid; NULL: no mask */
 } ef_field;
 
-/* Read path into f (cleared first); 0, or an error with f empty. */
-int ef_field_read(const char *path, ef_field *f, ef_err *err);
-void ef_field_clear(ef_field *f);
+/* The readers: the file under r into f; 0, or an error with f empty. */
+int ef_field_read_vtk(ef_scan *r, ef_field *f);
+int ef_field_read_text(ef_scan *r, ef_field *f);
 
+void ef_field_clear(ef_field *f);
 /* for the readers */
 size_t ef_field_nodes(size_t nx, size_t ny); /* nx*ny, 0 if it would overflow an allocation */
 int ef_field_alloc(ef_field *f, int with_solid, ef_err *err);
-int ef_field_read_vtk(ef_scan *r, ef_field *f);
-int ef_field_read_text(ef_scan *r, ef_field *f);
 
 #endif

@@ -33,6 +33,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include <gsl/gsl_interp2d.h>
 #include <gsl/gsl_spline2d.h>
@@ -151,6 +152,24 @@ fail:
     return NULL;
 }
 
+static int ends_with(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), k = strlen(suffix);
+    return n >= k && strcasecmp(s + n - k, suffix) == 0;
+}
+
+/* The file into f, by the reader its name or first line asks for. */
+static int read_field(const char *path, ef_field *f, ef_err *err)
+{
+    ef_scan r;
+    memset(f, 0, sizeof *f);
+    if (ef_scan_open(&r, path, err)) return err ? err->code : EF_EIO;
+    int vtk = ends_with(path, ".vtk") || strncasecmp((const char *)r.b, "# vtk", 5) == 0;
+    int rc = vtk ? ef_field_read_vtk(&r, f) : ef_field_read_text(&r, f);
+    ef_scan_close(&r);
+    return rc;
+}
+
 static void *grid_create(const ef_flow_def *def, ef_err *err)
 {
     if (!def->file || !def->file[0]) {
@@ -166,7 +185,7 @@ static void *grid_create(const ef_flow_def *def, ef_err *err)
         return NULL;
     }
     ef_field f;
-    if (ef_field_read(def->file, &f, err)) return NULL;
+    if (read_field(def->file, &f, err)) return NULL;
     grid *g = grid_build(&f, def, err);
     ef_field_clear(&f);
     return g;

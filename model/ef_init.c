@@ -70,7 +70,7 @@ int ef_init_random(const ef_model *m, const ef_domain *dom, unsigned long long s
                           "give an initial CSV for domain kind = none");
     ef_bp_shape shape = ef_bp_shape_make(m->l, m->d);
     double cut = ef_bp_cutoff(m->l);
-    size_t nghost = ef_domain_ghosts(dom, 0.5 * m->l, NULL);
+    size_t nghost = ef_domain_ghosts(dom, ef_domain_ghost_spacing(m->l), NULL);
     grid g = { box[0] - cut, box[2] - cut, cut, 0, 0, NULL, NULL, NULL, 0 };
     g.nx = (long)((box[1] - box[0] + 2 * cut) / cut) + 1;
     g.ny = (long)((box[3] - box[2] + 2 * cut) / cut) + 1;
@@ -86,7 +86,7 @@ int ef_init_random(const ef_model *m, const ef_domain *dom, unsigned long long s
         goto done;
     }
     for (long k = 0; k < g.nx * g.ny; k++) g.head[k] = -1;
-    ef_domain_ghosts(dom, 0.5 * m->l, gh);
+    ef_domain_ghosts(dom, ef_domain_ghost_spacing(m->l), gh);
     for (size_t k = 0; k < nghost; k++) grid_add(&g, gh[3 * k], gh[3 * k + 1], gh[3 * k + 2]);
 
     for (size_t i = 0; i < m->n; i++) {

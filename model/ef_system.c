@@ -64,13 +64,13 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
 
     double box[4];
     int bounded = ef_domain_bounds(dom, box);
-    s->nghost = ef_domain_ghosts(dom, 0.5 * model->l, NULL);
+    s->nghost = ef_domain_ghosts(dom, ef_domain_ghost_spacing(model->l), NULL);
     s->ghost = malloc((3 * s->nghost + 1) * sizeof *s->ghost);
     s->gcs = malloc((2 * s->nghost + 1) * sizeof *s->gcs);
     s->cs = malloc((2 * n + 1) * sizeof *s->cs);
     s->acc = malloc((3 * n + 1) * sizeof *s->acc);
     if (!s->ghost || !s->gcs || !s->cs || !s->acc) goto nomem;
-    ef_domain_ghosts(dom, 0.5 * model->l, s->ghost);
+    ef_domain_ghosts(dom, ef_domain_ghost_spacing(model->l), s->ghost);
     for (size_t g = 0; g < s->nghost; g++) {
         s->gcs[2 * g] = cos(s->ghost[3 * g + 2]);
         s->gcs[2 * g + 1] = sin(s->ghost[3 * g + 2]);
