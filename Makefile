@@ -36,7 +36,7 @@ LIB_SRC  = $(MODEL_SRC) $(wildcard solvers/*.c) $(wildcard verify/*.c) \
            $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_OBJ  = $(patsubst %.c,$(BUILD)/%.o,$(LIB_SRC))
 # Tests of the model alone link libefmodel.a with GSL and nothing else.
-MODEL_TESTS = tests/test_field_readers.c
+MODEL_TESTS = tests/test_field_readers.c tests/test_system.c
 TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 MODEL_TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(MODEL_TESTS))

@@ -36,8 +36,13 @@ int ef_observe_angle_bin(double theta)
 {
     double t = fmod(theta, M_PI);
     if (t < 0) t += M_PI;
-    int b = (int)floor(t / (M_PI / EF_NBINS));
-    return b < 0 ? 0 : (b >= EF_NBINS ? EF_NBINS - 1 : b);
+    /* t in bin widths; within 1e-9 of an edge (1e-8 degrees, far below any
+     * camera's resolution) it counts in the bin that starts there, so that
+     * 150 degrees, read in degrees or as the double nearest 15 pi/18, and
+     * that angle plus pi (whose fmod rounds below the edge) land in bin 15 */
+    double u = t / (M_PI / EF_NBINS), r = nearbyint(u);
+    int b = (int)(fabs(u - r) < 1e-9 ? r : floor(u));
+    return b < 0 ? 0 : b % EF_NBINS;
 }
 
 /* theta mod pi in [0, pi) */

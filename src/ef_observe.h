@@ -39,7 +39,8 @@ double ef_observe_sigma(const ef_observe *o);
 double ef_observe_theta_mean(const ef_observe *o);
 long ef_observe_frames(const ef_observe *o);
 
-/* The bin of an angle: theta (rad) mod pi, 10-degree bins, [0, 18). */
+/* The bin of an angle: theta (rad) mod pi, 10-degree bins, [0, 18); an
+ * angle within 1e-8 degrees of an edge counts in the bin above it. */
 int ef_observe_angle_bin(double theta);
 
 /* Write histogram.csv, residence.csv, regions.csv and observables.ini

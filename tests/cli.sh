@@ -1,14 +1,17 @@
 #!/bin/sh
 # Command-line tests: provoked input errors (message names file, line, key;
 # non-zero exit; no complete-looking output), a run's outputs, determinism.
-# Prints "ok N - name" / "not ok N - name" lines.
+# TAP: the plan "1..N" first, then "ok N - name" / "not ok N - name"; the
+# exit status is the number of failures (tests/run.sh also checks that all
+# N ran).  Add a test, raise the plan.
 set -u
+echo "1..50"
 bin=${1:-build/ellipflow}
 tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-n=0
+n=0 failed=0
+trap 'rc=$?; rm -rf "$tmp"; [ $rc -ne 0 ] && exit $rc; exit $failed' EXIT
 ok() { n=$((n + 1)); echo "ok $n - $1"; }
-nok() { n=$((n + 1)); echo "not ok $n - $1"; [ -n "${2:-}" ] && printf '    %s\n' "$2"; }
+nok() { n=$((n + 1)); failed=$((failed + 1)); echo "not ok $n - $1"; [ -n "${2:-}" ] && printf '    %s\n' "$2"; }
 
 base="$tmp/base.ini"
 cat >"$base" <<'INI'

@@ -1,39 +1,110 @@
 #!/bin/sh
-# Run the test suite for each build directory given (default: build):
-# every cmocka binary (TAP output) and the command-line tests.  Ends with
-# one line "N passed, N failed"; exits non-zero if anything failed.
+# The test runner: tests/run.sh [--long] BUILD_DIR...
+#
+# It knows what it must run before it runs anything, and fails when any of
+# it did not run:
+#   - the cmocka binaries are named by the sources, tests/test_*.c (with
+#     --long, tests/long_*.c), not by what happens to be in BUILD_DIR/tests:
+#     a missing binary fails;
+#   - a cmocka binary prints its TAP plan (1..N): fewer results than that
+#     (a crash, an abort) fails, and so does a non-zero exit;
+#   - the command-line scripts (tests/cli.sh; with --long, tests/cli_long.sh)
+#     declare their plan the same way (1..N on their first line), and a
+#     script that stops early or exits non-zero fails.
+# Binaries run two at a time (the machines have 2 cores); their reports are
+# printed in a fixed order.  The last line is "N passed, N failed" over
+# everything; the exit status is 0 only when nothing failed.
 set -u
+self=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
 cd "$(dirname "$0")/.." || exit 1
-[ $# -eq 0 ] && set -- build
-pass=0
-fail=0
-log=$(mktemp)
-trap 'rm -f "$log"' EXIT
-for b in "$@"; do
-  for t in "$b"/tests/test_*; do
-    [ -x "$t" ] || continue
-    name="$b/$(basename "$t")"
-    if [ "${VALGRIND:-0}" = 1 ]; then
-      runner="valgrind -q --error-exitcode=99 --leak-check=full"
+prefix=test_ cli=tests/cli.sh
+if [ "${1:-}" = --long ]; then prefix=long_ cli=tests/cli_long.sh; shift; fi
+if [ "${VALGRIND:-0}" = 1 ]; then runner="valgrind -q --error-exitcode=99 --leak-check=full"; else runner=""; fi
+
+# tally NAME LOG RC: count a TAP log against its plan; prints "pass fail" and
+# a report line (with the log when something failed) into LOG.report
+tally() {
+  name=$1 log=$2 rc=$3
+  plan=$(sed -n 's/^1\.\.\([0-9][0-9]*\)$/\1/p' "$log" | head -n 1)
+  p=$(grep -c '^ok ' "$log")
+  f=$(grep -c '^not ok ' "$log")
+  why=""
+  if [ -z "$plan" ]; then why="no TAP plan (1..N)"
+  elif [ $((p + f)) -ne "$plan" ]; then why="$((p + f)) of $plan planned tests ran"
+  elif [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then why="exit status $rc with every test passing"
+  fi
+  if [ -n "$why" ]; then
+    # what did not run counts as failed, at least one
+    missing=$(( ${plan:-0} - p - f )); [ "$missing" -lt 1 ] && missing=1
+    f=$((f + missing))
+  fi
+  {
+    if [ -n "$why" ] || [ "$f" -ne 0 ]; then
+      echo "FAILED: $name: $p passed, $f failed${why:+ ($why)}"
+      grep -v '^ok ' "$log" | head -n 60
     else
-      runner=""
+      echo "$name: $p passed"
     fi
-    CMOCKA_MESSAGE_OUTPUT=TAP $runner "$t" >"$log" 2>&1
-    rc=$?
-    p=$(grep -c '^ok ' "$log")
-    f=$(grep -c '^not ok ' "$log")
-    if [ "$rc" -ne 0 ] && [ "$f" -eq 0 ]; then f=1; fi
-    pass=$((pass + p))
-    fail=$((fail + f))
-    if [ "$f" -ne 0 ]; then echo "FAILED: $name"; cat "$log"; else echo "$name: $p passed"; fi
+  } >"$log.report"
+  echo "$p $f" >"$log.count"
+}
+
+run_binary() { # BIN LOG
+  CMOCKA_MESSAGE_OUTPUT=TAP $runner "$1" >"$2" 2>&1
+  tally "$1" "$2" $?
+}
+
+run_cli() { # BUILD LOG
+  sh "$cli" "$1/ellipflow" >"$2" 2>&1
+  tally "$1/$(basename "$cli" .sh)" "$2" $?
+}
+
+# internal: run one item of the plan (called through xargs, below)
+if [ "${1:-}" = --item ]; then
+  work=$2 cli=$3 idx=$4 what=$5 arg=$6
+  log="$work/$idx.log"
+  if [ "$what" = bin ] && [ ! -x "$arg" ]; then
+    echo "FAILED: $arg: missing (built from tests/$(basename "$arg").c; run make)" >"$log.report"
+    echo "0 1" >"$log.count"
+  elif [ "$what" = bin ]; then run_binary "$arg" "$log"
+  else run_cli "$arg" "$log"
+  fi
+  exit 0
+fi
+
+[ $# -eq 0 ] && set -- build
+jobs=${TEST_JOBS:-2}
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+
+# the plan: every source names a binary in every build directory
+list="$work/list"
+: >"$list"
+k=0
+for b in "$@"; do
+  for src in tests/${prefix}*.c; do
+    [ -e "$src" ] || continue
+    k=$((k + 1))
+    echo "$k bin $b/tests/$(basename "$src" .c)" >>"$list"
   done
-  out=$(sh tests/cli.sh "$b/ellipflow" 2>&1)
-  p=$(printf '%s\n' "$out" | grep -c '^ok ')
-  f=$(printf '%s\n' "$out" | grep -c '^not ok ')
-  pass=$((pass + p))
-  fail=$((fail + f))
-  if [ "$f" -ne 0 ]; then printf '%s\n' "$out" | grep -A3 '^not ok'; fi
-  echo "$b/cli: $p passed, $f failed"
+  if [ -e "$cli" ]; then k=$((k + 1)); echo "$k cli $b" >>"$list"; fi
 done
+
+# run them, $jobs at a time, each as soon as a slot is free
+while read -r idx what arg; do printf '%s\n%s\n%s\n' "$idx" "$what" "$arg"; done <"$list" \
+  | xargs -n 3 -P "$jobs" sh "$self" --item "$work" "$cli"
+
+pass=0 fail=0
+while read -r idx what arg; do
+  if [ -e "$work/$idx.log.count" ]; then
+    cat "$work/$idx.log.report"
+    read -r p f <"$work/$idx.log.count"
+  else
+    echo "FAILED: $arg: the runner did not finish it"
+    p=0 f=1
+  fi
+  pass=$((pass + p)) fail=$((fail + f))
+done <"$list"
+[ "$k" -eq 0 ] && { echo "no tests found"; fail=1; }
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -1,7 +1,10 @@
-/* The fit's refinement on exact answers: histograms that are exactly
- * quadratic (or linear) in the grid offsets (u, w), and a reference taken
- * from the same family at a known off-grid point, so that e has its
- * minimum, 0, there.  The surrogate must find it from the grid points. */
+/* The fit's statistics on exact answers.  The refinement: histograms that
+ * are exactly quadratic (or linear) in the grid offsets (u, w), and a
+ * reference taken from the same family at a known off-grid point, so that
+ * e has its minimum, 0, there; the surrogate must find it from the grid
+ * points.  The bootstraps: replicas with known multinomial noise, whose
+ * standard errors must match the Monte-Carlo spread of what they estimate
+ * over many independent sets of replicas. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -12,9 +15,14 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+#include <gsl/gsl_statistics_double.h>
 
 #include "ef_fit.h"
+#include "ef_fit_stats.h"
 #include "ef_observe.h"
+#include "ef_reference.h"
 
 /* h(u, w) = p0 + u d1 + w d2 + u^2 d3 + u w d4 + w^2 d5: each d sums to 0,
  * so every h sums to 1; the amplitudes keep it positive on [-1, 1]^2.
@@ -76,6 +84,86 @@ static void surrogate_minimum_beyond_the_block_stays_on_its_edge(void **state)
     assert_true(fabs(wh - 1) < 1e-6 && eh > 0);
 }
 
+/* ---- the bootstraps -------------------------------------------------- */
+
+enum { R = 8, SETS = 400 };
+
+/* A replica's counts: `own` samples of p_own, plus the counts `common`
+ * (NULL: none) that it shares with a replica of another point run on the
+ * same seed. */
+static void replica(gsl_rng *g, const unsigned *common, const double *p_own, unsigned own, ef_fit_run *o)
+{
+    unsigned n[EF_NBINS], total = own;
+    memset(o, 0, sizeof *o);
+    gsl_ran_multinomial(g, EF_NBINS, own, p_own, n);
+    for (int b = 0; b < EF_NBINS; b++) {
+        o->hist[b] = n[b] + (common ? common[b] : 0);
+        total += common ? common[b] : 0;
+    }
+    o->ok = 1, o->n = total;
+}
+
+/* The ratio of the mean bootstrap s.e. over SETS independent sets of R
+ * replicas to the spread (s.d.) of the estimate over those sets.  A
+ * consistent bootstrap puts it near 1 (here 1.08 for the pooled error,
+ * 1.02 for the paired difference); the spread itself is known to
+ * 1/sqrt(2 SETS) = 3.5 % and the mean s.e. to about 1 %, so a correct
+ * bootstrap leaves the band 0.7 .. 1.3 only through a bias of the method,
+ * never by chance (false-failure rate below 1e-9).  A bootstrap that
+ * resamples one replica gives 0; one that pools a single replica reads
+ * about sqrt(R) = 2.8 times too high. */
+static void bootstrap_matches_spread(int paired)
+{
+    double pa[EF_NBINS], pb[EF_NBINS], ref[EF_NBINS], est[SETS], se[SETS];
+    family(0, 0, 1, pa);
+    family(0.6, -0.5, 1, pb);
+    family(0.3, 0.4, 1, ref);
+    gsl_rng *g = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(g, paired ? 2718 : 3141);
+    for (int k = 0; k < SETS; k++) {
+        ef_fit_run a[R], b[R];
+        for (int r = 0; r < R; r++) {
+            /* paired: 300 samples in common (the shared seed), 100 each of its own */
+            unsigned common[EF_NBINS];
+            gsl_ran_multinomial(g, EF_NBINS, 300, pa, common);
+            replica(g, paired ? common : NULL, pa, paired ? 100 : 400, &a[r]);
+            replica(g, paired ? common : NULL, pb, paired ? 100 : 400, &b[r]);
+        }
+        ef_fit_point pt = { 0 };
+        ef_fit_pooled_error(&pt, a, R, ref, k);
+        if (!paired) {
+            est[k] = pt.e_pooled, se[k] = pt.e_pooled_se;
+        } else {
+            ef_fit_point pq = { 0 };
+            ef_fit_pooled_error(&pq, b, R, ref, k);
+            est[k] = pq.e_pooled - pt.e_pooled;
+            se[k] = ef_fit_paired_se(a, b, R, ref, 5000u + (unsigned long)k);
+        }
+        assert_true(isfinite(se[k]) && se[k] > 0);
+    }
+    gsl_rng_free(g);
+    double spread = gsl_stats_sd(est, 1, SETS), mean_se = gsl_stats_mean(se, 1, SETS);
+    print_message("%s: mean bootstrap s.e. %.5f, Monte-Carlo spread %.5f, ratio %.3f\n",
+                  paired ? "paired difference" : "pooled error", mean_se, spread, mean_se / spread);
+    assert_true(mean_se / spread > 0.7 && mean_se / spread < 1.3);
+}
+
+static void pooled_error_standard_error_matches_the_spread_of_multinomial_replicas(void **state)
+{
+    (void)state;
+    bootstrap_matches_spread(0);
+}
+
+/* Two points whose replicas share most of their samples (as runs on one
+ * seed share their early trajectory): the paired s.e. of the difference
+ * must follow the difference's own spread, far below what independent
+ * points would give. */
+static void paired_standard_error_matches_the_spread_of_the_difference(void **state)
+{
+    (void)state;
+    bootstrap_matches_spread(1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -83,6 +171,8 @@ int main(void)
         cmocka_unit_test(surrogate_finds_the_minimum_of_a_linear_in_w_family_on_a_3x2_edge_block),
         cmocka_unit_test(surrogate_finds_the_minimum_along_a_single_axis),
         cmocka_unit_test(surrogate_minimum_beyond_the_block_stays_on_its_edge),
+        cmocka_unit_test(pooled_error_standard_error_matches_the_spread_of_multinomial_replicas),
+        cmocka_unit_test(paired_standard_error_matches_the_spread_of_the_difference),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

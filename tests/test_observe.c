@@ -32,11 +32,15 @@ static void angles_fall_in_their_10_degree_bins_mod_180(void **state)
     assert_int_equal(ef_observe_angle_bin(-175 * DEG), 0);
     assert_int_equal(ef_observe_angle_bin(2 * M_PI + 25 * DEG), 2); /* above 2 pi */
     assert_int_equal(ef_observe_angle_bin(-7 * M_PI + 95 * DEG), 9);
-    /* at an edge, a bin holds its lower edge: 10.000001 degrees is bin 1 */
+    /* at an edge, a bin holds its lower edge: 10.000001 degrees is bin 1;
+     * within rounding of an edge (1e-8 degrees) counts as on it */
     assert_int_equal(ef_observe_angle_bin(10.000001 * DEG), 1);
     assert_int_equal(ef_observe_angle_bin(9.999999 * DEG), 0);
     assert_int_equal(ef_observe_angle_bin(M_PI), 0);
-    assert_int_equal(ef_observe_angle_bin(nextafter(M_PI, 0)), 17);
+    assert_int_equal(ef_observe_angle_bin(nextafter(M_PI, 0)), 0);
+    assert_int_equal(ef_observe_angle_bin(M_PI - 1e-9), 17);
+    assert_int_equal(ef_observe_angle_bin(nextafter(150 * DEG, 0)), 15);
+    assert_int_equal(ef_observe_angle_bin(150 * DEG - 1e-9), 14);
 }
 
 static void relative_l1_error_and_sigma_error_follow_their_definitions(void **state)
@@ -72,6 +76,43 @@ static void histogram_counts_every_frame_inside_the_detection_region(void **stat
     /* sigma of {175, 5, 175, 5} degrees in radians */
     double sd = sqrt(4.0 / 3.0) * 85 * DEG;
     assert_true(fabs(ef_observe_sigma(o) - sd) < 1e-12);
+    ef_observe_free(o), ef_system_free(s), ef_domain_free(d), ef_flow_free(f);
+}
+
+/* One sample at the centre and one at the lower edge of each of the 18
+ * bins, and the same angles plus pi and minus 3 pi: every count 4.  A bin
+ * dropped, merged or shifted shows at once; so does an edge rounded into
+ * the bin below (the double nearest 150 degrees lies under it). */
+static void the_histogram_counts_a_sample_at_the_centre_and_at_the_lower_edge_of_every_bin(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    ef_flow_def fd = { .kind = "uniform" };
+    ef_flow *f = ef_flow_create(&fd, &err);
+    ef_domain *d = ef_domain_create(&(ef_domain_def){ "box", 0, 40, 0, 2 }, &err);
+    ef_model m = { .n = 36, .l = 0.49, .d = 0.25, .m = 1, .I = 1, .eps0 = 0, .wall_factor = 0 };
+    ef_system *s = ef_system_create(&m, f, d, &err);
+    ef_observe *o = ef_observe_create(s, &err);
+    assert_non_null(o);
+    double y[36 * 6] = { 0 };
+    const double shift[3] = { 0, M_PI, -3 * M_PI };
+    for (int k = 0; k < 3; k++) {
+        for (int b = 0; b < 18; b++) {
+            double *lo = y + 6 * (2 * b), *mid = y + 6 * (2 * b + 1);
+            lo[0] = 0.5 + 1.1 * (2 * b), mid[0] = 0.5 + 1.1 * (2 * b + 1);
+            lo[1] = mid[1] = 1;
+            lo[4] = 10.0 * b * DEG + shift[k];
+            mid[4] = (10.0 * b + 5.0) * DEG + shift[k];
+        }
+        ef_observe_frame(o, y);
+    }
+    double c[EF_NBINS];
+    assert_int_equal(ef_observe_histogram(o, c), 108);
+    for (int b = 0; b < EF_NBINS; b++)
+        if (c[b] != 6) {
+            print_error("bin %d (%d-%d degrees) holds %g samples, expected 6\n", b, 10 * b, 10 * b + 10, c[b]);
+            fail();
+        }
     ef_observe_free(o), ef_system_free(s), ef_domain_free(d), ef_flow_free(f);
 }
 
@@ -112,6 +153,14 @@ static void reference_readers_accept_counts_frequencies_and_angle_lists(void **s
     assert_int_equal(ef_reference_read(p, &r, &err), 0);
     assert_true(r.freq[17] == 0.25 && r.freq[0] == 0.5 && r.freq[9] == 0.25);
     assert_true(r.sigma > 0);
+    remove(p);
+
+    /* the bins' edges and centres in whole degrees: every bin 1/18 */
+    strcpy(buf, "angle_deg\n");
+    for (int b = 0; b < 18; b++) sprintf(buf + strlen(buf), "%d\n%d\n", 10 * b, 10 * b + 5);
+    p = write_file(buf);
+    assert_int_equal(ef_reference_read(p, &r, &err), 0);
+    for (int b = 0; b < 18; b++) assert_true(fabs(r.freq[b] - 1.0 / 18) < 1e-15);
     remove(p);
 
     p = write_file("angle_rad\n0.1\n3.2\n");
@@ -160,6 +209,7 @@ int main(void)
         cmocka_unit_test(angles_fall_in_their_10_degree_bins_mod_180),
         cmocka_unit_test(relative_l1_error_and_sigma_error_follow_their_definitions),
         cmocka_unit_test(histogram_counts_every_frame_inside_the_detection_region),
+        cmocka_unit_test(the_histogram_counts_a_sample_at_the_centre_and_at_the_lower_edge_of_every_bin),
         cmocka_unit_test(reference_readers_accept_counts_frequencies_and_angle_lists),
         cmocka_unit_test(bad_truncated_or_inconsistent_references_are_refused_with_file_and_line),
     };

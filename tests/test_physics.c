@@ -9,12 +9,11 @@
 
 #include <cmocka.h>
 
-#include "ef_potential.h"
 #include "ef_verify.h"
 #include "ef_verify_model.h"
 #include "ef_verify_order.h"
 
-static void potential_derivatives_match_central_differences_at_order_2(void **state)
+static void potential_derivatives_match_central_differences_at_order_2_and_the_pair_is_symmetric(void **state)
 {
     (void)state;
     ef_conv f, t;
@@ -22,29 +21,6 @@ static void potential_derivatives_match_central_differences_at_order_2(void **st
     assert_int_equal(ef_verify_potential(&f, &t, &sym, &outside), 0);
     print_message("force order %.3f, torque order %.3f\n", f.slope, t.slope);
     assert_true(ef_verify_potential_ok(&f, &t, sym, outside));
-}
-
-static void pair_is_symmetric_and_forces_equal_and_opposite(void **state)
-{
-    (void)state;
-    ef_conv f, t;
-    double sym, outside;
-    ef_verify_potential(&f, &t, &sym, &outside);
-    assert_true(sym < 1e-13);
-}
-
-static void potential_is_exactly_zero_outside_the_support(void **state)
-{
-    (void)state;
-    ef_conv f, t;
-    double sym, outside;
-    ef_verify_potential(&f, &t, &sym, &outside);
-    assert_true(outside == 0.0);
-    /* and just beyond q = 1 along the long axis: |D| = sqrt(2) l */
-    ef_bp_shape s = ef_bp_shape_make(0.49, 0.25);
-    ef_pair p;
-    assert_int_equal(ef_bp_pair(&s, 1.0, sqrt(2.0) * 0.49 * (1 + 1e-12), 0, 1, 0, 1, 0, &p), 0);
-    assert_int_equal(ef_bp_pair(&s, 1.0, sqrt(2.0) * 0.49 * (1 - 1e-3), 0, 1, 0, 1, 0, &p), 1);
 }
 
 static void jeffery_orbit_matches_exact_angle_and_period(void **state)
@@ -117,9 +93,7 @@ static void perrin_coefficients_reach_the_sphere_limits(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(potential_derivatives_match_central_differences_at_order_2),
-        cmocka_unit_test(pair_is_symmetric_and_forces_equal_and_opposite),
-        cmocka_unit_test(potential_is_exactly_zero_outside_the_support),
+        cmocka_unit_test(potential_derivatives_match_central_differences_at_order_2_and_the_pair_is_symmetric),
         cmocka_unit_test(jeffery_orbit_matches_exact_angle_and_period),
         cmocka_unit_test(inertial_period_approaches_jeffery_as_gammabar_squared),
         cmocka_unit_test(translation_matches_exact_solutions_in_uniform_and_shear_flow),

@@ -1,6 +1,17 @@
 /* Stochastic kinds: Ornstein-Uhlenbeck moments against the exact formulas
- * (10,000 free particles, within 4 standard errors), zero noise reproduces
- * the deterministic counterparts, and the same seed gives the same path. */
+ * (10,000 free particles, within 4 standard errors) in a uniform flow and,
+ * for omega, in a rigid rotation, where Jeffery's rate is g = G everywhere
+ * and omega relaxes to gammabar G / (gammabar + B^2/2); zero noise
+ * reproduces the deterministic counterparts and converges to ERK at each
+ * kind's order in shear and extension; the same seed gives the same path.
+ *
+ * False-failure rates: each moment check is a 4-standard-error band, which
+ * a correct scheme leaves with probability 6.3e-5 (normal tails; the
+ * schemes' own time-step bias is below 0.05 standard errors at h = 0.005);
+ * the uniform-flow test makes 21 checks a kind and the rotation test 8, so
+ * a correct implementation fails one of the 4 + 4 kinds' runs with
+ * probability below 0.8 % for a random seed (the seeds here are fixed, so a
+ * run either passes or fails every time). */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -19,6 +30,7 @@
 #include "ef_system.h"
 #include "ef_verify.h"
 #include "ef_verify_order.h"
+#include "ef_verify_sde.h"
 
 typedef struct run {
     ef_sim *sim;
@@ -47,6 +59,68 @@ static void near(const char *what, double t, double got, double want, double se)
         print_error("%s at t = %g: %.6g, exact %.6g, 4 se = %.3g\n", what, t, got, want, 4 * se);
         fail();
     }
+}
+
+/* omega and theta of 10,000 free particles in a rigid rotation u = G (-y, x):
+ * curl u / 2 = G and E = 0, so g = G and omega is the OU process towards
+ * omega* = gammabar G / kr at rate kr = gammabar + B^2/2, theta its integral
+ * (MODEL.md's exact limit "omega in a flow with constant g"). */
+static void omega_moments_in_rotation_for(const char *kind)
+{
+    enum { N = 10000 };
+    const double G = 1.3, gbar = 1.1, B = 0.7, h = 0.005;
+    ef_flow_def fd = { .kind = "rotation", .rate = G };
+    ef_model m = { .n = N, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = 0.83,
+                   .gammabar = gbar, .A = 0, .B = B, .eps0 = 0, .wall_factor = 10 };
+    ef_solver_def sd = { .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5", .step = h, .seed = 20261215 };
+    double *y0 = malloc(EF_NSTATE * N * sizeof *y0);
+    const double om0 = -0.4, th0 = 0.3;
+    for (int i = 0; i < N; i++) {
+        double *p = y0 + EF_NSTATE * i;
+        p[0] = 0.05 * (i % 100), p[1] = 0.05 * (i / 100), p[2] = p[3] = 0, p[4] = th0, p[5] = om0;
+    }
+    run r;
+    run_open(&r, &fd, NULL, &m, &sd, y0);
+    double *th = malloc(N * sizeof *th), *om = malloc(N * sizeof *om);
+    const double kr = gbar + 0.5 * B * B, ostar = gbar * G / kr;
+    const double times[2] = { 0.5, 1.5 };
+    for (int k = 0; k < 2; k++) {
+        double t = times[k];
+        ef_err err = { 0 };
+        assert_int_equal(ef_sim_advance(r.sim, t, &err), 0);
+        for (int i = 0; i < N; i++) th[i] = r.y[EF_NSTATE * i + 4], om[i] = r.y[EF_NSTATE * i + 5];
+        double er = exp(-kr * t), mo = ostar + (om0 - ostar) * er, vo = B * B * (1 - er * er) / (2 * kr);
+        double mt = th0 + ostar * t + (om0 - ostar) * (1 - er) / kr;
+        double vt = B * B / (kr * kr) * (t - 2 * (1 - er) / kr + (1 - er * er) / (2 * kr));
+        near("mean omega", t, gsl_stats_mean(om, 1, N), mo, sqrt(vo / N));
+        near("var omega", t, gsl_stats_variance(om, 1, N), vo, vo * sqrt(2.0 / N));
+        near("mean theta", t, gsl_stats_mean(th, 1, N), mt, sqrt(vt / N));
+        near("var theta", t, gsl_stats_variance(th, 1, N), vt, vt * sqrt(2.0 / N));
+    }
+    free(th), free(om), free(y0);
+    run_close(&r);
+}
+
+static void omega_relaxes_to_gammabar_g_over_kappa_in_a_rotation_for_every_kind(void **state)
+{
+    (void)state;
+    const char *kinds[4] = { "lie", "strang", "baoab", "em" };
+    for (int k = 0; k < 4; k++) omega_moments_in_rotation_for(kinds[k]);
+}
+
+static void every_kind_at_zero_noise_converges_to_erk_in_shear_and_extension_at_its_order(void **state)
+{
+    (void)state;
+    const char *kinds[4] = { "lie", "strang", "baoab", "em" }, *flows[2] = { "shear", "extension" };
+    for (int k = 0; k < 4; k++)
+        for (int f = 0; f < 2; f++) {
+            ef_conv c;
+            int q;
+            ef_err err = { 0 };
+            assert_int_equal(ef_verify_zero_noise(kinds[k], flows[f], &c, &q, &err), 0);
+            print_message("%s in %s: order %.3f (expected %d)\n", kinds[k], flows[f], c.slope, q);
+            assert_true(ef_verify_order_ok(&c, q));
+        }
 }
 
 static void ou_moments_for(const char *kind)
@@ -234,6 +308,8 @@ int main(void)
         cmocka_unit_test(strang_ou_moments_match_exact_within_4_standard_errors),
         cmocka_unit_test(baoab_ou_moments_match_exact_within_4_standard_errors),
         cmocka_unit_test(em_ou_moments_match_exact_within_4_standard_errors),
+        cmocka_unit_test(omega_relaxes_to_gammabar_g_over_kappa_in_a_rotation_for_every_kind),
+        cmocka_unit_test(every_kind_at_zero_noise_converges_to_erk_in_shear_and_extension_at_its_order),
         cmocka_unit_test(zero_noise_splittings_reproduce_erk_at_the_same_step),
         cmocka_unit_test(zero_noise_em_is_forward_euler),
         cmocka_unit_test(zero_noise_baoab_is_velocity_verlet_with_energy_error_of_order_2),

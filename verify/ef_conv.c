@@ -36,8 +36,8 @@ void ef_conv_fit_corrected(ef_conv *c)
     gsl_matrix_free(X), gsl_matrix_free(cov), gsl_vector_free(y), gsl_vector_free(b);
 }
 
-int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_error_fn f, double lo,
-                   double hi, ef_conv *c, ef_err *err)
+int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_error_fn f, void *ctx,
+                   double lo, double hi, ef_conv *c, ef_err *err)
 {
     static const int ladder[] = { 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 80,
                                   96, 128, 160, 192, 256, 320, 384, 512, 640, 768, 1024 };
@@ -45,7 +45,7 @@ int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_err
     for (size_t k = 0; k < sizeof ladder / sizeof ladder[0]; k++) {
         ef_solver_def sd = { .kind = kind, .table = table, .step = unit / ladder[k] };
         double e;
-        int rc = f(&sd, &e, err);
+        int rc = f(ctx, &sd, &e, err);
         /* a step so coarse that a particle is shot through a wall is far
          * outside the asymptotic range: go on to the finer ones */
         if (rc == EF_EDOMAIN && c->n == 0) {

@@ -25,15 +25,16 @@ void ef_conv_fit(ef_conv *c);
  * e = C h^q (1 + D h + ...):  log e = log C + q log h + D h (4 or more points). */
 void ef_conv_fit_corrected(ef_conv *c);
 
-/* The error of one run with solver definition sd (its step set). */
-typedef int (*ef_conv_error_fn)(const ef_solver_def *sd, double *e, ef_err *err);
+/* The error of one run with solver definition sd (its step set); ctx is
+ * the study's own. */
+typedef int (*ef_conv_error_fn)(void *ctx, const ef_solver_def *sd, double *e, ef_err *err);
 
 /* Fixed steps unit/n, n from a ladder (ratios 1.2 to 1.5), solver kind
  * and table as given; the order is fitted (with the correction term) over
  * the finest six steps whose error lies in [lo, hi]: the asymptotic range,
  * above rounding.  At least 4 such steps are required; steps so coarse that
  * a particle leaves the domain before any step has counted are passed over. */
-int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_error_fn f, double lo,
-                   double hi, ef_conv *c, ef_err *err);
+int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_error_fn f, void *ctx,
+                   double lo, double hi, ef_conv *c, ef_err *err);
 
 #endif

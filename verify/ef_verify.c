@@ -107,7 +107,7 @@ static int study_potential(FILE *fp, int *failed, ef_err *err)
     fprintf(fp, "  torque:\n");
     print_conv(fp, "FD step", &t);
     fprintf(fp, "  symmetry |U_ij - U_ji| + |F_i + F_j| + torque swap (relative): %.2e\n"
-                "  largest |U| found with q >= 1: %g\n", sym, outside);
+                "  largest |U| at (1 + 1e-9) x the cut-off sqrt(2) l, 10000 random pairs: %g\n", sym, outside);
     return verdict(fp, ef_verify_potential_ok(&f, &t, sym, outside), failed);
 }
 
@@ -297,6 +297,27 @@ static int study_weak(FILE *fp, int *failed, ef_err *err)
     return verdict(fp, ok, failed);
 }
 
+static int study_zero_noise(FILE *fp, int *failed, ef_err *err)
+{
+    fprintf(fp, "zero-noise: every stochastic kind at A = B = 0 against ERK at rtol 1e-12, one particle\n"
+                "  (gamma = 0.83, gammabar = 1.1, inertial rotation) over 2 s in shear and in extension,\n"
+                "  G = 1.3; lie and strang integrate the drift with Heun-Euler; max state error\n");
+    static const char *const flows[2] = { "shear", "extension" };
+    int ok = 1;
+    for (int k = 0; k < 4; k++)
+        for (int f = 0; f < 2; f++) {
+            ef_conv c;
+            int q;
+            int rc = ef_verify_zero_noise(sde_kinds[k], flows[f], &c, &q, err);
+            if (rc) return rc;
+            int good = ef_verify_order_ok(&c, q);
+            fprintf(fp, "  %s in %s (order %d): %s\n", sde_kinds[k], flows[f], q, good ? "ok" : "OFF");
+            print_conv(fp, "step (s)", &c);
+            ok &= good;
+        }
+    return verdict(fp, ok, failed);
+}
+
 typedef struct study {
     const char *name, *doc;
     int (*run)(FILE *fp, int *failed, ef_err *err);
@@ -315,6 +336,7 @@ static const study studies[] = {
     { "perrin", "Perrin friction sphere limits and the paper's table", study_perrin },
     { "strong", "strong order of lie, strang, baoab, em on a shared Brownian path", study_strong },
     { "weak", "weak order of lie, strang, baoab, em against exact OU moments", study_weak },
+    { "zero-noise", "lie, strang, baoab, em at A = B = 0 converge to ERK at their orders", study_zero_noise },
 };
 enum { NSTUDIES = sizeof studies / sizeof studies[0] };
 

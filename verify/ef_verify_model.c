@@ -35,11 +35,7 @@ int ef_verify_potential(ef_conv *force, ef_conv *torque, double *sym, double *ou
         double ti = 2 * M_PI * gsl_rng_uniform(r), tj = 2 * M_PI * gsl_rng_uniform(r);
         ef_pair p, q;
         int in = ef_bp_pair(&s, 1.0, dx, dy, cos(ti), sin(ti), cos(tj), sin(tj), &p);
-        if (!in) {
-            /* outside the support: U must be exactly 0 (no force either) */
-            *outside = fmax(*outside, fabs(pair_U(&s, dx, dy, ti, tj)));
-            continue;
-        }
+        if (!in) continue;
         if (p.U < 1e-6) continue; /* keep q away from 1, where U is flat */
         ef_bp_pair(&s, 1.0, -dx, -dy, cos(tj), sin(tj), cos(ti), sin(ti), &q);
         double scale = fmax(1e-300, fabs(p.U) + hypot(p.fx, p.fy) + fabs(p.ti) + fabs(p.tj));
@@ -47,6 +43,13 @@ int ef_verify_potential(ef_conv *force, ef_conv *torque, double *sym, double *ou
                            + fabs(p.ti - q.tj) + fabs(p.tj - q.ti)) / scale);
         conf[nc][0] = dx, conf[nc][1] = dy, conf[nc][2] = ti, conf[nc][3] = tj;
         nc++;
+    }
+    /* beyond the cut-off, whatever the angles and the direction, U must be
+     * exactly 0: the cell list relies on it */
+    for (int k = 0; k < 10000; k++) {
+        double phi = 2 * M_PI * gsl_rng_uniform(r), ti = 2 * M_PI * gsl_rng_uniform(r);
+        double tj = 2 * M_PI * gsl_rng_uniform(r), D = (1 + 1e-9) * ef_bp_cutoff(EF_STUDY_L);
+        *outside = fmax(*outside, fabs(pair_U(&s, D * cos(phi), D * sin(phi), ti, tj)));
     }
     gsl_rng_free(r);
     force->n = torque->n = 5;

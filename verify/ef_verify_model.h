@@ -11,7 +11,7 @@
 /* Potential: force and torques against central differences of U over 40
  * random pairs inside the support.  force/torque: max error against the FD
  * step; *sym: max |U_ij - U_ji| + |F_i + F_j| relative; *outside: max |U|
- * found at sampled q >= 1 (must be exactly 0). */
+ * over 10,000 random pairs at (1 + 1e-9) times the cut-off (must be 0). */
 int ef_verify_potential(ef_conv *force, ef_conv *torque, double *sym, double *outside);
 
 /* Jeffery orbit in shear (rotation = jeffery): max |theta - exact| over

@@ -17,8 +17,9 @@
 static const double ORDER_G = 1.3, ORDER_GAMMA = 0.83;
 enum { ORDER_T = 4 };
 
-static int exact_problem_error(const ef_solver_def *sd, double *e, ef_err *err)
+static int exact_problem_error(void *ctx, const ef_solver_def *sd, double *e, ef_err *err)
 {
+    (void)ctx;
     ef_flow_def fd = { .kind = "shear", .rate = ORDER_G };
     ef_model m = ef_study_particle(ORDER_GAMMA, 0.0, EF_ROT_JEFFERY);
     double y0[6] = { 0.31, -0.17, 1.1, -0.6, 1.1, 0 }, ex[4];
@@ -43,7 +44,7 @@ int ef_verify_erk_order(const char *table, ef_conv *c, int *order, ef_err *err)
     if (!ef_solver_erk_table_info(table, &q, &p, NULL))
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
-    return ef_conv_ladder("erk", table, 1.0, exact_problem_error, 5e-13, 1e-4, c, err);
+    return ef_conv_ladder("erk", table, 1.0, exact_problem_error, NULL, 5e-13, 1e-4, c, err);
 }
 
 int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err)
@@ -53,7 +54,7 @@ int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err)
         double tol = 1e-3 / pow(10.0, k);
         ef_solver_def sd = { .kind = kind, .rtol = tol, .atol = tol * 1e-2 };
         c->h[k] = tol;
-        int rc = exact_problem_error(&sd, &c->err[k], err);
+        int rc = exact_problem_error(NULL, &sd, &c->err[k], err);
         if (rc) return rc;
     }
     ef_conv_fit(c);
@@ -107,8 +108,9 @@ static int energy_drift(const ef_solver_def *sd, int walls, double T, double *dE
     return rc;
 }
 
-static int energy_error(const ef_solver_def *sd, double *e, ef_err *err)
+static int energy_error(void *ctx, const ef_solver_def *sd, double *e, ef_err *err)
 {
+    (void)ctx;
     double dp, dL;
     return energy_drift(sd, 1, 4.0, e, &dp, &dL, err);
 }
@@ -119,7 +121,7 @@ int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err)
     if (!ef_solver_erk_table_info(table, &q, &p, NULL))
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
-    return ef_conv_ladder("erk", table, 0.2, energy_error, 1e-12, 1e-3, c, err);
+    return ef_conv_ladder("erk", table, 0.2, energy_error, NULL, 1e-12, 1e-3, c, err);
 }
 
 /* With A = B = gamma = gammabar = 0 the O step of baoab is the identity and
@@ -127,7 +129,7 @@ int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err)
  * order 2, its deterministic counterpart. */
 int ef_verify_energy_baoab(ef_conv *c, ef_err *err)
 {
-    return ef_conv_ladder("baoab", "ARKODE_DORMAND_PRINCE_7_4_5", 0.2, energy_error, 1e-12, 1e-3, c, err);
+    return ef_conv_ladder("baoab", "ARKODE_DORMAND_PRINCE_7_4_5", 0.2, energy_error, NULL, 1e-12, 1e-3, c, err);
 }
 
 int ef_verify_momentum(double *dp_rel, double *dL_rel, double *dE_rel, ef_err *err)

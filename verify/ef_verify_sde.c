@@ -19,7 +19,10 @@
 #include "ef_clock.h"
 #include "ef_flow.h"
 #include "ef_rng.h"
+#include "ef_conv.h"
 #include "ef_sim.h"
+#include "ef_solver.h"
+#include "ef_study.h"
 #include "ef_system.h"
 #include "ef_verify_sde.h"
 
@@ -209,4 +212,53 @@ int ef_verify_weak(const char *kind, size_t M, ef_verify_weak_result *w, ef_err 
     path_close(&p);
     free(y0), free(yr), free(yh), free(d), free(fr);
     return rc;
+}
+
+/* ---- zero noise --------------------------------------------------------- */
+
+typedef struct zero_noise {
+    ef_flow_def fd;
+    ef_model m;
+    double y0[EF_NSTATE], ref[EF_NSTATE], T;
+} zero_noise;
+
+static int zero_noise_run(const zero_noise *z, const ef_solver_def *sd, double *y, ef_err *err)
+{
+    ef_study s;
+    int rc = ef_study_open(&s, &z->fd, NULL, &z->m, sd, z->y0, err);
+    if (rc) return rc;
+    rc = ef_study_advance(&s, z->T, err);
+    if (!rc) memcpy(y, s.y, sizeof z->ref);
+    ef_study_close(&s);
+    return rc;
+}
+
+static int zero_noise_error(void *ctx, const ef_solver_def *sd, double *e, ef_err *err)
+{
+    const zero_noise *z = ctx;
+    double y[EF_NSTATE];
+    int rc = zero_noise_run(z, sd, y, err);
+    *e = 0;
+    for (int k = 0; !rc && k < EF_NSTATE; k++) *e = fmax(*e, fabs(y[k] - z->ref[k]));
+    return rc;
+}
+
+int ef_verify_zero_noise(const char *kind, const char *flow, ef_conv *c, int *order, ef_err *err)
+{
+    static const char *const kinds[4] = { "lie", "strang", "baoab", "em" };
+    static const int orders[4] = { 2, 2, 2, 1 };
+    *order = 0;
+    for (int k = 0; k < 4; k++)
+        if (!strcmp(kind, kinds[k])) *order = orders[k];
+    if (!*order) return ef_err_set(err, EF_EINPUT, "zero noise: '%s' is not a stochastic kind", kind);
+    zero_noise z = { .fd = { .kind = flow, .rate = 1.3 }, .T = 2.0,
+                     .y0 = { 0.31, -0.17, 1.1, -0.6, 1.1, 0.4 } };
+    z.m = ef_study_particle(0.83, 1.1, EF_ROT_INERTIAL);
+    ef_solver_def ref = ef_study_erk(1e-12);
+    ref.atol = 1e-14;
+    int rc = zero_noise_run(&z, &ref, z.ref, err);
+    if (rc) return rc;
+    /* lie and strang integrate the drift with Heun-Euler (order 2), whose
+     * order shows well above rounding */
+    return ef_conv_ladder(kind, "ARKODE_HEUN_EULER_2_1_2", z.T, zero_noise_error, &z, 1e-10, 1e-2, c, err);
 }

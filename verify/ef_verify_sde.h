@@ -26,4 +26,15 @@ typedef struct ef_verify_weak_result {
 } ef_verify_weak_result;
 int ef_verify_weak(const char *kind, size_t M, ef_verify_weak_result *w, ef_err *err);
 
+/* Zero noise: `kind` at A = B = 0 (inertial rotation, gamma = 0.83,
+ * gammabar = 1.1) for one particle over T = 2 s in shear (flow "shear") or
+ * planar extension ("extension") at G = 1.3, against ERK Dormand-Prince at
+ * rtol 1e-12: max state error against the fixed step; *order gets the
+ * kind's deterministic order (lie and strang: their ERK table's, which is
+ * Heun-Euler's 2 here, since their O step is then the identity; baoab 2;
+ * em 1).  Every drift, kick
+ * and relaxation term of the stochastic kinds shows here, in a flow with a
+ * gradient. */
+int ef_verify_zero_noise(const char *kind, const char *flow, ef_conv *c, int *order, ef_err *err);
+
 #endif

@@ -1,0 +1,323 @@
+/* The system's sums against independent ones: the acceleration of a pair
+ * is F/(m N) and falls to 2/3 of it when a distant third particle joins
+ * (the 1/N of MODEL.md counts mobile particles); forces, torques and energy
+ * of a dense random box and of particles against the channel's walls equal
+ * a brute-force sum over every pair and every ghost, ghosts at
+ * eps0 x wall_factor (so the cell list misses no pair); the channel has the
+ * ghosts that spacing l/2 gives each wall; the pair potential vanishes
+ * beyond its cut-off for any angles and is below 1e-40 at q = 0.99; random
+ * placement overlaps nothing; the fluid domain's walls are strict.  Links
+ * the model library alone. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+#include <gsl/gsl_rng.h>
+
+#include "ef_domain.h"
+#include "ef_flow.h"
+#include "ef_init.h"
+#include "ef_potential.h"
+#include "ef_system.h"
+
+typedef struct fixture {
+    ef_flow *flow;
+    ef_domain *dom;
+    ef_system *sys;
+} fixture;
+
+static void open_system(fixture *f, const ef_model *m, const ef_domain_def *dd)
+{
+    ef_err err = { 0 };
+    ef_flow_def fd = { .kind = "uniform" };
+    f->flow = ef_flow_create(&fd, &err);
+    f->dom = ef_domain_create(dd, &err);
+    assert_non_null(f->flow);
+    assert_non_null(f->dom);
+    f->sys = ef_system_create(m, f->flow, f->dom, &err);
+    if (!f->sys) print_error("%s\n", err.msg);
+    assert_non_null(f->sys);
+}
+
+static void close_system(fixture *f)
+{
+    ef_system_free(f->sys);
+    ef_domain_free(f->dom);
+    ef_flow_free(f->flow);
+}
+
+static ef_model particles(size_t n)
+{
+    return (ef_model){ .n = n, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .eps0 = 37.0, .wall_factor = 10 };
+}
+
+static void close_to(double got, double want, double tol, const char *what)
+{
+    if (!(fabs(got - want) <= tol * fmax(1.0, fabs(want)))) {
+        print_error("%s: %.17g, expected %.17g\n", what, got, want);
+        fail();
+    }
+}
+
+static void pair_acceleration_is_the_force_over_m_n_and_two_thirds_of_it_beside_a_distant_third(void **state)
+{
+    (void)state;
+    /* a pair inside each other's support, angles not aligned */
+    const double xi = 0.31, yi = 0.17, ti = 0.4, xj = 0.62, yj = 0.29, tj = 1.3;
+    ef_bp_shape sh = ef_bp_shape_make(0.49, 0.25);
+    ef_pair p;
+    assert_true(ef_bp_pair(&sh, 37.0, xj - xi, yj - yi, cos(ti), sin(ti), cos(tj), sin(tj), &p));
+    assert_true(p.U > 1e-3);
+    for (size_t n = 2; n <= 3; n++) {
+        ef_model m = particles(n);
+        fixture f;
+        open_system(&f, &m, &(ef_domain_def){ .kind = "none" });
+        double y[18] = { xi, yi, 0, 0, ti, 0, xj, yj, 0, 0, tj, 0, 40.0, -30.0, 0, 0, 2.0, 0 };
+        double acc[9];
+        double U = ef_system_forces(f.sys, y, acc);
+        const double N = (double)n; /* the mobile particles; the third is far out of reach */
+        close_to(acc[0], p.fx / (m.m * N), 1e-14, "F_x / (m N) on i");
+        close_to(acc[1], p.fy / (m.m * N), 1e-14, "F_y / (m N) on i");
+        close_to(acc[2], p.ti / (m.I * N), 1e-14, "torque / (I N) on i");
+        close_to(acc[3], -p.fx / (m.m * N), 1e-14, "F_x / (m N) on j");
+        close_to(acc[4], -p.fy / (m.m * N), 1e-14, "F_y / (m N) on j");
+        close_to(acc[5], p.tj / (m.I * N), 1e-14, "torque / (I N) on j");
+        close_to(U, p.U / N, 1e-14, "potential energy U / N");
+        if (n == 3) assert_true(acc[6] == 0 && acc[7] == 0 && acc[8] == 0);
+        close_system(&f);
+    }
+}
+
+/* acc and U by brute force over every pair and every ghost. */
+static double brute_force(const ef_system *sys, const ef_model *m, const double *y, double *acc)
+{
+    const double *g;
+    size_t ng = ef_system_ghosts(sys, &g);
+    ef_bp_shape sh = ef_bp_shape_make(m->l, m->d);
+    double U = 0;
+    memset(acc, 0, 3 * m->n * sizeof *acc);
+    for (size_t i = 0; i < m->n; i++) {
+        const double *a = y + 6 * i;
+        ef_pair p;
+        for (size_t j = i + 1; j < m->n; j++) {
+            const double *b = y + 6 * j;
+            if (!ef_bp_pair(&sh, m->eps0, b[0] - a[0], b[1] - a[1], cos(a[4]), sin(a[4]), cos(b[4]),
+                            sin(b[4]), &p))
+                continue;
+            U += p.U;
+            acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
+            acc[3 * j] -= p.fx, acc[3 * j + 1] -= p.fy, acc[3 * j + 2] += p.tj;
+        }
+        for (size_t k = 0; k < ng; k++) {
+            const double *q = g + 3 * k;
+            if (!ef_bp_pair(&sh, m->eps0 * m->wall_factor, q[0] - a[0], q[1] - a[1], cos(a[4]), sin(a[4]),
+                            cos(q[2]), sin(q[2]), &p))
+                continue;
+            U += p.U;
+            acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
+        }
+    }
+    const double N = (double)m->n;
+    for (size_t i = 0; i < m->n; i++)
+        acc[3 * i] /= m->m * N, acc[3 * i + 1] /= m->m * N, acc[3 * i + 2] /= m->I * N;
+    return U / N;
+}
+
+/* n particles uniform in the box [x0, x1] x [y0, y1], angles uniform: a
+ * dense set overlaps (which the forces do not mind), so pairs at every
+ * distance up to the cut-off occur, across cells. */
+static void scatter(gsl_rng *r, size_t n, const double *box, double *y)
+{
+    for (size_t i = 0; i < n; i++) {
+        double *p = y + 6 * i;
+        p[0] = box[0] + (box[1] - box[0]) * gsl_rng_uniform(r);
+        p[1] = box[2] + (box[3] - box[2]) * gsl_rng_uniform(r);
+        p[2] = p[3] = p[5] = 0;
+        p[4] = 2 * M_PI * gsl_rng_uniform(r);
+    }
+}
+
+static void compare_with_brute_force(const ef_domain_def *dd, const double *box, size_t n, unsigned long seed,
+                                     int *pairs_seen)
+{
+    ef_model m = particles(n);
+    fixture f;
+    open_system(&f, &m, dd);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(r, seed);
+    double *y = malloc(6 * n * sizeof *y), *a = malloc(3 * n * sizeof *a), *b = malloc(3 * n * sizeof *b);
+    for (int trial = 0; trial < 5; trial++) {
+        scatter(r, n, box, y);
+        double U = ef_system_forces(f.sys, y, a), Ub = brute_force(f.sys, &m, y, b);
+        close_to(U, Ub, 1e-12, "potential energy");
+        double scale = 0;
+        for (size_t k = 0; k < 3 * n; k++) scale = fmax(scale, fabs(b[k]));
+        for (size_t k = 0; k < 3 * n; k++)
+            if (fabs(a[k] - b[k]) > 1e-12 * scale) {
+                print_error("particle %zu component %zu: %.17g, brute force %.17g\n", k / 3, k % 3, a[k], b[k]);
+                fail();
+            }
+        size_t walls, contacts = ef_system_contacts(f.sys, y, &walls);
+        pairs_seen[0] += (int)contacts, pairs_seen[1] += (int)walls;
+    }
+    free(y), free(a), free(b);
+    gsl_rng_free(r);
+    close_system(&f);
+}
+
+static void forces_torques_and_energy_equal_a_brute_force_sum_over_every_pair_and_ghost(void **state)
+{
+    (void)state;
+    int seen[2] = { 0, 0 };
+    /* a box (cells 0.69 cm) and the channel near its divider and outer walls */
+    const double box[4] = { 0.0, 5.1, 0.0, 3.7 };
+    compare_with_brute_force(&(ef_domain_def){ "box", 0.0, 5.1, 0.0, 3.7 }, box, 200, 11, seen);
+    const double strip[4] = { 2.0, 8.0, 1.6, 3.4 };
+    compare_with_brute_force(&(ef_domain_def){ .kind = "channel" }, strip, 120, 12, seen);
+    const double corner[4] = { 26.0, 29.0, 0.0, 5.0 };
+    compare_with_brute_force(&(ef_domain_def){ .kind = "channel" }, corner, 80, 13, seen);
+    /* and without walls, where the grid follows the particles */
+    compare_with_brute_force(&(ef_domain_def){ .kind = "none" }, box, 150, 14, seen);
+    print_message("%d pair and %d wall contacts compared\n", seen[0], seen[1]);
+    assert_true(seen[0] > 1000 && seen[1] > 100);
+}
+
+static void the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall(void **state)
+{
+    (void)state;
+    /* MODEL.md: Omega = [0,29] x [0,5] minus the divider [2.5,26.5] x [2.25,2.75];
+     * ceil(length / (l/2)) ghosts a segment, l = 0.49 */
+    const double len[8] = { 29, 5, 29, 5, 24, 0.5, 24, 0.5 };
+    size_t want = 0;
+    for (int k = 0; k < 8; k++) want += (size_t)ceil(len[k] / (0.49 / 2));
+    ef_model m = particles(1);
+    fixture f;
+    open_system(&f, &m, &(ef_domain_def){ .kind = "channel" });
+    const double *g;
+    size_t ng = ef_system_ghosts(f.sys, &g);
+    print_message("%zu ghosts, expected %zu\n", ng, want);
+    assert_int_equal(ng, want);
+    assert_int_equal(want, 482);
+    /* every ghost on a wall, parallel to it, and no gap wider than l/2 */
+    const ef_domain_segment *w;
+    size_t nw = ef_domain_walls(f.dom, &w);
+    for (size_t k = 0; k < ng; k++) {
+        const double *q = g + 3 * k;
+        int on = 0;
+        for (size_t s = 0; s < nw && !on; s++) {
+            double dx = w[s].x1 - w[s].x0, dy = w[s].y1 - w[s].y0;
+            double cross = (q[0] - w[s].x0) * dy - (q[1] - w[s].y0) * dx;
+            double along = ((q[0] - w[s].x0) * dx + (q[1] - w[s].y0) * dy) / (dx * dx + dy * dy);
+            on = fabs(cross) < 1e-12 && along > -1e-12 && along < 1 && fabs(sin(q[2] - atan2(dy, dx))) < 1e-12;
+        }
+        assert_true(on);
+        const double *n2 = g + 3 * ((k + 1) % ng);
+        double gap = hypot(n2[0] - q[0], n2[1] - q[1]);
+        if (fabs(n2[2] - q[2]) < 1e-12) assert_true(gap <= 0.49 / 2 + 1e-12);
+    }
+    close_system(&f);
+}
+
+static void the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099(void **state)
+{
+    (void)state;
+    const double l = 0.49, d = 0.25;
+    ef_bp_shape sh = ef_bp_shape_make(l, d);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(r, 4321);
+    ef_pair p;
+    int inside = 0;
+    for (int k = 0; k < 100000; k++) {
+        double phi = 2 * M_PI * gsl_rng_uniform(r), ti = 2 * M_PI * gsl_rng_uniform(r);
+        double tj = 2 * M_PI * gsl_rng_uniform(r);
+        double D = (1 + 1e-9) * ef_bp_cutoff(l);
+        assert_int_equal(ef_bp_pair(&sh, 1.0, D * cos(phi), D * sin(phi), cos(ti), sin(ti), cos(tj), sin(tj), &p), 0);
+        /* and the bound is tight: parallel particles along their axis interact
+         * just inside it (q = D^2 / (2 l^2)) */
+        D = (1 - 1e-6) * ef_bp_cutoff(l);
+        inside += ef_bp_pair(&sh, 1.0, D * cos(ti), D * sin(ti), cos(ti), sin(ti), cos(ti), sin(ti), &p);
+    }
+    assert_int_equal(inside, 100000);
+    /* q = 0.99 along the common axis: D^2 = 0.99 * 2 l^2; U = a e^-99, a = eps0 / sqrt(1 - lambda^2) */
+    double D = sqrt(0.99 * 2) * l;
+    assert_int_equal(ef_bp_pair(&sh, 1.0, D, 0, 1, 0, 1, 0, &p), 1);
+    double lam = (l * l - d * d) / (l * l + d * d);
+    close_to(p.U, exp(-99.0) / sqrt(1 - lam * lam), 1e-9, "U at q = 0.99");
+    assert_true(p.U < 1e-40);
+    gsl_rng_free(r);
+}
+
+static void random_placement_overlaps_no_particle_and_no_wall(void **state)
+{
+    (void)state;
+    const ef_domain_def doms[2] = { { "box", 0.0, 4.1, 0.0, 2.9 }, { .kind = "channel" } };
+    const size_t ns[2] = { 15, 60 }; /* area fractions 0.12 and 0.04: below the jam near 0.15 */
+    for (int k = 0; k < 2; k++) {
+        ef_model m = particles(ns[k]);
+        fixture f;
+        open_system(&f, &m, &doms[k]);
+        double *y = malloc(6 * m.n * sizeof *y);
+        ef_err err = { 0 };
+        assert_int_equal(ef_init_random(&m, f.dom, 20261215u + (unsigned)k, y, &err), 0);
+        size_t walls, pairs = ef_system_contacts(f.sys, y, &walls);
+        assert_int_equal(pairs, 0);
+        assert_int_equal(walls, 0);
+        assert_int_equal(ef_system_first_outside(f.sys, y), -1);
+        free(y);
+        close_system(&f);
+    }
+}
+
+static void the_fluid_domain_ends_strictly_at_every_wall_and_at_the_divider(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    const double e = 1e-9;
+    ef_domain *b = ef_domain_create(&(ef_domain_def){ "box", -1.3, 2.1, 0.4, 1.9 }, &err);
+    assert_non_null(b);
+    const double in[4][2] = { { -1.3 + e, 1 }, { 2.1 - e, 1 }, { 0, 0.4 + e }, { 0, 1.9 - e } };
+    const double on[4][2] = { { -1.3, 1 }, { 2.1, 1 }, { 0, 0.4 }, { 0, 1.9 } };
+    for (int k = 0; k < 4; k++) {
+        assert_true(ef_domain_contains(b, in[k][0], in[k][1]));
+        assert_false(ef_domain_contains(b, on[k][0], on[k][1]));
+    }
+    assert_false(ef_domain_contains(b, NAN, 1));
+    ef_domain_free(b);
+    ef_domain *c = ef_domain_create(&(ef_domain_def){ .kind = "channel" }, &err);
+    assert_non_null(c);
+    /* the divider [2.5, 26.5] x [2.25, 2.75] is solid, edges included */
+    assert_false(ef_domain_contains(c, 14, 2.5));
+    assert_false(ef_domain_contains(c, 2.5, 2.5));
+    assert_false(ef_domain_contains(c, 14, 2.25));
+    assert_true(ef_domain_contains(c, 14, 2.25 - e));
+    assert_true(ef_domain_contains(c, 14, 2.75 + e));
+    assert_true(ef_domain_contains(c, 2.5 - e, 2.5));
+    assert_true(ef_domain_contains(c, 26.5 + e, 2.5));
+    assert_false(ef_domain_contains(c, 29, 1));
+    assert_false(ef_domain_contains(c, 1, 5));
+    /* Omega_H: x in [2.5, 26.5], divider excluded */
+    assert_true(ef_domain_in_detection(c, 2.5, 1));
+    assert_false(ef_domain_in_detection(c, 2.5 - e, 1));
+    assert_true(ef_domain_in_detection(c, 26.5, 4));
+    assert_false(ef_domain_in_detection(c, 26.5 + e, 4));
+    assert_false(ef_domain_in_detection(c, 14, 2.5));
+    ef_domain_free(c);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(pair_acceleration_is_the_force_over_m_n_and_two_thirds_of_it_beside_a_distant_third),
+        cmocka_unit_test(forces_torques_and_energy_equal_a_brute_force_sum_over_every_pair_and_ghost),
+        cmocka_unit_test(the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall),
+        cmocka_unit_test(the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099),
+        cmocka_unit_test(random_placement_overlaps_no_particle_and_no_wall),
+        cmocka_unit_test(the_fluid_domain_ends_strictly_at_every_wall_and_at_the_divider),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
