@@ -4,6 +4,8 @@
 #   make run      install missing Debian packages (as root), build, run the paper's channel
 #                 case, the (gammabar, B) fit against the shipped reference, the figures
 #   make test     the same set-up, then the whole test suite, normal and ASan+UBSan builds
+#   make test-long  the long calibration tests (CI runs them after make test)
+#   make mutate   apply each deliberate break of tests/mutations.txt: the suite must fail on all
 #   make bench    benchmarks, written to bench/results.md
 #   make verify   the verification tables (ellipflow verify)
 #   make flow     rerun the channel CFD (OpenFOAM) and re-export cases/channel/flow.vtk
@@ -41,7 +43,8 @@ TEST_SRC = $(wildcard tests/test_*.c)
 TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 MODEL_TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(MODEL_TESTS))
 
-.PHONY: all build deps run reference plot-flow test check test-asan check-asan bench verify flow valgrind clean help
+.PHONY: all build deps run reference plot-flow test test-long check test-asan check-asan bench verify flow \
+        valgrind mutate clean help
 
 all: build
 
@@ -85,8 +88,17 @@ test: deps
 	@$(MAKE) --no-print-directory BUILD=build-asan CFLAGS="$(SANITIZE)" build
 	@sh tests/run.sh build build-asan
 
+# The long tier: calibration studies that run many fits (minutes).
+test-long: deps
+	@$(MAKE) --no-print-directory build
+	@sh tests/run.sh --long build
+
 check: build
 	@sh tests/run.sh build
+
+# Every break of tests/mutations.txt must fail the suite (slow: a minute a break).
+mutate: deps
+	@sh scripts/mutate.sh
 
 test-asan check-asan:
 	@$(MAKE) --no-print-directory BUILD=build-asan CFLAGS="$(SANITIZE)" build
@@ -115,6 +127,6 @@ clean:
 	rm -rf build build-asan bin
 
 help:
-	@sed -n '2,12p' Makefile
+	@sed -n '2,14p' Makefile
 
 -include $(shell find build build-asan -name '*.d' 2>/dev/null)

@@ -12,6 +12,7 @@
 #include "ef_fit_refine.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
@@ -21,6 +22,7 @@
 #include <gsl/gsl_statistics_double.h>
 
 #include "ef_fit_stats.h"
+#include "ef_reference.h"
 
 const char *const ef_fit_edge_name[] = { "interior", "block edge", "grid edge" };
 const char *const ef_fit_edge_note[] = { "", " (on the edge of the block around the best point)",
@@ -73,9 +75,9 @@ static int set_terms(block *b, int du, int dw)
     return b->n >= b->ncol && b->ncol > 1;
 }
 
-static int make_block(block *b, const ef_fit_result *res)
+static int make_block(block *b, const ef_fit_result *res, int best)
 {
-    const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
+    const int ng = res->ng, nb = res->nb, ib = best / nb, jb = best % nb;
     const int i0 = clampi(ib - 1, 0, ng > 3 ? ng - 3 : 0), i1 = i0 + 2 < ng ? i0 + 2 : ng - 1;
     const int j0 = clampi(jb - 1, 0, nb > 3 ? nb - 3 : 0), j1 = j0 + 2 < nb ? j0 + 2 : nb - 1;
     memset(b, 0, sizeof *b);
@@ -181,12 +183,26 @@ static double grid_at(const double *v, int n, double idx)
     return v[k] + (idx - k) * (v[k + 1] - v[k]);
 }
 
+/* The best point of pooled frequencies f (np points, f[k * EF_NBINS ...])
+ * against ref, among the points with 2 or more replicas; -1 if none. */
+static int best_of(const ef_fit_result *res, const double *f, const double *ref)
+{
+    int best = -1;
+    double eb = INFINITY;
+    for (int k = 0; k < res->ng * res->nb; k++) {
+        if (res->p[k].replicas < 2) continue;
+        double e = ef_reference_hist_error(f + (size_t)k * EF_NBINS, ref);
+        if (e < eb) eb = e, best = k;
+    }
+    return best;
+}
+
 void ef_fit_refine(ef_fit_result *res, const ef_fit_run *out, int R, const double *ref, const double *gb,
                    const double *B, double ref_runs)
 {
     block b;
-    if (!make_block(&b, res)) return;
-    const int ng = res->ng, nb = res->nb, ib = res->best / nb, jb = res->best % nb;
+    if (!make_block(&b, res, res->best)) return;
+    const int ng = res->ng, nb = res->nb, np = ng * nb, ib = res->best / nb, jb = res->best % nb;
     surrogate sg = { &b, ref, { { 0 } } };
     double freq[9][EF_NBINS];
     int all[EF_MAX_REPLICAS]; /* 0 .. R-1: pooled_freq skips the failed ones */
@@ -207,10 +223,15 @@ void ef_fit_refine(ef_fit_result *res, const ef_fit_run *out, int R, const doubl
     res->gb_hat = grid_at(gb, ng, ib + um);
     res->B_hat = grid_at(B, nb, jb + wm);
     res->e_hat = em;
-    /* bootstrap: the model's noise by resampling replicas (the same picks
-     * at every block point), the reference's by adding to it the deviation
-     * of K resampled runs at the best point from their mean, K its worth in
-     * runs (reference_runs) */
+    res->gb_block[0] = gb[ib + (int)b.umin], res->gb_block[1] = gb[ib + (int)b.umax];
+    res->B_block[0] = B[jb + (int)b.wmin], res->B_block[1] = B[jb + (int)b.wmax];
+    /* bootstrap of the whole estimator: the model's noise by resampling
+     * replicas (the same picks at every point: they share seeds), the
+     * reference's by adding to it the deviation of K resampled runs at the
+     * best point from their mean, K its worth in runs (reference_runs); each
+     * resample picks its own best point and block, as the data did, so the
+     * spread includes the grid search's own uncertainty (a bootstrap inside
+     * the data's block alone understated it 2 to 3 times: docs/paper.md) */
     const ef_fit_run *ob = out + res->best * R;
     res->ref_runs_how = "given";
     res->ref_runs = ref_runs;
@@ -227,25 +248,39 @@ void ef_fit_refine(ef_fit_result *res, const ef_fit_run *out, int R, const doubl
     ef_fit_pooled_freq(ob, all, R, pbest);
     int okb[EF_MAX_REPLICAS]; /* the reference's noise: drawn from successful runs */
     const int nokb = ef_fit_succeeded(ob, NULL, R, okb);
-    sg.ref = refb;
+    double *fall = malloc((size_t)np * EF_NBINS * sizeof *fall);
+    if (!fall) {
+        res->gb_se = res->B_se = NAN;
+        res->det_gb = res->det_B = res->determined = 0;
+        return;
+    }
     gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(r, 12345);
     enum { NBOOT = 200 };
     double bu[NBOOT], bw[NBOOT], bg[NBOOT], bB[NBOOT];
-    int pick[EF_MAX_REPLICAS], nok = 0;
+    int pick[EF_MAX_REPLICAS], kpick[EF_MAX_REPLICAS], nok = 0;
     for (int it = 0; it < NBOOT; it++) {
         for (int a = 0; a < R; a++) pick[a] = (int)gsl_rng_uniform_int(r, (unsigned long)R);
-        for (int k = 0; k < b.n; k++) ef_fit_pooled_freq(out + b.k[k] * R, pick, R, freq[k]);
-        surrogate_fit(&sg, (const double (*)[EF_NBINS])freq);
-        for (int a = 0; a < kref; a++) pick[a] = okb[gsl_rng_uniform_int(r, (unsigned long)nokb)];
-        ef_fit_pooled_freq(ob, pick, kref, qref);
+        for (int a = 0; a < kref; a++) kpick[a] = okb[gsl_rng_uniform_int(r, (unsigned long)nokb)];
+        ef_fit_pooled_freq(ob, kpick, kref, qref);
         for (int q = 0; q < EF_NBINS; q++) refb[q] = fmax(ref[q] + qref[q] - pbest[q], 0);
+        for (int k = 0; k < np; k++)
+            if (res->p[k].replicas >= 2) ef_fit_pooled_freq(out + k * R, pick, R, fall + (size_t)k * EF_NBINS);
+        int best = best_of(res, fall, refb);
+        block bb;
+        if (best < 0 || !make_block(&bb, res, best)) continue;
+        for (int k = 0; k < bb.n; k++) memcpy(freq[k], fall + (size_t)bb.k[k] * EF_NBINS, sizeof freq[k]);
+        surrogate sb = { &bb, refb, { { 0 } } };
+        surrogate_fit(&sb, (const double (*)[EF_NBINS])freq);
         double uu, ww, ee;
-        if (!surrogate_min(&sg, &uu, &ww, &ee)) continue;
-        bu[nok] = uu, bw[nok] = ww;
-        bg[nok] = grid_at(gb, ng, ib + uu), bB[nok++] = grid_at(B, nb, jb + ww);
+        if (!surrogate_min(&sb, &uu, &ww, &ee)) continue;
+        /* as absolute fractional grid indices */
+        bu[nok] = best / nb + uu, bw[nok] = best % nb + ww;
+        bg[nok] = grid_at(gb, ng, bu[nok]), bB[nok] = grid_at(B, nb, bw[nok]);
+        nok++;
     }
     gsl_rng_free(r);
+    free(fall);
     res->gb_se = nok > 1 ? gsl_stats_sd(bg, 1, (size_t)nok) : NAN;
     res->B_se = nok > 1 ? gsl_stats_sd(bB, 1, (size_t)nok) : NAN;
     /* determined, per axis: the surrogate has the axis's curvature, the
@@ -254,12 +289,8 @@ void ef_fit_refine(ef_fit_result *res, const ef_fit_run *out, int R, const doubl
      * would spread by about 0.6 steps) ... */
     double su = nok > 1 ? gsl_stats_sd(bu, 1, (size_t)nok) : NAN;
     double sw = nok > 1 ? gsl_stats_sd(bw, 1, (size_t)nok) : NAN;
-    res->gb_block[0] = gb[ib + (int)b.umin], res->gb_block[1] = gb[ib + (int)b.umax];
-    res->B_block[0] = B[jb + (int)b.wmin], res->B_block[1] = B[jb + (int)b.wmax];
     /* ... and the grid's own test already confines it to the block: the
-     * points consistent with the best lie inside it.  (The bootstrap of an
-     * argmin of a noisy L1 surface under-states its spread where the
-     * surface is flat: docs/paper.md measures it, hence this condition.) */
+     * points consistent with the best lie inside it ... */
     int in_gb = res->gb_lo >= res->gb_block[0] && res->gb_hi <= res->gb_block[1];
     int in_B = res->B_lo >= res->B_block[0] && res->B_hi <= res->B_block[1];
     /* ... with replicas enough for a bootstrap: with n of them it sees

@@ -86,8 +86,10 @@ case $msg in
 esac
 
 # a particle that crosses the divider between two frames (back in the fluid
-# by the next frame) is caught at the step it enters the divider
-printf 'x,y,vx,vy,theta,omega\n10,3.0,0,-1,0,0\n' >"$tmp/divider.csv"
+# by the next frame) is caught at the step it enters the divider: from
+# y = 3.005 at 1 cm/s it reaches the divider's top, y = 2.75, at t = 0.255 s,
+# half a step before step 26 (t = 0.26 s), so no rounding decides the step
+printf 'x,y,vx,vy,theta,omega\n10,3.005,0,-1,0,0\n' >"$tmp/divider.csv"
 msg=$("$bin" run cases/channel/channel.ini --quiet --out "$tmp/divider" --set "particles.initial=$tmp/divider.csv" \
       --set particles.count=1 --set flow.kind=uniform --set model.gamma=0 --set model.wall_factor=0 --set model.B=0 \
       --set time.warmup=0 --set time.duration=1 --set time.fps=1 --set solver.step=0.01 2>&1)
@@ -114,10 +116,12 @@ else
 fi
 
 # determinism of the random placement: same seed same bytes, other seed differs
-"$bin" run "$base" --quiet --out "$tmp/s1" >/dev/null 2>&1
-"$bin" run "$base" --quiet --out "$tmp/s2" >/dev/null 2>&1
-"$bin" run "$base" --quiet --out "$tmp/s3" --set particles.seed=8 >/dev/null 2>&1
-if cmp -s "$tmp/s1/frames.csv" "$tmp/s2/frames.csv" && ! cmp -s "$tmp/s1/frames.csv" "$tmp/s3/frames.csv"; then ok "same seed gives identical frames, another seed differs"; else nok "determinism"; fi
+# (every run must succeed: a missing file would differ too)
+"$bin" run "$base" --quiet --out "$tmp/s1" >/dev/null 2>&1 && r1=0 || r1=1
+"$bin" run "$base" --quiet --out "$tmp/s2" >/dev/null 2>&1 && r2=0 || r2=1
+"$bin" run "$base" --quiet --out "$tmp/s3" --set particles.seed=8 >/dev/null 2>&1 && r3=0 || r3=1
+if [ $r1$r2$r3 = 000 ] && cmp -s "$tmp/s1/frames.csv" "$tmp/s2/frames.csv" && [ -s "$tmp/s3/frames.csv" ] \
+   && ! cmp -s "$tmp/s1/frames.csv" "$tmp/s3/frames.csv"; then ok "same seed gives identical frames, another seed differs"; else nok "determinism" "runs $r1 $r2 $r3"; fi
 
 # a key without effect gets a note; a rerun of run.ini (every key set, most to defaults) gets none
 printf '[flow]\nkind = shear\nrate = 1\nux = 3\n[domain]\nkind = box\nxmin = 0\nxmax = 4\nymin = 0\nymax = 2\n[particles]\ncount = 3\n[time]\nduration = 0.2\n' >"$tmp/note.ini"
@@ -140,6 +144,18 @@ if "$bin" analyze "$tmp/an2" >/dev/null 2>&1 && cmp -s "$tmp/an/histogram.csv" "
   ok "analyze reproduces the run's histogram, residence and regions files byte for byte"
 else
   nok "analyze reproduction"
+fi
+# the histogram recounted from frames.csv by awk, independently of the code:
+# theta mod 180 degrees in 10-degree bins, particles in Omega_H (x in
+# [2.5, 26.5], the divider [2.25, 2.75] in y excluded)
+if awk -F, 'NR == FNR { if (FNR > 1) want[$1] = $3; next }
+            FNR > 1 && $3 >= 2.5 && $3 <= 26.5 && !($4 >= 2.25 && $4 <= 2.75) {
+              d = ($7 * 180 / 3.141592653589793) % 180; if (d < 0) d += 180; c[int(d / 10) * 10]++ }
+            END { for (b = 0; b < 180; b += 10) if (c[b] + 0 != want[b] + 0) { print b, c[b], want[b]; bad = 1 }
+                  exit bad }' "$tmp/an/histogram.csv" "$tmp/an/frames.csv" >"$tmp/recount.txt"; then
+  ok "histogram.csv equals an awk recount of frames.csv over Omega_H"
+else
+  nok "histogram recount" "$(cat "$tmp/recount.txt")"
 fi
 cp "$tmp/an/run.ini" "$tmp/an3/"; head -n 251 "$tmp/an/frames.csv" >"$tmp/an3/frames.csv"   # 10 whole frames of 25
 cp "$tmp/an/run.ini" "$tmp/an4/"; head -c 5000 "$tmp/an/frames.csv" >"$tmp/an4/frames.csv"
@@ -187,13 +203,8 @@ if "$bin" run "$fitcase" --quiet --out "$tmp/fitref" --set particles.seed=31337 
   else
     nok "fit consistency set" "$(cat "$tmp/fit/fit.csv")"
   fi
-  if awk -F' *= *' '{ v[$1] = $2 } END { dg = v["refined_gammabar"] - 0.6; db = v["refined_B"] - 0.5
-             exit !(v["refined_determined"] == "yes" && dg * dg < 4 * v["refined_gammabar_se"] ^ 2 \
-                    && db * db < 4 * v["refined_B_se"] ^ 2) }' "$tmp/fit/fit.ini"; then
-    ok "the refined estimate is determined and within 2 s.e. of the true (0.6, 0.5)"
-  else
-    nok "fit refinement" "$(cat "$tmp/fit.txt")"
-  fi
+  # (whether its refined estimate and standard error cover the truth is a
+  # statistical property, measured over 24 seed pairs in tests/cli_long.sh)
   "$bin" fit "$fitcase" --quiet --threads 1 --reference "$tmp/fitref/histogram.csv" --out "$tmp/fit1" >/dev/null 2>&1
   if cmp -s "$tmp/fit/fit.csv" "$tmp/fit1/fit.csv"; then ok "fit.csv does not depend on the number of threads"; else nok "fit thread independence"; fi
 else

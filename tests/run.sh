@@ -11,8 +11,9 @@
 #   - the command-line scripts (tests/cli.sh; with --long, tests/cli_long.sh)
 #     declare their plan the same way (1..N on their first line), and a
 #     script that stops early or exits non-zero fails.
-# Binaries run two at a time (the machines have 2 cores); their reports are
-# printed in a fixed order.  The last line is "N passed, N failed" over
+# Binaries run two at a time (the machines have 2 cores; TEST_JOBS=N for
+# more); their reports are printed in a fixed order.  TEST_FAIL_FAST=1 skips
+# what has not started once something failed (for make mutate).  The last line is "N passed, N failed" over
 # everything; the exit status is 0 only when nothing failed.
 set -u
 self=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
@@ -63,12 +64,19 @@ run_cli() { # BUILD LOG
 if [ "${1:-}" = --item ]; then
   work=$2 cli=$3 idx=$4 what=$5 arg=$6
   log="$work/$idx.log"
+  if [ "${TEST_FAIL_FAST:-0}" = 1 ] && [ -e "$work/failed" ]; then
+    echo "skipped: $arg (TEST_FAIL_FAST: an earlier test failed)" >"$log.report"
+    echo "0 0" >"$log.count"
+    exit 0
+  fi
   if [ "$what" = bin ] && [ ! -x "$arg" ]; then
     echo "FAILED: $arg: missing (built from tests/$(basename "$arg").c; run make)" >"$log.report"
     echo "0 1" >"$log.count"
   elif [ "$what" = bin ]; then run_binary "$arg" "$log"
   else run_cli "$arg" "$log"
   fi
+  read -r p f <"$log.count"
+  [ "$f" -ne 0 ] && : >"$work/failed"
   exit 0
 fi
 

@@ -37,7 +37,7 @@ void ef_conv_fit_corrected(ef_conv *c)
 }
 
 int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_error_fn f, void *ctx,
-                   double lo, double hi, ef_conv *c, ef_err *err)
+                   double lo, double hi, ef_conv_how how, ef_conv *c, ef_err *err)
 {
     static const int ladder[] = { 1, 2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64, 80,
                                   96, 128, 160, 192, 256, 320, 384, 512, 640, 768, 1024 };
@@ -71,6 +71,7 @@ int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_err
         memmove(c->err, c->err + c->n - 6, 6 * sizeof *c->err);
         c->n = 6;
     }
-    ef_conv_fit_corrected(c);
+    if (how == EF_CONV_PLAIN) ef_conv_fit(c);
+    else ef_conv_fit_corrected(c);
     return 0;
 }

@@ -29,12 +29,18 @@ void ef_conv_fit_corrected(ef_conv *c);
  * the study's own. */
 typedef int (*ef_conv_error_fn)(void *ctx, const ef_solver_def *sd, double *e, ef_err *err);
 
+/* How a ladder fits its order: with the first correction term (smooth
+ * error expansions, where high orders reach their slope only near
+ * rounding), or plain (errors with a non-smooth part, such as the energy
+ * of colliding particles, where the extra term fits noise). */
+typedef enum { EF_CONV_CORRECTED, EF_CONV_PLAIN } ef_conv_how;
+
 /* Fixed steps unit/n, n from a ladder (ratios 1.2 to 1.5), solver kind
- * and table as given; the order is fitted (with the correction term) over
- * the finest six steps whose error lies in [lo, hi]: the asymptotic range,
- * above rounding.  At least 4 such steps are required; steps so coarse that
- * a particle leaves the domain before any step has counted are passed over. */
+ * and table as given; the order is fitted over the finest six steps whose
+ * error lies in [lo, hi]: the asymptotic range, above rounding.  At least 4
+ * such steps are required; steps so coarse that a particle leaves the
+ * domain before any step has counted are passed over. */
 int ef_conv_ladder(const char *kind, const char *table, double unit, ef_conv_error_fn f, void *ctx,
-                   double lo, double hi, ef_conv *c, ef_err *err);
+                   double lo, double hi, ef_conv_how how, ef_conv *c, ef_err *err);
 
 #endif

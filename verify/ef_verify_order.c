@@ -44,7 +44,7 @@ int ef_verify_erk_order(const char *table, ef_conv *c, int *order, ef_err *err)
     if (!ef_solver_erk_table_info(table, &q, &p, NULL))
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
-    return ef_conv_ladder("erk", table, 1.0, exact_problem_error, NULL, 5e-13, 1e-4, c, err);
+    return ef_conv_ladder("erk", table, 1.0, exact_problem_error, NULL, 5e-13, 1e-4, EF_CONV_CORRECTED, c, err);
 }
 
 int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err)
@@ -121,7 +121,7 @@ int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err)
     if (!ef_solver_erk_table_info(table, &q, &p, NULL))
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
-    return ef_conv_ladder("erk", table, 0.2, energy_error, NULL, 1e-12, 1e-3, c, err);
+    return ef_conv_ladder("erk", table, 0.2, energy_error, NULL, 1e-12, 1e-3, EF_CONV_PLAIN, c, err);
 }
 
 /* With A = B = gamma = gammabar = 0 the O step of baoab is the identity and
@@ -129,7 +129,7 @@ int ef_verify_energy(const char *table, ef_conv *c, int *order, ef_err *err)
  * order 2, its deterministic counterpart. */
 int ef_verify_energy_baoab(ef_conv *c, ef_err *err)
 {
-    return ef_conv_ladder("baoab", "ARKODE_DORMAND_PRINCE_7_4_5", 0.2, energy_error, NULL, 1e-12, 1e-3, c, err);
+    return ef_conv_ladder("baoab", "ARKODE_DORMAND_PRINCE_7_4_5", 0.2, energy_error, NULL, 1e-12, 1e-3, EF_CONV_PLAIN, c, err);
 }
 
 int ef_verify_momentum(double *dp_rel, double *dL_rel, double *dE_rel, ef_err *err)

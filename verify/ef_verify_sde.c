@@ -260,5 +260,5 @@ int ef_verify_zero_noise(const char *kind, const char *flow, ef_conv *c, int *or
     if (rc) return rc;
     /* lie and strang integrate the drift with Heun-Euler (order 2), whose
      * order shows well above rounding */
-    return ef_conv_ladder(kind, "ARKODE_HEUN_EULER_2_1_2", z.T, zero_noise_error, &z, 1e-10, 1e-2, c, err);
+    return ef_conv_ladder(kind, "ARKODE_HEUN_EULER_2_1_2", z.T, zero_noise_error, &z, 1e-10, 1e-2, EF_CONV_CORRECTED, c, err);
 }
