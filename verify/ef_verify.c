@@ -67,10 +67,10 @@ int ef_verify_strong_ok(const ef_conv *c)
 int ef_verify_weak_ok(const char *kind, const ef_verify_weak_result *w)
 {
     static const char *const kinds[4] = { "lie", "strang", "baoab", "em" };
-    static const double want[4] = { 1, 2, 2, 1 }, tol[4] = { 0.25, 0.3, 0.5, 0.25 };
+    static const double want[4] = { 1, 2, 2, 1 };
     for (int k = 0; k < 4; k++)
         if (!strcmp(kind, kinds[k]))
-            return fabs(w->c.slope - want[k]) < tol[k] && fabs(w->ref - w->exact) < 4 * w->ref_se;
+            return fabs(w->c.slope - want[k]) < 4 * w->c.slope_se + 0.1 && fabs(w->ref - w->exact) < 4 * w->ref_se;
     return 0;
 }
 

@@ -38,12 +38,18 @@ int ef_verify_momentum_ok(double dp, double dL, double dE);
  * of 1 - D/L, within 1e-3 at the last; rel[k][c] for delta[k] = 10^-(k+1) */
 int ef_verify_perrin_ok(int n, const double (*rel)[4]);
 /* strong order 1 +- 0.2 (additive noise), the error 8 times smaller over
- * the 16-fold step range */
+ * the 16-fold step range; each error is a root-mean-square over 256 paths,
+ * known to 1/sqrt(512) = 4.4 %, so the slope's statistical error is about
+ * 0.02 and 0.2 is 10 of them (a correct scheme never fails it by chance) */
 int ef_verify_strong_ok(const ef_conv *c);
-/* weak order of the kind (lie, em 1; strang, baoab 2) within what 8000
- * coupled paths support (0.25, 0.3, 0.5, 0.25: the slopes' statistical
- * errors are 0.01-0.12, docs/stochastic.md), and the fine run within 4
- * standard errors of the exact moments */
+/* weak order of the kind (lie, em 1; strang, baoab 2) within 4 of the
+ * slope's own statistical standard errors (the weighted fit propagates each
+ * point's coupled sampling error: 0.013 to 0.12 here) plus 0.1 for the
+ * pre-asymptotic next-order term (a slope fitted to C h^p (1 + c h) over a
+ * factor 8 in h reads about 0.4 c h_max off p; the step ranges are chosen so
+ * that neighbouring biases in the tables keep |c h_max| below 0.25); and
+ * the fine run within 4 standard errors of the exact moments.  A correct scheme fails the statistical part with
+ * probability 6e-5 a check (normal tails). */
 int ef_verify_weak_ok(const char *kind, const ef_verify_weak_result *w);
 
 /* ---- the study table --------------------------------------------------- */
