@@ -144,14 +144,22 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
             rc = ef_err_set(err, EF_EINPUT, "%s:%ld: a bin value must be >= 0, got %g", path, line, v);
             break;
         }
+        /* counts are whole numbers a double holds exactly (up to 2^53): so
+         * they sum exactly and convert to a sample count */
+        if (kind == 1 && (v != floor(v) || v > 0x1p53)) {
+            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: a count must be a whole number from 0 to 2^53, got %g", path,
+                            line, v);
+            break;
+        }
         double b;
         if (lo >= 0 && (field(s, lo, &b) || fabs(b - 10.0 * rows) > 1e-9)) {
             rc = ef_err_set(err, EF_EINPUT, "%s:%ld: bin_lo_deg: expected %d", path, line, 10 * rows);
             break;
         }
-        if (cnt >= 0 && field(s, cnt, &counts[rows])) {
-            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d (count): expected a finite number", path, line,
-                            cnt + 1);
+        if (cnt >= 0 && (field(s, cnt, &counts[rows]) || counts[rows] < 0 || counts[rows] != floor(counts[rows])
+                         || counts[rows] > 0x1p53)) {
+            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d (count): expected a whole number from 0 to 2^53",
+                            path, line, cnt + 1);
             break;
         }
         h[rows++] = v;
