@@ -1,17 +1,11 @@
 #!/bin/sh
 # Command-line tests: provoked input errors (message names file, line, key;
 # non-zero exit; no complete-looking output), a run's outputs, determinism.
-# TAP: the plan "1..N" first, then "ok N - name" / "not ok N - name"; the
-# exit status is the number of failures (tests/run.sh also checks that all
-# N ran).  Add a test, raise the plan.
+# TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
+# - name"; the exit status is the number of failures.
 set -u
-echo "1..50"
-bin=${1:-build/ellipflow}
-tmp=$(mktemp -d)
-n=0 failed=0
-trap 'rc=$?; rm -rf "$tmp"; [ $rc -ne 0 ] && exit $rc; exit $failed' EXIT
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-nok() { n=$((n + 1)); failed=$((failed + 1)); echo "not ok $n - $1"; [ -n "${2:-}" ] && printf '    %s\n' "$2"; }
+plan=50 # the number of tests below: add a test, raise it
+. "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
 cat >"$base" <<'INI'

@@ -16,13 +16,8 @@
 #     the truth is printed (it must be rare: at most 1 of 24).
 # TAP, like tests/cli.sh.
 set -u
-echo "1..6"
-bin=${1:-build/ellipflow}
-tmp=$(mktemp -d)
-n=0 failed=0
-trap 'rc=$?; rm -rf "$tmp"; [ $rc -ne 0 ] && exit $rc; exit $failed' EXIT
-ok() { n=$((n + 1)); echo "ok $n - $1"; }
-nok() { n=$((n + 1)); failed=$((failed + 1)); echo "not ok $n - $1"; [ -n "${2:-}" ] && printf '    %s\n' "$2"; }
+plan=6 # the number of tests below: add a test, raise it
+. "$(dirname "$0")/tap.sh"
 
 case=tests/data/fit_calib.ini
 res="$tmp/res.csv"
