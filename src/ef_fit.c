@@ -80,48 +80,6 @@ static void run_job(job *j, int threads, int tty)
     ef_pool_run(j->ntasks, threads, run_task, j, tty ? "fit" : NULL);
 }
 
-static void summarise(ef_fit_result *res, const ef_fit_run *out, int R, const ef_reference *refh)
-{
-    const int np = res->ng * res->nb;
-    for (int k = 0; k < np; k++) ef_fit_point_stats(&res->p[k], out + k * R, R, refh, k);
-    /* rank by the pooled histogram's error: it converges to the distance
-     * between the model's distribution and the reference as replicas grow,
-     * where the replica mean keeps a noise floor of its own */
-    res->best = -1;
-    for (int k = 0; k < np; k++)
-        if (res->p[k].replicas && (res->best < 0 || res->p[k].e_pooled < res->p[res->best].e_pooled))
-            res->best = k;
-    if (res->best < 0) return;
-    const ef_fit_point *bp = &res->p[res->best];
-    res->gb_lo = res->gb_hi = bp->gammabar, res->B_lo = res->B_hi = bp->B;
-    for (int k = 0; k < np; k++) {
-        ef_fit_point *p = &res->p[k];
-        p->z_best = NAN;
-        if (k == res->best) p->z_best = 0;
-        else if (p->replicas) {
-            double se = ef_fit_paired_se(out + res->best * R, out + k * R, R, refh->freq, 5000u + (unsigned long)k);
-            double d = p->e_pooled - bp->e_pooled;
-            p->z_best = se > 0 ? d / se : (d > 0 ? INFINITY : 0);
-        }
-        if (p->z_best < 2) {
-            res->nconsistent++;
-            res->gb_lo = fmin(res->gb_lo, p->gammabar), res->gb_hi = fmax(res->gb_hi, p->gammabar);
-            res->B_lo = fmin(res->B_lo, p->B), res->B_hi = fmax(res->B_hi, p->B);
-        }
-    }
-    for (int q = 0; q < 3; q++) {
-        res->runner[q] = -1;
-        for (int k = 0; k < np; k++) {
-            if (k == res->best || !res->p[k].replicas) continue;
-            int used = 0;
-            for (int s = 0; s < q; s++) used |= res->runner[s] == k;
-            if (used) continue;
-            if (res->runner[q] < 0 || res->p[k].e_pooled < res->p[res->runner[q]].e_pooled)
-                res->runner[q] = k;
-        }
-        if (res->runner[q] >= 0) res->z[q] = res->p[res->runner[q]].z_best;
-    }
-}
 
 void ef_fit_result_free(ef_fit_result *res)
 {
@@ -165,7 +123,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     for (int k = 0; k < ng * nb; k++) res->p[k].gammabar = j.gb[k / nb], res->p[k].B = j.B[k % nb];
     const int tty = !o->quiet && isatty(fileno(stderr));
     run_job(&j, o->threads, tty);
-    summarise(res, j.out, R, &ref);
+    ef_fit_summarise(res, j.out, R, &ref);
     /* the reference's worth in runs: the case's, else the file's, else estimated */
     const double kref = c->reference_runs > 0 ? c->reference_runs : (ref.runs > 0 ? ref.runs : 0);
     if (res->best >= 0) ef_fit_refine(res, j.out, R, ref.freq, c->fit_gammabar.v, c->fit_B.v, kref);

@@ -132,3 +132,46 @@ double ef_fit_reference_runs(const ef_fit_run *o, int R, double e_pooled)
     double inv_k = (e_pooled / e1) * (e_pooled / e1) - 1.0 / n;
     return inv_k > 0 ? 1 / inv_k : INFINITY;
 }
+
+void ef_fit_summarise(ef_fit_result *res, const ef_fit_run *out, int R, const ef_reference *refh)
+{
+    const int np = res->ng * res->nb;
+    for (int k = 0; k < np; k++) ef_fit_point_stats(&res->p[k], out + k * R, R, refh, k);
+    /* rank by the pooled histogram's error: it converges to the distance
+     * between the model's distribution and the reference as replicas grow,
+     * where the replica mean keeps a noise floor of its own */
+    res->best = -1;
+    for (int k = 0; k < np; k++)
+        if (res->p[k].replicas && (res->best < 0 || res->p[k].e_pooled < res->p[res->best].e_pooled))
+            res->best = k;
+    if (res->best < 0) return;
+    const ef_fit_point *bp = &res->p[res->best];
+    res->gb_lo = res->gb_hi = bp->gammabar, res->B_lo = res->B_hi = bp->B;
+    for (int k = 0; k < np; k++) {
+        ef_fit_point *p = &res->p[k];
+        p->z_best = NAN;
+        if (k == res->best) p->z_best = 0;
+        else if (p->replicas) {
+            double se = ef_fit_paired_se(out + res->best * R, out + k * R, R, refh->freq, 5000u + (unsigned long)k);
+            double d = p->e_pooled - bp->e_pooled;
+            p->z_best = se > 0 ? d / se : (d > 0 ? INFINITY : 0);
+        }
+        if (p->z_best < 2) {
+            res->nconsistent++;
+            res->gb_lo = fmin(res->gb_lo, p->gammabar), res->gb_hi = fmax(res->gb_hi, p->gammabar);
+            res->B_lo = fmin(res->B_lo, p->B), res->B_hi = fmax(res->B_hi, p->B);
+        }
+    }
+    for (int q = 0; q < 3; q++) {
+        res->runner[q] = -1;
+        for (int k = 0; k < np; k++) {
+            if (k == res->best || !res->p[k].replicas) continue;
+            int used = 0;
+            for (int s = 0; s < q; s++) used |= res->runner[s] == k;
+            if (used) continue;
+            if (res->runner[q] < 0 || res->p[k].e_pooled < res->p[res->runner[q]].e_pooled)
+                res->runner[q] = k;
+        }
+        if (res->runner[q] >= 0) res->z[q] = res->p[res->runner[q]].z_best;
+    }
+}

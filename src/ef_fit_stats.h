@@ -44,4 +44,10 @@ void ef_fit_point_stats(ef_fit_point *p, const ef_fit_run *o, int R, const ef_re
  * noiseless at this resolution). */
 double ef_fit_reference_runs(const ef_fit_run *o, int R, double e_pooled);
 
+/* Every point's statistics from the runs out (R per point, point k at
+ * out + k R; res->ng, nb and p[].gammabar, B set), then the best point, the
+ * runners-up, each point's paired distance z_best from the best and the set
+ * consistent with it (z_best < 2) and its span. */
+void ef_fit_summarise(ef_fit_result *res, const ef_fit_run *out, int R, const ef_reference *refh);
+
 #endif

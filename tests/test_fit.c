@@ -20,6 +20,7 @@
 #include <gsl/gsl_statistics_double.h>
 
 #include "ef_fit.h"
+#include "ef_fit_refine.h"
 #include "ef_fit_stats.h"
 #include "ef_observe.h"
 #include "ef_reference.h"
@@ -164,6 +165,72 @@ static void paired_standard_error_matches_the_spread_of_the_difference(void **st
     bootstrap_matches_spread(1);
 }
 
+/* ---- the refinement's standard errors ------------------------------------ */
+
+/* A 7 x 7 grid (gammabar 0.3 .. 0.9, B 0.2 .. 0.8, steps 0.1) whose
+ * histograms are the quadratic family above in index offsets from the
+ * centre (scaled by 1/3, so the whole grid keeps them positive), replicas
+ * with multinomial noise, a reference from an off-grid truth with the noise
+ * of K runs: the refined estimate's reported s.e. must match the spread of
+ * the refined estimates over many independent data sets, within 0.6 to
+ * 1.6 of it (the band tests/cli_long.sh applies to the simulated fit).  The
+ * bootstrap of the whole estimator reads somewhat high here (a resample
+ * adds its own noise to the grid search's: 1.36 for gammabar, 1.18 for B
+ * on these seeds); with SETS_R sets the spread is known to 1/sqrt(2 SETS_R)
+ * = 5 %, so 1.36 stays 3.6 of the spread's standard errors inside the band
+ * (a false failure about 2e-4).  Pooling a single replica reads about
+ * sqrt(R) = 2.8 times too high. */
+enum { NG = 7, NB = 7, SETS_R = 200, NRUN = 600, KREF = 8 };
+
+static void synthetic_fit(gsl_rng *g, const double *truth, double *gb_hat, double *gb_se, double *B_hat,
+                          double *B_se)
+{
+    static ef_fit_run out[NG * NB * R];
+    double gb[NG], B[NB], p[EF_NBINS];
+    for (int i = 0; i < NG; i++) gb[i] = 0.3 + 0.1 * i;
+    for (int j = 0; j < NB; j++) B[j] = 0.2 + 0.1 * j;
+    for (int i = 0; i < NG; i++)
+        for (int j = 0; j < NB; j++) {
+            family((i - 3) / 3.0, (j - 3) / 3.0, 1, p);
+            for (int r = 0; r < R; r++) replica(g, NULL, p, NRUN, &out[(i * NB + j) * R + r]);
+        }
+    ef_reference ref = { .sigma = NAN, .runs = KREF };
+    unsigned n[EF_NBINS];
+    family(truth[0] / 3.0, truth[1] / 3.0, 1, p);
+    gsl_ran_multinomial(g, EF_NBINS, KREF * NRUN, p, n);
+    double tot = KREF * NRUN;
+    for (int b = 0; b < EF_NBINS; b++) ref.freq[b] = n[b] / tot;
+    ef_fit_result res = { .ng = NG, .nb = NB };
+    ef_fit_point pts[NG * NB];
+    memset(pts, 0, sizeof pts);
+    res.p = pts;
+    for (int k = 0; k < NG * NB; k++) pts[k].gammabar = gb[k / NB], pts[k].B = B[k % NB];
+    ef_fit_summarise(&res, out, R, &ref);
+    assert_true(res.best >= 0);
+    ef_fit_refine(&res, out, R, ref.freq, gb, B, KREF);
+    assert_true(res.refined);
+    *gb_hat = res.gb_hat, *gb_se = res.gb_se, *B_hat = res.B_hat, *B_se = res.B_se;
+}
+
+static void refined_standard_errors_match_the_spread_of_refined_estimates(void **state)
+{
+    (void)state;
+    const double truth[2] = { 0.4, -0.3 }; /* grid offsets: gammabar 0.64, B 0.47 */
+    double g[SETS_R], gs[SETS_R], b[SETS_R], bs[SETS_R];
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(r, 1618);
+    for (int k = 0; k < SETS_R; k++) synthetic_fit(r, truth, &g[k], &gs[k], &b[k], &bs[k]);
+    gsl_rng_free(r);
+    double rg = gsl_stats_mean(gs, 1, SETS_R) / gsl_stats_sd(g, 1, SETS_R);
+    double rb = gsl_stats_mean(bs, 1, SETS_R) / gsl_stats_sd(b, 1, SETS_R);
+    print_message("gammabar: mean %.4f (truth 0.64), s.e. %.4f, spread %.4f, ratio %.3f\n", gsl_stats_mean(g, 1, SETS_R),
+                  gsl_stats_mean(gs, 1, SETS_R), gsl_stats_sd(g, 1, SETS_R), rg);
+    print_message("B:        mean %.4f (truth 0.47), s.e. %.4f, spread %.4f, ratio %.3f\n", gsl_stats_mean(b, 1, SETS_R),
+                  gsl_stats_mean(bs, 1, SETS_R), gsl_stats_sd(b, 1, SETS_R), rb);
+    assert_true(rg > 0.6 && rg < 1.6);
+    assert_true(rb > 0.6 && rb < 1.6);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -173,6 +240,7 @@ int main(void)
         cmocka_unit_test(surrogate_minimum_beyond_the_block_stays_on_its_edge),
         cmocka_unit_test(pooled_error_standard_error_matches_the_spread_of_multinomial_replicas),
         cmocka_unit_test(paired_standard_error_matches_the_spread_of_the_difference),
+        cmocka_unit_test(refined_standard_errors_match_the_spread_of_refined_estimates),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
