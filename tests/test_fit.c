@@ -172,17 +172,21 @@ static void paired_standard_error_matches_the_spread_of_the_difference(void **st
  * centre (scaled by 1/3, so the whole grid keeps them positive), replicas
  * with multinomial noise, a reference from an off-grid truth with the noise
  * of K runs: the refined estimate's reported s.e. must match the spread of
- * the refined estimates over many independent data sets, within 0.6 to
- * 1.6 of it (the band tests/cli_long.sh applies to the simulated fit).  The
- * bootstrap of the whole estimator reads somewhat high here (a resample
- * adds its own noise to the grid search's: 1.36 for gammabar, 1.18 for B
- * on these seeds); with SETS_R sets the spread is known to 1/sqrt(2 SETS_R)
- * = 5 %, so 1.36 stays 3.6 of the spread's standard errors inside the band
- * (a false failure about 2e-4).  Pooling a single replica reads about
- * sqrt(R) = 2.8 times too high. */
-enum { NG = 7, NB = 7, SETS_R = 200, NRUN = 600, KREF = 8 };
+ * the refined estimates over many independent data sets, within 0.8 to
+ * 1.6 of it (tests/cli_long.sh applies 0.6 to 1.6 to the simulated fit,
+ * whose spread 24 fits know only to 15 %).  The bootstrap of the whole
+ * estimator reads somewhat high here (a resample adds its own noise to the grid search's: 1.36 for gammabar and 1.18 for
+ * B against an 8-run reference, 1.08 and 1.12 against a 1-run one, on these
+ * seeds); with SETS_R sets the spread is known to 1/sqrt(2 SETS_R) = 5 %, so
+ * 1.36 stays 3.6 of the spread's standard errors inside the band and 1.08
+ * stays 5 of them above 0.8 (a false failure about 2e-4 in all).  Pooling
+ * one replica reads 2.3 times the spread; leaving the reference's noise
+ * out, or keeping the data's block, 0.64 and 0.57 against the 1-run
+ * reference. */
+enum { NG = 7, NB = 7, SETS_R = 200, NRUN = 600 };
 
-static void synthetic_fit(gsl_rng *g, const double *truth, double *gb_hat, double *gb_se, double *B_hat,
+/* kref: the reference's data volume in runs (its noise: kref runs' worth) */
+static void synthetic_fit(gsl_rng *g, const double *truth, int kref, double *gb_hat, double *gb_se, double *B_hat,
                           double *B_se)
 {
     static ef_fit_run out[NG * NB * R];
@@ -194,11 +198,11 @@ static void synthetic_fit(gsl_rng *g, const double *truth, double *gb_hat, doubl
             family((i - 3) / 3.0, (j - 3) / 3.0, 1, p);
             for (int r = 0; r < R; r++) replica(g, NULL, p, NRUN, &out[(i * NB + j) * R + r]);
         }
-    ef_reference ref = { .sigma = NAN, .runs = KREF };
+    ef_reference ref = { .sigma = NAN, .runs = kref };
     unsigned n[EF_NBINS];
     family(truth[0] / 3.0, truth[1] / 3.0, 1, p);
-    gsl_ran_multinomial(g, EF_NBINS, KREF * NRUN, p, n);
-    double tot = KREF * NRUN;
+    gsl_ran_multinomial(g, EF_NBINS, (unsigned)(kref * NRUN), p, n);
+    double tot = kref * NRUN;
     for (int b = 0; b < EF_NBINS; b++) ref.freq[b] = n[b] / tot;
     ef_fit_result res = { .ng = NG, .nb = NB };
     ef_fit_point pts[NG * NB];
@@ -207,28 +211,37 @@ static void synthetic_fit(gsl_rng *g, const double *truth, double *gb_hat, doubl
     for (int k = 0; k < NG * NB; k++) pts[k].gammabar = gb[k / NB], pts[k].B = B[k % NB];
     ef_fit_summarise(&res, out, R, &ref);
     assert_true(res.best >= 0);
-    ef_fit_refine(&res, out, R, ref.freq, gb, B, KREF);
+    ef_fit_refine(&res, out, R, ref.freq, gb, B, kref);
     assert_true(res.refined);
     *gb_hat = res.gb_hat, *gb_se = res.gb_se, *B_hat = res.B_hat, *B_se = res.B_se;
 }
 
-static void refined_standard_errors_match_the_spread_of_refined_estimates(void **state)
+static void refined_se_against_spread(int kref, unsigned long seed)
 {
-    (void)state;
     const double truth[2] = { 0.4, -0.3 }; /* grid offsets: gammabar 0.64, B 0.47 */
     double g[SETS_R], gs[SETS_R], b[SETS_R], bs[SETS_R];
     gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
-    gsl_rng_set(r, 1618);
-    for (int k = 0; k < SETS_R; k++) synthetic_fit(r, truth, &g[k], &gs[k], &b[k], &bs[k]);
+    gsl_rng_set(r, seed);
+    for (int k = 0; k < SETS_R; k++) synthetic_fit(r, truth, kref, &g[k], &gs[k], &b[k], &bs[k]);
     gsl_rng_free(r);
     double rg = gsl_stats_mean(gs, 1, SETS_R) / gsl_stats_sd(g, 1, SETS_R);
     double rb = gsl_stats_mean(bs, 1, SETS_R) / gsl_stats_sd(b, 1, SETS_R);
-    print_message("gammabar: mean %.4f (truth 0.64), s.e. %.4f, spread %.4f, ratio %.3f\n", gsl_stats_mean(g, 1, SETS_R),
-                  gsl_stats_mean(gs, 1, SETS_R), gsl_stats_sd(g, 1, SETS_R), rg);
-    print_message("B:        mean %.4f (truth 0.47), s.e. %.4f, spread %.4f, ratio %.3f\n", gsl_stats_mean(b, 1, SETS_R),
-                  gsl_stats_mean(bs, 1, SETS_R), gsl_stats_sd(b, 1, SETS_R), rb);
-    assert_true(rg > 0.6 && rg < 1.6);
-    assert_true(rb > 0.6 && rb < 1.6);
+    print_message("reference of %d runs: gammabar mean %.4f (truth 0.64), s.e. %.4f, spread %.4f, ratio %.3f\n",
+                  kref, gsl_stats_mean(g, 1, SETS_R), gsl_stats_mean(gs, 1, SETS_R), gsl_stats_sd(g, 1, SETS_R), rg);
+    print_message("reference of %d runs: B        mean %.4f (truth 0.47), s.e. %.4f, spread %.4f, ratio %.3f\n",
+                  kref, gsl_stats_mean(b, 1, SETS_R), gsl_stats_mean(bs, 1, SETS_R), gsl_stats_sd(b, 1, SETS_R), rb);
+    assert_true(rg > 0.8 && rg < 1.6);
+    assert_true(rb > 0.8 && rb < 1.6);
+}
+
+/* A reference as noisy as the replicas pooled (8 runs), and one whose noise
+ * dominates (1 run): leaving the reference's noise out of the bootstrap
+ * shows in the second, where it is most of the spread. */
+static void refined_standard_errors_match_the_spread_of_refined_estimates(void **state)
+{
+    (void)state;
+    refined_se_against_spread(8, 1618);
+    refined_se_against_spread(1, 2719);
 }
 
 int main(void)
