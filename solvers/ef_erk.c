@@ -44,6 +44,22 @@ int ef_solver_erk_table_info(const char *name, int *order, int *embedded_order, 
     return 1;
 }
 
+int ef_solver_erk_table_coeffs(const char *name, double *A, double *b, double *c)
+{
+    int known = 0;
+    for (int i = 0; i < NTABLES && name; i++) known |= strcmp(name, tables[i]) == 0;
+    ARKodeButcherTable B = known ? ARKodeButcherTable_LoadERKByName(name) : NULL;
+    if (!B) return 0;
+    int s = B->stages;
+    if (s > EF_ERK_MAX_STAGES) s = 0;
+    for (int i = 0; i < s; i++) {
+        b[i] = B->b[i], c[i] = B->c[i];
+        for (int j = 0; j < s; j++) A[i * s + j] = B->A[i][j];
+    }
+    ARKodeButcherTable_Free(B);
+    return s;
+}
+
 typedef struct erk_impl {
     ef_sun sun;
     void *mem;

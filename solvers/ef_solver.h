@@ -73,6 +73,12 @@ int ef_solver_kind_reads(const char *kind, const char *key);
 int ef_solver_erk_table_info(const char *name, int *order, int *embedded_order, int *stages);
 /* The i-th ERK table name (i = 0, 1, ...), or NULL past the end. */
 const char *ef_solver_erk_table_name(int i);
+/* The table's Butcher coefficients as ARKODE holds them (before the FSAL
+ * workaround, which moves c alone and changes no result): A row-major,
+ * s x s, into A[EF_ERK_MAX_STAGES^2], b and c into [EF_ERK_MAX_STAGES];
+ * returns the stage count s, or 0 if the name is unknown. */
+enum { EF_ERK_MAX_STAGES = 16 };
+int ef_solver_erk_table_coeffs(const char *name, double *A, double *b, double *c);
 
 /* --- for integrator kinds ------------------------------------------- */
 

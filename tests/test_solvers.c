@@ -5,12 +5,14 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include <cmocka.h>
 
 #include "ef_solver.h"
 #include "ef_verify.h"
 #include "ef_verify_order.h"
+#include "ef_verify_stability.h"
 
 static void every_erk_table_converges_at_its_order(void **state)
 {
@@ -49,12 +51,39 @@ static void unknown_tables_and_kinds_are_refused(void **state)
     assert_int_equal(ef_solver_kind_info("cvode-bdf", NULL, NULL), 1);
 }
 
+/* Every ERK table and stochastic kind: the stability limits measured on the
+ * model (omega's relaxation at gammabar = 100; a particle held between the
+ * walls of a narrow box) within 1 % of the stability polynomial's, and none
+ * where the theory has none (Heun-Euler and Euler-Maruyama on the imaginary
+ * axis; baoab's exact O step has no real limit).  Deterministic: no
+ * statistics. */
+static void every_integrator_is_stable_exactly_up_to_its_theoretical_limits(void **state)
+{
+    (void)state;
+    const char *names[EF_ERK_MAX_STAGES + 8] = { "lie", "strang", "baoab", "em" };
+    int n = 4;
+    for (int i = 0; ef_solver_erk_table_name(i); i++) names[n++] = ef_solver_erk_table_name(i);
+    for (int k = 0; k < n; k++) {
+        const char *name = names[k];
+        ef_stability st;
+        ef_err err = { 0 };
+        assert_int_equal(ef_verify_stability(name, &st, &err), 0);
+        print_message("%-30s real %.6f / %.6f, imaginary %.6f / %.6f\n", name, st.real_theory, st.real_measured,
+                      st.imag_theory, st.imag_measured);
+        assert_true(ef_verify_stability_ok(&st));
+        if (!strcmp(name, "ARKODE_HEUN_EULER_2_1_2") || !strcmp(name, "em"))
+            assert_true(st.imag_theory == 0 && st.imag_measured == 0);
+        if (!strcmp(name, "baoab")) assert_true(isinf(st.real_theory) && isinf(st.real_measured));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(every_erk_table_converges_at_its_order),
         cmocka_unit_test(cvode_error_falls_with_tolerance),
         cmocka_unit_test(unknown_tables_and_kinds_are_refused),
+        cmocka_unit_test(every_integrator_is_stable_exactly_up_to_its_theoretical_limits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -10,6 +10,7 @@
 #include "ef_verify_model.h"
 #include "ef_verify_order.h"
 #include "ef_verify_sde.h"
+#include "ef_verify_stability.h"
 
 /* ---- pass criteria (ef_verify.h) ---------------------------------------- */
 
@@ -72,6 +73,17 @@ int ef_verify_weak_ok(const char *kind, const ef_verify_weak_result *w)
         if (!strcmp(kind, kinds[k]))
             return fabs(w->c.slope - want[k]) < 4 * w->c.slope_se + 0.1 && fabs(w->ref - w->exact) < 4 * w->ref_se;
     return 0;
+}
+
+static int limit_ok(double theory, double measured)
+{
+    if (isinf(theory) || theory == 0) return measured == theory;
+    return fabs(measured / theory - 1) < 0.01;
+}
+
+int ef_verify_stability_ok(const ef_stability *st)
+{
+    return limit_ok(st->real_theory, st->real_measured) && limit_ok(st->imag_theory, st->imag_measured);
 }
 
 /* ---- the study table ------------------------------------------------------ */
@@ -318,6 +330,46 @@ static int study_zero_noise(FILE *fp, int *failed, ef_err *err)
     return verdict(fp, ok, failed);
 }
 
+static void print_limit(FILE *fp, double v)
+{
+    if (isinf(v)) fprintf(fp, "  %10s", "no limit");
+    else if (v == 0) fprintf(fp, "  %10s", "none");
+    else fprintf(fp, "  %10.6f", v);
+}
+
+static int study_stability(FILE *fp, int *failed, ef_err *err)
+{
+    fprintf(fp, "stability: the largest stable h |lambda| of each integrator on the negative real axis\n"
+                "  (omega relaxing at gammabar = 100: lambda = -gammabar) and on the imaginary axis (a\n"
+                "  particle held between the walls of a 0.6 cm box: lambda = +-i omega_c), from the\n"
+                "  stability polynomial of ARKODE's coefficients and by bisection on the model (400 fixed\n"
+                "  steps; stable while the mode grows by less than 1e-8 a step, |R| <= 1 + 1e-8 alike;\n"
+                "  an interval shorter than 0.05 is none); stochastic kinds at A = B = 0\n"
+                "    %-32s  %10s  %10s  %10s  %10s\n", "table or kind", "real", "measured", "imaginary",
+            "measured");
+    int ok = 1, n = 0;
+    const char *names[EF_ERK_MAX_STAGES + 8];
+    ef_stability st[EF_ERK_MAX_STAGES + 8];
+    for (int i = 0; ef_solver_erk_table_name(i); i++) names[n++] = ef_solver_erk_table_name(i);
+    for (int k = 0; k < 4; k++) names[n++] = sde_kinds[k];
+    for (int k = 0; k < n; k++) {
+        int rc = ef_verify_stability(names[k], &st[k], err);
+        if (rc) return rc;
+        int good = ef_verify_stability_ok(&st[k]);
+        fprintf(fp, "    %-32s", names[k]);
+        print_limit(fp, st[k].real_theory), print_limit(fp, st[k].real_measured);
+        print_limit(fp, st[k].imag_theory), print_limit(fp, st[k].imag_measured);
+        fprintf(fp, "%s\n", good ? "" : "  OFF");
+        ok &= good;
+    }
+    fprintf(fp, "  (omega_c = %.6g rad/s; lie and strang integrate the drift with Dormand-Prince)\n"
+                "  csv:\ntable,real_theory,real_measured,imag_theory,imag_measured\n", st[0].omega_c);
+    for (int k = 0; k < n; k++)
+        fprintf(fp, "%s,%.9g,%.9g,%.9g,%.9g\n", names[k], st[k].real_theory, st[k].real_measured,
+                st[k].imag_theory, st[k].imag_measured);
+    return verdict(fp, ok, failed);
+}
+
 typedef struct study {
     const char *name, *doc;
     int (*run)(FILE *fp, int *failed, ef_err *err);
@@ -337,6 +389,8 @@ static const study studies[] = {
     { "strong", "strong order of lie, strang, baoab, em on a shared Brownian path", study_strong },
     { "weak", "weak order of lie, strang, baoab, em against exact OU moments", study_weak },
     { "zero-noise", "lie, strang, baoab, em at A = B = 0 converge to ERK at their orders", study_zero_noise },
+    { "stability", "every integrator's real- and imaginary-axis stability limits: theory and measured",
+      study_stability },
 };
 enum { NSTUDIES = sizeof studies / sizeof studies[0] };
 

@@ -52,6 +52,11 @@ int ef_verify_strong_ok(const ef_conv *c);
  * probability 6e-5 a check (normal tails). */
 int ef_verify_weak_ok(const char *kind, const ef_verify_weak_result *w);
 
+/* stability: each measured limit within 1 % of its theory; a limit the
+ * theory says is absent (no interval: 0, no limit: INFINITY) measured so */
+struct ef_stability;
+int ef_verify_stability_ok(const struct ef_stability *st);
+
 /* ---- the study table --------------------------------------------------- */
 
 /* The study table, and running one (name) or all (NULL). *failed counts

@@ -1,0 +1,214 @@
+/* ef_verify_stability — see ef_verify_stability.h. */
+#include "ef_verify_stability.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "ef_solver.h"
+#include "ef_study.h"
+
+/* last, and without its I: ef_model's moment of inertia is I */
+#include <complex.h>
+#undef I
+
+/* ---- theory ------------------------------------------------------------- */
+
+/* R(z) of an explicit table: stage values k_i = 1 + z sum_{j<i} A_ij k_j,
+ * R = 1 + z sum_i b_i k_i (the solution of (I - z A) k = 1 by forward
+ * substitution, A being strictly lower triangular). */
+static double complex stability_R(const double *A, const double *b, int s, double complex z)
+{
+    double complex k[EF_ERK_MAX_STAGES], R = 1;
+    for (int i = 0; i < s; i++) {
+        double complex sum = 0;
+        for (int j = 0; j < i; j++) sum += A[i * s + j] * k[j];
+        k[i] = 1 + z * sum;
+        R += z * b[i] * k[i];
+    }
+    return R;
+}
+
+/* Stable: |R| <= 1 + GROWTH.  A mode that grows by 1e-8 a step gains 1 %
+ * over 10^6 steps; below that, where |R| - 1 is of the order of rounding
+ * or of the oscillator's anharmonic wobble, neither theory nor a run can
+ * tell growth from decay, and a limit where |R| - 1 rises slowly (as
+ * y^6 for tables whose strict interval is 0.01 or less) moves by per cents
+ * with the tolerance (at 2.5e-10 the run read 2.7 % above the theory for
+ * four tables).  An interval shorter than the first scan point, 0.05 (125
+ * steps an oscillation), counts as none (Heun-Euler: |R(iy)| - 1 = y^4/8
+ * reaches GROWTH at y = 0.017). */
+#define GROWTH 1e-8
+#define FIRST 0.05
+
+/* The first t in (0, tmax] where |R(t dir)| exceeds 1 + GROWTH (dir = -1
+ * or i), scanned at dt from FIRST and bisected to 1e-13; 0 if the scan's
+ * first point is already unstable, INFINITY if none up to tmax. */
+static double first_crossing(const double *A, const double *b, int s, double complex dir, double dt, double tmax)
+{
+    double good = 0;
+    for (double t = FIRST; t <= tmax; t += dt) {
+        double complex R = stability_R(A, b, s, t * dir);
+        if (creal(R * conj(R)) <= (1 + GROWTH) * (1 + GROWTH)) {
+            good = t;
+            continue;
+        }
+        if (good == 0) return 0;
+        double lo = good, hi = t;
+        while (hi - lo > 1e-13) {
+            double mid = 0.5 * (lo + hi);
+            R = stability_R(A, b, s, mid * dir);
+            if (creal(R * conj(R)) <= (1 + GROWTH) * (1 + GROWTH)) lo = mid;
+            else hi = mid;
+        }
+        return lo;
+    }
+    return INFINITY;
+}
+
+void ef_stability_theory(const double *A, const double *b, int s, double *real, double *imag)
+{
+    *real = first_crossing(A, b, s, -1, 1e-3, 100);
+    *imag = first_crossing(A, b, s, _Complex_I, 1e-3, 100);
+}
+
+/* ---- measurement ----------------------------------------------------------- */
+
+enum { NSTEPS = 400 };
+
+typedef struct probe {
+    ef_solver_def sd;
+    /* relaxation */
+    double gammabar;
+    /* oscillation between the walls of the box [0, 20] x [0, 0.6] */
+    ef_domain_def box;
+    double x0, yc, omega_c;
+} probe;
+
+/* the particle of the oscillation: no friction, no interaction but the
+ * walls, and rotation = jeffery (theta' = g = 0 at rest), so that no
+ * rotational mode stiffer than the walls' hold joins the oscillation */
+static ef_model still_particle(void) { return ef_study_particle(0.0, 0.0, EF_ROT_JEFFERY); }
+
+/* 1 if a run of NSTEPS steps of h = x / rate keeps the mode from growing */
+static int relax_stable(const probe *p, double x, ef_err *err, int *rc)
+{
+    ef_flow_def fd = { .kind = "uniform" };
+    ef_model m = ef_study_particle(0.83, p->gammabar, EF_ROT_INERTIAL);
+    const double y0[6] = { 0, 0, 0, 0, 0, 1.0 };
+    ef_solver_def sd = p->sd;
+    sd.step = x / p->gammabar;
+    ef_study s;
+    if ((*rc = ef_study_open(&s, &fd, NULL, &m, &sd, y0, err))) return 0;
+    *rc = ef_study_advance(&s, NSTEPS * sd.step, err);
+    /* a wild step sends omega to inf or nan: unstable, not an error */
+    if (*rc == EF_EDOMAIN) *rc = 0, err->code = 0, err->msg[0] = 0;
+    int stable = !*rc && fabs(s.y[5]) <= pow(1 + GROWTH, NSTEPS);
+    ef_study_close(&s);
+    return stable;
+}
+
+static int osc_stable(const probe *p, double x, ef_err *err, int *rc)
+{
+    ef_flow_def fd = { .kind = "uniform" };
+    ef_model m = still_particle();
+    const double dy = 1e-5, y0[6] = { p->x0, p->yc + dy, 0, 0, 0, 0 };
+    ef_solver_def sd = p->sd;
+    sd.step = x / p->omega_c;
+    ef_study s;
+    if ((*rc = ef_study_open(&s, &fd, &p->box, &m, &sd, y0, err))) return 0;
+    *rc = ef_study_advance(&s, NSTEPS * sd.step, err);
+    if (*rc == EF_EDOMAIN) *rc = 0, err->code = 0, err->msg[0] = 0;
+    /* z = omega_c (y - yc) + i vy rotates by R(-i h omega_c) each step */
+    double a = hypot(p->omega_c * (s.y[1] - p->yc), s.y[3]);
+    int stable = !*rc && a <= p->omega_c * dy * pow(1 + GROWTH, NSTEPS);
+    ef_study_close(&s);
+    return stable;
+}
+
+typedef int (*stable_fn)(const probe *p, double x, ef_err *err, int *rc);
+
+/* The first x = h rate at which the run is unstable (its mode grew by more
+ * than GROWTH a step over NSTEPS steps), scanned from FIRST in steps of
+ * 0.01 (0 if already unstable there) up to 20, then bisected to 1e-7
+ * relative; INFINITY if still stable at 20 and at 1000. */
+static double measure(const probe *p, stable_fn f, ef_err *err, int *rc)
+{
+    double good = 0;
+    for (double x = FIRST; x <= 20 + 1e-9; x += 0.01) {
+        int st = f(p, x, err, rc);
+        if (*rc) return NAN;
+        if (st) {
+            good = x;
+            continue;
+        }
+        if (good == 0) return 0;
+        double lo = good, hi = x;
+        while (hi - lo > 1e-7 * hi) {
+            double mid = 0.5 * (lo + hi);
+            if (f(p, mid, err, rc)) lo = mid;
+            else hi = mid;
+            if (*rc) return NAN;
+        }
+        return lo;
+    }
+    int st = f(p, 1000, err, rc);
+    return *rc ? NAN : st ? INFINITY : 20;
+}
+
+/* omega_c^2 = -d acc_y / dy at rest between the walls, acc from the
+ * analytic force (central difference, step 1e-6 cm: relative error 1e-10) */
+static int wall_frequency(probe *p, ef_err *err)
+{
+    ef_flow_def fd = { .kind = "uniform" };
+    ef_model m = still_particle();
+    ef_solver_def sd = ef_study_erk(1e-6);
+    double y[6] = { p->x0, p->yc, 0, 0, 0, 0 }, acc[2][3];
+    ef_study s;
+    int rc = ef_study_open(&s, &fd, &p->box, &m, &sd, y, err);
+    if (rc) return rc;
+    for (int k = 0; k < 2; k++) {
+        y[1] = p->yc + (k ? -1e-6 : 1e-6);
+        ef_system_forces(s.sys, y, acc[k]);
+    }
+    ef_study_close(&s);
+    double c2 = -(acc[0][1] - acc[1][1]) / 2e-6;
+    if (!(c2 > 0))
+        return ef_err_set(err, EF_ESOLVER, "stability: the wall force does not hold the particle (curvature %g)", c2);
+    p->omega_c = sqrt(c2);
+    return 0;
+}
+
+int ef_verify_stability(const char *name, ef_stability *st, ef_err *err)
+{
+    double A[EF_ERK_MAX_STAGES * EF_ERK_MAX_STAGES], b[EF_ERK_MAX_STAGES], c[EF_ERK_MAX_STAGES];
+    int stochastic = 0;
+    probe p = { .gammabar = 100, .box = { "box", 0, 20, 0, 0.6 }, .yc = 0.3 };
+    /* above a ghost of the bottom wall and below one of the top wall
+     * (ceil(20 / (l/2)) = 82 gaps on each, the same x positions): there the
+     * x direction is held too (omega_x = 11 rad/s, an eighth of omega_c;
+     * midway between ghosts it is a saddle, and rounding would pull the
+     * particle off along x) and, by symmetry, no force turns the motion
+     * out of y */
+    p.x0 = 41.0 * 20.0 / 82.0;
+    memset(st, 0, sizeof *st);
+    if (ef_solver_kind_info(name, &stochastic, NULL) && stochastic) {
+        p.sd = (ef_solver_def){ .kind = name, .table = "ARKODE_DORMAND_PRINCE_7_4_5" };
+        if (!strcmp(name, "baoab")) st->real_theory = INFINITY, st->imag_theory = 2;
+        else if (!strcmp(name, "em")) st->real_theory = 2, st->imag_theory = 0;
+        else {
+            int s = ef_solver_erk_table_coeffs(p.sd.table, A, b, c);
+            ef_stability_theory(A, b, s, &st->real_theory, &st->imag_theory);
+        }
+    } else {
+        int s = ef_solver_erk_table_coeffs(name, A, b, c);
+        if (!s) return ef_err_set(err, EF_EINPUT, "stability: '%s' is neither an ERK table nor a stochastic kind", name);
+        ef_stability_theory(A, b, s, &st->real_theory, &st->imag_theory);
+        p.sd = (ef_solver_def){ .kind = "erk", .table = name };
+    }
+    int rc = wall_frequency(&p, err);
+    if (rc) return rc;
+    st->omega_c = p.omega_c;
+    st->real_measured = measure(&p, relax_stable, err, &rc);
+    if (!rc) st->imag_measured = measure(&p, osc_stable, err, &rc);
+    return rc;
+}
