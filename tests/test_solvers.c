@@ -77,6 +77,24 @@ static void every_integrator_is_stable_exactly_up_to_its_theoretical_limits(void
     }
 }
 
+/* Toward the overdamped limit (gammabar 1e2 .. 1e5): BDF's steps do not
+ * grow, Dormand-Prince's do (its stability limit), and theta tends to
+ * Jeffery's orbit, the limit rotation = jeffery integrates. */
+static void bdf_steps_stay_flat_towards_the_overdamped_limit_and_erk_steps_grow(void **state)
+{
+    (void)state;
+    long bdf[4], erk[4], rhs;
+    double d[4], de;
+    for (int k = 0; k < 4; k++) {
+        ef_err err = { 0 };
+        double gb = pow(10.0, 2 + k);
+        assert_int_equal(ef_verify_stiffness("cvode-bdf", gb, &bdf[k], &rhs, &d[k], &err), 0);
+        assert_int_equal(ef_verify_stiffness("erk", gb, &erk[k], &rhs, &de, &err), 0);
+        print_message("gammabar %g: bdf %ld steps, erk %ld steps, |dtheta| %.3e\n", gb, bdf[k], erk[k], d[k]);
+    }
+    assert_true(ef_verify_stiffness_ok(bdf, erk, d, 4));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -84,6 +102,7 @@ int main(void)
         cmocka_unit_test(cvode_error_falls_with_tolerance),
         cmocka_unit_test(unknown_tables_and_kinds_are_refused),
         cmocka_unit_test(every_integrator_is_stable_exactly_up_to_its_theoretical_limits),
+        cmocka_unit_test(bdf_steps_stay_flat_towards_the_overdamped_limit_and_erk_steps_grow),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

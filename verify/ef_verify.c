@@ -81,6 +81,20 @@ static int limit_ok(double theory, double measured)
     return fabs(measured / theory - 1) < 0.01;
 }
 
+int ef_verify_stiffness_ok(const long *bdf, const long *erk, const double *dtheta, int n)
+{
+    int ok = n >= 2;
+    for (int k = 1; ok && k < n; k++) {
+        /* gammabar ten times larger: BDF within 2 times its steps at the
+         * smallest, the explicit table at least 5 times its own; the
+         * distance from Jeffery's orbit at least 5 times smaller until it
+         * reaches the integration's own error at rtol 1e-6 (1e-6 to 1e-5
+         * rad) */
+        ok &= bdf[k] <= 2 * bdf[0] && erk[k] >= 5 * erk[k - 1] && dtheta[k] <= fmax(dtheta[k - 1] / 5, 1e-5);
+    }
+    return ok;
+}
+
 int ef_verify_stability_ok(const ef_stability *st)
 {
     return limit_ok(st->real_theory, st->real_measured) && limit_ok(st->imag_theory, st->imag_measured);
@@ -362,6 +376,32 @@ static int study_stability(FILE *fp, int *failed, ef_err *err)
         fprintf(fp, "%s\n", good ? "" : "  OFF");
         ok &= good;
     }
+    /* stiffness: BDF's steps follow the solution, an explicit table's the
+     * stability limit h < 3.31 / gammabar */
+    fprintf(fp, "  stiffness: inertial rotation in shear over one Jeffery period at rtol 1e-6, steps taken\n"
+                "  and |theta - theta_Jeffery| (the gammabar -> infinity limit, rotation = jeffery):\n"
+                "    %10s  %10s  %10s  %10s  %14s\n", "gammabar", "cvode-bdf", "cvode-adams", "erk DP",
+            "|dtheta| (bdf)");
+    long bdf[4] = { 0 }, erk[4] = { 0 };
+    double dth[4] = { 0 };
+    for (int k = 0; k < 4; k++) {
+        const double gb = pow(10.0, 2 + k);
+        long steps[3], rhs;
+        double d[3];
+        const char *kinds[3] = { "cvode-bdf", "cvode-adams", "erk" };
+        for (int q = 0; q < 3; q++) {
+            int rc = ef_verify_stiffness(kinds[q], gb, &steps[q], &rhs, &d[q], err);
+            if (rc) return rc;
+        }
+        bdf[k] = steps[0], erk[k] = steps[2], dth[k] = d[0];
+        fprintf(fp, "    %10.0e  %10ld  %10ld  %10ld  %14.3e\n", gb, steps[0], steps[1], steps[2], d[0]);
+    }
+    int stiff_ok = ef_verify_stiffness_ok(bdf, erk, dth, 4);
+    fprintf(fp, "  BDF's steps %s with gammabar, the explicit table's grow with it (h stays near its\n"
+                "  limit 3.31 / gammabar); theta tends to Jeffery's orbit, to the integration's own error\n"
+                "  at rtol 1e-6 (the inertial study measures the approach: T_J - T ~ 1/gammabar^2)%s\n", bdf[3] <= 2 * bdf[0] ? "do not grow" : "GROW",
+            stiff_ok ? "" : "  OFF");
+    ok &= stiff_ok;
     fprintf(fp, "  (omega_c = %.6g rad/s; lie and strang integrate the drift with Dormand-Prince)\n"
                 "  csv:\ntable,real_theory,real_measured,imag_theory,imag_measured\n", st[0].omega_c);
     for (int k = 0; k < n; k++)

@@ -56,6 +56,11 @@ int ef_verify_weak_ok(const char *kind, const ef_verify_weak_result *w);
  * theory says is absent (no interval: 0, no limit: INFINITY) measured so */
 struct ef_stability;
 int ef_verify_stability_ok(const struct ef_stability *st);
+/* stiffness, at gammabar 10^2 .. 10^(n+1): BDF's steps within 2 times
+ * those at the smallest, an explicit table's at least 5 times more each
+ * decade, theta's distance from Jeffery's orbit at least 5 times less
+ * until the integration's own error (1e-5 rad) */
+int ef_verify_stiffness_ok(const long *bdf, const long *erk, const double *dtheta, int n);
 
 /* ---- the study table --------------------------------------------------- */
 

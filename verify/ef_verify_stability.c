@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "ef_exact.h"
 #include "ef_solver.h"
 #include "ef_study.h"
 
@@ -210,5 +211,27 @@ int ef_verify_stability(const char *name, ef_stability *st, ef_err *err)
     st->omega_c = p.omega_c;
     st->real_measured = measure(&p, relax_stable, err, &rc);
     if (!rc) st->imag_measured = measure(&p, osc_stable, err, &rc);
+    return rc;
+}
+
+/* ---- stiffness ---------------------------------------------------------------- */
+
+int ef_verify_stiffness(const char *kind, double gammabar, long *steps, long *rhs, double *dtheta, ef_err *err)
+{
+    const double G = 1.3, r = EF_STUDY_L / EF_STUDY_D, th0 = 0.3, T = M_PI * (r * r + 1) / (G * r);
+    ef_flow_def fd = { .kind = "shear", .rate = G };
+    ef_model m = ef_study_particle(0.83, gammabar, EF_ROT_INERTIAL);
+    double y0[6] = { 0, 0, 0, 0, th0, ef_exact_jeffery_rate(G, r, th0) };
+    ef_solver_def sd = ef_study_erk(1e-6);
+    sd.kind = kind, sd.atol = 1e-9;
+    ef_study s;
+    int rc = ef_study_open(&s, &fd, NULL, &m, &sd, y0, err);
+    if (rc) return rc;
+    rc = ef_study_advance(&s, T, err);
+    ef_solver_stats st;
+    ef_sim_stats(s.sim, &st);
+    *steps = st.steps, *rhs = st.rhs_evals;
+    *dtheta = fabs(s.y[4] - ef_exact_jeffery_theta(G, r, th0, T));
+    ef_study_close(&s);
     return rc;
 }

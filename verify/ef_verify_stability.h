@@ -43,4 +43,11 @@ void ef_stability_theory(const double *A, const double *b, int s, double *real, 
  * strang, baoab, em): theory and measurement. */
 int ef_verify_stability(const char *name, ef_stability *st, ef_err *err);
 
+/* Stiffness: the inertial rotation in shear (G = 1.3, l/d = 1.96) over one
+ * Jeffery period, started on the slow manifold (omega = g), at a large
+ * gammabar, with an adaptive kind at rtol 1e-6: *steps and *rhs taken, and
+ * *dtheta = |theta(T) - theta_J(T)| against Jeffery's exact orbit, the
+ * gammabar -> infinity limit (rotation = jeffery). */
+int ef_verify_stiffness(const char *kind, double gammabar, long *steps, long *rhs, double *dtheta, ef_err *err);
+
 #endif
