@@ -80,6 +80,24 @@ const char *ef_solver_erk_table_name(int i);
 enum { EF_ERK_MAX_STAGES = 16 };
 int ef_solver_erk_table_coeffs(const char *name, double *A, double *b, double *c);
 
+/* Stability limits of a fixed-step kind, from theory: the largest stable
+ * h |lambda| on the negative real axis (*real: a relaxation at rate |lambda|;
+ * INFINITY: none) and on the imaginary axis (*imag: an oscillation at
+ * frequency |lambda|; 0: no interval).  erk, lie and strang: the stability
+ * polynomial R(z) = 1 + z b^T (I - z A)^-1 1 of the table's ARKODE
+ * coefficients (lie and strang integrate their drift with it; their exact
+ * OU step, at the noise's damping, is stable for any step); baoab: no real
+ * limit (its O step is exact) and 2 (velocity Verlet); em: 2 and none
+ * (forward Euler).  Stable means |R| <= 1 + EF_STABILITY_GROWTH: a growth of
+ * 1e-8 a step is 1 % over 10^6 steps, and below it neither theory nor a
+ * run tells growth from decay where |R| - 1 rises slowly; an interval
+ * shorter than EF_STABILITY_FIRST (0.05: 125 steps an oscillation) counts
+ * as none.  Returns 1, or 0 for a kind or table without limits here (the
+ * CVODE kinds adapt their steps). */
+#define EF_STABILITY_GROWTH 1e-8
+#define EF_STABILITY_FIRST 0.05
+int ef_solver_stability(const char *kind, const char *table, double *real, double *imag);
+
 /* --- for integrator kinds ------------------------------------------- */
 
 typedef struct ef_solver_ops {

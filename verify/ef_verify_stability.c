@@ -8,69 +8,6 @@
 #include "ef_solver.h"
 #include "ef_study.h"
 
-/* last, and without its I: ef_model's moment of inertia is I */
-#include <complex.h>
-#undef I
-
-/* ---- theory ------------------------------------------------------------- */
-
-/* R(z) of an explicit table: stage values k_i = 1 + z sum_{j<i} A_ij k_j,
- * R = 1 + z sum_i b_i k_i (the solution of (I - z A) k = 1 by forward
- * substitution, A being strictly lower triangular). */
-static double complex stability_R(const double *A, const double *b, int s, double complex z)
-{
-    double complex k[EF_ERK_MAX_STAGES], R = 1;
-    for (int i = 0; i < s; i++) {
-        double complex sum = 0;
-        for (int j = 0; j < i; j++) sum += A[i * s + j] * k[j];
-        k[i] = 1 + z * sum;
-        R += z * b[i] * k[i];
-    }
-    return R;
-}
-
-/* Stable: |R| <= 1 + GROWTH.  A mode that grows by 1e-8 a step gains 1 %
- * over 10^6 steps; below that, where |R| - 1 is of the order of rounding
- * or of the oscillator's anharmonic wobble, neither theory nor a run can
- * tell growth from decay, and a limit where |R| - 1 rises slowly (as
- * y^6 for tables whose strict interval is 0.01 or less) moves by per cents
- * with the tolerance (at 2.5e-10 the run read 2.7 % above the theory for
- * four tables).  An interval shorter than the first scan point, 0.05 (125
- * steps an oscillation), counts as none (Heun-Euler: |R(iy)| - 1 = y^4/8
- * reaches GROWTH at y = 0.017). */
-#define GROWTH 1e-8
-#define FIRST 0.05
-
-/* The first t in (0, tmax] where |R(t dir)| exceeds 1 + GROWTH (dir = -1
- * or i), scanned at dt from FIRST and bisected to 1e-13; 0 if the scan's
- * first point is already unstable, INFINITY if none up to tmax. */
-static double first_crossing(const double *A, const double *b, int s, double complex dir, double dt, double tmax)
-{
-    double good = 0;
-    for (double t = FIRST; t <= tmax; t += dt) {
-        double complex R = stability_R(A, b, s, t * dir);
-        if (creal(R * conj(R)) <= (1 + GROWTH) * (1 + GROWTH)) {
-            good = t;
-            continue;
-        }
-        if (good == 0) return 0;
-        double lo = good, hi = t;
-        while (hi - lo > 1e-13) {
-            double mid = 0.5 * (lo + hi);
-            R = stability_R(A, b, s, mid * dir);
-            if (creal(R * conj(R)) <= (1 + GROWTH) * (1 + GROWTH)) lo = mid;
-            else hi = mid;
-        }
-        return lo;
-    }
-    return INFINITY;
-}
-
-void ef_stability_theory(const double *A, const double *b, int s, double *real, double *imag)
-{
-    *real = first_crossing(A, b, s, -1, 1e-3, 100);
-    *imag = first_crossing(A, b, s, _Complex_I, 1e-3, 100);
-}
 
 /* ---- measurement ----------------------------------------------------------- */
 
@@ -103,7 +40,7 @@ static int relax_stable(const probe *p, double x, ef_err *err, int *rc)
     *rc = ef_study_advance(&s, NSTEPS * sd.step, err);
     /* a wild step sends omega to inf or nan: unstable, not an error */
     if (*rc == EF_EDOMAIN) *rc = 0, err->code = 0, err->msg[0] = 0;
-    int stable = !*rc && fabs(s.y[5]) <= pow(1 + GROWTH, NSTEPS);
+    int stable = !*rc && fabs(s.y[5]) <= pow(1 + EF_STABILITY_GROWTH, NSTEPS);
     ef_study_close(&s);
     return stable;
 }
@@ -121,7 +58,7 @@ static int osc_stable(const probe *p, double x, ef_err *err, int *rc)
     if (*rc == EF_EDOMAIN) *rc = 0, err->code = 0, err->msg[0] = 0;
     /* z = omega_c (y - yc) + i vy rotates by R(-i h omega_c) each step */
     double a = hypot(p->omega_c * (s.y[1] - p->yc), s.y[3]);
-    int stable = !*rc && a <= p->omega_c * dy * pow(1 + GROWTH, NSTEPS);
+    int stable = !*rc && a <= p->omega_c * dy * pow(1 + EF_STABILITY_GROWTH, NSTEPS);
     ef_study_close(&s);
     return stable;
 }
@@ -129,13 +66,13 @@ static int osc_stable(const probe *p, double x, ef_err *err, int *rc)
 typedef int (*stable_fn)(const probe *p, double x, ef_err *err, int *rc);
 
 /* The first x = h rate at which the run is unstable (its mode grew by more
- * than GROWTH a step over NSTEPS steps), scanned from FIRST in steps of
+ * than EF_STABILITY_GROWTH a step over NSTEPS steps), scanned from EF_STABILITY_FIRST in steps of
  * 0.01 (0 if already unstable there) up to 20, then bisected to 1e-7
  * relative; INFINITY if still stable at 20 and at 1000. */
 static double measure(const probe *p, stable_fn f, ef_err *err, int *rc)
 {
     double good = 0;
-    for (double x = FIRST; x <= 20 + 1e-9; x += 0.01) {
+    for (double x = EF_STABILITY_FIRST; x <= 20 + 1e-9; x += 0.01) {
         int st = f(p, x, err, rc);
         if (*rc) return NAN;
         if (st) {
@@ -181,7 +118,6 @@ static int wall_frequency(probe *p, ef_err *err)
 
 int ef_verify_stability(const char *name, ef_stability *st, ef_err *err)
 {
-    double A[EF_ERK_MAX_STAGES * EF_ERK_MAX_STAGES], b[EF_ERK_MAX_STAGES], c[EF_ERK_MAX_STAGES];
     int stochastic = 0;
     probe p = { .gammabar = 100, .box = { "box", 0, 20, 0, 0.6 }, .yc = 0.3 };
     /* above a ghost of the bottom wall and below one of the top wall
@@ -192,20 +128,13 @@ int ef_verify_stability(const char *name, ef_stability *st, ef_err *err)
      * out of y */
     p.x0 = 41.0 * 20.0 / 82.0;
     memset(st, 0, sizeof *st);
-    if (ef_solver_kind_info(name, &stochastic, NULL) && stochastic) {
+    if (ef_solver_kind_info(name, &stochastic, NULL) && stochastic)
         p.sd = (ef_solver_def){ .kind = name, .table = "ARKODE_DORMAND_PRINCE_7_4_5" };
-        if (!strcmp(name, "baoab")) st->real_theory = INFINITY, st->imag_theory = 2;
-        else if (!strcmp(name, "em")) st->real_theory = 2, st->imag_theory = 0;
-        else {
-            int s = ef_solver_erk_table_coeffs(p.sd.table, A, b, c);
-            ef_stability_theory(A, b, s, &st->real_theory, &st->imag_theory);
-        }
-    } else {
-        int s = ef_solver_erk_table_coeffs(name, A, b, c);
-        if (!s) return ef_err_set(err, EF_EINPUT, "stability: '%s' is neither an ERK table nor a stochastic kind", name);
-        ef_stability_theory(A, b, s, &st->real_theory, &st->imag_theory);
+    else if (ef_solver_erk_table_info(name, NULL, NULL, NULL))
         p.sd = (ef_solver_def){ .kind = "erk", .table = name };
-    }
+    else
+        return ef_err_set(err, EF_EINPUT, "stability: '%s' is neither an ERK table nor a stochastic kind", name);
+    ef_solver_stability(p.sd.kind, p.sd.table, &st->real_theory, &st->imag_theory);
     int rc = wall_frequency(&p, err);
     if (rc) return rc;
     st->omega_c = p.omega_c;

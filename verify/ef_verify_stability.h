@@ -1,9 +1,9 @@
 /* ef_verify_stability — where each integrator stops being stable, from
  * theory and measured on the model.
  *
- * Theory: an explicit Runge-Kutta table (A, b) advances y' = lambda y by
- * R(z) = 1 + z b^T (I - z A)^-1 1, z = h lambda; the step is stable while
- * |R(z)| <= 1.  Two intervals matter here: the negative real axis
+ * Theory (ef_solver_stability): an explicit Runge-Kutta table (A, b)
+ * advances y' = lambda y by R(z) = 1 + z b^T (I - z A)^-1 1, z = h lambda;
+ * the step is stable while |R(z)| <= 1.  Two intervals matter here: the negative real axis
  * (relaxation: omega relaxing at rate gammabar towards Jeffery's rate,
  * lambda = -gammabar) and the imaginary axis (undamped oscillation: a
  * particle held between wall ghosts, lambda = +-i omega_c).  The limits are
@@ -35,9 +35,6 @@ typedef struct ef_stability {
     double imag_theory, imag_measured; /* largest h omega_c; 0: no interval at all */
     double omega_c;                    /* the oscillation's frequency, rad/s */
 } ef_stability;
-
-/* R's limits for the table (A row-major s x s, b): *real and *imag as above. */
-void ef_stability_theory(const double *A, const double *b, int s, double *real, double *imag);
 
 /* An ERK table by name (erk at fixed steps), or a stochastic kind (lie,
  * strang, baoab, em): theory and measurement. */
