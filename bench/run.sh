@@ -340,7 +340,7 @@ EOF
   awk -v a="$fit_t0" -v b="$fit_t1" -v n="$runs" -v ok="$fit_ok" 'BEGIN {
     printf "ellipflow fit cases/channel/channel.ini (the paper'"'"'s 5 x 7 grid and the check at the refined point, %d runs\n", n
     printf "of the 15 s channel case"
-    printf " with baoab at h = 0.002 s, threads on both cores): %s, %.1f s wall, %.2f runs per second.\n", ok == "yes" ? "completed" : "FAILED", b - a, n / (b - a) }'
+    printf " with baoab at its step = auto, 0.04/11 s, threads on both cores): %s, %.1f s wall, %.2f runs per second.\n", ok == "yes" ? "completed" : "FAILED", b - a, n / (b - a) }'
   echo
   echo "## Stochastic kinds"
   echo

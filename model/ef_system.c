@@ -354,3 +354,70 @@ size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
     if (wall_contacts) *wall_contacts = s->wall_contacts;
     return s->contacts;
 }
+
+/* ---- the stiffest contact ------------------------------------------------------ */
+
+/* -d acc[k] / d y[c] of particle 0 at y (central difference of the analytic
+ * force, step 1e-7 of the length: relative error about 1e-9) */
+static double curvature(ef_system *s, double *y, double *acc, int c, int k)
+{
+    const double h = 1e-7 * s->model.l, y0 = y[c];
+    y[c] = y0 + h;
+    ef_system_forces(s, y, acc);
+    double ap = acc[k];
+    y[c] = y0 - h;
+    ef_system_forces(s, y, acc);
+    double am = acc[k];
+    y[c] = y0;
+    return -(ap - am) / (2 * h);
+}
+
+double ef_system_stiffest_contact(const ef_model *m, const char **which, ef_err *err)
+{
+    enum { DEPTHS = 400 };
+    const double l = m->l, d = m->d, N = (double)m->n;
+    const ef_flow_def fd = { .kind = "uniform" };
+    ef_flow *flow = ef_flow_create(&fd, err);
+    /* a wall along y = 0 long enough that its ends are far: 40 particle lengths */
+    const ef_domain_def wall = { "box", 0, 40 * l, 0, 20 * l }, none = { .kind = "none" };
+    ef_domain *dw = flow ? ef_domain_create(&wall, err) : NULL, *dn = dw ? ef_domain_create(&none, err) : NULL;
+    ef_model one = *m, two = *m;
+    one.n = 1, two.n = 2;
+    ef_system *s1 = dn ? ef_system_create(&one, flow, dw, err) : NULL;
+    ef_system *s2 = s1 ? ef_system_create(&two, flow, dn, err) : NULL;
+    double best = 0;
+    *which = "none (no interaction)";
+    if (s2 && m->eps0 > 0) {
+        double y[12] = { 0 }, acc[6];
+        const double *g;
+        size_t ng = ef_system_ghosts(s1, &g);
+        /* above a ghost in the middle of the bottom wall: x is held there */
+        size_t mid = 0;
+        for (size_t k = 0; k < ng; k++)
+            if (g[3 * k + 1] == 0 && fabs(g[3 * k] - 20 * l) < fabs(g[3 * mid] - 20 * l)) mid = k;
+        /* parallel contacts reach q = 1 at sqrt(2) d across, sqrt(2) l along */
+        for (int k = 1; k < DEPTHS && m->wall_factor > 0; k++) {
+            y[0] = g[3 * mid], y[1] = sqrt(2.0) * d * k / DEPTHS, y[4] = 0;
+            const double across = curvature(s1, y, acc, 1, 1) / N, turn = curvature(s1, y, acc, 4, 2) / N;
+            if (across > best) best = across, *which = "a particle against a wall";
+            if (turn > best) best = turn, *which = "a particle turning against a wall";
+        }
+        for (int k = 1; k < DEPTHS; k++) {
+            const double t = (double)k / DEPTHS;
+            /* two particles of n = 2 feel F / (2 m); the case's, F / (m N) */
+            y[0] = 0, y[1] = 0, y[4] = 0, y[6] = 0, y[7] = sqrt(2.0) * d * t, y[10] = 0;
+            const double side = 2 * curvature(s2, y, acc, 1, 1) * 2 / N;
+            y[7] = 0, y[6] = sqrt(2.0) * l * t;
+            const double end = 2 * curvature(s2, y, acc, 0, 0) * 2 / N;
+            if (side > best) best = side, *which = "two particles side by side";
+            if (end > best) best = end, *which = "two particles end to end";
+        }
+    }
+    int failed = !s2;
+    ef_system_free(s2);
+    ef_system_free(s1);
+    ef_domain_free(dn);
+    ef_domain_free(dw);
+    ef_flow_free(flow);
+    return failed ? NAN : sqrt(best);
+}

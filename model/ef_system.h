@@ -117,4 +117,15 @@ void ef_system_work(const ef_system *sys, long *force_evals, double *force_secon
 /* Count pairs (mobile-mobile, mobile-ghost) with q < 1 at y. */
 size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts);
 
+/* The stiffest contact the model can make: the largest angular frequency
+ * (rad/s) of a small oscillation in one, over every depth into the
+ * potential's support, of a particle parallel to a wall of ghosts (across
+ * the wall, and turning), and of two parallel particles side by side and
+ * end to end (their relative motion: reduced mass m/2).  The frequencies
+ * carry the model's 1/N, and the walls their eps0 x wall_factor, so a step
+ * that keeps h omega inside an integrator's imaginary stability interval
+ * keeps every contact stable in the linear sense.  *which names the contact
+ * ("a particle against a wall", ...). */
+double ef_system_stiffest_contact(const ef_model *m, const char **which, ef_err *err);
+
 #endif

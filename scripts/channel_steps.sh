@@ -5,6 +5,8 @@
 # the stiff wall potential), sigma, and the relative L1 error of the pooled
 # orientation histogram against the pooled histogram at the finest step.
 # Usage: scripts/channel_steps.sh [R] [extra --set arguments...]
+# STEPS="auto 0.005 ..." and KINDS="baoab ..." choose the steps (the last
+# is the reference) and the kinds.
 set -eu
 prog=${ELLIPFLOW:-bin/ellipflow}
 case=cases/channel/channel.ini
@@ -12,9 +14,9 @@ R=${1:-12}
 [ $# -gt 0 ] && shift
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-steps="0.004 0.002 0.001 0.0005"
+steps=${STEPS:-"0.004 0.002 0.001 0.0005"}
 printf '%-7s %-8s %7s %9s %9s %12s\n' kind step failed sigma e_vs_fine wall_s_per_run
-for kind in baoab strang; do
+for kind in ${KINDS:-baoab strang}; do
   for h in $steps; do
     : >"$tmp/pool_${kind}_$h"; : >"$tmp/sig_${kind}_$h"
     fails=0 t0=$(date +%s.%N)

@@ -14,7 +14,7 @@
 #include "ef_names.h"
 #include "ef_solver.h"
 
-typedef enum { T_DOUBLE, T_INT, T_SEED, T_STRING, T_CHOICE, T_BOOL, T_LIST } ptype;
+typedef enum { T_DOUBLE, T_INT, T_SEED, T_STRING, T_CHOICE, T_BOOL, T_LIST, T_STEP } ptype;
 
 enum { LO_OPEN = 1, HI_OPEN = 2 };
 
@@ -137,8 +137,8 @@ static const param table[] = {
       "relative tolerance (adaptive kinds)" },
     { "solver", "atol", T_DOUBLE, F(atol), "1e-9", 0, INF, LO_OPEN, NULL, "",
       "absolute tolerance (adaptive kinds)" },
-    { "solver", "step", T_DOUBLE, F(step), "0", 0, INF, 0, NULL, "s",
-      "fixed step; 0 = adaptive" },
+    { "solver", "step", T_STEP, F(step), "0", 0, INF, 0, NULL, "s",
+      "fixed step; 0 = adaptive; auto (stochastic kinds) = 0.8 of the stiffest contact's stability limit" },
     { "solver", "max_step", T_DOUBLE, F(max_step), "0", 0, INF, 0, NULL, "s",
       "bound on adaptive steps; 0 = automatic, d/4 over the fastest speed" },
     { "solver", "max_steps", T_INT, F(max_steps), "1000000", 1, 2e9, 0, NULL, "",
@@ -202,6 +202,10 @@ static void describe_range(const param *p, char *buf, size_t size)
         snprintf(buf, size, "a comma-separated list of 1 to %d numbers >= %g", EF_LIST_MAX, p->lo);
         return;
     }
+    if (p->type == T_STEP) {
+        snprintf(buf, size, "a number >= 0 (s), or auto");
+        return;
+    }
     if (p->type == T_SEED) {
         snprintf(buf, size, "a whole number >= 0");
         return;
@@ -227,6 +231,12 @@ static int parse_value(ef_case *c, const param *p, const char *text)
     if (!*text) return -1;
     errno = 0;
     switch (p->type) {
+    case T_STEP:
+        if (!strcmp(text, "auto")) {
+            *(double *)base = EF_STEP_AUTO;
+            return 0;
+        }
+        /* fall through */
     case T_DOUBLE: {
         double v = strtod(text, &end);
         if (end == text || *end || errno == ERANGE || !isfinite(v)) return -1;
@@ -467,9 +477,11 @@ static void format_value(const ef_case *c, const param *p, char *buf, size_t siz
 {
     const char *base = (const char *)c + p->offset;
     switch (p->type) {
+    case T_STEP:
     case T_DOUBLE: {
         double v = *(const double *)base;
         if (isnan(v)) snprintf(buf, size, "%s", "");
+        else if (p->type == T_STEP && v == EF_STEP_AUTO) snprintf(buf, size, "auto");
         else format_double(buf, size, v);
         return;
     }

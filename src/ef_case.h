@@ -68,7 +68,18 @@ typedef struct ef_case {
     int *line;              /* per parameter: file line, 0 default, -k --set #k */
     /* set by ef_case_resolve */
     double *y_initial;      /* the initial CSV's state, 6 count numbers; NULL for random */
+    double step_used;       /* the fixed step the run takes (s): [solver] step, or auto's choice */
+    double step_limit;      /* stochastic kinds: the stability limit of the stiffest contact (s) */
+    double contact_omega;   /* its frequency (rad/s), and which contact it is */
+    const char *contact;
+    char step_warning[400]; /* a fixed step above step_limit: what to tell the user, else "" */
 } ef_case;
+
+/* [solver] step = auto: the stochastic kinds take 0.8 of the stability
+ * limit of the stiffest contact the case can make, rounded down to divide
+ * the frame interval (ef_case_resolve). */
+#define EF_STEP_AUTO (-1.0)
+#define EF_STEP_SAFETY 0.8
 
 /* ef_case.c: the table */
 
@@ -105,8 +116,10 @@ void ef_case_help(FILE *fp);
 int ef_case_validate(const ef_case *c, ef_err *err);
 
 /* Validate, make the case's file paths absolute (so the run record reruns
- * from anywhere) and read an initial CSV into c->y_initial, its row count into
- * [particles] count (which must agree if it was set).  Once per case. */
+ * from anywhere), read an initial CSV into c->y_initial, its row count into
+ * [particles] count (which must agree if it was set), and for the
+ * stochastic kinds find the stiffest contact's stability limit: the step of
+ * step = auto, or a warning for a fixed step above it.  Once per case. */
 int ef_case_resolve(ef_case *c, ef_err *err);
 
 /* The simulation the case defines, with `flow` as its shared flow (NULL:

@@ -9,6 +9,7 @@
 #include "ef_domain.h"
 #include "ef_init.h"
 #include "ef_solver.h"
+#include "ef_system.h"
 
 int ef_case_validate(const ef_case *c, ef_err *err)
 {
@@ -59,10 +60,19 @@ int ef_case_validate(const ef_case *c, ef_err *err)
         return ef_err_set(err, EF_EINPUT,
                           "%s: A = %g, B = %g need a stochastic solver kind, but [solver] kind = %s",
                           WHERE("model", c->A > 0 ? "A" : "B"), c->A, c->B, c->solver_kind);
-    if (needs_step && !(c->step > 0))
-        return ef_err_set(err, EF_EINPUT, "%s: solver kind %s needs a fixed step > 0",
+    if (c->step == EF_STEP_AUTO && !needs_step)
+        return ef_err_set(err, EF_EINPUT, "%s = auto: only the stochastic kinds (lie, strang, baoab, em) choose "
+                          "their step; %s adapts its own (step = 0) or takes a number", WHERE("solver", "step"),
+                          c->solver_kind);
+    if (c->step == EF_STEP_AUTO) {
+        double w0 = c->warmup * c->fps;
+        if (fabs(w0 - nearbyint(w0)) > 1e-9 * fmax(1, w0))
+            return ef_err_set(err, EF_EINPUT, "%s = auto needs the warm-up to be a whole number of frame "
+                              "intervals (warmup %g s at %g fps)", WHERE("solver", "step"), c->warmup, c->fps);
+    } else if (needs_step && !(c->step > 0))
+        return ef_err_set(err, EF_EINPUT, "%s: solver kind %s needs a fixed step > 0 (or auto)",
                           WHERE("solver", "step"), c->solver_kind);
-    if (needs_step) {
+    if (needs_step && c->step != EF_STEP_AUTO) {
         double per = 1.0 / (c->fps * c->step), w0 = c->warmup / c->step;
         if (fabs(per - nearbyint(per)) > 1e-9 * per || fabs(w0 - nearbyint(w0)) > 1e-9 * fmax(1, w0))
             return ef_err_set(err, EF_EINPUT,
@@ -77,6 +87,8 @@ int ef_case_validate(const ef_case *c, ef_err *err)
 #undef WHERE
 }
 
+
+#define WHERE_STEP(c, buf) ef_case_where(c, "solver", "step", buf, sizeof buf)
 
 /* A case path (relative to the case file) made absolute in place; left as
  * it is if it does not resolve (the reader reports it). */
@@ -114,10 +126,48 @@ static int read_initial(ef_case *c, ef_err *err)
     return 0;
 }
 
+/* The stochastic kinds' step: the stability limit of the stiffest contact
+ * (ef_system_stiffest_contact, ef_solver_stability); auto takes
+ * EF_STEP_SAFETY of it, rounded down to divide the frame interval. */
+static int resolve_step(ef_case *c, ef_err *err)
+{
+    char w[EF_PATH_MAX + 64];
+    int stochastic = 0;
+    c->step_used = c->step, c->step_limit = INFINITY, c->contact_omega = 0, c->contact = "";
+    c->step_warning[0] = 0;
+    ef_solver_kind_info(c->solver_kind, &stochastic, NULL);
+    if (!stochastic) return 0;
+    ef_sim_def def;
+    ef_case_sim_def(c, NULL, &def);
+    double real, imag;
+    c->contact_omega = ef_system_stiffest_contact(&def.model, &c->contact, err);
+    if (isnan(c->contact_omega)) return err->code ? err->code : EF_ENOMEM;
+    ef_solver_stability(c->solver_kind, c->table, &real, &imag);
+    if (c->contact_omega > 0) c->step_limit = imag > 0 ? imag / c->contact_omega : 0;
+    if (c->step == EF_STEP_AUTO) {
+        if (!(c->step_limit > 0))
+            return ef_err_set(err, EF_EINPUT, "%s = auto: %s has no stable step for an undamped contact (%s, "
+                              "omega = %.4g rad/s): give a step", WHERE_STEP(c, w), c->solver_kind, c->contact,
+                              c->contact_omega);
+        const double dt = 1.0 / c->fps;
+        /* no contact at all: one step a frame */
+        double n = isinf(c->step_limit) ? 1 : ceil(dt / (EF_STEP_SAFETY * c->step_limit) - 1e-9);
+        c->step_used = dt / n;
+    } else if (c->step > c->step_limit) {
+        snprintf(c->step_warning, sizeof c->step_warning,
+                 "%s = %g s is above %s's stability limit %.4g s for the stiffest contact the case can make (%s, "
+                 "omega = %.4g rad/s): a particle may be shot through a wall; step = auto takes %g of the limit",
+                 WHERE_STEP(c, w), c->step, c->solver_kind, c->step_limit, c->contact, c->contact_omega,
+                 EF_STEP_SAFETY);
+    }
+    return 0;
+}
+
 int ef_case_resolve(ef_case *c, ef_err *err)
 {
     int rc = ef_case_validate(c, err);
     if (rc) return rc;
+    if ((rc = resolve_step(c, err))) return rc;
     if (strcmp(c->initial, "random") && !c->y_initial && (rc = read_initial(c, err))) return rc;
     /* absolute, so that the run record finds them from its own directory */
     if (c->y_initial) absolute(c, c->initial, sizeof c->initial);
@@ -154,7 +204,8 @@ void ef_case_sim_def(const ef_case *c, const ef_flow *flow, ef_sim_def *def)
     def->shared_flow = flow;
     def->domain = domain_def(c);
     def->solver = (ef_solver_def){ .kind = c->solver_kind, .table = c->table, .rtol = c->rtol,
-                                   .atol = c->atol, .step = c->step, .max_step = c->max_step,
+                                   .atol = c->atol, .step = c->step == EF_STEP_AUTO ? c->step_used : c->step,
+                                   .max_step = c->max_step,
                                    .max_steps = c->max_steps };
     def->y0 = c->y_initial;
     def->seed = c->seed;

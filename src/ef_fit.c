@@ -103,6 +103,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
                           "(lie, strang, baoab or em), not %s", c->path, c->solver_kind);
     ef_reference ref;
     if ((rc = ef_reference_read(refpath, &ref, err))) return rc;
+    if (c->step_warning[0] && !o->quiet) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
     ef_flow *flow = ef_case_flow(c, err);
     if (!flow) return err->code;
     ef_sim_def base;

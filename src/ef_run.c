@@ -45,6 +45,10 @@ static void record(FILE *fp, void *ctx)
                 "failed_steps = %ld\nnonlinear_failures = %ld\nwall_time_s = %.3f\n",
             st.steps, st.attempts, st.rhs_evals, st.failed_steps, st.nonlin_fails, r->wall_s);
     fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\n", nforce, tforce);
+    if (r->c->contact && r->c->contact[0])
+        fprintf(fp, "; the stochastic step: the stiffest contact's stability limit, and the step taken\n"
+                    "contact = %s\ncontact_omega = %.6g\nstep_limit = %.6g\nstep_used = %.17g\n",
+                r->c->contact, r->c->contact_omega, r->c->step_limit, r->c->step_used);
 }
 
 static FILE *open_output(void *out, const char *name, ef_err *err)
@@ -73,6 +77,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
         ef_output_clear(outdir);
         return err->code;
     }
+    if (c->step_warning[0] && !opts->quiet) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
     if (strcmp(c->initial, "random") && !opts->quiet) {
         size_t walls, pairs = ef_system_contacts(ef_sim_system(r.sim), ef_sim_state(r.sim), &walls);
         if (pairs || walls)

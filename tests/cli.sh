@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=50 # the number of tests below: add a test, raise it
+plan=53 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -231,7 +231,27 @@ else
   nok "flow-info Poiseuille" "$fi"
 fi
 
-# a refused rerun into the same directory removes the earlier result
+# step = auto: 0.8 of the stiffest contact's stability limit, rounded to
+# divide the frame interval; run.ini records it.  On the channel the
+# stiffest contact is a particle against a wall, omega_c = 428 rad/s, and
+# baoab's limit 2 / omega_c = 0.00467 s: the step is 0.04 / 11 s
+"$bin" run cases/channel/channel.ini --quiet --out "$tmp/auto" --set time.duration=0.2 --set output.vtk=no >/dev/null 2>&1
+if grep -q '^step = auto$' "$tmp/auto/run.ini" && grep -q '^contact = a particle against a wall$' "$tmp/auto/run.ini" \
+   && awk -F' *= *' '$1 == "step_used" { s = $2 } $1 == "step_limit" { l = $2 } $1 == "contact_omega" { w = $2 }
+        END { exit !(s == 0.04 / 11 && l > 0.00466 && l < 0.00468 && w > 427 && w < 429) }' "$tmp/auto/run.ini"; then
+  ok "step = auto on the channel takes 0.04/11 s below baoab's limit 2/omega_c = 0.00467 s (a particle against a wall)"
+else
+  nok "step = auto" "$(grep 'step\|contact' "$tmp/auto/run.ini")"
+fi
+msg=$("$bin" run cases/channel/channel.ini --out "$tmp/auto8" --set solver.step=0.008 --set time.duration=0.04 \
+      --set output.vtk=no 2>&1 >/dev/null)
+case $msg in
+  *"solver.step = 0.008 s is above baoab's stability limit 0.004674 s"*"a particle against a wall, omega = 427.9 rad/s"*)
+    ok "a fixed step above the stability limit gets a warning naming the limit and the contact" ;;
+  *) nok "step warning" "$msg" ;;
+esac
+expect_error "step = auto refused for a deterministic kind" "only the stochastic kinds" run "$base" --set solver.step=auto
+
 out="$tmp/stale"
 "$bin" run "$base" --quiet --out "$out" >/dev/null 2>&1
 "$bin" run "$base" --quiet --out "$out" --set model.gamma=-1 >/dev/null 2>&1
@@ -255,7 +275,7 @@ else
   nok "channel field fluxes" "$fi"
 fi
 if "$bin" run cases/channel/channel.ini --quiet --out "$tmp/ch60" --set time.duration=60 --set output.vtk=no >/dev/null 2>"$tmp/err"; then
-  ok "the channel case (CFD flow, B = 0.5, baoab h = 0.002) runs 60 s with no particle leaving"
+  ok "the channel case (CFD flow, B = 0.5, baoab, step = auto) runs 60 s with no particle leaving"
 else
   nok "channel case 60 s" "$(cat "$tmp/err")"
 fi
