@@ -361,6 +361,21 @@ EOF
   echo '```'
   cat "$tmp/weak.txt"
   echo '```'
+  echo
+  echo "## Work and precision"
+  echo
+  echo "Every integrator on the Jeffery orbit with inertial rotation (\`ellipflow verify work\`): error"
+  echo "against right-hand sides and against wall time, figures docs/figures/work_rhs.png and"
+  echo "work_time.png, rows in docs/figures/workprecision.csv (scripts/workprecision.sh)."
+  echo
+  if WORK_TABLE="$tmp/wp.txt" sh scripts/workprecision.sh docs/figures >"$tmp/wp.log" 2>&1; then
+    echo '```'
+    sed -n '/^    method/,/^  csv:/p' "$tmp/wp.txt" 2>/dev/null | grep -v '^  csv:' || true
+    echo '```'
+  else
+    echo "FAILED: $(tail -n 1 "$tmp/wp.log")"
+    echo "work-precision figures failed" >>"$tmp/failures"
+  fi
   if [ -s "$tmp/failures_s" ]; then cat "$tmp/failures_s" >>"$tmp/failures"; fi
   if [ -s "$tmp/failures" ]; then
     echo

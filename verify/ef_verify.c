@@ -410,6 +410,84 @@ static int study_stability(FILE *fp, int *failed, ef_err *err)
     return verdict(fp, ok, failed);
 }
 
+/* The rhs count at which log err(log rhs), interpolated linearly between
+ * neighbouring points of one method (ordered by cost), first falls to
+ * target; NAN if it never does. */
+static double cost_at(const ef_work_point *w, int n, double target)
+{
+    for (int k = 1; k < n; k++) {
+        if (!(w[k].err <= target) || !(w[k - 1].err > target)) continue;
+        double a = log(w[k - 1].err), b = log(w[k].err), t = (log(target) - a) / (b - a);
+        return exp(log((double)w[k - 1].rhs) + t * (log((double)w[k].rhs) - log((double)w[k - 1].rhs)));
+    }
+    return w[0].err <= target ? (double)w[0].rhs : NAN;
+}
+
+static int study_work(FILE *fp, int *failed, ef_err *err)
+{
+    fprintf(fp, "work: error against work for every integrator on the Jeffery orbit with inertial rotation\n"
+                "  (shear G = 1.3, l/d = 1.96, gamma = 0.83, gammabar = 10, one period; reference ERK\n"
+                "  Dormand-Prince at rtol 1e-13); ERK tables and stochastic kinds (A = B = 0) at fixed\n"
+                "  steps T/n, CVODE and adaptive ERK at rtol 1e-3 .. 1e-11.  Right-hand sides to reach\n"
+                "  a largest state error of 1e-4 and 1e-8 (-: not within the settings), and the rows for\n"
+                "  the figures (scripts/workprecision.sh):\n"
+                "    %-32s  %12s  %12s\n", "method", "rhs @ 1e-4", "rhs @ 1e-8");
+    enum { NMAX = 16 };
+    const char *names[EF_ERK_MAX_STAGES + 8];
+    int nm = 0, ok = 1;
+    for (int i = 0; ef_solver_erk_table_name(i); i++) names[nm++] = ef_solver_erk_table_name(i);
+    static const char *const adaptive[3] = { "erk", "cvode-bdf", "cvode-adams" };
+    const double T = M_PI * (1.96 * 1.96 + 1) / (1.3 * 1.96);
+    char csv[EF_ERK_MAX_STAGES + 8][NMAX][160];
+    int ncsv[EF_ERK_MAX_STAGES + 8] = { 0 }, rows = 0;
+    for (int m = 0; m < nm + 3 + 4; m++) {
+        ef_work_point w[NMAX];
+        int n = 0;
+        const char *label;
+        for (int k = 0; k < 9; k++) {
+            ef_work_point *p = &w[n];
+            memset(p, 0, sizeof *p);
+            if (m < nm) { /* an ERK table at fixed steps T / 2^(k+3) */
+                p->kind = "erk", p->table = names[m], p->param = T / pow(2.0, k + 3);
+            } else if (m < nm + 3) { /* adaptive, rtol 1e-3 .. 1e-11 */
+                p->kind = adaptive[m - nm], p->adaptive = 1, p->param = pow(10.0, -3 - k);
+                if (m == nm) p->table = "ARKODE_DORMAND_PRINCE_7_4_5";
+            } else { /* stochastic kinds at zero noise, T / 2^(k+4) */
+                p->kind = sde_kinds[m - nm - 3], p->param = T / pow(2.0, k + 4);
+            }
+            int rc = ef_verify_work_point(p, err);
+            /* unstable at this setting (the state is of order 1, so an error
+             * above 1 is a blow-up): no point */
+            if (rc == EF_EDOMAIN || (rc == 0 && !(p->err < 1))) {
+                err->code = 0, err->msg[0] = 0;
+                continue;
+            }
+            if (rc) return rc;
+            n++;
+        }
+        if (m < nm) label = names[m];
+        else if (m == nm) label = "erk adaptive (Dormand-Prince)";
+        else label = m < nm + 3 ? adaptive[m - nm] : sde_kinds[m - nm - 3];
+        double c4 = cost_at(w, n, 1e-4), c8 = cost_at(w, n, 1e-8);
+        fprintf(fp, "    %-32s", label);
+        if (isnan(c4)) fprintf(fp, "  %12s", "-");
+        else fprintf(fp, "  %12.0f", c4);
+        if (isnan(c8)) fprintf(fp, "  %12s\n", "-");
+        else fprintf(fp, "  %12.0f\n", c8);
+        /* a measurement, not a check: it fails only where a method has fewer
+         * than 3 stable settings or never reaches 1e-2 */
+        ok &= n >= 3 && !isnan(cost_at(w, n, 1e-2));
+        for (int k = 0; k < n; k++, rows++)
+            snprintf(csv[m][ncsv[m]++], sizeof csv[m][0], "%s,%s,%.9g,%ld,%.6g,%.6g", label,
+                     w[k].adaptive ? "rtol" : "step", w[k].param, w[k].rhs, w[k].seconds, w[k].err);
+    }
+    fprintf(fp, "  csv:\nmethod,setting,value,rhs_evals,seconds,error\n");
+    for (int m = 0; m < nm + 7; m++)
+        for (int k = 0; k < ncsv[m]; k++) fprintf(fp, "%s\n", csv[m][k]);
+    (void)rows;
+    return verdict(fp, ok, failed);
+}
+
 typedef struct study {
     const char *name, *doc;
     int (*run)(FILE *fp, int *failed, ef_err *err);
@@ -431,6 +509,7 @@ static const study studies[] = {
     { "zero-noise", "lie, strang, baoab, em at A = B = 0 converge to ERK at their orders", study_zero_noise },
     { "stability", "every integrator's real- and imaginary-axis stability limits: theory and measured",
       study_stability },
+    { "work", "error against right-hand sides and time for every integrator (work-precision)", study_work },
 };
 enum { NSTUDIES = sizeof studies / sizeof studies[0] };
 

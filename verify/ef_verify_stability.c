@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "ef_clock.h"
 #include "ef_exact.h"
 #include "ef_solver.h"
 #include "ef_study.h"
@@ -163,4 +164,60 @@ int ef_verify_stiffness(const char *kind, double gammabar, long *steps, long *rh
     *dtheta = fabs(s.y[4] - ef_exact_jeffery_theta(G, r, th0, T));
     ef_study_close(&s);
     return rc;
+}
+
+/* ---- work and precision ------------------------------------------------------------ */
+
+typedef struct work_problem {
+    ef_flow_def fd;
+    ef_model m;
+    double y0[6], T;
+} work_problem;
+
+static work_problem work_problem_make(void)
+{
+    const double G = 1.3, r = EF_STUDY_L / EF_STUDY_D, th0 = 0.3;
+    work_problem p = { .fd = { .kind = "shear", .rate = G }, .T = M_PI * (r * r + 1) / (G * r) };
+    p.m = ef_study_particle(0.83, 10.0, EF_ROT_INERTIAL);
+    const double y0[6] = { 0.31, -0.17, 1.1, -0.6, th0, ef_exact_jeffery_rate(G, r, th0) };
+    memcpy(p.y0, y0, sizeof y0);
+    return p;
+}
+
+static int work_run(const work_problem *p, const ef_solver_def *sd, double *y, long *rhs, ef_err *err)
+{
+    ef_study s;
+    int rc = ef_study_open(&s, &p->fd, NULL, &p->m, sd, p->y0, err);
+    if (rc) return rc;
+    rc = ef_study_advance(&s, p->T, err);
+    ef_solver_stats st;
+    ef_sim_stats(s.sim, &st);
+    *rhs = st.rhs_evals;
+    if (!rc) memcpy(y, s.y, 6 * sizeof *y);
+    ef_study_close(&s);
+    return rc;
+}
+
+int ef_verify_work_point(ef_work_point *w, ef_err *err)
+{
+    const work_problem p = work_problem_make();
+    ef_solver_def ref = ef_study_erk(1e-13);
+    ref.atol = 1e-15;
+    double yr[6], y[6];
+    long rhs;
+    int rc = work_run(&p, &ref, yr, &rhs, err);
+    if (rc) return rc;
+    ef_solver_def sd = { .kind = w->kind, .table = w->table ? w->table : "ARKODE_DORMAND_PRINCE_7_4_5" };
+    if (w->adaptive) sd.rtol = w->param, sd.atol = 1e-3 * w->param;
+    else sd.step = w->param;
+    int runs = 0;
+    const double t0 = ef_clock_s();
+    do {
+        if ((rc = work_run(&p, &sd, y, &w->rhs, err))) return rc;
+        runs++;
+    } while (ef_clock_s() - t0 < 0.02);
+    w->seconds = (ef_clock_s() - t0) / runs;
+    w->err = 0;
+    for (int k = 0; k < 6; k++) w->err = fmax(w->err, fabs(y[k] - yr[k]));
+    return 0;
 }

@@ -47,4 +47,21 @@ int ef_verify_stability(const char *name, ef_stability *st, ef_err *err);
  * gammabar -> infinity limit (rotation = jeffery). */
 int ef_verify_stiffness(const char *kind, double gammabar, long *steps, long *rhs, double *dtheta, ef_err *err);
 
+/* Work and precision: the Jeffery orbit with inertial rotation (shear
+ * G = 1.3, l/d = 1.96, gamma = 0.83, gammabar = 10, started on the slow
+ * manifold at v = (1.1, -0.6)) over one Jeffery period, against ERK
+ * Dormand-Prince at rtol 1e-13: one integrator at one setting (a fixed step
+ * for the ERK tables and the stochastic kinds at A = B = 0, a tolerance for
+ * CVODE and adaptive ERK).  *err is the largest state error at the end,
+ * *rhs the right-hand-side (or force) evaluations, *seconds the wall time of
+ * one run (the mean over enough repeats to last 20 ms). */
+typedef struct ef_work_point {
+    const char *kind, *table; /* table: NULL for CVODE and the stochastic kinds */
+    double param;             /* the step (s) or the rtol */
+    int adaptive;             /* 1: param is an rtol */
+    double err, seconds;
+    long rhs;
+} ef_work_point;
+int ef_verify_work_point(ef_work_point *w, ef_err *err);
+
 #endif
