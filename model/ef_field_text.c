@@ -37,10 +37,27 @@ static int text_axis(const ef_scan *r, coord *c, size_t m, char axis, size_t *n,
     /* values closer than 1e-7 of the extent are one node column: a grid
      * never has 10^7 nodes a direction, but a writer may round */
     double tol = 1e-7 * (c[m - 1].v - c[0].v);
-    size_t k = 1;
-    for (size_t i = 1; i < m; i++)
+    size_t k = 1, *count = calloc(m, sizeof *count), most = 0;
+    if (!count) return ef_err_set(r->err, EF_ENOMEM, "out of memory reading %s", r->path);
+    count[0] = 1;
+    for (size_t i = 1; i < m; i++) {
         if (c[i].v - c[k - 1].v > tol) c[k++] = c[i];
+        count[k - 1]++;
+    }
     *n = k;
+    /* a node moved off its column makes a value of its own with (nearly) no
+     * other node: name it, not the first column the even spacing then
+     * misses (a column missing a node or two is the "incomplete" error) */
+    for (size_t i = 0; i < k; i++) most = count[i] > most ? count[i] : most;
+    for (size_t i = 0; i < k; i++)
+        if (2 * count[i] < most) {
+            int rc = ef_scan_fail(r, c[i].line, 0, "text grid is not regular: %c = %.9g holds %zu node%s where "
+                                  "the other %c values hold up to %zu (a node off the grid's columns?)", axis,
+                                  c[i].v, count[i], count[i] == 1 ? "" : "s", axis, most);
+            free(count);
+            return rc;
+        }
+    free(count);
     if (k < EF_FIELD_MIN_NODES)
         return ef_scan_fail(r, -1, 0, "text grid has %zu distinct %c value%s (expected >= %d: bicubic "
                        "interpolation needs %d nodes a direction)", k, axis, k == 1 ? "" : "s",

@@ -81,12 +81,12 @@ static void poiseuille_eval(const void *st, double x, double y, ef_flow_sample *
     s->J[0][1] = 4.0 * d->umax * (1.0 - 2.0 * t) / h;
 }
 
-static const ef_flow_kind_ops uniform_ops = { "uniform", "ux uy", analytic_create, uniform_eval, free };
-static const ef_flow_kind_ops shear_ops = { "shear", "rate", analytic_create, shear_eval, free };
-static const ef_flow_kind_ops extension_ops = { "extension", "rate", analytic_create, extension_eval, free };
-static const ef_flow_kind_ops rotation_ops = { "rotation", "rate", analytic_create, rotation_eval, free };
+static const ef_flow_kind_ops uniform_ops = { "uniform", "ux uy", analytic_create, uniform_eval, free, NULL };
+static const ef_flow_kind_ops shear_ops = { "shear", "rate", analytic_create, shear_eval, free, NULL };
+static const ef_flow_kind_ops extension_ops = { "extension", "rate", analytic_create, extension_eval, free, NULL };
+static const ef_flow_kind_ops rotation_ops = { "rotation", "rate", analytic_create, rotation_eval, free, NULL };
 static const ef_flow_kind_ops poiseuille_ops = { "poiseuille", "umax y0 height", analytic_create,
-                                                 poiseuille_eval, free };
+                                                 poiseuille_eval, free, NULL };
 
 static const ef_flow_kind_ops *const kinds[] = {
     &uniform_ops, &shear_ops, &extension_ops, &rotation_ops, &poiseuille_ops,
@@ -145,3 +145,8 @@ void ef_flow_eval(const ef_flow *flow, double x, double y, ef_flow_sample *s)
 }
 
 const char *ef_flow_kind(const ef_flow *flow) { return flow->ops->name; }
+
+int ef_flow_extent(const ef_flow *flow, double box[4])
+{
+    return flow->ops->extent ? flow->ops->extent(flow->state, box) : 0;
+}

@@ -35,6 +35,10 @@ void ef_flow_free(ef_flow *flow);
 /* u and grad u at (x, y). */
 void ef_flow_eval(const ef_flow *flow, double x, double y, ef_flow_sample *s);
 
+/* 1 and the box {xmin, xmax, ymin, ymax} (cm) if the flow is defined only
+ * there (a grid: outside it u = 0); 0 if it is defined everywhere. */
+int ef_flow_extent(const ef_flow *flow, double box[4]);
+
 /* The name of the flow's kind; the i-th kind's name (i = 0, 1, ...; NULL
  * past the end, ef_names.h); 1 if kind `kind` reads [flow] key. */
 const char *ef_flow_kind(const ef_flow *flow);
@@ -62,6 +66,9 @@ typedef struct ef_flow_kind_ops {
     void *(*create)(const ef_flow_def *def, ef_err *err);
     void (*eval)(const void *state, double x, double y, ef_flow_sample *s);
     void (*free)(void *state);
+    /* where the kind has a flow: box {xmin, xmax, ymin, ymax} (cm); NULL or
+     * 0: everywhere */
+    int (*extent)(const void *state, double box[4]);
 } ef_flow_kind_ops;
 
 extern const ef_flow_kind_ops ef_flow_grid_ops; /* ef_flow_grid.c */

@@ -191,5 +191,12 @@ static void *grid_create(const ef_flow_def *def, ef_err *err)
     return g;
 }
 
-const ef_flow_kind_ops ef_flow_grid_ops = { "grid", "file length_scale velocity_scale", grid_create,
-                                             grid_eval, grid_free };
+static int grid_extent(const void *state, double box[4])
+{
+    const grid *g = state;
+    box[0] = g->x0, box[1] = g->xmax, box[2] = g->y0, box[3] = g->ymax;
+    return 1;
+}
+
+const ef_flow_kind_ops ef_flow_grid_ops = { "grid", "file length_scale velocity_scale outside", grid_create,
+                                             grid_eval, grid_free, grid_extent };

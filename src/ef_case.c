@@ -52,6 +52,8 @@ static const family families[] = {
     { "model", "rotation", rotation_reads, ef_system_rotation_name },
 };
 
+static const char *outside_name(int i) { return i == 0 ? "error" : i == 1 ? "zero" : NULL; }
+
 /* 1 if some kind of family f reads key */
 static int kind_specific(const family *f, const char *key)
 {
@@ -114,6 +116,8 @@ static const param table[] = {
       "grid: one file length unit in cm (0.1 for mm, 100 for m)" },
     { "flow", "velocity_scale", T_DOUBLE, F(velocity_scale), "1", 0, INF, LO_OPEN, NULL, "cm/s",
       "grid: one file velocity unit in cm/s (100 for m/s)" },
+    { "flow", "outside", T_CHOICE, F(flow_outside), "error", 0, 0, 0, outside_name, "",
+      "grid: a fluid domain reaching beyond the grid is an error, or (zero) has no flow there" },
 
     { "domain", "kind", T_CHOICE, F(domain_kind), "none", 0, 0, 0, ef_domain_kind_name, "",
       "fluid domain; box and channel are walled by ghost particles" },

@@ -43,6 +43,7 @@ typedef struct ef_case {
     double ux, uy, rate, umax, y0, height;
     char flow_file[EF_PATH_MAX];
     double length_scale, velocity_scale;
+    char flow_outside[EF_NAME_MAX]; /* grid: "error" or "zero" beyond the grid */
     /* [domain] */
     char domain_kind[EF_NAME_MAX];
     double xmin, xmax, ymin, ymax;

@@ -214,6 +214,40 @@ void ef_case_sim_def(const ef_case *c, const ef_flow *flow, ef_sim_def *def)
     def->label = c->path[0] ? c->path : "case";
 }
 
+/* A grid flow must cover the fluid domain: beyond the grid u = 0, which a
+ * wrong length unit or a domain set wider than the file makes silently. */
+static int check_cover(const ef_case *c, const ef_flow *f, ef_err *err)
+{
+    double g[4], b[4];
+    if (!ef_flow_extent(f, g) || !strcmp(c->flow_outside, "zero")) return 0;
+    char where[EF_PATH_MAX + 64];
+    ef_domain_def dd = domain_def(c);
+    ef_domain *dom = ef_domain_create(&dd, err);
+    if (!dom) return ef_err_prefix(err, "%s", c->path);
+    int bounded = ef_domain_bounds(dom, b);
+    ef_domain_free(dom);
+    const double tol = 1e-9 * fmax(fmax(fabs(g[0]), fabs(g[1])), fmax(fmax(fabs(g[2]), fabs(g[3])), 1.0));
+    if (bounded && b[0] >= g[0] - tol && b[1] <= g[1] + tol && b[2] >= g[2] - tol && b[3] <= g[3] + tol) return 0;
+    char hint[200] = "";
+    if (bounded) {
+        /* a unit off by a power of ten shows as a ratio of sizes */
+        double ratio = fmax((b[1] - b[0]) / (g[1] - g[0]), (b[3] - b[2]) / (g[3] - g[2]));
+        double k = nearbyint(log10(ratio));
+        if (k >= 1 && fabs(log10(ratio) - k) < 0.35)
+            snprintf(hint, sizeof hint, " (the domain is %.3g times the grid's size: length_scale = %g would match if "
+                     "the file is in units %g times larger)", ratio, c->length_scale * pow(10, k), pow(10, k));
+    }
+    ef_case_where(c, "flow", "file", where, sizeof where);
+    if (!bounded)
+        return ef_err_set(err, EF_EINPUT, "%s: the grid covers x in [%g, %g], y in [%g, %g] cm, but the fluid domain "
+                          "(kind = %s) is unbounded: give the domain walls, or set [flow] outside = zero for no flow "
+                          "beyond the grid", where, g[0], g[1], g[2], g[3], c->domain_kind);
+    return ef_err_set(err, EF_EINPUT, "%s: the grid covers x in [%g, %g], y in [%g, %g] cm, but the fluid domain (%s) "
+                      "spans x in [%g, %g], y in [%g, %g] cm, where the flow would be zero; [flow] length_scale = %g "
+                      "cm per file unit%s; set [flow] outside = zero if no flow there is meant", where, g[0], g[1],
+                      g[2], g[3], c->domain_kind, b[0], b[1], b[2], b[3], c->length_scale, hint);
+}
+
 ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
 {
     char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
@@ -224,5 +258,9 @@ ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
     ef_flow *f = ef_flow_create(&def.flow, err);
     if (!f && def.flow.file) ef_err_prefix(err, "%s", ef_case_where(c, "flow", "file", where, sizeof where));
     else if (!f) ef_err_prefix(err, "%s", c->path);
+    if (f && check_cover(c, f, err)) {
+        ef_flow_free(f);
+        return NULL;
+    }
     return f;
 }

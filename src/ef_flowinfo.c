@@ -50,6 +50,7 @@ int ef_flowinfo_run(ef_case *c, ef_flowinfo *fi, const char *sample, double spac
     if (rc) return rc;
     ef_flow *flow = ef_case_flow(c, err);
     if (!flow) return err->code;
+    fi->has_extent = ef_flow_extent(flow, fi->extent);
     ef_sim_def def;
     ef_case_sim_def(c, flow, &def);
     ef_domain *dom = ef_domain_create(&def.domain, err);
@@ -155,6 +156,9 @@ done:
 void ef_flowinfo_print(const ef_case *c, const ef_flowinfo *fi, FILE *fp)
 {
     fprintf(fp, "flow-info: %s (flow %s, domain %s)\n", c->path, c->flow_kind, c->domain_kind);
+    if (fi->has_extent)
+        fprintf(fp, "  grid extent         x in [%g, %g], y in [%g, %g] cm (no flow beyond)\n", fi->extent[0],
+                fi->extent[1], fi->extent[2], fi->extent[3]);
     fprintf(fp, "  largest speed       %.5g cm/s at (%.3g, %.3g) cm\n", fi->umax, fi->umax_x, fi->umax_y);
     fprintf(fp, "  divergence          max %.3g 1/s, rms %.3g 1/s (rms |grad u| %.3g 1/s: ratio %.2g;\n"
                 "                      a sampled field is divergence-free only to its interpolation error,\n"

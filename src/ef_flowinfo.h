@@ -27,6 +27,8 @@ typedef struct ef_flowinfo {
     double div_max, div_rms;      /* |du/dx + dv/dy| over fluid samples, 1/s */
     double grad_rms;              /* rms |grad u|, for scale */
     double wall_umax;             /* largest speed sampled on the walls */
+    int has_extent;               /* a grid: where it has a flow, cm */
+    double extent[4];
     int nsections;
     ef_flowinfo_section sec[12];
 } ef_flowinfo;

@@ -238,7 +238,7 @@ static void malformed_binary_vtk_reports_the_byte_offset(void **state)
 }
 
 /* A 5 x 4 text grid at spacing 0.07 with one change. */
-typedef enum text_change { DROP, DUP, SHIFT, COLS3, MIXED, WORD, NAN_VALUE, FEW_X } text_change;
+typedef enum text_change { DROP, DUP, SHIFT, MOVED, COLS3, MIXED, WORD, NAN_VALUE, FEW_X } text_change;
 
 static size_t text_bad(text_change c, char *buf, size_t size)
 {
@@ -249,6 +249,7 @@ static size_t text_bad(text_change c, char *buf, size_t size)
             double x = 0.1 + 0.07 * i, y = 0.2 + 0.07 * j;
             if (c == DROP && node == 13) continue;
             if (c == SHIFT && i == 2) x += 0.01;
+            if (c == MOVED && node == 17) x += 0.03; /* one node off its column, on line 19 */
             if (c == FEW_X) x = 0.1 + 0.07 * (i % 3);
             const char *rest = "0.5 0.25 0";
             if (c == COLS3 && node == 7) rest = "0.5";
@@ -271,6 +272,7 @@ static void every_malformed_text_grid_is_refused_with_file_line_and_expectation(
         { DROP, ":", "text grid is incomplete: node (x, y) = (0.31, 0.34) (column 3, row 2 of 5 x 4) is missing" },
         { DUP, ":19:", "duplicate node (x, y) = (0.17, 0.41), first on line 18" },
         { SHIFT, ":4:", "text grid is not regular: x = 0.25 is" },
+        { MOVED, ":19:", "text grid is not regular: x = 0.27 holds 1 node where the other x values hold up to 4" },
         { COLS3, ":9:", "expected 4 or 5 numbers 'x y ux uy [solid]', found 3" },
         { MIXED, ":9:", "4 numbers, but line 2 has 5" },
         { WORD, ":9:", "column 4: expected a number (x y ux uy [solid]), found 'fast'" },
