@@ -27,7 +27,7 @@ echo "== summary (reference: SYNTHETIC, made by the model at gammabar = 0.36, B 
 num() { awk -v x="$1" 'BEGIN { printf "%.4g", x }'; }
 echo "  best grid point   gammabar = $(get best_gammabar), B = $(get best_B): pooled e = $(num "$(get best_e_pooled)") +- $(num "$(get best_e_pooled_se)"), replica mean e = $(num "$(get best_e_mean)") +- $(num "$(get best_e_sem)")"
 echo "  sigma             $(num "$(get best_sigma)") (reference $(num "$(get reference_sigma)")), e_sigma = $(num "$(get best_e_sigma)")"
-echo "  consistent        $(get consistent_points) of 35 grid points within 2 s.e. of the best: gammabar in [$(get consistent_gammabar)], B in [$(get consistent_B)]"
+echo "  consistent        $(get consistent_points) of 35 grid points within 2 s.e. of the best: gammabar in $(get consistent_gammabar), B in $(get consistent_B)"
 if [ -n "$(get refined_gammabar)" ]; then
   echo "  refined           gammabar = $(num "$(get refined_gammabar)") +- $(num "$(get refined_gammabar_se)") (determined: $(get refined_gammabar_determined)), B = $(num "$(get refined_B)") +- $(num "$(get refined_B_se)") (determined: $(get refined_B_determined))"
 fi

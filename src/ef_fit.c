@@ -140,7 +140,15 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         double se = ef_fit_paired_se(j.out + res->best * R, check, R, ref.freq, 7000u);
         double d = res->check.e_pooled - res->p[res->best].e_pooled;
         res->check_z = se > 0 ? d / se : (d > 0 ? INFINITY : d <= 0 ? 0 : NAN); /* NaN: every check run failed */
-        if (!(res->check_z < 2)) res->determined = res->det_gb = res->det_B = 0;
+        if (!(res->check_z < 2)) {
+            for (int a = 0; a < 2; a++) {
+                int *det = a ? &res->det_B : &res->det_gb;
+                char *why = a ? res->why_B : res->why_gb;
+                if (*det) snprintf(why, sizeof res->why_gb, "the check fits worse than the best grid point");
+                *det = 0;
+            }
+            res->determined = 0;
+        }
     }
     free(j.out);
     free(check);
@@ -154,6 +162,6 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         return ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", outdir, strerror(errno));
     if ((rc = ef_fit_write(outdir, c, res, refpath, err))) return rc;
 
-    ef_fit_report(report, res, R, refpath, &ref, outdir);
+    if (report) ef_fit_report(report, res, R, refpath, &ref, outdir);
     return 0;
 }

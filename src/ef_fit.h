@@ -44,6 +44,7 @@ typedef struct ef_fit_result {
     int determined;          /* det_gb && det_B */
     int det_gb, det_B;       /* per axis: off the block's edge, pinned below half a
                                 grid step by the bootstrap, and the check agrees */
+    char why_gb[160], why_B[160]; /* why an axis is not determined ("" if it is) */
     double gb_hat, B_hat, gb_se, B_se, e_hat;
     double gb_block[2], B_block[2]; /* the block the refinement searched */
     double ref_runs;         /* the reference's noise, in runs of the model */

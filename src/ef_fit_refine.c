@@ -296,7 +296,30 @@ void ef_fit_refine(ef_fit_result *res, const ef_fit_run *out, int R, const doubl
     /* ... with replicas enough for a bootstrap: with n of them it sees
      * only (2n - 1 choose n) distinct resamples (3 at n = 2) */
     const int enough = nokb >= 5;
-    res->det_gb = ng == 1 || (enough && b.curved_u && !lo_u && !hi_u && su < 0.5 && in_gb);
-    res->det_B = nb == 1 || (enough && b.curved_w && !lo_w && !hi_w && sw < 0.5 && in_B);
+    /* ... and the consistent set's test means something only where the
+     * grid has values beyond the block on both sides: on a 3-value axis the
+     * block is the whole axis, and "inside the block" holds whatever the
+     * data say */
+    const int beyond_u = ib + (int)b.umin > 0 && ib + (int)b.umax < ng - 1;
+    const int beyond_w = jb + (int)b.wmin > 0 && jb + (int)b.wmax < nb - 1;
+    res->det_gb = ng == 1 || (enough && beyond_u && b.curved_u && !lo_u && !hi_u && su < 0.5 && in_gb);
+    res->det_B = nb == 1 || (enough && beyond_w && b.curved_w && !lo_w && !hi_w && sw < 0.5 && in_B);
     res->determined = res->det_gb && res->det_B;
+    /* the first reason that holds, for fit.ini */
+    char *why[2] = { res->why_gb, res->why_B };
+    const int det[2] = { res->det_gb, res->det_B }, beyond[2] = { beyond_u, beyond_w };
+    const int curved[2] = { b.curved_u, b.curved_w }, edge[2] = { lo_u || hi_u, lo_w || hi_w }, in[2] = { in_gb, in_B };
+    const double spread[2] = { su, sw };
+    for (int a = 0; a < 2; a++) {
+        why[a][0] = 0;
+        if (det[a]) continue;
+        snprintf(why[a], sizeof res->why_gb, "%s",
+                 !enough ? "fewer than 5 successful replicas at the best point: too few for a bootstrap"
+                 : !beyond[a] ? "the grid has no value beyond the block on one side, so the consistent set cannot be tested"
+                 : !curved[a] ? "the block has fewer than 3 values on this axis: no curvature"
+                 : edge[a] ? "the minimum lies on the block's edge"
+                 : !(spread[a] < 0.5) ? "the bootstrap spreads it over half a grid step or more"
+                 : !in[a] ? "points consistent with the best lie outside the block"
+                 : "");
+    }
 }

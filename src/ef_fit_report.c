@@ -9,6 +9,13 @@
 
 #include "ef_fit_refine.h"
 
+/* key = value, or a comment saying why there is none (never "nan") */
+static void put(FILE *fp, const char *key, double v, const char *why_none)
+{
+    if (isfinite(v)) fprintf(fp, "%s = %.6g\n", key, v);
+    else fprintf(fp, "; %s: none (%s)\n", key, why_none);
+}
+
 int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, const char *refpath,
                  ef_err *err)
 {
@@ -33,18 +40,21 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
                 "; fixed seeds (1000 + point, 5000 + point, 7000, 12345), so the same runs give the same errors\n",
             c->path, refpath, c->replicas, c->seed);
     fprintf(fp, "; points are ranked by e_pooled, the error of the replicas' pooled histogram\n"
-                "best_gammabar = %.6g\nbest_B = %.6g\nbest_e_pooled = %.6g\nbest_e_pooled_se = %.6g\n"
-                "best_e_mean = %.6g\nbest_e_sem = %.6g\n"
-                "best_sigma = %.6g\nreference_sigma = %.6g\nbest_e_sigma = %.6g\n",
-            bp->gammabar, bp->B, bp->e_pooled, bp->e_pooled_se, bp->e_mean, bp->e_sem, bp->sigma,
-            res->ref_sigma, bp->e_sigma);
+                "best_gammabar = %.6g\nbest_B = %.6g\n", bp->gammabar, bp->B);
+    put(fp, "best_e_pooled", bp->e_pooled, "no successful replica");
+    put(fp, "best_e_pooled_se", bp->e_pooled_se, "fewer than 2 successful replicas");
+    put(fp, "best_e_mean", bp->e_mean, "no successful replica");
+    put(fp, "best_e_sem", bp->e_sem, "fewer than 2 successful replicas");
+    put(fp, "best_sigma", bp->sigma, "fewer than 2 samples");
+    put(fp, "reference_sigma", res->ref_sigma, "the reference gives none: '# sigma = VALUE' or a list of angles does");
+    put(fp, "best_e_sigma", bp->e_sigma, "no reference sigma");
     for (int q = 0; q < 3; q++)
         if (res->runner[q] >= 0)
             fprintf(fp, "runner_up_%d = %.6g, %.6g, e_pooled = %.6g, %.2f standard errors above the best\n",
                     q + 1, res->p[res->runner[q]].gammabar, res->p[res->runner[q]].B,
                     res->p[res->runner[q]].e_pooled, res->z[q]);
-    fprintf(fp, "; consistent with the best: the points less than 2 standard errors above it\n"
-                "consistent_points = %d\nconsistent_gammabar = %.6g, %.6g\nconsistent_B = %.6g, %.6g\n",
+    fprintf(fp, "; consistent with the best: the points less than 2 standard errors above it, and their span\n"
+                "consistent_points = %d\nconsistent_gammabar = [%.6g, %.6g]\nconsistent_B = [%.6g, %.6g]\n",
             res->nconsistent, res->gb_lo, res->gb_hi, res->B_lo, res->B_hi);
     if (res->refined) {
         fprintf(fp, "; refined: the minimum of e over a quadratic surrogate of the histogram, bootstrap s.e.\n"
@@ -53,6 +63,8 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
                     "refined_gammabar_determined = %s\nrefined_B_determined = %s\n",
                 res->gb_hat, res->gb_se, res->B_hat, res->B_se, res->e_hat, ef_fit_edge_name[res->edge],
                 res->determined ? "yes" : "no", res->det_gb ? "yes" : "no", res->det_B ? "yes" : "no");
+        if (res->why_gb[0]) fprintf(fp, "refined_gammabar_why = %s\n", res->why_gb);
+        if (res->why_B[0]) fprintf(fp, "refined_B_why = %s\n", res->why_B);
         fprintf(fp, "; the check: the same replicas run at the refined point\n"
                     "check_replicas = %d\ncheck_e_pooled = %.6g\ncheck_e_pooled_se = %.6g\ncheck_sigma = %.6g\n"
                     "check_z = %.3g\nreference_runs = %.4g (%s)\n",
@@ -76,13 +88,14 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
     return 0;
 }
 
-static void report_axis(FILE *fp, const char *name, int n, double hat, double se, int det, const double *range)
+static void report_axis(FILE *fp, const char *name, int n, double hat, double se, int det, const double *range,
+                        const char *why)
 {
     if (n == 1)
         fprintf(fp, "  %s = %.4g: fixed (one grid value)\n", name, hat);
     else
-        fprintf(fp, "  %s = %.4g +- %.2g: %s within the block [%g, %g]\n", name, hat, se,
-                det ? "determined" : "NOT determined", range[0], range[1]);
+        fprintf(fp, "  %s = %.4g +- %.2g: %s within the block [%g, %g]%s%s%s\n", name, hat, se,
+                det ? "determined" : "NOT determined", range[0], range[1], why[0] ? " (" : "", why, why[0] ? ")" : "");
 }
 
 void ef_fit_report(FILE *report, const ef_fit_result *res, int R, const char *refpath, const ef_reference *ref,
@@ -109,16 +122,16 @@ void ef_fit_report(FILE *report, const ef_fit_result *res, int R, const char *re
     else {
         fprintf(report, "refined (surrogate histogram, GSL simplex, bootstrap s.e.), e = %.4f%s:\n", res->e_hat,
                 ef_fit_edge_note[res->edge]);
-        report_axis(report, "gammabar", ng, res->gb_hat, res->gb_se, res->det_gb, res->gb_block);
-        report_axis(report, "B       ", nb, res->B_hat, res->B_se, res->det_B, res->B_block);
+        report_axis(report, "gammabar", ng, res->gb_hat, res->gb_se, res->det_gb, res->gb_block, res->why_gb);
+        report_axis(report, "B       ", nb, res->B_hat, res->B_se, res->det_B, res->B_block, res->why_B);
         fprintf(report, "  check, %d replicas at the refined point: pooled e = %.4f +- %.4f, %.1f standard errors "
                         "from the best grid point's%s\n", res->check.replicas, res->check.e_pooled,
                 res->check.e_pooled_se, res->check_z, res->check_z < 2 ? "" : ": the surrogate misleads here");
         fprintf(report, "  (the s.e. counts the reference's own noise as that of %.3g runs of the model: %s;\n"
                         "   [fit] reference_runs or a '# runs = N' line in the reference sets it.  A parameter\n"
-                        "   counts as determined when the points consistent with the best lie in the block and\n"
-                        "   the minimum is off its edges, pinned below half a grid step by the bootstrap and\n"
-                        "   confirmed by the check)\n",
+                        "   counts as determined when the grid reaches beyond the block on both sides, the points\n"
+                        "   consistent with the best lie in the block, the minimum is off its edges, pinned below\n"
+                        "   half a grid step by the bootstrap and confirmed by the check)\n",
                 res->ref_runs, res->ref_runs_how);
     }
     if (res->failed) fprintf(report, "%d runs failed (see fit.ini)\n", res->failed);

@@ -128,7 +128,8 @@ static int cmd_fit(int argc, char **argv)
     ef_fit_result res = { 0 };
     if (ef_case_init(&c, &err)) return fail(&err);
     int rc = read_case_args_fit(argc, argv, &c, &fo.outdir, &fo.quiet, &fo, &err);
-    if (!rc) rc = ef_fit(&c, &fo, &res, stdout, &err);
+    /* --quiet: the files only, no report */
+    if (!rc) rc = ef_fit(&c, &fo, &res, fo.quiet ? NULL : stdout, &err);
     ef_fit_result_free(&res); /* also after a failed fit */
     ef_case_fini(&c);
     return rc ? fail(&err) : 0;
