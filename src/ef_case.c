@@ -78,7 +78,7 @@ static const param table[] = {
     { "particles", "initial", T_STRING, F(initial), "random", 0, 0, 0, NULL, "",
       "'random' (uniform in the domain, no overlaps) or a CSV x,y,vx,vy,theta,omega" },
     { "particles", "density", T_DOUBLE, F(density), "0.95", 0, INF, LO_OPEN, NULL, "g/cm^3",
-      "material density (used by 'params' only: mass and inertia from geometry)" },
+      "material density: set without mass (inertia), they are a solid spheroid's of full axes l, d" },
     { "particles", "seed", T_SEED, F(seed), "1", 0, 0, 0, NULL, "",
       "seed of every random stream of the run" },
 

@@ -123,6 +123,11 @@ int ef_case_validate(const ef_case *c, ef_err *err);
  * step = auto, or a warning for a fixed step above it.  Once per case. */
 int ef_case_resolve(ef_case *c, ef_err *err);
 
+/* What `params` needs, and nothing of the solver's or the output's
+ * settings: mass and inertia from [particles] density when they are not
+ * set, the shape check (l > d), the stiffest contact's stability limit. */
+int ef_case_resolve_model(ef_case *c, ef_err *err);
+
 /* The simulation the case defines, with `flow` as its shared flow (NULL:
  * ef_sim builds it from the flow definition); call ef_case_resolve first,
  * whose paths and initial state it borrows. */

@@ -8,6 +8,7 @@
 #include "ef_case.h"
 #include "ef_domain.h"
 #include "ef_init.h"
+#include "ef_shape.h"
 #include "ef_solver.h"
 #include "ef_system.h"
 
@@ -163,8 +164,29 @@ static int resolve_step(ef_case *c, ef_err *err)
     return 0;
 }
 
+/* [particles] density without mass (inertia): a solid prolate spheroid of
+ * full axes l, d (semi-axes l/2, d/2), I about a transverse axis. */
+static void density_mass(ef_case *c)
+{
+    if (!ef_case_is_set(c, "particles", "density")) return;
+    const double L = c->length / 2, D = c->width / 2;
+    if (!ef_case_is_set(c, "particles", "mass")) c->mass = ef_shape_spheroid_mass(L, D, c->density);
+    if (!ef_case_is_set(c, "particles", "inertia")) c->inertia = ef_shape_spheroid_inertia(c->mass, L, D);
+}
+
+int ef_case_resolve_model(ef_case *c, ef_err *err)
+{
+    char w[EF_PATH_MAX + 64];
+    density_mass(c);
+    if (!(c->width < c->length))
+        return ef_err_set(err, EF_EINPUT, "%s: width d = %g must be smaller than length l = %g (l is the long axis)",
+                          ef_case_where(c, "particles", "width", w, sizeof w), c->width, c->length);
+    return resolve_step(c, err);
+}
+
 int ef_case_resolve(ef_case *c, ef_err *err)
 {
+    density_mass(c);
     int rc = ef_case_validate(c, err);
     if (rc) return rc;
     if ((rc = resolve_step(c, err))) return rc;

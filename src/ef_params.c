@@ -24,18 +24,33 @@ void ef_params_print(const ef_case *c, FILE *fp)
             ef_shape_lambda(l, d), l / d);
 
     fprintf(fp, "mass and inertia of a prolate spheroid, m = rho 4/3 pi L D^2, I = m (L^2 + D^2)/5\n"
-                "(density %g g/cm^3)\n", rho);
+                "(density %g g/cm^3).  l and d are the ellipse's full axes (the potential's contact\n"
+                "distances, and what the figures and VTK draw), so its semi-axes are L = l/2, D = d/2;\n"
+                "a case that sets [particles] density and not mass (inertia) gets this first reading\n", rho);
     fprintf(fp, "  %-34s %-14s %10s %12s\n", "reading", "L, D (cm)", "m (g)", "I (g cm^2)");
-    const double Ls[2] = { l, 2 * l }, Ds[2] = { d, 2 * d };
-    const char *names[2] = { "semi-axes as printed (L=l, D=d)", "printed radii doubled (L=2l, D=2d)" };
-    for (int k = 0; k < 2; k++) {
+    const double Ls[3] = { l / 2, l, 2 * l }, Ds[3] = { d / 2, d, 2 * d };
+    const char *names[3] = { "full axes l, d (L=l/2, D=d/2)", "semi-axes as printed (L=l, D=d)",
+                             "printed radii doubled (L=2l, D=2d)" };
+    for (int k = 0; k < 3; k++) {
         double m = ef_shape_spheroid_mass(Ls[k], Ds[k], rho);
         fprintf(fp, "  %-34s %-6g %-7g %10.4f %12.5f\n", names[k], Ls[k], Ds[k], m,
                 ef_shape_spheroid_inertia(m, Ls[k], Ds[k]));
     }
     fprintf(fp, "  %-34s %-14s %10g %12g\n", "the case uses", "", c->mass, c->inertia);
+
     fprintf(fp, "  paper prints m = 0.97 g, I = 0.25 g cm^2 (for l = 0.49, d = 0.25, rho = 0.95):\n"
-                "  its m is the doubled reading; its I is about 7%% above m (L^2 + D^2)/5 of that reading\n\n");
+                "  its m is the doubled reading; its I is about 7%% above m (L^2 + D^2)/5 of that reading\n");
+    if (c->contact && c->contact[0]) {
+        fprintf(fp, "\nthe stiffest contact (%s): omega = %.4g rad/s, with the 1/N and eps0 x wall_factor\n"
+                    "  of the case; %s is stable there for h < %.4g s", c->contact, c->contact_omega, c->solver_kind,
+                c->step_limit);
+        if (c->step > 0 && c->step > c->step_limit)
+            fprintf(fp, ": the case's step %g s is ABOVE it (a particle may be shot through a wall)", c->step);
+        else if (c->step == EF_STEP_AUTO)
+            fprintf(fp, "; step = auto takes %.6g s", c->step_used);
+        fputc('\n', fp);
+    }
+    fputc('\n', fp);
 
     fprintf(fp, "Perrin friction rates (1/s), viscosity eta = %g g/(cm s):\n"
                 "  gamma_t = T_t / m, gamma_r = T_r / I  (MODEL.md formulas, T_t^D with +2L)\n", eta);

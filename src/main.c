@@ -175,7 +175,7 @@ static int cmd_params(int argc, char **argv)
     ef_err err = { 0 };
     if (ef_case_init(&c, &err)) return fail(&err);
     int rc = read_case_args(argc, argv, &c, NULL, NULL, &err);
-    if (!rc) rc = ef_case_validate(&c, &err);
+    if (!rc) rc = ef_case_resolve_model(&c, &err); /* not the solver's settings: params does not run */
     if (!rc) ef_params_print(&c, stdout);
     ef_case_fini(&c);
     return rc ? fail(&err) : 0;

@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=56 # the number of tests below: add a test, raise it
+plan=58 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -163,6 +163,23 @@ fi
 # params reproduces the paper's friction table as MODEL.md reads it
 p=$("$bin" params "$base" 2>&1)
 case $p in *"0.116     0.133     0.200     0.364"*) ok "params prints 0.116 0.133 0.200 0.364 for the paper's particle" ;; *) nok "params table" "$p" ;; esac
+
+# params does not run, so a step that does not divide the frame interval is
+# no error there; it names the stiffest contact's limit and says the step
+# is above it.  [particles] density without mass gives a solid spheroid of
+# full axes l, d: 0.8 x 0.1 cm at 1 g/cm^3 is (4/3) pi 0.4 0.05^2 = 0.0041888 g
+p=$("$bin" params cases/channel/channel.ini --set solver.step=0.0071 2>&1)
+case $p in *"baoab is stable there for h < 0.004674 s: the case's step 0.0071 s is ABOVE it"*)
+  ok "params ignores the solver's frame rule and warns of a step above the stiffest contact's limit" ;;
+  *) nok "params step" "$p" ;; esac
+printf '[particles]\ncount = 3\nlength = 0.8\nwidth = 0.1\ndensity = 1\n[domain]\nkind = box\nxmin = 0\nxmax = 3\nymin = 0\nymax = 2\n[time]\nduration = 0.2\n[output]\nvtk = no\n' >"$tmp/dens.ini"
+if "$bin" run "$tmp/dens.ini" --quiet --out "$tmp/dens" >/dev/null 2>&1 \
+   && awk -F' *= *' '$1 == "mass" { m = $2 } $1 == "inertia" { i = $2 }
+        END { e = 4 / 3 * 3.141592653589793 * 0.4 * 0.05 * 0.05; exit !(m - e < 1e-15 && e - m < 1e-15 && (i - e * (0.16 + 0.0025) / 5) ^ 2 < 1e-30) }' "$tmp/dens/run.ini"; then
+  ok "density without mass gives a solid spheroid of full axes l, d (m = 0.0041888 g)"
+else
+  nok "density mass" "$(grep 'mass\|inertia' "$tmp/dens/run.ini")"
+fi
 
 # help and version
 if "$bin" --version | grep -q '^ellipflow ' && "$bin" run --help | grep -q 'wall_factor'; then ok "--version and run --help"; else nok "--version/--help"; fi
