@@ -248,6 +248,24 @@ else
   nok "flow-info Poiseuille" "$fi"
 fi
 
+# a grid that does not cover the fluid domain is refused (u = 0 beyond it):
+# the channel's file read in units ten times too small names both extents
+# and the length_scale that matches; outside = zero says no flow there is
+# meant; flow-info prints the grid's extent
+expect_error "a grid smaller than the domain is refused with both extents and the matching length_scale" \
+  "the grid covers x in [0, 2.9], y in [0, 0.5] cm, but the fluid domain (channel) spans x in [0, 29], y in [0, 5] cm, where the flow would be zero; [flow] length_scale = 0.1 cm per file unit (the domain is 10 times the grid's size: length_scale = 1 would match" \
+  run cases/channel/channel.ini --set flow.length_scale=0.1
+if "$bin" run cases/channel/channel.ini --quiet --out "$tmp/outside" --set flow.length_scale=0.1 --set flow.outside=zero \
+     --set time.warmup=0 --set time.duration=0.04 --set output.vtk=no >/dev/null 2>"$tmp/err" \
+   && grep -q '^status = complete' "$tmp/outside/run.ini"; then
+  ok "[flow] outside = zero runs a case whose domain reaches beyond the grid"
+else
+  nok "outside = zero" "$(cat "$tmp/err")"
+fi
+fi=$("$bin" flow-info cases/channel/channel.ini 2>&1)
+case $fi in *"grid extent         x in [0, 29], y in [0, 5] cm (no flow beyond)"*) ok "flow-info prints the grid's extent" ;;
+  *) nok "flow-info extent" "$fi" ;; esac
+
 # step = auto: 0.8 of the stiffest contact's stability limit, rounded to
 # divide the frame interval; run.ini records it.  On the channel the
 # stiffest contact is a particle against a wall, omega_c = 428 rad/s, and

@@ -102,9 +102,11 @@ int ef_verify_stability_ok(const ef_stability *st)
 
 /* ---- the study table ------------------------------------------------------ */
 
-static void print_conv(FILE *fp, const char *hname, const ef_conv *c)
+/* the table of c; its third column is the local slope between neighbours,
+ * an order for steps and an error-against-tolerance slope for rtols */
+static void print_conv_as(FILE *fp, const char *hname, const char *slope_name, const ef_conv *c)
 {
-    fprintf(fp, "    %12s  %12s  %8s\n", hname, "error", "order");
+    fprintf(fp, "    %12s  %12s  %8s\n", hname, "error", slope_name);
     for (int k = 0; k < c->n; k++) {
         if (k == 0) fprintf(fp, "    %12.5g  %12.4e  %8s\n", c->h[k], c->err[k], "");
         else
@@ -113,6 +115,8 @@ static void print_conv(FILE *fp, const char *hname, const ef_conv *c)
     }
     fprintf(fp, "    fitted slope %.3f +- %.3f\n", c->slope, c->slope_se);
 }
+
+static void print_conv(FILE *fp, const char *hname, const ef_conv *c) { print_conv_as(fp, hname, "order", c); }
 
 static int verdict(FILE *fp, int ok, int *failed)
 {
@@ -209,16 +213,20 @@ static int study_order(FILE *fp, int *failed, ef_err *err)
 
 static int study_cvode(FILE *fp, int *failed, ef_err *err)
 {
-    fprintf(fp, "cvode: error of the same exact problem against the relative tolerance\n");
+    fprintf(fp, "cvode: error of the same exact problem against the relative tolerance; pass rule\n"
+                "  (ef_verify_cvode_ok): the error falls at least 1e4-fold over rtol 1e-3 .. 1e-10 and its\n"
+                "  fitted slope against rtol exceeds 0.7.  CVODE controls each step's local error, not the\n"
+                "  global one, so the local slopes between neighbouring tolerances scatter (0.3 to 1.7):\n"
+                "  the fitted slope over all eight is the measure\n");
     int ok = 1;
     const char *kinds[2] = { "cvode-bdf", "cvode-adams" };
     for (int k = 0; k < 2; k++) {
         ef_conv c;
         int rc = ef_verify_cvode_tol(kinds[k], &c, err);
         if (rc) return rc;
-        fprintf(fp, "  %s:\n", kinds[k]);
-        print_conv(fp, "rtol", &c);
         int good = ef_verify_cvode_ok(&c);
+        fprintf(fp, "  %s: %s\n", kinds[k], good ? "ok" : "OFF");
+        print_conv_as(fp, "rtol", "slope", &c);
         ok &= good;
     }
     return verdict(fp, ok, failed);
@@ -266,8 +274,10 @@ static int study_perrin(FILE *fp, int *failed, ef_err *err)
     const double delta[4] = { 1e-1, 1e-2, 1e-3, 1e-4 };
     double rel[4][4];
     ef_verify_perrin(delta, 4, rel);
-    fprintf(fp, "perrin: sphere limits T_t -> 6 pi eta L, T_r -> 8 pi eta L^3 as D -> L\n"
-                "    %10s  %10s  %10s  %10s  %10s\n", "1 - D/L", "T_t^L", "T_t^D", "T_r^L", "T_r^D");
+    fprintf(fp, "perrin: sphere limits T_t -> t = 6 pi eta L, T_r -> r = 8 pi eta L^3 as D -> L;\n"
+                "  the relative distance of each coefficient from its sphere limit:\n"
+                "    %10s  %10s  %10s  %10s  %10s\n", "1 - D/L", "|T_t^L/t-1|", "|T_t^D/t-1|", "|T_r^L/r-1|",
+            "|T_r^D/r-1|");
     for (int k = 0; k < 4; k++)
         fprintf(fp, "    %10.0e  %10.2e  %10.2e  %10.2e  %10.2e\n", delta[k], rel[k][0], rel[k][1],
                 rel[k][2], rel[k][3]);
