@@ -12,10 +12,17 @@ static size_t clampi(double v, size_t n)
     return (size_t)v;
 }
 
+/* the cell coordinate along one direction: modulo n cells if periodic */
+static size_t coord(double u, size_t n, int periodic)
+{
+    if (periodic) u -= (double)n * floor(u / (double)n); /* NaN stays NaN: clamped to 0 */
+    return clampi(u, n);
+}
+
 size_t ef_cells_index(const ef_cells *c, double x, double y)
 {
-    size_t ix = clampi((x - c->x0) / c->h, c->nx);
-    size_t iy = clampi((y - c->y0) / c->h, c->ny);
+    size_t ix = coord((x - c->x0) / c->hx, c->nx, c->period[0] > 0);
+    size_t iy = coord((y - c->y0) / c->hy, c->ny, c->period[1] > 0);
     return iy * c->nx + ix;
 }
 
@@ -30,9 +37,18 @@ static void layout(ef_cells *c, double x0, double x1, double y0, double y1)
         double hmin = fmax(sqrt(w * hgt / cap), fmax(w, hgt) / cap);
         if (h < hmin) h = hmin;
     }
-    c->x0 = x0, c->y0 = y0, c->h = h;
+    c->x0 = x0, c->y0 = y0, c->hx = c->hy = h;
     c->nx = (size_t)floor(w / h) + 1;
     c->ny = (size_t)floor(hgt / h) + 1;
+}
+
+/* a periodic direction: the period [lo, lo + L) in floor(L / cutoff) cells */
+static void layout_periodic(double lo, double L, double cutoff, double *origin, double *h, size_t *n)
+{
+    *n = (size_t)floor(L / cutoff);
+    if (*n < 1) *n = 1;
+    *origin = lo;
+    *h = L / (double)*n;
 }
 
 static void counting_sort(const size_t *cell_of, size_t n, size_t ncell,
@@ -48,13 +64,21 @@ static void counting_sort(const size_t *cell_of, size_t n, size_t ncell,
 }
 
 ef_cells *ef_cells_create(size_t n, const double *ghosts, size_t nghost,
-                          double cutoff, const double *box, ef_err *err)
+                          double cutoff, const double *box, const double *period, ef_err *err)
 {
     ef_cells *c = calloc(1, sizeof *c);
     if (!c) goto nomem;
     c->n = n, c->nghost = nghost, c->cutoff = cutoff, c->fixed = box != NULL;
     if (box) {
         layout(c, box[0] - cutoff, box[1] + cutoff, box[2] - cutoff, box[3] + cutoff);
+        if (period && period[0] > 0) {
+            c->period[0] = period[0];
+            layout_periodic(box[0], period[0], cutoff, &c->x0, &c->hx, &c->nx);
+        }
+        if (period && period[1] > 0) {
+            c->period[1] = period[1];
+            layout_periodic(box[2], period[1], cutoff, &c->y0, &c->hy, &c->ny);
+        }
         c->capacity = c->nx * c->ny;
     } else {
         c->capacity = 3 * (n > 16 ? n : 16) + 1;

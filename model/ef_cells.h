@@ -7,7 +7,10 @@
  * (box widened by one cutoff); points outside it are clamped to the edge
  * cells, which keeps the neighbour property since clamping never increases
  * a distance.  Without a box the grid follows the particles' bounding box,
- * its cell size grown if needed so the cell count stays within 3 N + 1. */
+ * its cell size grown if needed so the cell count stays within 3 N + 1.
+ * Along a periodic direction the grid spans one period exactly, in
+ * floor(period / cutoff) >= 3 cells, and a point's cell is taken modulo
+ * the period (positions need not be wrapped); neighbours wrap around. */
 #ifndef EF_CELLS_H
 #define EF_CELLS_H
 
@@ -20,7 +23,9 @@ typedef struct ef_cells {
     size_t nghost;
     double cutoff;
     int fixed;           /* 1: grid fixed by a box */
-    double x0, y0, h;    /* grid origin and cell size */
+    double x0, y0;       /* grid origin */
+    double hx, hy;       /* cell sizes (>= cutoff) */
+    double period[2];    /* x, y periods (0: not periodic) */
     size_t nx, ny;       /* cells per direction */
     size_t capacity;     /* allocated cells */
     size_t *start;       /* mobile: cell c holds item[start[c] .. start[c+1]) */
@@ -30,15 +35,17 @@ typedef struct ef_cells {
     size_t *gitem;
 } ef_cells;
 
-/* ghosts: (x, y, theta) triples; box {xmin, xmax, ymin, ymax} or NULL. */
+/* ghosts: (x, y, theta) triples; box {xmin, xmax, ymin, ymax} or NULL;
+ * period (with a box) the x and y periods, 0 or NULL where not periodic:
+ * each period at least 3 cutoffs (ef_domain_check_periods). */
 ef_cells *ef_cells_create(size_t n, const double *ghosts, size_t nghost,
-                          double cutoff, const double *box, ef_err *err);
+                          double cutoff, const double *box, const double *period, ef_err *err);
 void ef_cells_free(ef_cells *c);
 
 /* Bin the mobile particles; positions are y[stride*i], y[stride*i + 1]. */
 void ef_cells_bin(ef_cells *c, const double *y, size_t stride);
 
-/* Cell index of a point (clamped to the grid). */
+/* Cell index of a point (clamped to the grid; modulo a period). */
 size_t ef_cells_index(const ef_cells *c, double x, double y);
 
 #endif

@@ -13,6 +13,8 @@ enum { MAXSEG = 8 };
 struct ef_domain {
     const struct kind_ops *ops;
     double box[4]; /* xmin, xmax, ymin, ymax */
+    int bounded;   /* box holds the bounds */
+    int periodic;  /* EF_PERIODIC_X | EF_PERIODIC_Y */
     size_t nseg;
     ef_domain_segment seg[MAXSEG];
 };
@@ -46,18 +48,25 @@ static int none_contains(const ef_domain *d, double x, double y)
 static double none_area(const ef_domain *d) { (void)d; return 0.0; }
 
 /* box */
-static int box_setup(ef_domain *d, ef_err *err)
+static int check_box(ef_domain *d, ef_err *err)
 {
     const double *b = d->box;
     for (int k = 0; k < 4; k++)
         if (!isfinite(b[k]))
             return ef_err_set(err, EF_EINPUT,
-                              "[domain] kind = box needs finite xmin, xmax, ymin, ymax");
+                              "[domain] kind = %s needs finite xmin, xmax, ymin, ymax", d->ops->name);
     if (!(b[0] < b[1]) || !(b[2] < b[3]))
         return ef_err_set(err, EF_EINPUT,
-                          "[domain] box needs xmin < xmax and ymin < ymax "
-                          "(got x in [%g, %g], y in [%g, %g])", b[0], b[1], b[2], b[3]);
-    add_rect(d, b[0], b[1], b[2], b[3]);
+                          "[domain] kind = %s needs xmin < xmax and ymin < ymax "
+                          "(got x in [%g, %g], y in [%g, %g])", d->ops->name, b[0], b[1], b[2], b[3]);
+    d->bounded = 1;
+    return 0;
+}
+static int box_setup(ef_domain *d, ef_err *err)
+{
+    int rc = check_box(d, err);
+    if (rc) return rc;
+    add_rect(d, d->box[0], d->box[1], d->box[2], d->box[3]);
     return 0;
 }
 static int box_contains(const ef_domain *d, double x, double y)
@@ -84,6 +93,7 @@ static int channel_setup(ef_domain *d, ef_err *err)
     (void)err;
     const ef_domain_channel *g = &CHANNEL;
     d->box[0] = 0.0, d->box[1] = g->length, d->box[2] = 0.0, d->box[3] = g->height;
+    d->bounded = 1;
     add_rect(d, 0.0, g->length, 0.0, g->height);
     add_rect(d, g->div_x0, g->div_x1, g->div_y0, g->div_y1);
     return 0;
@@ -108,10 +118,38 @@ static double channel_area(const ef_domain *d)
     return g->length * g->height - (g->div_x1 - g->div_x0) * (g->div_y1 - g->div_y0);
 }
 
+/* periodic: the box's cell, periodic in x and y, no walls */
+static int periodic_setup(ef_domain *d, ef_err *err)
+{
+    d->periodic = EF_PERIODIC_X | EF_PERIODIC_Y;
+    return check_box(d, err);
+}
+
+/* periodic-channel: periodic in x, walls along y = ymin and y = ymax (each
+ * wall one segment across the period: its ghosts, spaced L / gaps from
+ * its start and stopping one gap short of its end, continue across the
+ * seam at the same spacing) */
+static int pchannel_setup(ef_domain *d, ef_err *err)
+{
+    d->periodic = EF_PERIODIC_X;
+    int rc = check_box(d, err);
+    if (rc) return rc;
+    const double *b = d->box;
+    d->seg[d->nseg++] = (ef_domain_segment){ b[0], b[2], b[1], b[2] };
+    d->seg[d->nseg++] = (ef_domain_segment){ b[1], b[3], b[0], b[3] };
+    return 0;
+}
+static int pchannel_contains(const ef_domain *d, double x, double y)
+{
+    return isfinite(x) && y > d->box[2] && y < d->box[3];
+}
+
 static const struct kind_ops kinds[] = {
     { "none", "", none_setup, none_contains, none_contains, none_area },
     { "box", "xmin xmax ymin ymax", box_setup, box_contains, box_contains, box_area },
     { "channel", "", channel_setup, channel_contains, channel_detect, channel_area },
+    { "periodic", "xmin xmax ymin ymax", periodic_setup, none_contains, none_contains, box_area },
+    { "periodic-channel", "xmin xmax ymin ymax", pchannel_setup, pchannel_contains, pchannel_contains, box_area },
 };
 enum { NKINDS = sizeof kinds / sizeof kinds[0] };
 
@@ -169,9 +207,51 @@ int ef_domain_in_detection(const ef_domain *dom, double x, double y)
 
 int ef_domain_bounds(const ef_domain *dom, double box[4])
 {
-    if (dom->nseg == 0) return 0;
+    if (!dom->bounded) return 0;
     memcpy(box, dom->box, sizeof dom->box);
     return 1;
+}
+
+int ef_domain_periods(const ef_domain *dom, double period[2])
+{
+    if (period) {
+        period[0] = (dom->periodic & EF_PERIODIC_X) ? dom->box[1] - dom->box[0] : 0.0;
+        period[1] = (dom->periodic & EF_PERIODIC_Y) ? dom->box[3] - dom->box[2] : 0.0;
+    }
+    return dom->periodic;
+}
+
+/* v moved into [lo, lo + L); returns the periods taken off */
+static long wrap1(double *v, double lo, double L)
+{
+    double k = floor((*v - lo) / L);
+    if (!(fabs(k) < 1e15)) return 0; /* NaN, inf, or beyond a long's exact range */
+    double w = *v - k * L;
+    if (w >= lo + L) w -= L, k += 1; /* rounding at the top edge */
+    if (w < lo) w = lo;
+    *v = w;
+    return (long)k;
+}
+
+void ef_domain_wrap(const ef_domain *dom, double *x, double *y, long image[2])
+{
+    long ix = 0, iy = 0;
+    if (dom->periodic & EF_PERIODIC_X) ix = wrap1(x, dom->box[0], dom->box[1] - dom->box[0]);
+    if (dom->periodic & EF_PERIODIC_Y) iy = wrap1(y, dom->box[2], dom->box[3] - dom->box[2]);
+    if (image) image[0] = ix, image[1] = iy;
+}
+
+int ef_domain_check_periods(const ef_domain *dom, double cutoff, double l, ef_err *err)
+{
+    double L[2];
+    ef_domain_periods(dom, L);
+    for (int k = 0; k < 2; k++)
+        if (L[k] > 0 && L[k] < 3 * cutoff)
+            return ef_err_set(err, EF_EINPUT,
+                              "[domain] kind = %s: the period in %c, %g cm, must be at least three cutoffs of "
+                              "the potential (3 x %.4g = %.4g cm for l = %g cm), so that a pair meets one image "
+                              "of the other at most", dom->ops->name, "xy"[k], L[k], cutoff, 3 * cutoff, l);
+    return 0;
 }
 
 double ef_domain_area(const ef_domain *dom) { return dom->ops->area(dom); }

@@ -1,11 +1,19 @@
 /* ef_domain — the fluid domain: which points are inside, its walls as
  * segments, and the static ghost particles along them (MODEL.md, "Walls").
  * Kinds are a table chosen by name: none (unbounded), box, channel (the
- * paper's Omega = [0,29] x [0,5] minus the divider [2.5,26.5] x [2.25,2.75]).
- * Units: cm. */
+ * paper's Omega = [0,29] x [0,5] minus the divider [2.5,26.5] x [2.25,2.75]),
+ * periodic (the box xmin..xmax x ymin..ymax, periodic in both directions,
+ * no walls) and periodic-channel (periodic in x, walls at ymin and ymax).
+ *
+ * Periodic directions: positions are never wrapped in the state (a user
+ * wants the distance travelled, and the integrators a smooth state); what
+ * needs the primary cell (flow, cells, observables, pictures) wraps with
+ * ef_domain_wrap, and pairs meet through the minimum image
+ * (ef_domain_min_image).  Units: cm. */
 #ifndef EF_DOMAIN_H
 #define EF_DOMAIN_H
 
+#include <math.h>
 #include <stddef.h>
 
 #include "ef_err.h"
@@ -19,7 +27,7 @@ typedef struct ef_domain ef_domain;
 /* Every key of the [domain] section; each kind reads the ones it needs. */
 typedef struct ef_domain_def {
     const char *kind;
-    double xmin, xmax, ymin, ymax; /* box: the walls, cm (xmin < xmax, ymin < ymax) */
+    double xmin, xmax, ymin, ymax; /* box: the walls; periodic: the cell, cm (xmin < xmax, ymin < ymax) */
 } ef_domain_def;
 
 /* The paper's channel (MODEL.md): Omega = [0, length] x [0, height] minus
@@ -51,8 +59,31 @@ int ef_domain_contains(const ef_domain *dom, double x, double y);
  * whole domain. */
 int ef_domain_in_detection(const ef_domain *dom, double x, double y);
 
-/* Bounding box {xmin, xmax, ymin, ymax}; returns 0 for an unbounded domain. */
+/* Bounding box {xmin, xmax, ymin, ymax} (a periodic domain: its cell);
+ * returns 0 for an unbounded domain. */
 int ef_domain_bounds(const ef_domain *dom, double box[4]);
+
+/* The periodic directions: returns EF_PERIODIC_X | EF_PERIODIC_Y bits and
+ * writes the periods (cm; 0 where not periodic) into period (if not NULL). */
+enum { EF_PERIODIC_X = 1, EF_PERIODIC_Y = 2 };
+int ef_domain_periods(const ef_domain *dom, double period[2]);
+
+/* (x, y) moved into the primary cell [xmin, xmax) x [ymin, ymax) along the
+ * periodic directions (unchanged along the others); image[k] (if not NULL)
+ * gets how many periods were taken off: x = x_wrapped + image[0] Lx. */
+void ef_domain_wrap(const ef_domain *dom, double *x, double *y, long image[2]);
+
+/* The nearest image of a separation d along a direction of period L (0:
+ * not periodic): d - L round(d / L). */
+static inline double ef_domain_min_image(double d, double L)
+{
+    return L > 0 ? d - L * nearbyint(d / L) : d;
+}
+
+/* A pair within the cutoff must meet one image only, and the cell search
+ * needs three cells across a period: every period must be at least three
+ * cutoffs.  0 if so; else EF_EINPUT naming the period and the cutoff. */
+int ef_domain_check_periods(const ef_domain *dom, double cutoff, double l, ef_err *err);
 
 /* Area of the fluid domain (cm^2); 0 if unbounded. */
 double ef_domain_area(const ef_domain *dom);

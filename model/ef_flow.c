@@ -3,6 +3,7 @@
  * ef_flow_grid.c.  Each analytic kind keeps a copy of its definition. */
 #include "ef_flow.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -149,4 +150,33 @@ const char *ef_flow_kind(const ef_flow *flow) { return flow->ops->name; }
 int ef_flow_extent(const ef_flow *flow, double box[4])
 {
     return flow->ops->extent ? flow->ops->extent(flow->state, box) : 0;
+}
+
+void ef_flow_periodic_mismatch(const ef_flow *flow, const double box[4], int dir, double *du, double *dJ)
+{
+    enum { N = 401 };
+    double dumax = 0, dJmax = 0, umax = 0, Jmax = 0;
+    for (int k = 0; k < N; k++) {
+        double t = (k + 0.5) / N;
+        ef_flow_sample a, b;
+        if (dir == 0) {
+            double y = box[2] + t * (box[3] - box[2]);
+            ef_flow_eval(flow, box[0], y, &a);
+            ef_flow_eval(flow, box[1], y, &b);
+        } else {
+            double x = box[0] + t * (box[1] - box[0]);
+            ef_flow_eval(flow, x, box[2], &a);
+            ef_flow_eval(flow, x, box[3], &b);
+        }
+        for (int i = 0; i < 2; i++) {
+            dumax = fmax(dumax, fabs(a.u[i] - b.u[i]));
+            umax = fmax(umax, fmax(fabs(a.u[i]), fabs(b.u[i])));
+            for (int j = 0; j < 2; j++) {
+                dJmax = fmax(dJmax, fabs(a.J[i][j] - b.J[i][j]));
+                Jmax = fmax(Jmax, fmax(fabs(a.J[i][j]), fabs(b.J[i][j])));
+            }
+        }
+    }
+    *du = umax > 0 ? dumax / umax : 0;
+    *dJ = Jmax > 0 ? dJmax / Jmax : 0;
 }

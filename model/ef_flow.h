@@ -39,6 +39,14 @@ void ef_flow_eval(const ef_flow *flow, double x, double y, ef_flow_sample *s);
  * there (a grid: outside it u = 0); 0 if it is defined everywhere. */
 int ef_flow_extent(const ef_flow *flow, double box[4]);
 
+/* How far the flow is from repeating along x (dir 0) or y (dir 1) over
+ * box {xmin, xmax, ymin, ymax}: at 401 points along the two opposite
+ * edges, the largest difference of u between them over the largest |u|
+ * seen (*du), and the same of the velocity gradient J (*dJ); 0 where the
+ * flow (or its gradient) is zero throughout.  An exactly periodic flow
+ * gives 0, 0. */
+void ef_flow_periodic_mismatch(const ef_flow *flow, const double box[4], int dir, double *du, double *dJ);
+
 /* The name of the flow's kind; the i-th kind's name (i = 0, 1, ...; NULL
  * past the end, ef_names.h); 1 if kind `kind` reads [flow] key. */
 const char *ef_flow_kind(const ef_flow *flow);

@@ -1,6 +1,8 @@
 /* ef_init — see ef_init.h.  Random placement checks each candidate only
  * against its neighbours: ghosts and accepted particles are kept in a
- * uniform grid of cells one cutoff wide, as singly linked lists. */
+ * uniform grid of cells at least one cutoff wide, as singly linked lists;
+ * along a periodic direction the grid spans the period and wraps, and
+ * separations take the minimum image. */
 #include "ef_init.h"
 
 #include <errno.h>
@@ -17,7 +19,8 @@
 enum { MAX_TRIES = 100000 };
 
 typedef struct grid {
-    double x0, y0, h;
+    double x0, y0, hx, hy;
+    double L[2]; /* periods, 0 where not periodic */
     long nx, ny;
     long *head; /* first item of each cell, -1 if none */
     long *next; /* next item in the same cell */
@@ -25,12 +28,18 @@ typedef struct grid {
     size_t count;
 } grid;
 
+/* cell coordinate o of n: wrapped if periodic, else clamped (clamp) or -1 */
+static long coord(long o, long n, int periodic, int clamp)
+{
+    if (o >= 0 && o < n) return o;
+    if (periodic) return ((o % n) + n) % n;
+    return clamp ? (o < 0 ? 0 : n - 1) : -1;
+}
+
 static long grid_cell(const grid *g, double x, double y)
 {
-    long ix = (long)floor((x - g->x0) / g->h), iy = (long)floor((y - g->y0) / g->h);
-    ix = ix < 0 ? 0 : (ix >= g->nx ? g->nx - 1 : ix);
-    iy = iy < 0 ? 0 : (iy >= g->ny ? g->ny - 1 : iy);
-    return iy * g->nx + ix;
+    long ix = (long)floor((x - g->x0) / g->hx), iy = (long)floor((y - g->y0) / g->hy);
+    return coord(iy, g->ny, g->L[1] > 0, 1) * g->nx + coord(ix, g->nx, g->L[0] > 0, 1);
 }
 
 static void grid_add(grid *g, double x, double y, double th)
@@ -48,13 +57,16 @@ static int grid_overlaps(const grid *g, const ef_bp_shape *s, double x, double y
 {
     double c = cos(th), sn = sin(th);
     long cell = grid_cell(g, x, y), cx = cell % g->nx, cy = cell / g->nx;
-    for (long oy = cy - 1; oy <= cy + 1; oy++)
-        for (long ox = cx - 1; ox <= cx + 1; ox++) {
-            if (ox < 0 || oy < 0 || ox >= g->nx || oy >= g->ny) continue;
+    for (long dy = -1; dy <= 1; dy++)
+        for (long dx = -1; dx <= 1; dx++) {
+            long ox = coord(cx + dx, g->nx, g->L[0] > 0, 0), oy = coord(cy + dy, g->ny, g->L[1] > 0, 0);
+            if (ox < 0 || oy < 0) continue;
             for (long k = g->head[oy * g->nx + ox]; k >= 0; k = g->next[k]) {
                 const double *p = g->pts + 4 * k;
                 ef_pair pr;
-                if (ef_bp_pair(s, 1.0, p[0] - x, p[1] - y, c, sn, p[2], p[3], &pr)) return 1;
+                if (ef_bp_pair(s, 1.0, ef_domain_min_image(p[0] - x, g->L[0]),
+                               ef_domain_min_image(p[1] - y, g->L[1]), c, sn, p[2], p[3], &pr))
+                    return 1;
             }
         }
     return 0;
@@ -66,21 +78,26 @@ int ef_init_random(const ef_model *m, const ef_domain *dom, unsigned long long s
     double box[4];
     if (!ef_domain_bounds(dom, box))
         return ef_err_set(err, EF_EINPUT,
-                          "[particles] initial = random needs a bounded domain (box or channel); "
+                          "[particles] initial = random needs a bounded domain (box, channel or a periodic kind); "
                           "give an initial CSV for domain kind = none");
     ef_bp_shape shape = ef_bp_shape_make(m->l, m->d);
     double cut = ef_bp_cutoff(m->l);
+    int rc = ef_domain_check_periods(dom, cut, m->l, err);
+    if (rc) return rc;
     size_t nghost = ef_domain_ghosts(dom, ef_domain_ghost_spacing(m->l), NULL);
-    grid g = { box[0] - cut, box[2] - cut, cut, 0, 0, NULL, NULL, NULL, 0 };
+    grid g = { .x0 = box[0] - cut, .y0 = box[2] - cut, .hx = cut, .hy = cut };
     g.nx = (long)((box[1] - box[0] + 2 * cut) / cut) + 1;
     g.ny = (long)((box[3] - box[2] + 2 * cut) / cut) + 1;
+    ef_domain_periods(dom, g.L);
+    /* a periodic direction: the period in floor(L / cut) >= 3 cells */
+    if (g.L[0] > 0) g.nx = (long)floor(g.L[0] / cut), g.x0 = box[0], g.hx = g.L[0] / (double)g.nx;
+    if (g.L[1] > 0) g.ny = (long)floor(g.L[1] / cut), g.y0 = box[2], g.hy = g.L[1] / (double)g.ny;
     size_t cap = nghost + m->n;
     g.head = malloc((size_t)(g.nx * g.ny) * sizeof *g.head);
     g.next = malloc(cap * sizeof *g.next);
     g.pts = malloc(4 * cap * sizeof *g.pts);
     double *gh = malloc((3 * nghost + 1) * sizeof *gh);
     gsl_rng *r = ef_rng_stream(seed, EF_STREAM_PLACEMENT);
-    int rc = 0;
     if (!g.head || !g.next || !g.pts || !gh || !r) {
         rc = ef_err_set(err, EF_ENOMEM, "out of memory placing %zu particles", m->n);
         goto done;

@@ -3,7 +3,11 @@
  * Invariant of the force loop: every mobile pair within the cutoff is
  * visited exactly once (same cell: j after i; neighbour cells: the four
  * "forward" cells of the half stencil), every mobile-ghost pair once (full
- * stencil), so forces are equal and opposite to rounding. */
+ * stencil), so forces are equal and opposite to rounding.  Along a
+ * periodic direction the stencil wraps (three or more cells a period, so
+ * no cell is its own neighbour twice) and separations take the minimum
+ * image; positions stay unwrapped, and the flow is evaluated at the
+ * wrapped point. */
 #include "ef_system.h"
 
 #include <math.h>
@@ -19,6 +23,7 @@ struct ef_system {
     ef_model model;
     const ef_flow *flow;
     const ef_domain *dom;
+    double period[2]; /* x, y periods, 0 where not periodic */
     double lambda;
     ef_bp_shape shape;
     size_t nghost;
@@ -64,6 +69,11 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
 
     double box[4];
     int bounded = ef_domain_bounds(dom, box);
+    ef_domain_periods(dom, s->period);
+    if (ef_domain_check_periods(dom, ef_bp_cutoff(model->l), model->l, err)) {
+        ef_system_free(s);
+        return NULL;
+    }
     s->nghost = ef_domain_ghosts(dom, ef_domain_ghost_spacing(model->l), NULL);
     s->ghost = malloc((3 * s->nghost + 1) * sizeof *s->ghost);
     s->gcs = malloc((2 * s->nghost + 1) * sizeof *s->gcs);
@@ -76,7 +86,7 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
         s->gcs[2 * g + 1] = sin(s->ghost[3 * g + 2]);
     }
     s->cells = ef_cells_create(n, s->ghost, s->nghost, ef_bp_cutoff(model->l),
-                               bounded ? box : NULL, err);
+                               bounded ? box : NULL, s->period, err);
     if (!s->cells) {
         ef_system_free(s);
         return NULL;
@@ -119,6 +129,22 @@ static void orientations(ef_system *s, const double *y)
     }
 }
 
+/* the flow at particle p's position, wrapped into the periodic cell */
+static void flow_at(const ef_system *s, const double *p, ef_flow_sample *f)
+{
+    double x = p[0], y = p[1];
+    if (s->period[0] > 0 || s->period[1] > 0) ef_domain_wrap(s->dom, &x, &y, NULL);
+    ef_flow_eval(s->flow, x, y, f);
+}
+
+/* neighbour cell coordinate o of n cells: wrapped if periodic, else -1
+ * when off the grid */
+static long neighbour(long o, long n, int periodic)
+{
+    if (o >= 0 && o < n) return o;
+    return periodic ? (o + n) % n : -1;
+}
+
 /* Raw forces and torques (not yet divided by m N, I N) into acc; returns
  * sum_{i<j} U_ij + sum U_ig.  Needs s->cs current for y. */
 static double pair_sums(ef_system *s, const double *y, double *acc)
@@ -136,6 +162,8 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
     /* half stencil (dx, dy) for mobile pairs, beyond the cell itself */
     static const int fwd[4][2] = { { 1, 0 }, { -1, 1 }, { 0, 1 }, { 1, 1 } };
     const long nx = (long)c->nx, ny = (long)c->ny;
+    const double Lx = s->period[0], Ly = s->period[1];
+    const int px = Lx > 0, py = Ly > 0;
     for (long cy = 0; cy < ny; cy++)
         for (long cx = 0; cx < nx; cx++) {
             size_t cell = (size_t)(cy * nx + cx);
@@ -148,15 +176,15 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
                     long ox = cx, oy = cy;
                     size_t b0;
                     if (k >= 0) {
-                        ox += fwd[k][0], oy += fwd[k][1];
-                        if (ox < 0 || ox >= nx || oy >= ny) continue;
+                        ox = neighbour(cx + fwd[k][0], nx, px), oy = neighbour(cy + fwd[k][1], ny, py);
+                        if (ox < 0 || oy < 0) continue;
                     }
                     size_t other = (size_t)(oy * nx + ox);
                     b0 = (k < 0) ? a + 1 : c->start[other];
                     for (size_t b = b0; b < c->start[other + 1]; b++) {
                         size_t j = c->item[b];
-                        if (!ef_bp_pair(&s->shape, eps, y[EF_NSTATE * j] - xi,
-                                        y[EF_NSTATE * j + 1] - yi, ci, si,
+                        if (!ef_bp_pair(&s->shape, eps, ef_domain_min_image(y[EF_NSTATE * j] - xi, Lx),
+                                        ef_domain_min_image(y[EF_NSTATE * j + 1] - yi, Ly), ci, si,
                                         cs[2 * j], cs[2 * j + 1], &p))
                             continue;
                         U += p.U;
@@ -166,14 +194,15 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
                     }
                 }
                 if (!s->nghost) continue;
-                for (long oy = cy - 1; oy <= cy + 1; oy++)
-                    for (long ox = cx - 1; ox <= cx + 1; ox++) {
-                        if (ox < 0 || oy < 0 || ox >= nx || oy >= ny) continue;
+                for (long dy = -1; dy <= 1; dy++)
+                    for (long dx = -1; dx <= 1; dx++) {
+                        long ox = neighbour(cx + dx, nx, px), oy = neighbour(cy + dy, ny, py);
+                        if (ox < 0 || oy < 0) continue;
                         size_t other = (size_t)(oy * nx + ox);
                         for (size_t b = c->gstart[other]; b < c->gstart[other + 1]; b++) {
                             size_t g = c->gitem[b];
-                            if (!ef_bp_pair(&s->shape, epsw, s->ghost[3 * g] - xi,
-                                            s->ghost[3 * g + 1] - yi, ci, si,
+                            if (!ef_bp_pair(&s->shape, epsw, ef_domain_min_image(s->ghost[3 * g] - xi, Lx),
+                                            ef_domain_min_image(s->ghost[3 * g + 1] - yi, Ly), ci, si,
                                             s->gcs[2 * g], s->gcs[2 * g + 1], &p))
                                 continue;
                             U += p.U;
@@ -226,7 +255,7 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
         const double *p = y + EF_NSTATE * i;
         double *dp = ydot + EF_NSTATE * i;
         ef_flow_sample f;
-        ef_flow_eval(s->flow, p[0], p[1], &f);
+        flow_at(s, p, &f);
         double g = ef_flow_jeffery_rate(&f, s->lambda, s->cs[2 * i], s->cs[2 * i + 1]);
         dp[0] = p[2];
         dp[1] = p[3];
@@ -271,7 +300,7 @@ void ef_system_targets(const ef_system *s, const double *y, double *target)
         const double *p = y + EF_NSTATE * i;
         double *q = target + 3 * i;
         ef_flow_sample f;
-        ef_flow_eval(s->flow, p[0], p[1], &f);
+        flow_at(s, p, &f);
         q[0] = kap > 0 ? m->gamma * f.u[0] / kap : 0;
         q[1] = kap > 0 ? m->gamma * f.u[1] / kap : 0;
         q[2] = kr > 0 ? m->gammabar * ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4])) / kr : 0;
@@ -308,7 +337,7 @@ void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
     for (size_t i = 0; i < s->model.n; i++) {
         const double *p = y + EF_NSTATE * i;
         ef_flow_sample f;
-        ef_flow_eval(s->flow, p[0], p[1], &f);
+        flow_at(s, p, &f);
         omega[i] = ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]));
     }
 }
@@ -319,7 +348,7 @@ double ef_system_speed_scale(const ef_system *s, const double *y)
     for (size_t i = 0; i < s->model.n; i++) {
         const double *p = y + EF_NSTATE * i;
         ef_flow_sample f;
-        ef_flow_eval(s->flow, p[0], p[1], &f);
+        flow_at(s, p, &f);
         double om = s->model.rotation == EF_ROT_JEFFERY
                         ? ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]))
                         : p[5];

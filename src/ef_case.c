@@ -120,11 +120,12 @@ static const param table[] = {
       "grid: a fluid domain reaching beyond the grid is an error, or (zero) has no flow there" },
 
     { "domain", "kind", T_CHOICE, F(domain_kind), "none", 0, 0, 0, ef_domain_kind_name, "",
-      "fluid domain; box and channel are walled by ghost particles" },
-    { "domain", "xmin", T_DOUBLE, F(xmin), "", -INF, INF, 0, NULL, "cm", "box: left wall" },
-    { "domain", "xmax", T_DOUBLE, F(xmax), "", -INF, INF, 0, NULL, "cm", "box: right wall" },
-    { "domain", "ymin", T_DOUBLE, F(ymin), "", -INF, INF, 0, NULL, "cm", "box: bottom wall" },
-    { "domain", "ymax", T_DOUBLE, F(ymax), "", -INF, INF, 0, NULL, "cm", "box: top wall" },
+      "fluid domain; box and channel are walled by ghost particles; periodic repeats the box in x "
+      "and y, periodic-channel in x between walls at ymin and ymax" },
+    { "domain", "xmin", T_DOUBLE, F(xmin), "", -INF, INF, 0, NULL, "cm", "box: left wall; periodic: the cell's left end" },
+    { "domain", "xmax", T_DOUBLE, F(xmax), "", -INF, INF, 0, NULL, "cm", "box: right wall; periodic: the cell's right end" },
+    { "domain", "ymin", T_DOUBLE, F(ymin), "", -INF, INF, 0, NULL, "cm", "box, periodic-channel: bottom wall; periodic: the cell's bottom" },
+    { "domain", "ymax", T_DOUBLE, F(ymax), "", -INF, INF, 0, NULL, "cm", "box, periodic-channel: top wall; periodic: the cell's top" },
 
     { "time", "warmup", T_DOUBLE, F(warmup), "0", 0, INF, 0, NULL, "s",
       "simulated before the first recorded frame" },

@@ -270,6 +270,36 @@ static int check_cover(const ef_case *c, const ef_flow *f, ef_err *err)
                       g[2], g[3], c->domain_kind, b[0], b[1], b[2], b[3], c->length_scale, hint);
 }
 
+/* A periodic domain needs a flow that repeats over its period: compare the
+ * flow on opposite edges of the cell.  u must agree to 1e-3 of the largest
+ * speed there; the gradient to 5 %, since a grid's gradient is its
+ * interpolant's derivative, one-sided at the grid's ends, where a
+ * periodic field's two ends differ by a truncation error. */
+static int check_periodic(const ef_case *c, const ef_flow *f, ef_err *err)
+{
+    ef_domain_def dd = domain_def(c);
+    ef_domain *dom = ef_domain_create(&dd, err);
+    if (!dom) return ef_err_prefix(err, "%s", c->path);
+    double b[4], du, dJ;
+    int per = ef_domain_periods(dom, NULL);
+    ef_domain_bounds(dom, b);
+    ef_domain_free(dom);
+    for (int dir = 0; dir < 2; dir++) {
+        if (!(per & (dir ? EF_PERIODIC_Y : EF_PERIODIC_X))) continue;
+        ef_flow_periodic_mismatch(f, b, dir, &du, &dJ);
+        if (du <= 1e-3 && dJ <= 0.05) continue;
+        char where[EF_PATH_MAX + 64];
+        ef_case_where(c, "flow", "kind", where, sizeof where);
+        return ef_err_set(err, EF_EINPUT, "%s = %s does not repeat along %c over the %s domain's period, %c in "
+                          "[%g, %g] cm: between the period's two ends u differs by %.3g %% of the largest speed "
+                          "there and the velocity gradient by %.3g %% of its largest (allowed 0.1 %% and 5 %%); a "
+                          "periodic domain takes a flow that repeats (uniform; shear or poiseuille along x for "
+                          "periodic-channel; a grid that is itself periodic)", where, c->flow_kind, "xy"[dir],
+                          c->domain_kind, "xy"[dir], b[2 * dir], b[2 * dir + 1], 100 * du, 100 * dJ);
+    }
+    return 0;
+}
+
 ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
 {
     char path[EF_PATH_MAX], where[EF_PATH_MAX + 64];
@@ -280,7 +310,7 @@ ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
     ef_flow *f = ef_flow_create(&def.flow, err);
     if (!f && def.flow.file) ef_err_prefix(err, "%s", ef_case_where(c, "flow", "file", where, sizeof where));
     else if (!f) ef_err_prefix(err, "%s", c->path);
-    if (f && check_cover(c, f, err)) {
+    if (f && (check_cover(c, f, err) || check_periodic(c, f, err))) {
         ef_flow_free(f);
         return NULL;
     }

@@ -129,8 +129,10 @@ void ef_observe_frame(ef_observe *o, const double *y)
     o->frames++;
     for (size_t i = 0; i < n; i++) {
         const double *p = y + EF_NSTATE * i;
-        if (o->res) gsl_histogram2d_increment(o->res, p[0], p[1]);
-        if (!ef_domain_in_detection(o->dom, p[0], p[1])) continue;
+        double x = p[0], yy = p[1]; /* in the periodic cell, if any */
+        ef_domain_wrap(o->dom, &x, &yy, NULL);
+        if (o->res) gsl_histogram2d_increment(o->res, x, yy);
+        if (!ef_domain_in_detection(o->dom, x, yy)) continue;
         o->detected += 1;
         double t = mod_pi(p[4]);
         /* bin by ef_observe_angle_bin, the one rule for edges (readers use it too) */
@@ -139,7 +141,7 @@ void ef_observe_frame(ef_observe *o, const double *y)
         double speed = hypot(p[2], p[3]), c2 = cos(2.0 * p[4]);
         add_region(o, R_ALL, speed, t, c2);
         if (o->channel) add_region(o, p[1] > o->divide ? R_UPPER : R_LOWER, speed, t, c2);
-        if (wall_distance(o->dom, p[0], p[1]) < o->l) add_region(o, R_WALL, speed, t, c2);
+        if (wall_distance(o->dom, x, yy) < o->l) add_region(o, R_WALL, speed, t, c2);
     }
 }
 

@@ -2,7 +2,10 @@
  * frame in vtk/, indexed by the ParaView collection particles.pvd.  Each
  * point carries its orientation n = (cos, sin, 0), the minor axis
  * p = (-sin, cos, 0) and the glyph scale (l, d, d), so a Glyph filter
- * oriented by `orientation` and scaled by `scale` draws the ellipses. */
+ * oriented by `orientation` and scaled by `scale` draws the ellipses.
+ * In a periodic domain frames.csv keeps the unwrapped positions (the
+ * distance travelled) and adds each particle's image counts; the VTK
+ * points are wrapped into the cell, where ParaView should draw them. */
 #include "ef_output.h"
 
 #include <dirent.h>
@@ -20,6 +23,8 @@ enum { MAXFILES = 16 };
 struct ef_output {
     char dir[1024];
     int vtk;
+    const ef_domain *dom; /* for the periodic cell; borrowed */
+    int periodic;
     FILE *frames;
     long nframes;
     double *times;     /* frame times for the .pvd */
@@ -101,7 +106,7 @@ FILE *ef_output_file(ef_output *o, const char *name, ef_err *err)
     return fp;
 }
 
-ef_output *ef_output_open(const char *dir, int vtk, ef_err *err)
+ef_output *ef_output_open(const char *dir, int vtk, const ef_domain *dom, ef_err *err)
 {
     ef_output *o = calloc(1, sizeof *o);
     if (!o) {
@@ -110,6 +115,8 @@ ef_output *ef_output_open(const char *dir, int vtk, ef_err *err)
     }
     snprintf(o->dir, sizeof o->dir, "%s", dir);
     o->vtk = vtk;
+    o->dom = dom;
+    o->periodic = dom && ef_domain_periods(dom, NULL);
     if (ef_output_mkdirs(dir) != 0) {
         ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", dir, strerror(errno));
         free(o);
@@ -130,22 +137,25 @@ ef_output *ef_output_open(const char *dir, int vtk, ef_err *err)
         free(o);
         return NULL;
     }
-    fputs("t,id,x,y,vx,vy,theta,omega\n", o->frames);
+    fputs(o->periodic ? "t,id,x,y,vx,vy,theta,omega,image_x,image_y\n" : "t,id,x,y,vx,vy,theta,omega\n", o->frames);
     return o;
 }
 
 const char *ef_output_dir(const ef_output *o) { return o->dir; }
 
 static void vtp_points(FILE *fp, size_t n, const double *xyt, size_t stride, size_t th_off,
-                       double l, double d, const double *y, const double *omega)
+                       double l, double d, const double *y, const double *omega, const ef_domain *wrap)
 {
     fprintf(fp, "<?xml version=\"1.0\"?>\n"
                 "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
                 "<PolyData>\n<Piece NumberOfPoints=\"%zu\" NumberOfVerts=\"%zu\">\n"
                 "<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n",
             n, n);
-    for (size_t i = 0; i < n; i++)
-        fprintf(fp, "%.9g %.9g 0\n", xyt[stride * i], xyt[stride * i + 1]);
+    for (size_t i = 0; i < n; i++) {
+        double x = xyt[stride * i], yy = xyt[stride * i + 1];
+        if (wrap) ef_domain_wrap(wrap, &x, &yy, NULL);
+        fprintf(fp, "%.9g %.9g 0\n", x, yy);
+    }
     fputs("</DataArray>\n</Points>\n<Verts>\n"
           "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n", fp);
     for (size_t i = 0; i < n; i++) fprintf(fp, "%zu\n", i);
@@ -190,7 +200,7 @@ int ef_output_walls(ef_output *o, const double *g, size_t n, double l, double d,
     if (!o->vtk) return 0;
     fp = ef_output_file(o, "walls.vtp", err);
     if (!fp) return err ? err->code : EF_EIO;
-    vtp_points(fp, n, g, 3, 2, l, d, NULL, NULL);
+    vtp_points(fp, n, g, 3, 2, l, d, NULL, NULL, o->periodic ? o->dom : NULL);
     return 0;
 }
 
@@ -199,8 +209,15 @@ int ef_output_frame(ef_output *o, double t, const double *y, const double *omega
 {
     for (size_t i = 0; i < n; i++) {
         const double *p = y + EF_NSTATE * i;
-        fprintf(o->frames, "%.12g,%zu,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", t, i, p[0], p[1],
+        fprintf(o->frames, "%.12g,%zu,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g", t, i, p[0], p[1],
                 p[2], p[3], p[4], omega ? omega[i] : p[5]);
+        if (o->periodic) {
+            double x = p[0], yy = p[1];
+            long image[2];
+            ef_domain_wrap(o->dom, &x, &yy, image);
+            fprintf(o->frames, ",%ld,%ld", image[0], image[1]);
+        }
+        fputc('\n', o->frames);
     }
     if (ferror(o->frames))
         return ef_err_set(err, EF_EIO, "%s/frames.csv.part: write error", o->dir);
@@ -216,7 +233,7 @@ int ef_output_frame(ef_output *o, double t, const double *y, const double *omega
         snprintf(p, sizeof p, "%s/vtk/frame_%06ld.vtp", o->dir, o->nframes);
         FILE *fp = fopen(p, "w");
         if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
-        vtp_points(fp, n, y, EF_NSTATE, 4, l, d, y, omega);
+        vtp_points(fp, n, y, EF_NSTATE, 4, l, d, y, omega, o->periodic ? o->dom : NULL);
         int bad = ferror(fp);
         if (fclose(fp) != 0 || bad) return ef_err_set(err, EF_EIO, "%s: write error", p);
     }

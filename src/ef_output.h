@@ -19,14 +19,16 @@
 typedef struct ef_output ef_output;
 
 /* Create dir (and parents) if needed, clear stale results, start
- * frames.csv and (if vtk) the per-frame series. */
-ef_output *ef_output_open(const char *dir, int vtk, ef_err *err);
+ * frames.csv and (if vtk) the per-frame series.  dom (borrowed, or NULL)
+ * is the run's domain: a periodic one adds the columns image_x, image_y
+ * (x = x_in_cell + image_x Lx) to frames.csv and wraps the VTK points. */
+ef_output *ef_output_open(const char *dir, int vtk, const ef_domain *dom, ef_err *err);
 
 /* Ghosts (x, y, theta): walls.csv and, with vtk, walls.vtp. */
 int ef_output_walls(ef_output *out, const double *ghosts, size_t n, double l,
                     double d, ef_err *err);
 
-/* One frame at time t: rows t,id,x,y,vx,vy,theta,omega; omega (n numbers)
+/* One frame at time t: rows t,id,x,y,vx,vy,theta,omega[,image_x,image_y]; omega (n numbers)
  * replaces the state's omega when not NULL. */
 int ef_output_frame(ef_output *out, double t, const double *y, const double *omega,
                     size_t n, double l, double d, ef_err *err);

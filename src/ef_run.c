@@ -86,7 +86,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
                     pairs, walls);
     }
     obs = ef_observe_create(ef_sim_system(r.sim), err);
-    out = obs ? ef_output_open(outdir, c->vtk, err) : NULL;
+    out = obs ? ef_output_open(outdir, c->vtk, ef_system_domain(ef_sim_system(r.sim)), err) : NULL;
     if (!out) {
         ef_observe_free(obs);
         ef_sim_free(r.sim);

@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=58 # the number of tests below: add a test, raise it
+plan=64 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -180,6 +180,75 @@ if "$bin" run "$tmp/dens.ini" --quiet --out "$tmp/dens" >/dev/null 2>&1 \
 else
   nok "density mass" "$(grep 'mass\|inertia' "$tmp/dens/run.ini")"
 fi
+
+# periodic domains: a periodic channel (walls at y = 0 and 3, periodic in
+# x over 8 cm) in Poiseuille flow; frames.csv keeps the unwrapped x (the
+# distance travelled) and adds image counts, x - image_x 8 in [0, 8); the
+# particles near the centre line travel more than a period in 10 s;
+# analyze gives the run's own observables back
+cat >"$tmp/per.ini" <<'INI'
+[particles]
+count = 20
+length = 0.8
+width = 0.1
+seed = 3
+[model]
+B = 0.8
+[flow]
+kind = poiseuille
+umax = 2
+y0 = 0
+height = 3
+[domain]
+kind = periodic-channel
+xmin = 0
+xmax = 8
+ymin = 0
+ymax = 3
+[solver]
+kind = baoab
+step = auto
+[time]
+duration = 10
+fps = 10
+[output]
+vtk = no
+INI
+if "$bin" run "$tmp/per.ini" --quiet --out "$tmp/per" >/dev/null 2>"$tmp/err" \
+   && [ "$(head -1 "$tmp/per/frames.csv")" = "t,id,x,y,vx,vy,theta,omega,image_x,image_y" ] \
+   && awk -F, 'NR > 1 { w = $3 - 8 * $9; if (w < 0 || w >= 8 || $10 != 0 || $4 <= 0 || $4 >= 3) bad = 1; if ($9 > m) m = $9 }
+               END { exit !(!bad && m >= 1) }' "$tmp/per/frames.csv"; then
+  ok "a periodic channel runs: unwrapped x with image counts, x - image_x L in the cell, particles crossing"
+else
+  nok "periodic channel run" "$(cat "$tmp/err"; head -3 "$tmp/per/frames.csv")"
+fi
+mkdir -p "$tmp/per2"
+cp "$tmp/per/frames.csv" "$tmp/per/run.ini" "$tmp/per2/"
+if "$bin" analyze "$tmp/per2" >/dev/null 2>&1 && cmp -s "$tmp/per/histogram.csv" "$tmp/per2/histogram.csv" \
+   && cmp -s "$tmp/per/regions.csv" "$tmp/per2/regions.csv" && cmp -s "$tmp/per/residence.csv" "$tmp/per2/residence.csv"; then
+  ok "analyze of a periodic run wraps the unwrapped positions as the run did"
+else
+  nok "periodic analyze"
+fi
+expect_error "a flow that does not repeat over the period is refused (shear across a periodic y)" \
+  "kind = shear does not repeat along y over the periodic domain's period, y in [0, 3] cm: between the period's two ends u differs by 100 %" \
+  run "$tmp/per.ini" --set domain.kind=periodic --set flow.kind=shear --set flow.rate=1
+expect_error "a period below three cutoffs is refused" "the period in x, 3 cm, must be at least three cutoffs of the potential (3 x 1.131 = 3.394 cm for l = 0.8 cm)" \
+  run "$tmp/per.ini" --set domain.xmax=3
+# a gridded flow on a periodic channel: a text grid of the same Poiseuille
+# profile (x-independent) is periodic and runs; one whose speed grows along
+# x is refused with the mismatch
+awk 'BEGIN { for (j = 0; j <= 12; j++) for (i = 0; i <= 32; i++) { y = j * 0.25; s = y / 3; print i * 0.25, y, 8 * s * (1 - s), 0 } }' >"$tmp/pgrid.txt"
+awk 'BEGIN { for (j = 0; j <= 12; j++) for (i = 0; i <= 32; i++) { x = i * 0.25; y = j * 0.25; s = y / 3; print x, y, 8 * s * (1 - s) * (1 + 0.1 * x), 0 } }' >"$tmp/npgrid.txt"
+if "$bin" run "$tmp/per.ini" --quiet --out "$tmp/pergrid" --set flow.kind=grid --set "flow.file=$tmp/pgrid.txt" \
+     --set time.duration=2 >/dev/null 2>"$tmp/err"; then
+  ok "a periodic grid flow runs on a periodic channel"
+else
+  nok "periodic grid" "$(cat "$tmp/err")"
+fi
+expect_error "a grid flow that does not repeat along the periodic x is refused" \
+  "kind = grid does not repeat along x over the periodic-channel domain's period, x in [0, 8] cm: between the period's two ends u differs by 44.4 %" \
+  run "$tmp/per.ini" --set flow.kind=grid --set "flow.file=$tmp/npgrid.txt"
 
 # help and version
 if "$bin" --version | grep -q '^ellipflow ' && "$bin" run --help | grep -q 'wall_factor'; then ok "--version and run --help"; else nok "--version/--help"; fi

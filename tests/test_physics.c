@@ -1,5 +1,5 @@
 /* Physics against exact answers: the potential's derivatives, Jeffery
- * orbits, inertial rotation, translation, conservation, Perrin limits.
+ * orbits, inertial rotation, translation, conservation, periodic domains, Perrin limits.
  * Each test calls the same study that `ellipflow verify` prints. */
 #include <math.h>
 #include <setjmp.h>
@@ -12,6 +12,7 @@
 #include "ef_verify.h"
 #include "ef_verify_model.h"
 #include "ef_verify_order.h"
+#include "ef_verify_periodic.h"
 
 static void potential_derivatives_match_central_differences_at_order_2_and_the_pair_is_symmetric(void **state)
 {
@@ -81,6 +82,20 @@ static void momentum_exact_and_angular_momentum_conserved_without_walls(void **s
     assert_true(ef_verify_momentum_ok(dp, dL, dE));
 }
 
+static void periodic_pairs_meet_across_the_seam_as_inside_momentum_holds_and_jeffery_orbits_cross_unchanged(void **state)
+{
+    (void)state;
+    double rel, dp, dE, te, xe;
+    int cb, nc, ns, cc;
+    ef_err err = { 0 };
+    assert_int_equal(ef_verify_periodic_pair(&rel, &err), 0);
+    assert_int_equal(ef_verify_periodic_momentum(&dp, &dE, &cb, &nc, &ns, &err), 0);
+    assert_int_equal(ef_verify_periodic_jeffery(&te, &xe, &cc, &err), 0);
+    print_message("pair %.2e; momentum %.2e, energy %.2e, %d crossings, %d seam contacts; jeffery %.2e, x %.2e, "
+                  "%d crossings\n", rel, dp, dE, cb, ns, te, xe, cc);
+    assert_true(ef_verify_periodic_ok(rel, dp, dE, cb, ns, te, xe, cc));
+}
+
 static void perrin_coefficients_reach_the_sphere_limits(void **state)
 {
     (void)state;
@@ -99,6 +114,7 @@ int main(void)
         cmocka_unit_test(translation_matches_exact_solutions_in_uniform_and_shear_flow),
         cmocka_unit_test(energy_drift_falls_at_the_integrator_order),
         cmocka_unit_test(momentum_exact_and_angular_momentum_conserved_without_walls),
+        cmocka_unit_test(periodic_pairs_meet_across_the_seam_as_inside_momentum_holds_and_jeffery_orbits_cross_unchanged),
         cmocka_unit_test(perrin_coefficients_reach_the_sphere_limits),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

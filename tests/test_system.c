@@ -6,8 +6,11 @@
  * eps0 x wall_factor (so the cell list misses no pair); the channel has the
  * ghosts that spacing l/2 gives each wall; the pair potential vanishes
  * beyond its cut-off for any angles and is below 1e-40 at q = 0.99; random
- * placement overlaps nothing; the fluid domain's walls are strict.  Links
- * the model library alone. */
+ * placement overlaps nothing; the fluid domain's walls are strict.  The
+ * periodic kinds: the same sums with every separation at its nearest image
+ * (positions unwrapped, spread over several cells), placement overlapping
+ * nothing across a seam, wrapping with image counts, and a period below
+ * three cutoffs refused.  Links the model library alone. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -93,11 +96,14 @@ static void pair_acceleration_is_the_force_over_m_n_and_two_thirds_of_it_beside_
     }
 }
 
-/* acc and U by brute force over every pair and every ghost. */
+/* acc and U by brute force over every pair and every ghost, each
+ * separation at its nearest image along a periodic direction. */
 static double brute_force(const ef_system *sys, const ef_model *m, const double *y, double *acc)
 {
     const double *g;
     size_t ng = ef_system_ghosts(sys, &g);
+    double L[2];
+    ef_domain_periods(ef_system_domain(sys), L);
     ef_bp_shape sh = ef_bp_shape_make(m->l, m->d);
     double U = 0;
     memset(acc, 0, 3 * m->n * sizeof *acc);
@@ -106,8 +112,8 @@ static double brute_force(const ef_system *sys, const ef_model *m, const double 
         ef_pair p;
         for (size_t j = i + 1; j < m->n; j++) {
             const double *b = y + 6 * j;
-            if (!ef_bp_pair(&sh, m->eps0, b[0] - a[0], b[1] - a[1], cos(a[4]), sin(a[4]), cos(b[4]),
-                            sin(b[4]), &p))
+            if (!ef_bp_pair(&sh, m->eps0, ef_domain_min_image(b[0] - a[0], L[0]),
+                            ef_domain_min_image(b[1] - a[1], L[1]), cos(a[4]), sin(a[4]), cos(b[4]), sin(b[4]), &p))
                 continue;
             U += p.U;
             acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
@@ -115,8 +121,8 @@ static double brute_force(const ef_system *sys, const ef_model *m, const double 
         }
         for (size_t k = 0; k < ng; k++) {
             const double *q = g + 3 * k;
-            if (!ef_bp_pair(&sh, m->eps0 * m->wall_factor, q[0] - a[0], q[1] - a[1], cos(a[4]), sin(a[4]),
-                            cos(q[2]), sin(q[2]), &p))
+            if (!ef_bp_pair(&sh, m->eps0 * m->wall_factor, ef_domain_min_image(q[0] - a[0], L[0]),
+                            ef_domain_min_image(q[1] - a[1], L[1]), cos(a[4]), sin(a[4]), cos(q[2]), sin(q[2]), &p))
                 continue;
             U += p.U;
             acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
@@ -187,6 +193,24 @@ static void forces_torques_and_energy_equal_a_brute_force_sum_over_every_pair_an
     assert_true(seen[0] > 1000 && seen[1] > 100);
 }
 
+static void periodic_forces_equal_the_brute_force_sum_at_the_nearest_image_of_unwrapped_positions(void **state)
+{
+    (void)state;
+    int seen[2] = { 0, 0 };
+    /* a periodic cell of 7 x 5 cells 0.73 x 0.74 cm (cutoff 0.69), positions
+     * unwrapped over 3 x 3 periods, so that binning takes them modulo the
+     * period; and a periodic channel, its walls' ghosts across the seam */
+    const double spread[4] = { -5.1, 10.2, -3.7, 7.4 };
+    compare_with_brute_force(&(ef_domain_def){ "periodic", 0.0, 5.1, 0.0, 3.7 }, spread, 200, 15, seen);
+    const double strip[4] = { -5.1, 10.2, 0.05, 3.65 };
+    compare_with_brute_force(&(ef_domain_def){ "periodic-channel", 0.0, 5.1, 0.0, 3.7 }, strip, 150, 16, seen);
+    /* the smallest period allowed, three cells across */
+    const double small[4] = { -2.1, 4.2, -2.1, 4.2 };
+    compare_with_brute_force(&(ef_domain_def){ "periodic", 0.0, 2.08, 0.0, 2.1 }, small, 40, 17, seen);
+    print_message("%d pair and %d wall contacts compared\n", seen[0], seen[1]);
+    assert_true(seen[0] > 1000 && seen[1] > 50);
+}
+
 static void the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall(void **state)
 {
     (void)state;
@@ -255,9 +279,11 @@ static void the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below
 static void random_placement_overlaps_no_particle_and_no_wall(void **state)
 {
     (void)state;
-    const ef_domain_def doms[2] = { { "box", 0.0, 4.1, 0.0, 2.9 }, { .kind = "channel" } };
-    const size_t ns[2] = { 15, 60 }; /* area fractions 0.12 and 0.04: below the jam near 0.15 */
-    for (int k = 0; k < 2; k++) {
+    const ef_domain_def doms[4] = { { "box", 0.0, 4.1, 0.0, 2.9 }, { .kind = "channel" },
+                                    { "periodic", 0.0, 4.1, 0.0, 2.9 }, { "periodic-channel", 0.0, 4.1, 0.0, 2.9 } };
+    /* area fractions 0.12, 0.04, 0.12, 0.12: below the jam near 0.15 */
+    const size_t ns[4] = { 15, 60, 15, 15 };
+    for (int k = 0; k < 4; k++) {
         ef_model m = particles(ns[k]);
         fixture f;
         open_system(&f, &m, &doms[k]);
@@ -307,6 +333,53 @@ static void the_fluid_domain_ends_strictly_at_every_wall_and_at_the_divider(void
     assert_false(ef_domain_in_detection(c, 26.5 + e, 4));
     assert_false(ef_domain_in_detection(c, 14, 2.5));
     ef_domain_free(c);
+    /* a periodic channel: walls at y = ymin, ymax only, any x */
+    ef_domain *p = ef_domain_create(&(ef_domain_def){ "periodic-channel", -1.3, 2.1, 0.4, 1.9 }, &err);
+    assert_non_null(p);
+    assert_true(ef_domain_contains(p, -40.0, 1));
+    assert_true(ef_domain_contains(p, 2.1, 0.4 + e));
+    assert_false(ef_domain_contains(p, 0, 0.4));
+    assert_false(ef_domain_contains(p, 0, 1.9));
+    assert_false(ef_domain_contains(p, INFINITY, 1));
+    const ef_domain_segment *w;
+    assert_int_equal(ef_domain_walls(p, &w), 2);
+    double L[2];
+    assert_int_equal(ef_domain_periods(p, L), EF_PERIODIC_X);
+    close_to(L[0], 3.4, 1e-15, "period");
+    assert_true(L[1] == 0);
+    ef_domain_free(p);
+}
+
+static void wrapping_counts_whole_periods_and_a_period_below_three_cutoffs_is_refused(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    ef_domain *p = ef_domain_create(&(ef_domain_def){ "periodic", -1.3, 2.1, 0.4, 1.9 }, &err);
+    assert_non_null(p);
+    /* x = x_cell + image Lx, x_cell in [xmin, xmax): Lx = 3.4, Ly = 1.5 */
+    const double in[5][2] = { { 12.3, 1.0 }, { -1.4, 0.3 }, { 2.1, 1.9 }, { -1.3, 0.4 }, { 0.5, -7.1 } };
+    const long img[5][2] = { { 4, 0 }, { -1, -1 }, { 1, 1 }, { 0, 0 }, { 0, -5 } };
+    for (int k = 0; k < 5; k++) {
+        double x = in[k][0], y = in[k][1];
+        long im[2];
+        ef_domain_wrap(p, &x, &y, im);
+        assert_true(im[0] == img[k][0] && im[1] == img[k][1]);
+        assert_true(x >= -1.3 && x < 2.1 && y >= 0.4 && y < 1.9);
+        close_to(x + im[0] * 3.4, in[k][0], 1e-14, "x unwrapped again");
+        close_to(y + im[1] * 1.5, in[k][1], 1e-14, "y unwrapped again");
+    }
+    /* l = 0.49: cutoff sqrt(2) 0.49 = 0.693, three of them 2.08 cm > Ly = 1.5 */
+    assert_int_equal(ef_domain_check_periods(p, ef_bp_cutoff(0.49), 0.49, &err), EF_EINPUT);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "the period in y, 1.5 cm, must be at least three cutoffs"));
+    ef_model m = particles(2);
+    ef_flow_def fd = { .kind = "uniform" };
+    ef_flow *flow = ef_flow_create(&fd, &err);
+    err = (ef_err){ 0 };
+    assert_null(ef_system_create(&m, flow, p, &err));
+    assert_int_equal(err.code, EF_EINPUT);
+    ef_flow_free(flow);
+    ef_domain_free(p);
 }
 
 int main(void)
@@ -314,10 +387,12 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(pair_acceleration_is_the_force_over_m_n_and_two_thirds_of_it_beside_a_distant_third),
         cmocka_unit_test(forces_torques_and_energy_equal_a_brute_force_sum_over_every_pair_and_ghost),
+        cmocka_unit_test(periodic_forces_equal_the_brute_force_sum_at_the_nearest_image_of_unwrapped_positions),
         cmocka_unit_test(the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall),
         cmocka_unit_test(the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099),
         cmocka_unit_test(random_placement_overlaps_no_particle_and_no_wall),
         cmocka_unit_test(the_fluid_domain_ends_strictly_at_every_wall_and_at_the_divider),
+        cmocka_unit_test(wrapping_counts_whole_periods_and_a_period_below_three_cutoffs_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

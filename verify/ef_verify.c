@@ -9,6 +9,7 @@
 #include "ef_solver.h"
 #include "ef_verify_model.h"
 #include "ef_verify_order.h"
+#include "ef_verify_periodic.h"
 #include "ef_verify_sde.h"
 #include "ef_verify_stability.h"
 
@@ -46,6 +47,13 @@ int ef_verify_order_ok(const ef_conv *c, int order) { return fabs(c->slope - ord
 int ef_verify_cvode_ok(const ef_conv *c) { return c->slope > 0.7 && c->err[c->n - 1] < c->err[0] * 1e-4; }
 
 int ef_verify_momentum_ok(double dp, double dL, double dE) { return dp < 1e-12 && dL < 1e-7 && dE < 1e-7; }
+
+int ef_verify_periodic_ok(double pair_rel, double dp, double dE, int cross_box, int seam_contacts,
+                          double theta_err, double x_err, int cross_channel)
+{
+    return pair_rel < 1e-12 && dp < 1e-12 && dE < 1e-7 && cross_box >= 5 && seam_contacts >= 5 && theta_err < 1e-7
+           && x_err < 1e-7 && cross_channel >= 10;
+}
 
 int ef_verify_perrin_ok(int n, const double (*rel)[4])
 {
@@ -266,6 +274,25 @@ static int study_conservation(FILE *fp, int *failed, ef_err *err)
                 "  angular momentum m sum r x v + I sum omega %.2e, energy %.2e\n", dp, dL, dE);
     ok &= ef_verify_momentum_ok(dp, dL, dE);
     return verdict(fp, ok, failed);
+}
+
+static int study_periodic(FILE *fp, int *failed, ef_err *err)
+{
+    double rel, dp, dE, te, xe;
+    int cb, cc, nc, ns, rc;
+    if ((rc = ef_verify_periodic_pair(&rel, err)) || (rc = ef_verify_periodic_momentum(&dp, &dE, &cb, &nc, &ns, err))
+        || (rc = ef_verify_periodic_jeffery(&te, &xe, &cc, err)))
+        return rc;
+    fprintf(fp, "periodic: the minimum image and the unwrapped state (periodic, periodic-channel)\n"
+                "  a pair across the x, y seams and the corner, a particle on a wall at the seam, against\n"
+                "  the same configurations inside the cell: largest relative difference %.2e (below 1e-12)\n"
+                "  12 particles in a 2.3 x 2.2 cm periodic box, gamma = 0, no walls, 4 s: momentum drift %.2e\n"
+                "  (below 1e-12), energy %.2e (below 1e-7), %d seam crossings (at least 5), %d contacts at\n"
+                "  the 40 samples, %d of them across a seam (at least 5)\n"
+                "  Jeffery orbit carried along a 2.2 cm periodic channel, 3 periods: |theta - exact| %.2e,\n"
+                "  |x - (x0 + G y0 t)| %.2e cm (unwrapped; both below 1e-7), %d crossings (at least 10)\n",
+            rel, dp, dE, cb, nc, ns, te, xe, cc);
+    return verdict(fp, ef_verify_periodic_ok(rel, dp, dE, cb, ns, te, xe, cc), failed);
 }
 
 static int study_perrin(FILE *fp, int *failed, ef_err *err)
@@ -513,6 +540,8 @@ static const study studies[] = {
     { "cvode", "CVODE BDF and Adams error against tolerance", study_cvode },
     { "conservation", "energy drift at the integrator's order; momentum, angular momentum",
       study_conservation },
+    { "periodic", "pairs across the seam as inside; momentum in a periodic box; Jeffery orbits crossing",
+      study_periodic },
     { "perrin", "Perrin friction sphere limits and the paper's table", study_perrin },
     { "strong", "strong order of lie, strang, baoab, em on a shared Brownian path", study_strong },
     { "weak", "weak order of lie, strang, baoab, em against exact OU moments", study_weak },

@@ -34,6 +34,12 @@ int ef_verify_cvode_ok(const ef_conv *c);
 /* momentum to 1e-12 (a linear invariant: exact for any RK), angular
  * momentum and energy to 1e-7 */
 int ef_verify_momentum_ok(double dp, double dL, double dE);
+/* Periodic domains: a pair across a seam as inside to 1e-12; momentum to
+ * 1e-12 and energy to 1e-7 with at least 5 crossings and 5 contacts across
+ * a seam; the Jeffery angle and the unwrapped x to 1e-7 with at least 10
+ * crossings. */
+int ef_verify_periodic_ok(double pair_rel, double dp, double dE, int cross_box, int seam_contacts,
+                          double theta_err, double x_err, int cross_channel);
 /* each coefficient ten times (8 to 12) closer to its sphere limit per decade
  * of 1 - D/L, within 1e-3 at the last; rel[k][c] for delta[k] = 10^-(k+1) */
 int ef_verify_perrin_ok(int n, const double (*rel)[4]);
