@@ -1,10 +1,14 @@
 #!/bin/sh
 # Figures with gnuplot (PNG, pngcairo), from ellipflow's outputs.
 #   scripts/figures.sh flow CASE.ini OUT.png            the flow: speed as colour, arrows, walls
-#   scripts/figures.sh snapshots RUNDIR CASE.ini OUT.png ellipses at t = 0, 2.5, 7.5, 10 s of the record
+#   scripts/figures.sh snapshots RUNDIR CASE.ini OUT.png ellipses at the start, 1/4, 3/4 and end of the record
 #   scripts/figures.sh histogram RUNDIR [REF.csv] OUT.png  orientation histogram (beside the reference)
-#   scripts/figures.sh fit FITDIR OUT.png                the fit's error over the grid, best point marked
+#   scripts/figures.sh fit FITDIR OUT.png                the fit's error over the grid, best point (and truth) marked
 #   scripts/figures.sh residence RUNDIR OUT.png          the residence density over the domain
+#   scripts/figures.sh profile RUNDIR OUT.png            order, speed and density against the distance from the wall
+# Maps keep x and y at one scale up to an aspect ratio of 6; a longer domain
+# is drawn 6:1 with y stretched, and the title says by how much.  A periodic
+# run's particles are drawn in the cell (x - image_x Lx).
 # ELLIPFLOW names the program (default bin/ellipflow).
 set -eu
 prog=${ELLIPFLOW:-$(cd "$(dirname "$0")/.." && pwd)/bin/ellipflow}
@@ -22,6 +26,19 @@ sample_flow() {
   awk -F, 'NR > 1 && !/^#/ && $5 != "nan" && $5 > m {m = $5} END {print (m > 0 ? m : 1)}' "$tmp/arrows.csv" >"$tmp/umax"
 }
 
+# geometry FILE PANELS: from the x, y columns (1, 2) of FILE, the terminal
+# size and the plot shape for PANELS maps stacked, as shell assignments:
+# W, H (pixels), ratio (gnuplot's size ratio: -1 = one scale), note (title)
+geometry() {
+  awk -v panels="$2" 'NR == 1 {x0 = x1 = $1; y0 = y1 = $2}
+      {if ($1 < x0) x0 = $1; if ($1 > x1) x1 = $1; if ($2 < y0) y0 = $2; if ($2 > y1) y1 = $2}
+      END {a = (y1 > y0) ? (x1 - x0) / (y1 - y0) : 1; cap = 6
+           if (a > cap) {ratio = 1 / cap; note = sprintf(" (y drawn %.3g times its x scale)", a / cap); a = cap}
+           else {ratio = -1; note = ""}
+           ph = 1400 / a + 130; if (ph < 300) ph = 300; if (ph > 1100) ph = 1100
+           printf "W=1600 H=%d ratio=%s note=\"%s\"\n", panels * ph + 60, ratio, note}' "$1"
+}
+
 # write to OUT via a temporary name, so a failed plot leaves no PNG
 finish() { mv -f "$tmp/out.png" "$1"; echo "wrote $1"; }
 
@@ -30,15 +47,16 @@ flow)
   case=$2 out=$3
   sample_flow "$case"
   umax=$(cat "$tmp/umax")
+  eval "$(geometry "$tmp/dense.dat" 1)"
   gnuplot <<EOP
-set terminal pngcairo noenhanced size 1600,420 font ",11"
+set terminal pngcairo noenhanced size $W,$H font ",11"
 set output "$tmp/out.png"
-set size ratio -1
+set size ratio $ratio
 set xlabel "x (cm)"; set ylabel "y (cm)"
 set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
 set cblabel "speed (cm/s)"
 set palette defined (0 "white", 1 "#a6cee3", 2 "#1f78b4", 3 "#08306b")
-set title "flow of $(basename "$case"): speed (colour), direction (arrows; the longest drawn, on a 0.5 cm grid, is $umax cm/s), walls (red)"
+set title "flow of $(basename "$case"): speed (colour), direction (arrows; the longest drawn, on a 0.5 cm grid, is $umax cm/s), walls (red)$note"
 plot "$tmp/dense.dat" using 1:2:5 with image notitle, \
      "$tmp/arrows.dat" using 1:2:(0.45*\$3/$umax):(0.45*\$4/$umax) with vectors head size 0.08,20 lc rgb "#222222" notitle, \
      "$tmp/walls.dat" using 1:2:3:4 with vectors nohead lw 2 lc rgb "red" notitle
@@ -53,22 +71,29 @@ snapshots)
   t0=$(awk -F, 'NR == 2 {print $1; exit}' "$dir/frames.csv")
   fps=$(awk -F' *= *' '$1 == "fps" {print $2; exit}' "$dir/run.ini")
   dur=$(awk -F' *= *' '$1 == "duration" {print $2; exit}' "$dir/run.ini")
-  # the paper's 0, 2.5, 7.5, 10 s of a 10 s record; the same fractions of a shorter or longer one
+  # the record's start, 1/4, 3/4 and end (the paper's 0, 2.5, 7.5, 10 s of its 10 s)
   times=$(awk -v d="$dur" 'BEGIN {printf "%g %g %g %g", 0, 0.25 * d, 0.75 * d, d}')
+  # a periodic run: the cell's periods, to draw x - image_x Lx, y - image_y Ly
+  Lx=$(awk -F' *= *' '$1 == "xmin" {a = $2} $1 == "xmax" {b = $2} END {print b - a}' "$dir/run.ini")
+  Ly=$(awk -F' *= *' '$1 == "ymin" {a = $2} $1 == "ymax" {b = $2} END {print b - a}' "$dir/run.ini")
   for k in $times; do
     # the frame nearest to t0 + k (2.5 s is frame 62.5 at 25 fps: take the nearest)
-    awk -F, -v t="$t0" -v k="$k" -v f="$fps" 'BEGIN {tk = t + int(k * f + 0.5) / f}
-        NR > 1 && ($1 - tk)^2 < 0.25 / (f * f) {print $3, $4, $7 * 57.29577951308232}' "$dir/frames.csv" >"$tmp/snap_$k.dat"
+    awk -F, -v t="$t0" -v k="$k" -v f="$fps" -v Lx="$Lx" -v Ly="$Ly" 'BEGIN {tk = t + int(k * f + 0.5) / f}
+        NR > 1 && ($1 - tk)^2 < 0.25 / (f * f) {x = $3; y = $4; if (NF >= 10) {x -= $9 * Lx; y -= $10 * Ly}
+                                                print x, y, $7 * 57.29577951308232}' "$dir/frames.csv" >"$tmp/snap_$k.dat"
   done
+  eval "$(geometry "$tmp/dense.dat" 4)"
   gnuplot <<EOP
-set terminal pngcairo noenhanced size 1600,900 font ",11"
+set terminal pngcairo noenhanced size $W,$H font ",11"
 set output "$tmp/out.png"
-set multiplot layout 4,1 title "$(basename "$dir"): particles (blue, true size and angle), flow (green arrows), walls (red)"
-set size ratio -1
+set multiplot layout 4,1 title "$(basename "$dir"): particles (blue, true size and angle), flow (green arrows), walls (red)$note"
+set size ratio $ratio
 unset key
 set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
+# axes in x units: each ellipse keeps its true shape and angle when y is stretched
+set style ellipse units xx
 do for [k in "$times"] {
-  set title sprintf("t = %s s of the recorded window", k)
+  set title sprintf("t = %s s into the recorded window (it starts at t = $t0 s)", k)
   plot "$tmp/arrows.dat" using 1:2:(0.5*\$3/$umax):(0.5*\$4/$umax) with vectors head size 0.06,20 lc rgb "#2ca25f", \
        "$tmp/walls.dat" using 1:2:3:4 with vectors nohead lw 2 lc rgb "red", \
        "$tmp/snap_".k.".dat" using 1:2:($l):($d):3 with ellipses fs solid 0.7 lc rgb "#08519c"
@@ -118,10 +143,25 @@ fit)
   bb=$(awk -F' *= *' '$1 == "best_B" {print $2}' "$dir/fit.ini")
   best=$(awk -F, -v g="$bg" -v b="$bb" 'NR > 1 {if (!($1 in gi)) gi[$1] = ng++; if (!($2 in bi)) bi[$2] = nb++; if ($1 == g && $2 == b) print gi[$1], bi[$2]}' "$dir/fit.csv")
   echo "$best" >"$tmp/best.dat"
+  # [fit] truth (fit.ini's truth_gammabar, truth_B), placed between the grid
+  # values it falls between (grid cells are drawn at their indices)
+  tg=$(awk -F' *= *' '$1 == "truth_gammabar" {print $2}' "$dir/fit.ini")
+  tb=$(awk -F' *= *' '$1 == "truth_B" {print $2}' "$dir/fit.ini")
+  truth_title=""
+  : >"$tmp/truth.dat"
+  if [ -n "$tg" ] && [ -n "$tb" ]; then
+    awk -F, -v g="$tg" -v b="$tb" 'function place(v, vals, n,   k) {
+          if (v <= vals[0]) return (v == vals[0]) ? 0 : -0.45
+          for (k = 1; k < n; k++) if (v <= vals[k]) return k - 1 + (v - vals[k - 1]) / (vals[k] - vals[k - 1])
+          return n - 0.55 }
+        NR > 1 {if (!($1 in gi)) {gi[$1] = ng; gv[ng++] = $1}; if (!($2 in bi)) {bi[$2] = nb; bv[nb++] = $2}}
+        END {print place(g, gv, ng), place(b, bv, nb)}' "$dir/fit.csv" >"$tmp/truth.dat"
+    truth_title="\\ngreen circle: the truth ([fit] truth), gammabar = $tg, B = $tb"
+  fi
   gnuplot <<EOP
 set terminal pngcairo noenhanced size 900,700 font ",11"
 set output "$tmp/out.png"
-set title "relative L1 error e of the replicas' pooled orientation histogram\nbest (thick box): gammabar = $bg, B = $bb; thin boxes: consistent with it (less than 2 s.e. above)"
+set title "relative L1 error e of the replicas' pooled orientation histogram\nbest (thick box): gammabar = $bg, B = $bb; thin boxes: consistent with it (less than 2 s.e. above)$truth_title"
 unset key
 set xlabel "gammabar (1/s)"; set ylabel "B"
 set cblabel "e"
@@ -130,26 +170,54 @@ set palette defined (0 "#ffffcc", 1 "#fd8d3c", 2 "#800026")
 plot "$tmp/grid.dat" using 1:2:3 with image notitle, \
      "$tmp/grid.dat" using 1:2:(sprintf("%.3f", \$3)) with labels font ",9" notitle, \
      "$tmp/grid.dat" using 1:(\$4 > 0 ? \$2 : NaN):(0.46):(0.46) with boxxyerror fs empty lc rgb "#333333" lw 1 notitle, \
-     "$tmp/best.dat" using 1:2:(0.46):(0.46) with boxxyerror fs empty lc rgb "blue" lw 4 notitle
+     "$tmp/best.dat" using 1:2:(0.46):(0.46) with boxxyerror fs empty lc rgb "blue" lw 4 notitle$( [ -s "$tmp/truth.dat" ] && printf ', \\\n     "%s" using 1:2 with points pt 6 ps 5 lw 3 lc rgb "#1a9850" notitle' "$tmp/truth.dat")
 EOP
   finish "$out" ;;
 residence)
   dir=$2 out=$3
   awk -F, 'NR > 1 {print ($1 + $2) / 2, ($3 + $4) / 2, $6}' "$dir/residence.csv" >"$tmp/res.dat"
   awk -F, 'NR > 1 {print $1, $2}' "$dir/walls.csv" >"$tmp/ghosts.dat"
+  eval "$(geometry "$tmp/res.dat" 1)"
   gnuplot <<EOP
-set terminal pngcairo noenhanced size 1600,420 font ",11"
+set terminal pngcairo noenhanced size $W,$H font ",11"
 set output "$tmp/out.png"
-set size ratio -1
+set size ratio $ratio
 set autoscale xfixmin; set autoscale xfixmax; set autoscale yfixmin; set autoscale yfixmax
-set title "residence density: share of particle-frames whose centre is in each 0.25 cm cell"
+set title "residence density: share of particle-frames whose centre is in each 0.25 cm cell$note"
 set xlabel "x (cm)"; set ylabel "y (cm)"
 set palette defined (0 "white", 1 "#bdbdbd", 2 "#525252", 3 "black")
 plot "$tmp/res.dat" using 1:2:3 with image notitle, \
      "$tmp/ghosts.dat" using 1:2 with points pt 7 ps 0.3 lc rgb "red" notitle
 EOP
   finish "$out" ;;
+profile)
+  dir=$2 out=$3
+  [ -s "$dir/profile.csv" ] || { echo "figures.sh: $dir/profile.csv is missing (a domain without walls has none)" >&2; exit 1; }
+  l=$(awk -F' *= *' '$1 == "length" {print $2; exit}' "$dir/run.ini")
+  awk -F, 'NR > 1 && $4 > 0 {print ($1 + $2) / 2, $8, $6, $7, $5, $4}' "$dir/profile.csv" >"$tmp/prof.dat"
+  gnuplot <<EOP
+set terminal pngcairo noenhanced size 1000,1000 font ",11"
+set output "$tmp/out.png"
+set multiplot layout 3,1 title "$(basename "$dir"): across the flow, in bands of distance from the nearest wall (particle length l = $l cm)"
+unset key
+set xrange [0:*]
+set grid
+set ylabel "order <cos 2(theta - wall)>"
+set yrange [-1:1]
+set title "alignment with the nearest wall (1: along it, 0: no preference, -1: across it)"
+plot "$tmp/prof.dat" using 1:2 with linespoints pt 7 lw 2 lc rgb "#08519c"
+set yrange [0:*]
+set ylabel "speed (cm/s)"
+set title "particle speed, mean and one standard deviation"
+plot "$tmp/prof.dat" using 1:3:4 with yerrorbars pt 7 lc rgb "#2ca25f", "" using 1:3 with lines lw 2 lc rgb "#2ca25f"
+set ylabel "density / uniform"
+set xlabel "distance of the centre from the nearest wall (cm)"
+set title "density: the band's share of the samples over its share of the area (1: uniform)"
+plot "$tmp/prof.dat" using 1:5 with linespoints pt 7 lw 2 lc rgb "#e6550d", 1 with lines dt 2 lc rgb "black"
+unset multiplot
+EOP
+  finish "$out" ;;
 *)
-  sed -n '2,8p' "$0" >&2
+  sed -n '2,12p' "$0" >&2
   exit 2 ;;
 esac

@@ -165,7 +165,7 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
                 fprintf(report, ", sigma_ref = %.4f, e_sigma = %.4f", ref.sigma, ef_reference_sigma_error(sigma, ref.sigma));
             fputc('\n', report);
         }
-        fprintf(report, "wrote histogram.csv, residence.csv, regions.csv, observables.ini\n");
+        fprintf(report, "wrote histogram.csv, residence.csv, regions.csv, profile.csv (with walls), observables.ini\n");
     }
     free(y);
     ef_observe_free(o);

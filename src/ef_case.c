@@ -160,6 +160,8 @@ static const param table[] = {
       "independent runs per grid point (seeds derived from [particles] seed)" },
     { "fit", "reference", T_STRING, F(reference), "", 0, 0, 0, NULL, "",
       "measured histogram or angle list (see 'ellipflow fit --help')" },
+    { "fit", "truth", T_LIST, F(fit_truth), "", 0, INF, 0, NULL, "",
+      "gammabar, B: the point a synthetic reference was made at; fit.ini and fit.png set the fit against it" },
     { "fit", "reference_runs", T_DOUBLE, F(reference_runs), "0", 0, INF, 0, NULL, "",
       "the reference's data volume in runs of this case (films of [time] duration); 0 = its '# runs' line, else estimate" },
 };

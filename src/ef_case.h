@@ -58,6 +58,7 @@ typedef struct ef_case {
     int vtk;
     /* [fit] */
     ef_case_list fit_gammabar, fit_B;
+    ef_case_list fit_truth; /* n = 0: unset; else gammabar, B */
     int replicas;
     char reference[EF_PATH_MAX];
     double reference_runs; /* 0: estimated by the fit */

@@ -47,6 +47,9 @@ int ef_case_validate(const ef_case *c, ef_err *err)
             if (!(lists[q]->v[k] > lists[q]->v[k - 1]))
                 return ef_err_set(err, EF_EINPUT, "%s: expected strictly increasing values (%g then %g)",
                                   WHERE("fit", lkeys[q]), lists[q]->v[k - 1], lists[q]->v[k]);
+    if (c->fit_truth.n && c->fit_truth.n != 2)
+        return ef_err_set(err, EF_EINPUT, "%s: expected two values, gammabar and B (got %d)", WHERE("fit", "truth"),
+                          c->fit_truth.n);
     if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
         return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",
                           WHERE("flow", "file"));

@@ -162,6 +162,6 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         return ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", outdir, strerror(errno));
     if ((rc = ef_fit_write(outdir, c, res, refpath, err))) return rc;
 
-    if (report) ef_fit_report(report, res, R, refpath, &ref, outdir);
+    if (report) ef_fit_report(report, res, R, refpath, &ref, c->fit_truth.n == 2 ? c->fit_truth.v : NULL, outdir);
     return 0;
 }

@@ -72,6 +72,17 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
                 res->ref_runs, res->ref_runs_how);
     } else
         fputs("refined = no (the surrogate's minimiser did not converge, or too few points)\n", fp);
+    if (c->fit_truth.n == 2) {
+        const double tg = c->fit_truth.v[0], tb = c->fit_truth.v[1];
+        fprintf(fp, "; [fit] truth: the point the reference was made at, and the refined estimate's distance\n"
+                    "; from it in its standard errors (|z| < 2 holds it in the 2 s.e. interval)\n"
+                    "truth_gammabar = %.6g\ntruth_B = %.6g\n", tg, tb);
+        if (res->refined) {
+            put(fp, "truth_z_gammabar", res->gb_se > 0 ? (res->gb_hat - tg) / res->gb_se : NAN,
+                "one grid value, or no standard error");
+            put(fp, "truth_z_B", res->B_se > 0 ? (res->B_hat - tb) / res->B_se : NAN, "one grid value, or no standard error");
+        }
+    }
     fprintf(fp, "failed_runs = %d\n", res->failed);
     for (int k = 0; k <= res->ng * res->nb; k++) {
         const ef_fit_point *p = k < res->ng * res->nb ? &res->p[k] : &res->check;
@@ -99,7 +110,7 @@ static void report_axis(FILE *fp, const char *name, int n, double hat, double se
 }
 
 void ef_fit_report(FILE *report, const ef_fit_result *res, int R, const char *refpath, const ef_reference *ref,
-                   const char *outdir)
+                   const double *truth, const char *outdir)
 {
     const int ng = res->ng, nb = res->nb;
     const ef_fit_point *bp = &res->p[res->best];
@@ -134,6 +145,10 @@ void ef_fit_report(FILE *report, const ef_fit_result *res, int R, const char *re
                         "   half a grid step by the bootstrap and confirmed by the check)\n",
                 res->ref_runs, res->ref_runs_how);
     }
+    if (truth && res->refined)
+        fprintf(report, "truth ([fit] truth): gammabar = %g, B = %g; the refined estimate is %.1f and %.1f standard "
+                        "errors from it\n", truth[0], truth[1], res->gb_se > 0 ? (res->gb_hat - truth[0]) / res->gb_se : 0,
+                res->B_se > 0 ? (res->B_hat - truth[1]) / res->B_se : 0);
     if (res->failed) fprintf(report, "%d runs failed (see fit.ini)\n", res->failed);
     fprintf(report, "wrote %s/fit.csv and %s/fit.ini\n", outdir, outdir);
 }

@@ -13,7 +13,8 @@
 
 int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, const char *refpath,
                  ef_err *err);
+/* truth: the case's [fit] truth (gammabar, B), or NULL */
 void ef_fit_report(FILE *report, const ef_fit_result *res, int R, const char *refpath, const ef_reference *ref,
-                   const char *outdir);
+                   const double *truth, const char *outdir);
 
 #endif

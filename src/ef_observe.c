@@ -18,6 +18,17 @@ static const char *const region_names[NREG] = { "all", "upper_channel", "lower_c
 
 #define CELL 0.25 /* residence cell, cm */
 
+/* The profile across the flow: bands of distance from the nearest wall, l/4
+ * wide (at most MAXBAND), out to the largest distance in the detection
+ * region.  Each band's area is counted on a grid of the bounding box (at
+ * most 4e6 points), so its density can be set against a uniform one. */
+enum { MAXBAND = 200 };
+#define AREA_POINTS 4e6
+
+typedef struct band {
+    gsl_rstat_workspace *speed, *order, *th;
+} band;
+
 struct ef_observe {
     ef_system *sys;
     const ef_domain *dom;
@@ -28,6 +39,10 @@ struct ef_observe {
     gsl_rstat_workspace *theta;
     gsl_histogram2d *res;    /* NULL for an unbounded domain */
     gsl_rstat_workspace *speed[NREG], *th[NREG], *order[NREG];
+    double band_w;           /* profile band width, cm; 0: no walls, no profile */
+    double box[4];           /* the domain's bounding box (with bands) */
+    size_t nband;
+    band *bands;
     long frames;
     double pair_contacts, wall_contacts, detected;
 };
@@ -64,7 +79,85 @@ void ef_observe_free(ef_observe *o)
         if (o->th[r]) gsl_rstat_free(o->th[r]);
         if (o->order[r]) gsl_rstat_free(o->order[r]);
     }
+    for (size_t b = 0; o->bands && b < o->nband; b++) {
+        if (o->bands[b].speed) gsl_rstat_free(o->bands[b].speed);
+        if (o->bands[b].order) gsl_rstat_free(o->bands[b].order);
+        if (o->bands[b].th) gsl_rstat_free(o->bands[b].th);
+    }
+    free(o->bands);
     free(o);
+}
+
+/* distance from (x, y) to the nearest wall segment; *dir (if not NULL)
+ * the segment's direction, rad */
+static double wall_distance(const ef_domain *dom, double x, double y, double *dir)
+{
+    const ef_domain_segment *w;
+    size_t n = ef_domain_walls(dom, &w);
+    double best = INFINITY;
+    for (size_t k = 0; k < n; k++) {
+        double dx = w[k].x1 - w[k].x0, dy = w[k].y1 - w[k].y0;
+        double t = ((x - w[k].x0) * dx + (y - w[k].y0) * dy) / (dx * dx + dy * dy);
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        double dist = hypot(x - w[k].x0 - t * dx, y - w[k].y0 - t * dy);
+        if (dist < best) {
+            best = dist;
+            if (dir) *dir = atan2(dy, dx);
+        }
+    }
+    return best;
+}
+
+/* the profile's bands (detection region, walls present): the largest
+ * distance from a wall on a coarse grid (40,000 points: a sample beyond
+ * it counts in the last band) */
+static int make_bands(ef_observe *o, const double box[4])
+{
+    const ef_domain_segment *w;
+    if (ef_domain_walls(o->dom, &w) == 0) return 0;
+    const double W = box[1] - box[0], H = box[3] - box[2];
+    const double h = fmax(fmin(W, H) / 100, sqrt(W * H / 40000));
+    const size_t nx = (size_t)ceil(W / h), ny = (size_t)ceil(H / h);
+    double dmax = 0;
+    for (size_t j = 0; j < ny; j++)
+        for (size_t i = 0; i < nx; i++) {
+            double x = box[0] + (i + 0.5) * W / (double)nx, y = box[2] + (j + 0.5) * H / (double)ny;
+            if (ef_domain_in_detection(o->dom, x, y)) dmax = fmax(dmax, wall_distance(o->dom, x, y, NULL));
+        }
+    if (!(dmax > 0)) return 0;
+    memcpy(o->box, box, sizeof o->box);
+    o->band_w = fmax(0.25 * o->l, dmax / MAXBAND);
+    o->nband = (size_t)ceil(dmax / o->band_w - 1e-9);
+    if (!(o->bands = calloc(o->nband, sizeof *o->bands))) return -1;
+    for (size_t b = 0; b < o->nband; b++)
+        if (!(o->bands[b].speed = gsl_rstat_alloc()) || !(o->bands[b].order = gsl_rstat_alloc())
+            || !(o->bands[b].th = gsl_rstat_alloc()))
+            return -1;
+    return 0;
+}
+
+/* Each band's area, once (the fit's replicas never ask): cell centres of
+ * a grid of squares from the box's corner, a whole number of them to a
+ * band, at most about AREA_POINTS; a wall along the box's edge then
+ * splits no cell between two bands.  Returns the largest distance seen. */
+static double band_areas(const ef_observe *o, double *area)
+{
+    double dmax = 0;
+    const double *box = o->box, W = box[1] - box[0], H = box[3] - box[2];
+    const double h0 = fmax(fmin(W, H) / 400, sqrt(W * H / AREA_POINTS));
+    const double h = o->band_w / ceil(o->band_w / h0);
+    const size_t nx = (size_t)ceil(W / h - 1e-9), ny = (size_t)ceil(H / h - 1e-9);
+    for (size_t b = 0; b < o->nband; b++) area[b] = 0;
+    for (size_t j = 0; j < ny; j++)
+        for (size_t i = 0; i < nx; i++) {
+            double x = box[0] + (i + 0.5) * h, y = box[2] + (j + 0.5) * h;
+            if (!ef_domain_in_detection(o->dom, x, y)) continue;
+            double dist = wall_distance(o->dom, x, y, NULL);
+            size_t b = (size_t)(dist / o->band_w);
+            area[b < o->nband ? b : o->nband - 1] += h * h;
+            dmax = fmax(dmax, dist);
+        }
+    return dmax; /* the last band reaches it */
 }
 
 ef_observe *ef_observe_create(ef_system *sys, ef_err *err)
@@ -90,27 +183,13 @@ ef_observe *ef_observe_create(ef_system *sys, ef_err *err)
         if (!(o->res = gsl_histogram2d_alloc(nx, ny))) goto nomem;
         gsl_histogram2d_set_ranges_uniform(o->res, box[0], box[0] + (double)nx * CELL, box[2],
                                            box[2] + (double)ny * CELL);
+        if (make_bands(o, box)) goto nomem;
     }
     return o;
 nomem:
     ef_observe_free(o);
     ef_err_set(err, EF_ENOMEM, "out of memory for the observables");
     return NULL;
-}
-
-/* distance from (x, y) to the nearest wall segment */
-static double wall_distance(const ef_domain *dom, double x, double y)
-{
-    const ef_domain_segment *w;
-    size_t n = ef_domain_walls(dom, &w);
-    double best = INFINITY;
-    for (size_t k = 0; k < n; k++) {
-        double dx = w[k].x1 - w[k].x0, dy = w[k].y1 - w[k].y0;
-        double t = ((x - w[k].x0) * dx + (y - w[k].y0) * dy) / (dx * dx + dy * dy);
-        t = t < 0 ? 0 : (t > 1 ? 1 : t);
-        best = fmin(best, hypot(x - w[k].x0 - t * dx, y - w[k].y0 - t * dy));
-    }
-    return best;
 }
 
 static void add_region(ef_observe *o, int r, double speed, double t, double c2)
@@ -141,7 +220,15 @@ void ef_observe_frame(ef_observe *o, const double *y)
         double speed = hypot(p[2], p[3]), c2 = cos(2.0 * p[4]);
         add_region(o, R_ALL, speed, t, c2);
         if (o->channel) add_region(o, p[1] > o->divide ? R_UPPER : R_LOWER, speed, t, c2);
-        if (wall_distance(o->dom, x, yy) < o->l) add_region(o, R_WALL, speed, t, c2);
+        double dir = 0, dist = wall_distance(o->dom, x, yy, &dir); /* INFINITY without walls */
+        if (dist < o->l) add_region(o, R_WALL, speed, t, c2);
+        if (o->nband) {
+            size_t b = (size_t)(dist / o->band_w);
+            band *bd = &o->bands[b < o->nband ? b : o->nband - 1];
+            gsl_rstat_add(speed, bd->speed);
+            gsl_rstat_add(cos(2.0 * (p[4] - dir)), bd->order);
+            gsl_rstat_add(t, bd->th);
+        }
     }
 }
 
@@ -192,12 +279,39 @@ int ef_observe_write(const ef_observe *o, FILE *(*open)(void *, const char *, ef
                 ns > 1 ? gsl_rstat_sd(o->th[r]) : NAN, ns ? gsl_rstat_mean(o->order[r]) : NAN);
     }
 
+    if (o->nband) {
+        if (!(fp = open(ctx, "profile.csv", err))) return err->code;
+        fputs("dist_lo,dist_hi,area,samples,density,speed_mean,speed_sd,order_wall,sigma\n", fp);
+        double *ba = malloc(o->nband * sizeof *ba), area = 0;
+        if (!ba) return ef_err_set(err, EF_ENOMEM, "out of memory for the profile");
+        double dmax = band_areas(o, ba);
+        for (size_t b = 0; b < o->nband; b++) area += ba[b];
+        for (size_t b = 0; b < o->nband; b++) {
+            const band *bd = &o->bands[b];
+            size_t ns = gsl_rstat_n(bd->speed);
+            double dens = total && ba[b] > 0 ? ((double)ns / (double)total) / (ba[b] / area) : NAN;
+            double hi = b + 1 < o->nband ? (double)(b + 1) * o->band_w : fmax((double)(b + 1) * o->band_w, dmax);
+            fprintf(fp, "%.6g,%.6g,%.6g,%zu,%.6g,%.6g,%.6g,%.6g,%.6g\n", (double)b * o->band_w, hi, ba[b], ns, dens, ns ? gsl_rstat_mean(bd->speed) : NAN,
+                    ns > 1 ? gsl_rstat_sd(bd->speed) : NAN, ns ? gsl_rstat_mean(bd->order) : NAN,
+                    ns > 1 ? gsl_rstat_sd(bd->th) : NAN);
+        }
+        free(ba);
+    }
+
     if (!(fp = open(ctx, "observables.ini", err))) return err->code;
     double fr = o->frames ? (double)o->frames : 1.0;
-    fprintf(fp, "[observables]\nframes = %ld\nsamples = %zu\nsigma = %.9g\n"
-                "detected_per_frame = %.6g\npair_contacts_per_frame = %.6g\n"
-                "wall_contacts_per_frame = %.6g\n",
-            o->frames, total, total > 1 ? ef_observe_sigma(o) : NAN, o->detected / fr,
-            o->pair_contacts / fr, o->wall_contacts / fr);
+    fprintf(fp, "; the run's observables (MODEL.md, \"Observables\"), over every recorded frame and the\n"
+                "; particles in the detection region (the channel's Omega_H; elsewhere the whole domain)\n"
+                "[observables]\n; frames recorded, and particle-frames counted (the histogram's samples)\n"
+                "frames = %ld\nsamples = %zu\n", o->frames, total);
+    if (total > 1)
+        fprintf(fp, "; sigma: the standard deviation of theta mod pi over the samples, rad (the spread of the\n"
+                    "; orientations the paper fits with the histogram; 0.907 = pi / sqrt(12) if uniform)\n"
+                    "sigma = %.9g\n", ef_observe_sigma(o));
+    else
+        fputs("; sigma (the s.d. of theta mod pi) needs two samples: this run has fewer\n", fp);
+    fprintf(fp, "; per frame: particles detected, pairs in contact (q < 1), particle-ghost contacts\n"
+                "detected_per_frame = %.6g\npair_contacts_per_frame = %.6g\nwall_contacts_per_frame = %.6g\n",
+            o->detected / fr, o->pair_contacts / fr, o->wall_contacts / fr);
     return 0;
 }

@@ -38,7 +38,7 @@ struct ef_output {
 static const char *const stale[] = {
     "frames.csv", "walls.csv", "walls.vtp", "run.ini", "particles.pvd",
     "frames.partial.csv", "particles.partial.pvd", "run.failed.ini",
-    "histogram.csv", "residence.csv", "regions.csv", "observables.ini",
+    "histogram.csv", "residence.csv", "regions.csv", "profile.csv", "observables.ini",
 };
 
 static void path_of(const ef_output *o, const char *name, const char *suffix, char *buf,

@@ -140,7 +140,7 @@ static int cmd_run(int argc, char **argv)
     if (has_help(argc, argv)) {
         printf("usage: ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n\n"
                "Runs the case; writes frames.csv, walls.csv, run.ini, histogram.csv, residence.csv,\n"
-               "regions.csv, observables.ini and (vtk = yes) particles.pvd with vtk/ into DIR\n"
+               "regions.csv, profile.csv (with walls), observables.ini and (vtk = yes) particles.pvd with vtk/ into DIR\n"
                "(default out/<case name>; see README.md).  Case file keys:\n");
         ef_case_help(stdout);
         return 0;

@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=64 # the number of tests below: add a test, raise it
+plan=67 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -230,6 +230,32 @@ if "$bin" analyze "$tmp/per2" >/dev/null 2>&1 && cmp -s "$tmp/per/histogram.csv"
 else
   nok "periodic analyze"
 fi
+# the profile across the channel: the fibres align with the walls there
+# (order <cos 2(theta - wall)> above 0.7 in the first band with samples)
+# and not on the centre line (below 0.5 in the last band), the densities
+# weigh the samples by the bands' areas (8 cm x 0.2 cm x 2 walls = 3.2 cm^2)
+if awk -F, 'NR == 1 { ok = ($0 == "dist_lo,dist_hi,area,samples,density,speed_mean,speed_sd,order_wall,sigma") }
+            NR > 1 { n++; if (NR == 2 && ($3 - 3.2)^2 > 1e-12) ok = 0; if ($4 > 0 && !first) first = $8; last = $8 }
+            END { exit !(ok && n == 8 && first > 0.7 && last < 0.5) }' "$tmp/per/profile.csv"; then
+  ok "profile.csv: order 0.7+ at the wall, below 0.5 on the centre line of the periodic channel"
+else
+  nok "profile" "$(cat "$tmp/per/profile.csv")"
+fi
+# the figures: the profile's, and maps that keep one scale up to 6:1 and
+# stretch y beyond (a 200 x 3 cm channel is drawn 1600 x 423 px, a 4 x 4
+# box 1600 x 1160): the PNG's IHDR width and height
+png_size() { od -An -j16 -N8 -tu1 "$1" | awk '{ print $1 * 16777216 + $2 * 65536 + $3 * 256 + $4 "x" $5 * 16777216 + $6 * 65536 + $7 * 256 + $8 }'; }
+printf '[flow]\nkind = poiseuille\numax = 2\ny0 = 0\nheight = 3\n[domain]\nkind = periodic-channel\nxmin = 0\nxmax = 200\nymin = 0\nymax = 3\n' >"$tmp/long.ini"
+printf '[flow]\nkind = shear\nrate = 1\n[domain]\nkind = box\nxmin = 0\nxmax = 4\nymin = 0\nymax = 4\n' >"$tmp/square.ini"
+if ELLIPFLOW="$bin" sh scripts/figures.sh profile "$tmp/per" "$tmp/profile.png" >/dev/null 2>"$tmp/err" \
+   && ELLIPFLOW="$bin" sh scripts/figures.sh flow "$tmp/long.ini" "$tmp/long.png" >/dev/null 2>>"$tmp/err" \
+   && ELLIPFLOW="$bin" sh scripts/figures.sh flow "$tmp/square.ini" "$tmp/square.png" >/dev/null 2>>"$tmp/err" \
+   && [ "$(png_size "$tmp/profile.png")" = 1000x1000 ] && [ "$(png_size "$tmp/long.png")" = 1600x423 ] \
+   && [ "$(png_size "$tmp/square.png")" = 1600x1160 ]; then
+  ok "figures: the profile, and maps sized by the domain's aspect ratio (200 x 3 cm: 1600 x 423 px)"
+else
+  nok "figures" "$(cat "$tmp/err"; png_size "$tmp/long.png"; png_size "$tmp/square.png")"
+fi
 expect_error "a flow that does not repeat over the period is refused (shear across a periodic y)" \
   "kind = shear does not repeat along y over the periodic domain's period, y in [0, 3] cm: between the period's two ends u differs by 100 %" \
   run "$tmp/per.ini" --set domain.kind=periodic --set flow.kind=shear --set flow.rate=1
@@ -275,7 +301,10 @@ if "$bin" run "$fitcase" --quiet --out "$tmp/fitref" --set particles.seed=31337 
   rows=$(($(wc -l <"$tmp/fit/fit.csv") - 1))
   case $head in "gammabar,B,replicas,e_mean,e_sem,sigma,e_sigma,"*",z_best") hok=1 ;; *) hok=0 ;; esac
   if [ $hok = 1 ] && [ "$rows" -eq 9 ]; then ok "fit.csv has its header and one row per grid point"; else nok "fit.csv" "$head / $rows"; fi
-  if grep -q '^best_gammabar = 0.6$' "$tmp/fit/fit.ini" && grep -q '^best_B = 0.5$' "$tmp/fit/fit.ini"; then ok "the fit recovers (gammabar, B) = (0.6, 0.5) from its synthetic reference"; else nok "fit recovery" "$(cat "$tmp/fit.txt")"; fi
+  if grep -q '^best_gammabar = 0.6$' "$tmp/fit/fit.ini" && grep -q '^best_B = 0.5$' "$tmp/fit/fit.ini" \
+     && grep -q '^truth_gammabar = 0.6$' "$tmp/fit/fit.ini" && grep -q '^truth_z_B = ' "$tmp/fit/fit.ini"; then
+    ok "the fit recovers (gammabar, B) = (0.6, 0.5) from its synthetic reference; fit.ini sets it against [fit] truth"
+  else nok "fit recovery" "$(cat "$tmp/fit.txt")"; fi
   if awk -F, 'NR > 1 && $1 == 0.6 && $2 == 0.5 && $10 == 0 { t = 1 } NR > 1 && $2 == 2.5 && !($10 > 2) { bad = 1 }
              END { exit !(t && !bad) }' "$tmp/fit/fit.csv" \
      && grep -q '^consistent_points = ' "$tmp/fit/fit.ini"; then
@@ -290,6 +319,7 @@ if "$bin" run "$fitcase" --quiet --out "$tmp/fitref" --set particles.seed=31337 
 else
   nok "fit run" "$(cat "$tmp/fit.txt")"
 fi
+expect_error "[fit] truth takes two values" "fit.truth: expected two values, gammabar and B (got 1)" run "$base" --set fit.truth=0.5
 expect_error "fit without a reference" "fit needs a reference" fit "$fitcase"
 expect_error "fit with a deterministic solver" "must be stochastic" fit "$fitcase" --reference "$tmp/fitref/histogram.csv" --set solver.kind=erk --set model.B=0
 

@@ -1,6 +1,8 @@
 /* Observables on hand-made samples: bins at their edges, negative angles,
- * angles above 2 pi; the relative L1 error and e_sigma; the reference
- * readers, each format and bad files. */
+ * angles above 2 pi; the relative L1 error and e_sigma; the profile across
+ * a periodic channel (bands of wall distance, their areas, the order
+ * against the nearest wall's direction, unwrapped positions); the
+ * reference readers, each format and bad files. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -116,6 +118,79 @@ static void the_histogram_counts_a_sample_at_the_centre_and_at_the_lower_edge_of
     ef_observe_free(o), ef_system_free(s), ef_domain_free(d), ef_flow_free(f);
 }
 
+/* ef_observe_write's files: profile.csv into memory, the rest to /dev/null */
+typedef struct sink {
+    char *text;
+    size_t size;
+    FILE *fp[8];
+    int n;
+} sink;
+
+static FILE *open_sink(void *ctx, const char *name, ef_err *err)
+{
+    (void)err;
+    sink *k = ctx;
+    FILE *fp = strcmp(name, "profile.csv") ? fopen("/dev/null", "w") : open_memstream(&k->text, &k->size);
+    k->fp[k->n++] = fp;
+    return fp;
+}
+
+/* A periodic channel 8 cm long, walls at y = 0 and 3; l = 0.8: bands of
+ * l/4 = 0.2 cm out to 1.5 cm, 3.2 cm^2 each (two walls), the last 0.1 cm
+ * wide, 1.6 cm^2.  Four particles, two of them unwrapped (x = -5, 9):
+ * two in band 0 (one along the bottom wall at 0.3 rad: order cos 0.6; one
+ * across the top wall: -1), one in band 2 along x (1), one on the centre
+ * line at 45 degrees (0). */
+static void the_profile_bands_wall_distance_and_measures_order_against_the_nearest_wall(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    ef_flow_def fd = { .kind = "uniform" };
+    ef_flow *f = ef_flow_create(&fd, &err);
+    ef_domain *d = ef_domain_create(&(ef_domain_def){ "periodic-channel", 0, 8, 0, 3 }, &err);
+    ef_model m = { .n = 4, .l = 0.8, .d = 0.1, .m = 1, .I = 1, .eps0 = 0, .wall_factor = 0 };
+    ef_system *s = ef_system_create(&m, f, d, &err);
+    ef_observe *o = ef_observe_create(s, &err);
+    assert_non_null(o);
+    double y[24] = { -5.0, 0.1, 1.0, 0, 0.3, 0,  9.0, 2.95, 3.0, 0, M_PI / 2, 0,
+                     2.0, 0.5, 0, 2.0, 0, 0,     4.0, 1.5, 0.5, 0, M_PI / 4, 0 };
+    ef_observe_frame(o, y);
+    sink k = { 0 };
+    assert_int_equal(ef_observe_write(o, open_sink, &k, &err), 0);
+    for (int i = 0; i < k.n; i++) fclose(k.fp[i]);
+    assert_non_null(k.text);
+    print_message("%s", k.text);
+    const char *line = strchr(k.text, '\n') + 1;
+    const char *head = "dist_lo,dist_hi,area,samples,density,speed_mean,speed_sd,order_wall,sigma\n";
+    assert_int_equal(strncmp(k.text, head, strlen(head)), 0);
+    const double lo[8] = { 0, 0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4 };
+    const double hi[8] = { 0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6 };
+    const int ns[8] = { 2, 0, 1, 0, 0, 0, 0, 1 };
+    const double order[8] = { 0.5 * (cos(0.6) - 1), NAN, 1, NAN, NAN, NAN, NAN, 0 };
+    const double speed[8] = { 2.0, NAN, 2.0, NAN, NAN, NAN, NAN, 0.5 };
+    for (int b = 0; b < 8; b++) {
+        double v[9];
+        int got = sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", v, v + 1, v + 2, v + 3, v + 4, v + 5, v + 6,
+                         v + 7, v + 8);
+        assert_int_equal(got, 9);
+        double area = b < 7 ? 3.2 : 1.6;
+        assert_true(fabs(v[0] - lo[b]) < 1e-12 && fabs(v[1] - hi[b]) < 1e-12);
+        assert_true(fabs(v[2] - area) < 1e-9 * area);
+        assert_int_equal((int)v[3], ns[b]);
+        assert_true(fabs(v[4] - (ns[b] / 4.0) / (area / 24.0)) < 1e-5);
+        if (ns[b]) {
+            assert_true(fabs(v[5] - speed[b]) < 1e-5);
+            assert_true(fabs(v[7] - order[b]) < 1e-5);
+        } else {
+            assert_true(isnan(v[5]) && isnan(v[7]));
+        }
+        line = strchr(line, '\n') + 1;
+    }
+    assert_int_equal(*line, 0);
+    free(k.text);
+    ef_observe_free(o), ef_system_free(s), ef_domain_free(d), ef_flow_free(f);
+}
+
 static char tmpl[64];
 
 static const char *write_file(const char *text)
@@ -213,6 +288,7 @@ int main(void)
         cmocka_unit_test(relative_l1_error_and_sigma_error_follow_their_definitions),
         cmocka_unit_test(histogram_counts_every_frame_inside_the_detection_region),
         cmocka_unit_test(the_histogram_counts_a_sample_at_the_centre_and_at_the_lower_edge_of_every_bin),
+        cmocka_unit_test(the_profile_bands_wall_distance_and_measures_order_against_the_nearest_wall),
         cmocka_unit_test(reference_readers_accept_counts_frequencies_and_angle_lists),
         cmocka_unit_test(bad_truncated_or_inconsistent_references_are_refused_with_file_and_line),
     };
