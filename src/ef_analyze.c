@@ -153,7 +153,7 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
         int frc = finish(&w, rc == 0, err);
         if (!rc) rc = frc;
     }
-    if (!rc) {
+    if (!rc && report) { /* NULL: quiet */
         double h[EF_NBINS];
         size_t ns = ef_observe_histogram(o, h);
         double sigma = ef_observe_sigma(o);

@@ -26,13 +26,15 @@ static void usage(FILE *fp)
             "ellipflow %s: ellipsoidal particles carried by a fluid flow\n\n"
             "usage:\n"
             "  ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n"
-            "  ellipflow params CASE.ini [--set section.key=value]...\n"
-            "  ellipflow analyze DIR [--reference FILE]   (observables from DIR/frames.csv)\n"
-            "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N]\n"
-            "  ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...]\n"
-            "  ellipflow verify [NAME]      (NAME: one of the studies; none runs them all)\n"
+            "  ellipflow params CASE.ini [--set section.key=value]... [--quiet]\n"
+            "  ellipflow analyze DIR [--reference FILE] [--quiet]   (observables from DIR/frames.csv)\n"
+            "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N] [--quiet]\n"
+            "  ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...] [--quiet]\n"
+            "  ellipflow verify [NAME] [--quiet]   (NAME: one of the studies; none runs them all)\n"
             "  ellipflow COMMAND --help     (run --help lists every case key)\n"
-            "  ellipflow --version\n",
+            "  ellipflow --version\n"
+            "--quiet: nothing on stdout and no notes or warnings; errors still go to stderr, and\n"
+            "the exit status says how it went (params --quiet checks a case; verify --quiet, the studies)\n",
             EF_VERSION);
 }
 
@@ -156,7 +158,7 @@ static int cmd_run(int argc, char **argv)
         ef_case_outdir(&c, opts.outdir, dir, sizeof dir);
         if (opts.outdir || c.path[0]) ef_output_clear(dir);
     }
-    if (!rc) ef_case_notes(&c, stderr);
+    if (!rc && !opts.quiet) ef_case_notes(&c, stderr);
     if (!rc) rc = ef_run(&c, &opts, &err);
     ef_case_fini(&c);
     if (rc) return fail(&err);
@@ -166,17 +168,20 @@ static int cmd_run(int argc, char **argv)
 static int cmd_params(int argc, char **argv)
 {
     if (has_help(argc, argv)) {
-        printf("usage: ellipflow params CASE.ini [--set section.key=value]...\n\n"
+        printf("usage: ellipflow params CASE.ini [--set section.key=value]... [--quiet]\n\n"
                "Prints lambda, mass, inertia and the Perrin friction rates that the case's geometry\n"
-               "implies, beside the values the case uses and the paper's printed numbers.\n");
+               "implies, beside the values the case uses and the paper's printed numbers, and the\n"
+               "stiffest contact's stability limit.  --quiet prints nothing: the exit status says\n"
+               "whether the case's model is valid.\n");
         return 0;
     }
     ef_case c;
     ef_err err = { 0 };
+    int quiet = 0;
     if (ef_case_init(&c, &err)) return fail(&err);
-    int rc = read_case_args(argc, argv, &c, NULL, NULL, &err);
+    int rc = read_case_args(argc, argv, &c, NULL, &quiet, &err);
     if (!rc) rc = ef_case_resolve_model(&c, &err); /* not the solver's settings: params does not run */
-    if (!rc) ef_params_print(&c, stdout);
+    if (!rc && !quiet) ef_params_print(&c, stdout);
     ef_case_fini(&c);
     return rc ? fail(&err) : 0;
 }
@@ -184,16 +189,18 @@ static int cmd_params(int argc, char **argv)
 static int cmd_analyze(int argc, char **argv)
 {
     if (has_help(argc, argv)) {
-        printf("usage: ellipflow analyze DIR [--reference FILE]\n\n"
-               "Recomputes the observables (histogram.csv, residence.csv, regions.csv,\n"
+        printf("usage: ellipflow analyze DIR [--reference FILE] [--quiet]\n\n"
+               "Recomputes the observables (histogram.csv, residence.csv, regions.csv, profile.csv,\n"
                "observables.ini) from DIR/frames.csv and DIR/run.ini; with a reference histogram\n"
-               "or angle list, prints the relative L1 error e and e_sigma.\n");
+               "or angle list, prints the relative L1 error e and e_sigma (--quiet: the files only).\n");
         return 0;
     }
     const char *dir = NULL, *ref = NULL;
+    int quiet = 0;
     ef_err err = { 0 };
     for (int i = 2; i < argc; i++) {
         if (!strcmp(argv[i], "--reference") && i + 1 < argc) ref = argv[++i];
+        else if (!strcmp(argv[i], "--quiet")) quiet = 1;
         else if (argv[i][0] == '-' || dir) {
             ef_err_set(&err, EF_EINPUT, "unexpected argument '%s' (see 'ellipflow analyze --help')", argv[i]);
             return fail(&err);
@@ -203,17 +210,18 @@ static int cmd_analyze(int argc, char **argv)
         ef_err_set(&err, EF_EINPUT, "'analyze' needs a run directory");
         return fail(&err);
     }
-    return ef_analyze(dir, ref, stdout, &err) ? fail(&err) : 0;
+    return ef_analyze(dir, ref, quiet ? NULL : stdout, &err) ? fail(&err) : 0;
 }
 
 static int cmd_flowinfo(int argc, char **argv)
 {
     if (has_help(argc, argv)) {
-        printf("usage: ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...]\n\n"
+        printf("usage: ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...] [--quiet]\n\n"
                "Checks the case's flow in its domain: largest speed, divergence, speed on the walls,\n"
                "volume flux through cross-sections (for the channel: upper and lower channel, outlet\n"
                "and riser, which balance when the field conserves mass).\n"
-               "--sample writes x,y,ux,uy,speed on a grid (default spacing 0.5 cm) for plotting.\n");
+               "--sample writes x,y,ux,uy,speed on a grid (default spacing 0.5 cm) for plotting;\n"
+               "--quiet prints nothing (the sample file is still written).\n");
         return 0;
     }
     const char *sample = NULL;
@@ -238,9 +246,10 @@ static int cmd_flowinfo(int argc, char **argv)
         free(rest);
         return fail(&err);
     }
-    int rc = read_case_args(nrest, rest, &c, NULL, NULL, &err);
+    int quiet = 0;
+    int rc = read_case_args(nrest, rest, &c, NULL, &quiet, &err);
     if (!rc) rc = ef_flowinfo_run(&c, &fi, sample, spacing, &err);
-    if (!rc) ef_flowinfo_print(&c, &fi, stdout);
+    if (!rc && !quiet) ef_flowinfo_print(&c, &fi, stdout);
     ef_case_fini(&c);
     free(rest);
     return rc ? fail(&err) : 0;
@@ -248,14 +257,25 @@ static int cmd_flowinfo(int argc, char **argv)
 
 static int cmd_verify(int argc, char **argv)
 {
-    if (has_help(argc, argv) || argc > 3) {
-        printf("usage: ellipflow verify [NAME]\n\nstudies:\n");
+    const char *name = NULL;
+    int quiet = 0, bad = 0;
+    for (int i = 2; i < argc; i++) {
+        if (!strcmp(argv[i], "--quiet")) quiet = 1;
+        else if (argv[i][0] != '-' && !name) name = argv[i];
+        else if (strcmp(argv[i], "--help") && strcmp(argv[i], "-h")) bad = 1;
+    }
+    if (has_help(argc, argv) || bad) {
+        printf("usage: ellipflow verify [NAME] [--quiet]\n\n--quiet prints no table: the exit status says "
+               "whether every study passed.\nstudies:\n");
         ef_verify_list(stdout);
-        return argc > 3 ? EXIT_INPUT : 0;
+        return bad ? EXIT_INPUT : 0;
     }
     ef_err err = { 0 };
     int failed = 0;
-    int rc = ef_verify_run(argc == 3 ? argv[2] : NULL, stdout, &failed, &err);
+    FILE *out = quiet ? fopen("/dev/null", "w") : stdout;
+    if (!out) out = stdout;
+    int rc = ef_verify_run(name, out, &failed, &err);
+    if (out != stdout) fclose(out);
     if (rc) return fail(&err);
     return failed ? EXIT_FAILURE : 0;
 }

@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=67 # the number of tests below: add a test, raise it
+plan=68 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -119,8 +119,8 @@ if [ $r1$r2$r3 = 000 ] && cmp -s "$tmp/s1/frames.csv" "$tmp/s2/frames.csv" && [ 
 
 # a key without effect gets a note; a rerun of run.ini (every key set, most to defaults) gets none
 printf '[flow]\nkind = shear\nrate = 1\nux = 3\n[domain]\nkind = box\nxmin = 0\nxmax = 4\nymin = 0\nymax = 2\n[particles]\ncount = 3\n[time]\nduration = 0.2\n' >"$tmp/note.ini"
-"$bin" run "$tmp/note.ini" --quiet --out "$tmp/note" 2>"$tmp/note.err" >/dev/null
-"$bin" run "$tmp/note/run.ini" --quiet --out "$tmp/note2" 2>"$tmp/note2.err" >/dev/null
+"$bin" run "$tmp/note.ini" --out "$tmp/note" 2>"$tmp/note.err" >/dev/null
+"$bin" run "$tmp/note/run.ini" --out "$tmp/note2" 2>"$tmp/note2.err" >/dev/null
 if grep -q "note.ini:4: \[flow\] ux has no effect with \[flow\] kind = shear" "$tmp/note.err" \
    && [ "$(grep -c 'has no effect' "$tmp/note2.err")" = 1 ] && grep -q 'ux' "$tmp/note2.err"; then
   ok "a key without effect gets a note naming file:line; a rerun of run.ini notes only that key"
@@ -275,6 +275,18 @@ fi
 expect_error "a grid flow that does not repeat along the periodic x is refused" \
   "kind = grid does not repeat along x over the periodic-channel domain's period, x in [0, 8] cm: between the period's two ends u differs by 44.4 %" \
   run "$tmp/per.ini" --set flow.kind=grid --set "flow.file=$tmp/npgrid.txt"
+
+# --quiet: nothing on stdout or stderr for every command that succeeds, a
+# run's note (a key without effect) and warning (a step above the limit)
+# included; the files are still written
+q=""
+for cmd in "params $tmp/per.ini" "flow-info $tmp/per.ini --sample $tmp/q.csv" "analyze $tmp/per2" "verify perrin" \
+           "run $tmp/per.ini --out $tmp/qrun --set flow.rate=2 --set solver.step=0.005 --set time.duration=1"; do
+  # shellcheck disable=SC2086
+  o=$("$bin" $cmd --quiet 2>&1) || o="$o (exit $?)"
+  [ -z "$o" ] || q="$q [$cmd: $o]"
+done
+if [ -z "$q" ] && [ -s "$tmp/q.csv" ] && [ -e "$tmp/qrun/run.ini" ]; then ok "--quiet silences every command, notes and warnings included"; else nok "--quiet" "$q"; fi
 
 # help and version
 if "$bin" --version | grep -q '^ellipflow ' && "$bin" run --help | grep -q 'wall_factor'; then ok "--version and run --help"; else nok "--version/--help"; fi
