@@ -1,4 +1,5 @@
-/* Integrators: every ERK table at its order on an exact problem; CVODE's
+/* Integrators: every ERK table at its order on an exact nonlinear problem
+ * that tells the third-order tables apart; CVODE's
  * error falls with its tolerance; named tables and kinds are checked. */
 #include <math.h>
 #include <setjmp.h>
@@ -14,7 +15,7 @@
 #include "ef_verify_order.h"
 #include "ef_verify_stability.h"
 
-static void every_erk_table_converges_at_its_order(void **state)
+static void every_erk_table_converges_at_its_order_on_a_linear_and_a_nonlinear_exact_problem(void **state)
 {
     (void)state;
     for (int i = 0; ef_solver_erk_table_name(i); i++) {
@@ -22,9 +23,23 @@ static void every_erk_table_converges_at_its_order(void **state)
         int q;
         ef_err err = { 0 };
         assert_int_equal(ef_verify_erk_order(ef_solver_erk_table_name(i), &c, &q, &err), 0);
-        print_message("%s: measured %.3f, table %d\n", ef_solver_erk_table_name(i), c.slope, q);
+        ef_conv cn;
+        assert_int_equal(ef_verify_erk_order_nonlinear(ef_solver_erk_table_name(i), &cn, &q, &err), 0);
+        print_message("%s: shear %.3f, nonlinear %.3f, table %d\n", ef_solver_erk_table_name(i), c.slope, cn.slope, q);
         assert_true(ef_verify_order_ok(&c, q));
+        assert_true(ef_verify_order_at_least_ok(&cn, q));
     }
+}
+
+static void the_order_problem_tells_knoth_wolke_from_bogacki_shampine_where_a_linear_one_cannot(void **state)
+{
+    (void)state;
+    double kw, bs, kwl, bsl;
+    ef_err err = { 0 };
+    assert_int_equal(ef_verify_order_separation(1.0 / 1024, &kw, &bs, &kwl, &bsl, &err), 0);
+    print_message("nonlinear: KW %.4e, BS %.4e (ratio %.3f); linear: ratio %.6f\n", kw, bs, kw / bs, kwl / bsl);
+    assert_true(ef_verify_order_separation_ok(kw, bs));
+    assert_true(fabs(kwl / bsl - 1) < 1e-3); /* why the linear problem was the wrong one */
 }
 
 static void cvode_error_falls_with_tolerance(void **state)
@@ -98,7 +113,8 @@ static void bdf_steps_stay_flat_towards_the_overdamped_limit_and_erk_steps_grow(
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(every_erk_table_converges_at_its_order),
+        cmocka_unit_test(every_erk_table_converges_at_its_order_on_a_linear_and_a_nonlinear_exact_problem),
+        cmocka_unit_test(the_order_problem_tells_knoth_wolke_from_bogacki_shampine_where_a_linear_one_cannot),
         cmocka_unit_test(cvode_error_falls_with_tolerance),
         cmocka_unit_test(unknown_tables_and_kinds_are_refused),
         cmocka_unit_test(every_integrator_is_stable_exactly_up_to_its_theoretical_limits),

@@ -63,3 +63,24 @@ double ef_exact_hermite_cross(double ta, double ya, double da, double tb, double
     }
     return ta + 0.5 * (lo + hi) * h;
 }
+
+void ef_exact_poiseuille(double gamma, double U, double Y0, double H, double r, const double *y0, double t,
+                         double *out)
+{
+    const double g = gamma, e = exp(-g * t), om = -expm1(-g * t); /* 1 - e */
+    const double A = y0[1] + y0[3] / g, B = -y0[3] / g;          /* y = A + B e */
+    const double a = (A - Y0) / H, b = B / H;                    /* s = a + b e */
+    const double c0 = a - a * a, c1 = b - 2 * a * b, c2 = -b * b; /* u / 4U = c0 + c1 e + c2 e^2 */
+    /* vx = vx0 e + 4 U g e int_0^t e^{g tau} (c0 + c1 e^{-g tau} + c2 e^{-2 g tau}) dtau */
+    const double vx = y0[2] * e + 4 * U * (c0 * om + c1 * g * t * e + c2 * (e - e * e));
+    /* x = x0 + int vx: int e = om/g, int t e = (1 - e (1 + g t))/g^2, int (e - e^2) = om/g - (1 - e^2)/(2 g) */
+    const double x = y0[0] + y0[2] * om / g
+                     + 4 * U * (c0 * (t - om / g) + c1 * (1 - e * (1 + g * t)) / g + c2 * (om / g - (1 - e * e) / (2 * g)));
+    /* G = u'(y) = 4 U (1 - 2 s) / H; tau = int G = (4 U / H) ((1 - 2 a) t - 2 b om / g) */
+    const double tau = 4 * U / H * ((1 - 2 * a) * t - 2 * b * om / g);
+    out[0] = x;
+    out[1] = A + B * e;
+    out[2] = vx;
+    out[3] = y0[3] * e;
+    out[4] = ef_exact_jeffery_theta(1.0, r, y0[4], tau);
+}

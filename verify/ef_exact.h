@@ -17,6 +17,18 @@ double ef_exact_jeffery_rate(double G, double r, double theta);
 void ef_exact_translation(double gamma, double G, double ux, double uy, const double *y0, double t,
                           double *out);
 
+/* One particle (rotation = jeffery) with friction gamma in the plane
+ * Poiseuille flow u_x = 4 U s (1 - s), s = (y - Y0)/H, from y0 = (x, y, vx,
+ * vy, theta): out gets (x, y, vx, vy, theta) at t, as long as it stays in
+ * the gap.  A nonlinear system with a closed form: vy decays, so y(t) and
+ * s(t) = a + b e^{-gamma t} are exact; u(t) along the path is then a sum of
+ * exponentials that vx' = gamma (u - vx) integrates; and theta' =
+ * G(t) (lambda cos 2 theta - 1)/2 with the local shear rate G = u'(y) is
+ * separable: theta(t) is Jeffery's orbit at unit rate at the time
+ * tau(t) = integral of G.  (Derivation in docs/verification.md.) */
+void ef_exact_poiseuille(double gamma, double U, double Y0, double H, double r, const double *y0, double t,
+                         double *out);
+
 /* Time in [ta, tb] where the cubic Hermite interpolant of (y, y') crosses
  * `target` (bisection; the interpolant is accurate to O(dt^4)): for
  * timing a crossing between two samples. */

@@ -44,6 +44,10 @@ int ef_verify_translation_ok(double eu, double es) { return eu < 1e-6 && es < 1e
 
 int ef_verify_order_ok(const ef_conv *c, int order) { return fabs(c->slope - order) < 0.3; }
 
+int ef_verify_order_at_least_ok(const ef_conv *c, int order) { return c->slope > order - 0.3; }
+
+int ef_verify_order_separation_ok(double kw, double bs) { return fabs(kw / bs - 1) > 0.05; }
+
 int ef_verify_cvode_ok(const ef_conv *c) { return c->slope > 0.7 && c->err[c->n - 1] < c->err[0] * 1e-4; }
 
 int ef_verify_momentum_ok(double dp, double dL, double dE) { return dp < 1e-12 && dL < 1e-7 && dE < 1e-7; }
@@ -203,19 +207,38 @@ static int study_translation(FILE *fp, int *failed, ef_err *err)
 
 static int study_order(FILE *fp, int *failed, ef_err *err)
 {
-    fprintf(fp, "order: fixed-step global error at T = 4 s on the exact shear + Jeffery problem\n"
-                "  (one particle, G = 1.3, l/d = 1.96, gamma = 0.83); measured order vs the table's\n");
+    fprintf(fp, "order: fixed-step global error over T = 4 s on two exact problems, one particle with\n"
+                "  rotation = jeffery, l/d = 1.96, gamma = 0.83:\n"
+                "  shear (G = 1.3): linear translation dominates, the stability polynomial's order: the\n"
+                "    measured order within 0.3 of the table's;\n"
+                "  nonlinear: launched across a plane Poiseuille flow (U = 2.3 cm/s, gap 3.1 cm,\n"
+                "    vy0 = 0.5 cm/s): u(y) quadratic, theta driven by u'(y), every order condition in\n"
+                "    play: the measured order at least the table's less 0.3\n");
     int ok = 1;
     for (int i = 0; ef_solver_erk_table_name(i); i++) {
-        ef_conv c;
+        ef_conv c, cn;
         int q;
         int rc = ef_verify_erk_order(ef_solver_erk_table_name(i), &c, &q, err);
+        if (!rc) rc = ef_verify_erk_order_nonlinear(ef_solver_erk_table_name(i), &cn, &q, err);
         if (rc) return rc;
-        int good = ef_verify_order_ok(&c, q);
-        fprintf(fp, "  %s (order %d): %s\n", ef_solver_erk_table_name(i), q, good ? "ok" : "OFF");
-        print_conv(fp, "step (s)", &c);
-        ok &= good;
+        int good = ef_verify_order_ok(&c, q), goodn = ef_verify_order_at_least_ok(&cn, q);
+        fprintf(fp, "  %s (order %d): shear %.3f %s, nonlinear %.3f %s\n", ef_solver_erk_table_name(i), q, c.slope,
+                good ? "ok" : "OFF", cn.slope, goodn ? "ok" : "OFF");
+        print_conv(fp, "step (s)", &cn);
+        ok &= good && goodn;
     }
+    const double h = 1.0 / 1024;
+    double kw, bs, kwl, bsl;
+    int rc = ef_verify_order_separation(h, &kw, &bs, &kwl, &bsl, err);
+    if (rc) return rc;
+    int sep = ef_verify_order_separation_ok(kw, bs);
+    fprintf(fp, "  (the table above: the nonlinear problem's ladder)\n"
+                "  the nonlinear problem tests what the linear one cannot: at h = 1/1024 s Knoth-Wolke's error\n"
+                "  is %.4e, Bogacki-Shampine's %.4e (ratio %.3f; they must differ by 5 %%: %s).  On the\n"
+                "  shear problem they are %.4e and %.4e (ratio %.6f): every 3-stage third-order table has\n"
+                "  one stability polynomial, so a linear problem cannot tell them apart\n",
+            kw, bs, kw / bs, sep ? "ok" : "OFF", kwl, bsl, kwl / bsl);
+    ok &= sep;
     return verdict(fp, ok, failed);
 }
 

@@ -29,6 +29,11 @@ int ef_verify_inertial_ok(double G, double r, const double *gammabar, int n, con
 int ef_verify_translation_ok(double err_uniform, double err_shear);
 /* a fitted order within 0.3 of the nominal one (ERK tables, energy drift) */
 int ef_verify_order_ok(const ef_conv *c, int order);
+/* a fitted order at least the nominal one less 0.3 (the nonlinear problem) */
+int ef_verify_order_at_least_ok(const ef_conv *c, int order);
+/* the order problem tells Knoth-Wolke from Bogacki-Shampine: their errors
+ * differ by more than 5 % */
+int ef_verify_order_separation_ok(double kw, double bs);
 /* CVODE: error against rtol with slope > 0.7, falling 1e4-fold over the tolerances */
 int ef_verify_cvode_ok(const ef_conv *c);
 /* momentum to 1e-12 (a linear invariant: exact for any RK), angular

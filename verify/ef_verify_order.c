@@ -9,11 +9,14 @@
 
 /* ---- convergence orders ---------------------------------------------- */
 
-/* The exact test problem: one particle, rotation = jeffery, shear G = 1.3,
+/* The shear problem: one particle, rotation = jeffery, shear G = 1.3,
  * l/d = 1.96, friction 0.83, over T = 4 s.  The error is the max norm of
  * (x, y, vx, vy, theta) against the exact solution, largest over the
  * checkpoints t = 1, 2, 3, 4 s (one final time alone can sit near a sign
- * change of the error and spoil a slope). */
+ * change of the error and spoil a slope).  Its translation is linear and
+ * dominates the error, so it measures a table's stability polynomial: the
+ * order exactly, but not the nonlinear order conditions (every 3-stage
+ * third-order table has one polynomial, hence one error here). */
 static const double ORDER_G = 1.3, ORDER_GAMMA = 0.83;
 enum { ORDER_T = 4 };
 
@@ -38,6 +41,36 @@ static int exact_problem_error(void *ctx, const ef_solver_def *sd, double *e, ef
     return rc;
 }
 
+/* The nonlinear problem: the same particle in plane Poiseuille flow (U = 2.3,
+ * gap [0, 3.1] cm), launched across the streamlines (vy0 = 0.5) so that it
+ * samples the curved profile: vx' = gamma (u(y) - vx) is quadratic in y and
+ * theta' = u'(y)(lambda cos 2 theta - 1)/2 couples theta to y, a nonlinear
+ * system whose elementary differentials of every order are nonzero (the
+ * order conditions that linear problems leave out are tested), with the
+ * closed form of ef_exact_poiseuille.  s = (y - Y0)/H runs from 0.19 to
+ * 0.39: below the centre line, where the shear rate keeps its sign. */
+static const double POIS_U = 2.3, POIS_H = 3.1;
+
+static int poiseuille_error(void *ctx, const ef_solver_def *sd, double *e, ef_err *err)
+{
+    (void)ctx;
+    ef_flow_def fd = { .kind = "poiseuille", .umax = POIS_U, .y0 = 0.0, .height = POIS_H };
+    ef_model m = ef_study_particle(ORDER_GAMMA, 0.0, EF_ROT_JEFFERY);
+    double y0[6] = { 0.31, 0.6, 1.1, 0.5, 1.1, 0 }, ex[5];
+    ef_study s;
+    int rc = ef_study_open(&s, &fd, NULL, &m, sd, y0, err);
+    if (rc) return rc;
+    const double r = EF_STUDY_L / EF_STUDY_D;
+    *e = 0.0;
+    for (int k = 1; k <= ORDER_T && !rc; k++) {
+        if ((rc = ef_study_advance(&s, k, err))) break;
+        ef_exact_poiseuille(ORDER_GAMMA, POIS_U, 0.0, POIS_H, r, y0, k, ex);
+        for (int c = 0; c < 5; c++) *e = fmax(*e, fabs(s.y[c] - ex[c]));
+    }
+    ef_study_close(&s);
+    return rc;
+}
+
 int ef_verify_erk_order(const char *table, ef_conv *c, int *order, ef_err *err)
 {
     int q, p;
@@ -45,6 +78,26 @@ int ef_verify_erk_order(const char *table, ef_conv *c, int *order, ef_err *err)
         return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
     *order = q;
     return ef_conv_ladder("erk", table, 1.0, exact_problem_error, NULL, 5e-13, 1e-4, EF_CONV_CORRECTED, c, err);
+}
+
+int ef_verify_erk_order_nonlinear(const char *table, ef_conv *c, int *order, ef_err *err)
+{
+    int q, p;
+    if (!ef_solver_erk_table_info(table, &q, &p, NULL))
+        return ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", table);
+    *order = q;
+    return ef_conv_ladder("erk", table, 1.0, poiseuille_error, NULL, 5e-13, 1e-4, EF_CONV_CORRECTED, c, err);
+}
+
+int ef_verify_order_separation(double h, double *kw, double *bs, double *kw_lin, double *bs_lin, ef_err *err)
+{
+    ef_solver_def k = { .kind = "erk", .table = "ARKODE_KNOTH_WOLKE_3_3", .step = h };
+    ef_solver_def b = { .kind = "erk", .table = "ARKODE_BOGACKI_SHAMPINE_4_2_3", .step = h };
+    int rc = poiseuille_error(NULL, &k, kw, err);
+    if (!rc) rc = poiseuille_error(NULL, &b, bs, err);
+    if (!rc) rc = exact_problem_error(NULL, &k, kw_lin, err);
+    if (!rc) rc = exact_problem_error(NULL, &b, bs_lin, err);
+    return rc;
 }
 
 int ef_verify_cvode_tol(const char *kind, ef_conv *c, ef_err *err)
