@@ -10,6 +10,7 @@
 #   make verify   the verification tables (ellipflow verify)
 #   make flow     rerun the channel CFD (OpenFOAM) and re-export cases/channel/flow.vtk
 #   make plot-flow  the channel's flow field as out/channel/flow.png
+#   make fuzz     libFuzzer on every reader a user can feed (FUZZ_SECONDS a target, default 60)
 
 CC       ?= cc
 OPT      ?= -O2 -g
@@ -44,7 +45,7 @@ TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 MODEL_TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(MODEL_TESTS))
 
 .PHONY: all build deps run reference plot-flow test test-long check test-asan check-asan bench verify flow \
-        valgrind mutate clean help
+        valgrind mutate fuzz clean help
 
 all: build
 
@@ -123,10 +124,32 @@ plot-flow: build
 	@mkdir -p out/channel
 	sh scripts/figures.sh flow cases/channel/channel.ini out/channel/flow.png
 
+# Fuzzing (clang's libFuzzer, ASan, UBSan; clang's -fsanitize=undefined has
+# float-cast-overflow, gcc's does not): the library built with coverage
+# instrumentation into build-fuzz/, one harness a reader (tests/fuzz/), each
+# run FUZZ_SECONDS on its seed corpus tests/fuzz/corpus/NAME (new inputs go
+# to build-fuzz/corpus/NAME, crashes to build-fuzz/crash-NAME-*).
+FUZZ_SECONDS ?= 60
+FUZZ_TARGETS  = case initial grid_text grid_vtk reference
+FUZZ_SAN      = -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_BIN      = $(patsubst %,build-fuzz/fuzz_%,$(FUZZ_TARGETS))
+
+fuzz:
+	@sh scripts/deps.sh build
+	@sh scripts/deps.sh fuzz
+	@$(MAKE) --no-print-directory BUILD=build-fuzz CC=clang CFLAGS="$(FUZZ_SAN) -fsanitize=fuzzer-no-link" \
+	    build-fuzz/libellipflow.a
+	@$(MAKE) --no-print-directory $(FUZZ_BIN)
+	@FUZZ_SECONDS=$(FUZZ_SECONDS) sh scripts/fuzz.sh $(FUZZ_TARGETS)
+
+build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h build-fuzz/libellipflow.a
+	clang $(FUZZ_SAN) -fsanitize=fuzzer $(CPPFLAGS) -Itests/fuzz $(WARN) $(GSL_CFLAGS) $< build-fuzz/libellipflow.a \
+	    $(LIBS) -o $@
+
 clean:
-	rm -rf build build-asan bin
+	rm -rf build build-asan build-fuzz bin
 
 help:
-	@sed -n '2,14p' Makefile
+	@sed -n '2,15p' Makefile
 
--include $(shell find build build-asan -name '*.d' 2>/dev/null)
+-include $(shell find build build-asan build-fuzz -name '*.d' 2>/dev/null)

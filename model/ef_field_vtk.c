@@ -391,6 +391,14 @@ int ef_field_read_vtk(ef_scan *r, ef_field *f)
     f->x0 = org[0], f->y0 = org[1], f->hx = sp[0], f->hy = sp[1];
     if (!ef_field_nodes(f->nx, f->ny))
         return ef_scan_fail(r, -1, 0, "DIMENSIONS %zu %zu 1: too many nodes", f->nx, f->ny);
+    /* the velocity takes at least 6 bytes a node ("0 0 0\n"; 12 in binary
+     * floats): a header claiming more nodes than the rest of the file can
+     * hold is refused before anything that size is allocated */
+    const size_t left = r->n - r->pos;
+    if (f->nx * f->ny > left / 6)
+        return ef_scan_fail(r, -1, 0, "DIMENSIONS %zu %zu 1 claims %zu nodes, but the %zu bytes after the header "
+                            "hold at most %zu velocity vectors (3 numbers a node, 6 bytes or more each)",
+                            f->nx, f->ny, f->nx * f->ny, left, left / 6);
     if ((rc = ef_field_alloc(f, 1, r->err))) return rc;
 
     /* the attribute sections; w holds POINT_DATA or CELL_DATA */

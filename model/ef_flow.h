@@ -24,6 +24,9 @@ typedef struct ef_flow_def {
     const char *file;  /* grid: path of the field file */
     double length_scale;   /* grid: file length unit in cm (1 = cm) */
     double velocity_scale; /* grid: file velocity unit in cm/s (1 = cm/s) */
+    double period[2];      /* grid: the domain's x, y periods, cm (0: none); a grid spanning one
+                              period exactly, its two ends equal, is extended periodically so
+                              that its interpolation sees no end at the seam */
 } ef_flow_def;
 
 typedef struct ef_flow ef_flow;
@@ -42,9 +45,9 @@ int ef_flow_extent(const ef_flow *flow, double box[4]);
 /* How far the flow is from repeating along x (dir 0) or y (dir 1) over
  * box {xmin, xmax, ymin, ymax}: at 401 points along the two opposite
  * edges, the largest difference of u between them over the largest |u|
- * seen (*du), and the same of the velocity gradient J (*dJ); 0 where the
- * flow (or its gradient) is zero throughout.  An exactly periodic flow
- * gives 0, 0. */
+ * on them (*du), and of the velocity gradient J over the largest |J| in
+ * the box (*dJ, on a 41 x 41 lattice); 0 where the flow (or its gradient)
+ * is zero throughout.  An exactly periodic flow gives 0, 0. */
 void ef_flow_periodic_mismatch(const ef_flow *flow, const double box[4], int dir, double *du, double *dJ);
 
 /* The name of the flow's kind; the i-th kind's name (i = 0, 1, ...; NULL

@@ -26,6 +26,12 @@
  * natural end condition (u'' = 0) makes them 2nd order.  Linear fields are
  * exact everywhere.
  *
+ * Periodic domains: a grid that spans one period of the domain exactly,
+ * with equal values at its two ends, is extended by PAD nodes of the
+ * other end on each side, so that at the seam the splines see periodic
+ * data and no end condition (a natural spline's end error decays by about
+ * 0.27 a node into the grid: 0.27^8 = 3e-5 at the seam).
+ *
  * Units: file coordinates times length_scale are cm, file velocities times
  * velocity_scale are cm/s; the gradient is then 1/s. */
 #include "ef_flow.h"
@@ -39,6 +45,48 @@
 #include <gsl/gsl_spline2d.h>
 
 #include "ef_field.h"
+
+enum { PAD = 8 };
+
+/* ---- periodic extension ------------------------------------------------- */
+
+/* f extended periodically along dir (0: x, 1: y) if it spans `period`
+ * (file units) exactly and its two end lines agree to 1e-9 of the largest
+ * speed on them; else left as it is (the case's periodicity check then
+ * names the mismatch).  0, or EF_ENOMEM. */
+static int pad_periodic(ef_field *f, int dir, double period, ef_err *err)
+{
+    const size_t n = dir ? f->ny : f->nx, other = dir ? f->nx : f->ny;
+    const double h = dir ? f->hy : f->hx;
+    if (!(period > 0) || n < 3 || fabs((double)(n - 1) * h - period) > 1e-6 * period) return 0;
+    double umax = 0, diff = 0;
+    for (size_t k = 0; k < other; k++) {
+        size_t a = dir ? k : k * f->nx, b = dir ? (n - 1) * f->nx + k : k * f->nx + n - 1;
+        umax = fmax(umax, fmax(hypot(f->ux[a], f->uy[a]), hypot(f->ux[b], f->uy[b])));
+        diff = fmax(diff, hypot(f->ux[a] - f->ux[b], f->uy[a] - f->uy[b]));
+        if (f->solid && f->solid[a] != f->solid[b]) return 0;
+    }
+    if (diff > 1e-9 * umax) return 0;
+    const size_t m = n - 1, pad = PAD < m ? PAD : m, ne = m + 2 * pad + 1;
+    ef_field e = *f;
+    if (dir) e.ny = ne, e.y0 = f->y0 - (double)pad * h;
+    else e.nx = ne, e.x0 = f->x0 - (double)pad * h;
+    e.ux = e.uy = NULL, e.solid = NULL;
+    if (ef_field_alloc(&e, f->solid != NULL, err)) return err ? err->code : EF_ENOMEM;
+    for (size_t j = 0; j < e.ny; j++)
+        for (size_t i = 0; i < e.nx; i++) {
+            /* the source node: the extended index less pad, modulo m */
+            size_t si = i, sj = j;
+            if (dir) sj = (j + m - pad % m) % m;
+            else si = (i + m - pad % m) % m;
+            size_t src = sj * f->nx + si, dst = j * e.nx + i;
+            e.ux[dst] = f->ux[src], e.uy[dst] = f->uy[src];
+            if (e.solid) e.solid[dst] = f->solid[src];
+        }
+    ef_field_clear(f);
+    *f = e;
+    return 0;
+}
 
 /* ---- the interpolated ef_field ------------------------------------------ */
 
@@ -186,6 +234,11 @@ static void *grid_create(const ef_flow_def *def, ef_err *err)
     }
     ef_field f;
     if (read_field(def->file, &f, err)) return NULL;
+    for (int dir = 0; dir < 2; dir++)
+        if (pad_periodic(&f, dir, def->period[dir] / def->length_scale, err)) {
+            ef_field_clear(&f);
+            return NULL;
+        }
     grid *g = grid_build(&f, def, err);
     ef_field_clear(&f);
     return g;

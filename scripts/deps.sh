@@ -1,19 +1,21 @@
 #!/bin/sh
 # Install the Debian packages ellipflow needs, if any are missing.
 # Run as root it calls apt-get; otherwise it prints the exact command to run.
-# Usage: scripts/deps.sh [build|plot|cfd|all]   (default: build)
+# Usage: scripts/deps.sh [build|plot|cfd|fuzz|all]   (default: build)
 set -eu
 
 build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev time"
 plot="gnuplot-nox"
 cfd="openfoam"
+fuzz="clang libclang-rt-dev"   # make fuzz: libFuzzer with ASan and UBSan
 
 case "${1:-build}" in
   build) want="$build" ;;
   plot)  want="$plot" ;;
   cfd)   want="$cfd" ;;
+  fuzz)  want="$fuzz" ;;
   all)   want="$build $plot" ;;
-  *) echo "scripts/deps.sh: unknown set '$1' (expected build, plot, cfd or all)" >&2; exit 2 ;;
+  *) echo "scripts/deps.sh: unknown set '$1' (expected build, plot, cfd, fuzz or all)" >&2; exit 2 ;;
 esac
 
 missing=""

@@ -91,7 +91,7 @@ while IFS= read -r line || [ -n "$line" ]; do
     "nth: "*) nth=${line#nth: } ;;
     *) echo "mutate: $list: cannot read '$line'"; exit 2 ;;
   esac
-done <"$top/$list"
+done <"$pristine/$list" # the list as the copy has it: edits made while this runs do not mix in
 flush
 rm -rf "$work/mutant"
 if [ "$stale" -gt 0 ]; then echo "killed $killed of $total ($stale stale: mend tests/mutations.txt)"

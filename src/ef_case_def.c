@@ -275,9 +275,9 @@ static int check_cover(const ef_case *c, const ef_flow *f, ef_err *err)
 
 /* A periodic domain needs a flow that repeats over its period: compare the
  * flow on opposite edges of the cell.  u must agree to 1e-3 of the largest
- * speed there; the gradient to 5 %, since a grid's gradient is its
- * interpolant's derivative, one-sided at the grid's ends, where a
- * periodic field's two ends differ by a truncation error. */
+ * speed there, the gradient to 1 % of its largest in the cell (a grid spanning the
+ * period was extended periodically, so its two ends are the same nodes;
+ * a larger grid differs there by its interpolation error). */
 static int check_periodic(const ef_case *c, const ef_flow *f, ef_err *err)
 {
     ef_domain_def dd = domain_def(c);
@@ -290,12 +290,12 @@ static int check_periodic(const ef_case *c, const ef_flow *f, ef_err *err)
     for (int dir = 0; dir < 2; dir++) {
         if (!(per & (dir ? EF_PERIODIC_Y : EF_PERIODIC_X))) continue;
         ef_flow_periodic_mismatch(f, b, dir, &du, &dJ);
-        if (du <= 1e-3 && dJ <= 0.05) continue;
+        if (du <= 1e-3 && dJ <= 0.01) continue;
         char where[EF_PATH_MAX + 64];
         ef_case_where(c, "flow", "kind", where, sizeof where);
         return ef_err_set(err, EF_EINPUT, "%s = %s does not repeat along %c over the %s domain's period, %c in "
                           "[%g, %g] cm: between the period's two ends u differs by %.3g %% of the largest speed "
-                          "there and the velocity gradient by %.3g %% of its largest (allowed 0.1 %% and 5 %%); a "
+                          "there and the velocity gradient by %.3g %% of its largest in the cell (allowed 0.1 %% and 1 %%); a "
                           "periodic domain takes a flow that repeats (uniform; shear or poiseuille along x for "
                           "periodic-channel; a grid that is itself periodic)", where, c->flow_kind, "xy"[dir],
                           c->domain_kind, "xy"[dir], b[2 * dir], b[2 * dir + 1], 100 * du, 100 * dJ);
@@ -310,6 +310,14 @@ ef_flow *ef_case_flow(const ef_case *c, ef_err *err)
     ef_case_sim_def(c, NULL, &def);
     ef_case_path(c, c->flow_file, path, sizeof path);
     def.flow.file = c->flow_file[0] ? path : NULL;
+    /* a periodic domain's periods: a grid spanning one is extended periodically */
+    ef_domain *dom = ef_domain_create(&def.domain, err);
+    if (!dom) {
+        ef_err_prefix(err, "%s", c->path);
+        return NULL;
+    }
+    ef_domain_periods(dom, def.flow.period);
+    ef_domain_free(dom);
     ef_flow *f = ef_flow_create(&def.flow, err);
     if (!f && def.flow.file) ef_err_prefix(err, "%s", ef_case_where(c, "flow", "file", where, sizeof where));
     else if (!f) ef_err_prefix(err, "%s", c->path);

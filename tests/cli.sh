@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=68 # the number of tests below: add a test, raise it
+plan=69 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -271,6 +271,21 @@ if "$bin" run "$tmp/per.ini" --quiet --out "$tmp/pergrid" --set flow.kind=grid -
   ok "a periodic grid flow runs on a periodic channel"
 else
   nok "periodic grid" "$(cat "$tmp/err")"
+fi
+# a grid flow that varies along the periodic x, u_x = 1 + 0.5 cos(2 pi x/8):
+# the flow is evaluated at the position in the cell, so a particle with
+# strong drag (gamma = 20 1/s: it lags u by about u u'/gamma = 0.02 cm/s)
+# moves at u(x) through two seams (x unwrapped; the formula is periodic)
+awk 'BEGIN { for (j = 0; j <= 12; j++) for (i = 0; i <= 32; i++) { x = i * 0.25; print x, j * 0.25, 1 + 0.5 * cos(2 * 3.141592653589793 * x / 8), 0 } }' >"$tmp/cosgrid.txt"
+printf 'x,y,vx,vy,theta,omega\n1,1.5,1.5,0,0,0\n' >"$tmp/one_per.csv"
+if "$bin" run "$tmp/per.ini" --quiet --out "$tmp/cosrun" --set flow.kind=grid --set "flow.file=$tmp/cosgrid.txt" \
+     --set "particles.initial=$tmp/one_per.csv" --set particles.count=1 --set model.B=0 --set solver.kind=erk \
+     --set solver.step=0 --set model.gamma=20 --set time.warmup=1 --set time.duration=20 >/dev/null 2>"$tmp/err" \
+   && awk -F, 'NR > 1 { u = 1 + 0.5 * cos(2 * 3.141592653589793 * $3 / 8); d = $5 - u; if (d < 0) d = -d; if (d > m) m = d; if ($9 > im) im = $9 }
+               END { exit !(m < 0.05 && im >= 2) }' "$tmp/cosrun/frames.csv"; then
+  ok "a periodic grid flow varying along x carries a particle at u(x) through two seams"
+else
+  nok "periodic grid along x" "$(cat "$tmp/err"; tail -3 "$tmp/cosrun/frames.csv")"
 fi
 expect_error "a grid flow that does not repeat along the periodic x is refused" \
   "kind = grid does not repeat along x over the periodic-channel domain's period, x in [0, 8] cm: between the period's two ends u differs by 44.4 %" \

@@ -199,6 +199,10 @@ static void every_malformed_vtk_file_is_refused_with_file_line_and_expectation(v
           { 0 }, 0, 0, 0, NULL, "SCALARS solid int\nLOOKUP_TABLE default\n0 0 1\n" },
         { ":35:", "unexpected 'VELOCITY'", { 0 }, 0, 0, 0, NULL, "VELOCITY 1 2 3\n" },
         { ":", "no VECTORS array in POINT_DATA", { [8] = "SCALARS p double" }, 25, 0, 0, NULL, NULL },
+        /* found by make fuzz: a header claiming more nodes than the file can
+         * hold was allocated first (ASan: allocation-size-too-big) */
+        { ":", "DIMENSIONS 5000000000 5 1 claims 25000000000 nodes, but the",
+          { [4] = "DIMENSIONS 5000000000 5 1" }, 0, 0, 0, NULL, NULL },
     };
     char buf[8192];
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
