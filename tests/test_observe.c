@@ -189,6 +189,29 @@ static void the_profile_bands_wall_distance_and_measures_order_against_the_neare
     assert_int_equal(*line, 0);
     free(k.text);
     ef_observe_free(o), ef_system_free(s), ef_domain_free(d), ef_flow_free(f);
+
+    /* a box: a particle upright beside the left wall is along that wall
+     * (order 1, where cos 2 theta would say -1); one flat beside the
+     * bottom wall, also 1 */
+    f = ef_flow_create(&fd, &err);
+    d = ef_domain_create(&(ef_domain_def){ "box", 0, 4, 0, 4 }, &err);
+    m.n = 2;
+    s = ef_system_create(&m, f, d, &err);
+    o = ef_observe_create(s, &err);
+    assert_non_null(o);
+    double z[12] = { 0.1, 2.0, 0, 0, M_PI / 2, 0, 2.0, 0.1, 0, 0, 0, 0 };
+    ef_observe_frame(o, z);
+    sink k2 = { 0 };
+    assert_int_equal(ef_observe_write(o, open_sink, &k2, &err), 0);
+    for (int i = 0; i < k2.n; i++) fclose(k2.fp[i]);
+    double v[9];
+    assert_int_equal(sscanf(strchr(k2.text, '\n') + 1, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", v, v + 1, v + 2, v + 3,
+                            v + 4, v + 5, v + 6, v + 7, v + 8), 9);
+    print_message("box band 0: %d samples, order %g\n", (int)v[3], v[7]);
+    assert_int_equal((int)v[3], 2);
+    assert_true(fabs(v[7] - 1) < 1e-12);
+    free(k2.text);
+    ef_observe_free(o), ef_system_free(s), ef_domain_free(d), ef_flow_free(f);
 }
 
 static char tmpl[64];
