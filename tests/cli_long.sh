@@ -106,11 +106,11 @@ claims_ok=$(awk '$1 == 5 { for (a = 0; a < 2; a++) { c = 2 + 4 * a; t = a ? 0.5 
                    if ($(c + 2) == "yes") { d++; h += ($c - t) ^ 2 < 4 * $(c + 1) * $(c + 1) } } }
        END { p = 0.9545; cdf = 0; for (x = 0; x <= h; x++) { b = 1; for (i = 0; i < x; i++) b *= (d - i) / (i + 1)
                                                               cdf += b * p ^ x * (1 - p) ^ (d - x) }
-             print (d == 0 || cdf >= 0.005) ? "yes" : "no", d, h }' "$small")
+             print (d == 0 || cdf >= 0.005) ? "yes" : "no", d + 0, h + 0 }' "$small")
 set -- $claims_ok
 if [ "$1" = yes ]; then ok "5 x 5: $3 of $2 \"determined\" claims held the truth within 2 s.e. (as often as a calibrated interval does)"
 else nok "5 x 5 claims: $3 of $2 held" "$summary"; fi
-cov5=$(awk '$1 == 5 { g += ($2 - 0.6) ^ 2 < 4 * $3 * $3; b += ($6 - 0.5) ^ 2 < 4 * $7 * $7 } END { print (g >= 9 && b >= 9) ? "yes" : "no", g, b }' "$small")
+cov5=$(awk '$1 == 5 { g += ($2 - 0.6) ^ 2 < 4 * $3 * $3; b += ($6 - 0.5) ^ 2 < 4 * $7 * $7 } END { print (g >= 9 && b >= 9) ? "yes" : "no", g + 0, b + 0 }' "$small")
 set -- $cov5
 if [ "$1" = yes ]; then ok "5 x 5: the 2 s.e. interval holds the truth in $2 (gammabar) and $3 (B) of 12 fits"
 else nok "5 x 5 coverage" "$summary"; fi
