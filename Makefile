@@ -17,14 +17,17 @@ OPT      ?= -O2 -g
 WARN      = -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes \
             -Wmissing-prototypes -Wpointer-arith -Wcast-qual -Wwrite-strings \
             -Wundef -Wformat=2 -Wvla
-CPPFLAGS  = -D_DEFAULT_SOURCE -Imodel -Isolvers -Iverify -Isrc
+CPPFLAGS  = -D_DEFAULT_SOURCE -Imodel -Isolvers -Icamera -Iverify -Isrc
 GSL_CFLAGS = $(shell pkg-config --cflags gsl 2>/dev/null)
 GSL_LIBS   = $(shell pkg-config --libs gsl 2>/dev/null || echo -lgsl -lgslcblas -lm)
 # SUNDIALS 6.4.1 on Debian has no pkg-config file.
 SUNDIALS_LIBS = -lsundials_cvode -lsundials_arkode -lsundials_nvecserial \
                 -lsundials_sunlinsolspgmr -lsundials_sunnonlinsolfixedpoint \
                 -lsundials_sunnonlinsolnewton
-LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) -linih -lm -pthread
+# Camera films: libpng, libtiff and FFmpeg's libraries (all with pkg-config files).
+CAMERA_PKGS = libpng libtiff-4 libavformat libavcodec libavutil libswscale
+CAMERA_LIBS = $(shell pkg-config --libs $(CAMERA_PKGS) 2>/dev/null || echo -lpng16 -ltiff -lavformat -lavcodec -lavutil -lswscale)
+LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) -linih -lm -pthread
 SANITIZE  = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 BUILD    ?= build
@@ -32,10 +35,12 @@ CFLAGS   ?= $(OPT)
 ALL_CFLAGS = $(CFLAGS) $(WARN) $(GSL_CFLAGS) -MMD -MP
 
 # Layers, lowest first: model/ (the model, GSL only), solvers/ (the only
-# place that includes SUNDIALS), verify/ (the studies), src/ (the program).
+# place that includes SUNDIALS), camera/ (frames, detection, tracking, the
+# synthetic camera; the only place that includes libpng, libtiff, FFmpeg),
+# verify/ (the studies), src/ (the program).
 MODEL_SRC = $(wildcard model/*.c)
 MODEL_OBJ = $(patsubst %.c,$(BUILD)/%.o,$(MODEL_SRC))
-LIB_SRC  = $(MODEL_SRC) $(wildcard solvers/*.c) $(wildcard verify/*.c) \
+LIB_SRC  = $(MODEL_SRC) $(wildcard solvers/*.c) $(wildcard camera/*.c) $(wildcard verify/*.c) \
            $(filter-out src/main.c,$(wildcard src/*.c))
 LIB_OBJ  = $(patsubst %.c,$(BUILD)/%.o,$(LIB_SRC))
 # Tests of the model alone link libefmodel.a with GSL and nothing else.

@@ -5,6 +5,9 @@
 set -eu
 
 build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev time"
+# camera films: frames (libpng, libtiff), videos (FFmpeg's libraries; the
+# ffmpeg program lets the tests and users turn frames into a video)
+build="$build libpng-dev libtiff-dev libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg"
 plot="gnuplot-nox"
 cfd="openfoam"
 fuzz="clang libclang-rt-dev"   # make fuzz: libFuzzer with ASan and UBSan

@@ -1,0 +1,190 @@
+/* ef_detect — see ef_detect.h.
+ *
+ * One frame is three passes over buffers allocated once per film:
+ * flood fill of the thresholded pixels (an explicit stack, 8-connected),
+ * the rings grown one pixel layer at a time from every blob at once (a
+ * pixel reached by two blobs in the same layer is contested and joins
+ * neither), then one pass over the claimed pixels for the moments. */
+#include "ef_detect.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { CONTESTED = -1 };
+
+struct ef_detector {
+    int w, h, margin;
+    const unsigned char *mask;
+    int32_t *label;      /* 0: free; > 0: blob (1-based); CONTESTED */
+    int32_t *pixels;     /* every claimed pixel, blob pixels first, then the rings' layers */
+    int32_t *stack;
+    uint8_t *layer;      /* ring layer (1..margin) that claimed a pixel, 0 otherwise */
+    ef_blob *blobs;
+    double *acc;         /* per blob: W, Su, Sv, Suu, Svv, Suv about its seed pixel */
+    size_t nblobs, cap;
+};
+
+ef_detector *ef_detector_create(int w, int h, const unsigned char *mask, int margin)
+{
+    ef_detector *d = calloc(1, sizeof *d);
+    size_t n = (size_t)w * h;
+    if (!d) return NULL;
+    d->w = w, d->h = h, d->mask = mask, d->margin = margin;
+    d->label = malloc(n * sizeof *d->label);
+    d->pixels = malloc(n * sizeof *d->pixels);
+    d->stack = malloc(n * sizeof *d->stack);
+    d->layer = malloc(n);
+    if (!d->label || !d->pixels || !d->stack || !d->layer || margin > 250) {
+        ef_detector_free(d);
+        return NULL;
+    }
+    return d;
+}
+
+void ef_detector_free(ef_detector *d)
+{
+    if (!d) return;
+    free(d->label), free(d->pixels), free(d->stack), free(d->layer), free(d->blobs), free(d->acc), free(d);
+}
+
+static const int DU[8] = { -1, 0, 1, -1, 1, -1, 0, 1 }, DV[8] = { -1, -1, -1, 0, 0, 1, 1, 1 };
+
+static int new_blob(ef_detector *d)
+{
+    if (d->nblobs == d->cap) {
+        size_t cap = d->cap ? 2 * d->cap : 64;
+        ef_blob *b = realloc(d->blobs, cap * sizeof *b);
+        if (b) d->blobs = b;
+        double *a = realloc(d->acc, cap * 6 * sizeof *a);
+        if (a) d->acc = a;
+        if (!a || !b) return -1;
+        d->cap = cap;
+    }
+    memset(&d->blobs[d->nblobs], 0, sizeof d->blobs[0]);
+    return (int)++d->nblobs;
+}
+
+int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef_blob **blobs, size_t *n)
+{
+    const int w = d->w, h = d->h;
+    const unsigned char *mask = d->mask;
+    memset(d->label, 0, (size_t)w * h * sizeof *d->label);
+    memset(d->layer, 0, (size_t)w * h);
+    d->nblobs = 0;
+    size_t np = 0;
+    /* 1. blobs */
+    for (int k0 = 0; k0 < w * h; k0++) {
+        if (d->label[k0] || s[k0] < threshold || (mask && mask[k0])) continue;
+        int L = new_blob(d);
+        if (L < 0) return -1;
+        ef_blob *b = &d->blobs[L - 1];
+        b->u = k0 % w + 0.5, b->v = k0 / w + 0.5; /* the seed: the moments' origin */
+        size_t top = 0;
+        d->stack[top++] = k0;
+        d->label[k0] = L;
+        while (top) {
+            int k = d->stack[--top], u = k % w, v = k / w;
+            d->pixels[np++] = k;
+            b->area++;
+            for (int q = 0; q < 8; q++) {
+                int uu = u + DU[q], vv = v + DV[q];
+                if (uu < 0 || vv < 0 || uu >= w || vv >= h) { b->edge = 1; continue; }
+                int kk = vv * w + uu;
+                if (mask && mask[kk]) { b->edge = 1; continue; }
+                if (d->label[kk] || s[kk] < threshold) continue;
+                d->label[kk] = L;
+                d->stack[top++] = kk;
+            }
+        }
+    }
+    /* 2. rings, a layer at a time; a layer's new pixels are pixels[from..np) */
+    size_t from = 0;
+    for (int layer = 0; layer < d->margin; layer++) {
+        size_t end = np;
+        for (size_t p = from; p < end; p++) {
+            int k = d->pixels[p], L = d->label[k];
+            if (L <= 0) continue;
+            int u = k % w, v = k / w;
+            for (int q = 0; q < 8; q++) {
+                int uu = u + DU[q], vv = v + DV[q];
+                if (uu < 0 || vv < 0 || uu >= w || vv >= h || (mask && mask[vv * w + uu])) {
+                    d->blobs[L - 1].edge = 1;
+                    continue;
+                }
+                int kk = vv * w + uu;
+                int32_t *lab = &d->label[kk];
+                if (*lab == 0) {
+                    *lab = L;
+                    d->layer[kk] = (uint8_t)(layer + 1);
+                    d->pixels[np++] = kk;
+                } else if (*lab != L && *lab != CONTESTED && d->layer[kk] == layer + 1) {
+                    *lab = CONTESTED; /* as near to another blob: nobody's */
+                }
+            }
+        }
+        from = end;
+    }
+    /* 3. moments about each blob's seed pixel (no cancellation) */
+    double *acc = d->acc;
+    if (d->nblobs) memset(acc, 0, d->nblobs * 6 * sizeof *acc);
+    for (size_t p = 0; p < np; p++) {
+        int k = d->pixels[p], L = d->label[k];
+        if (L <= 0) continue;
+        double *a = acc + 6 * (size_t)(L - 1);
+        const ef_blob *b = &d->blobs[L - 1];
+        double u = k % w + 0.5 - b->u, v = k / w + 0.5 - b->v, f = s[k];
+        a[0] += f, a[1] += f * u, a[2] += f * v, a[3] += f * u * u, a[4] += f * v * v, a[5] += f * u * v;
+    }
+    for (size_t i = 0; i < d->nblobs; i++) {
+        const double *a = acc + 6 * i;
+        ef_blob *b = &d->blobs[i];
+        double mu = a[1] / a[0], mv = a[2] / a[0];
+        b->weight = a[0];
+        b->u += mu, b->v += mv;
+        b->muu = a[3] / a[0] - mu * mu;
+        b->mvv = a[4] / a[0] - mv * mv;
+        b->muv = a[5] / a[0] - mu * mv;
+    }
+    *blobs = d->blobs;
+    *n = d->nblobs;
+    return 0;
+}
+
+void ef_blob_ellipse(const ef_blob *b, double psf_var, double *theta, double *major, double *minor)
+{
+    double half = 0.5 * (b->muu + b->mvv), dif = 0.5 * (b->muu - b->mvv);
+    double r = hypot(dif, b->muv), l1 = half + r, l2 = half - r, off = psf_var + 1.0 / 12;
+    double th = 0.5 * atan2(2 * b->muv, b->muu - b->mvv);
+    if (th < 0) th += M_PI;
+    if (th >= M_PI) th -= M_PI;
+    *theta = th;
+    *major = 4 * sqrt(l1 > off ? l1 - off : 0);
+    *minor = 4 * sqrt(l2 > off ? l2 - off : 0);
+}
+
+double ef_detect_otsu(const double *count, size_t nbins, double lo, double hi)
+{
+    double total = 0, sum = 0;
+    for (size_t k = 0; k < nbins; k++) total += count[k], sum += (k + 0.5) * count[k];
+    double w0 = 0, s0 = 0, best = -1;
+    size_t cut = nbins / 2;
+    for (size_t k = 0; k + 1 < nbins; k++) {
+        w0 += count[k], s0 += (k + 0.5) * count[k];
+        double w1 = total - w0;
+        if (w0 <= 0 || w1 <= 0) continue;
+        double m0 = s0 / w0, m1 = (sum - s0) / w1, between = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if (between > best) best = between, cut = k + 1;
+    }
+    return lo + (hi - lo) * (double)cut / (double)nbins;
+}
+
+void ef_detect_signal(const float *img, const float *bg, const unsigned char *mask, size_t n, int bright,
+                      float *s)
+{
+    for (size_t k = 0; k < n; k++) {
+        if (bg[k] <= 0 || (mask && mask[k])) { s[k] = 0; continue; }
+        s[k] = bright ? (img[k] - bg[k]) / bg[k] : (bg[k] - img[k]) / bg[k];
+    }
+}

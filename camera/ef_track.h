@@ -1,0 +1,37 @@
+/* ef_track — detections linked into trajectories.
+ *
+ * Frame by frame, every open track predicts its next centre from its last
+ * velocity (x + v dt) and orientation from its last rate (theta + omega
+ * dt); it may take a detection within max_speed * dt of its last centre,
+ * at the cost |detection - prediction|^2.  The choice is global: the
+ * least total cost over the frame (ef_assign), solved separately on each
+ * group of tracks and detections that compete (so a frame of many
+ * particles is many small problems).  Leaving a track or a detection
+ * unlinked costs (max_speed dt)^2, so no allowed link is refused for a
+ * worse one elsewhere.  A track survives `memory` frames without a
+ * detection (a particle hidden by a touch), then ends.  A camera gives
+ * theta mod pi; a track takes the branch theta + k pi nearest its
+ * prediction, so its theta is continuous.  Pure: no I/O. */
+#ifndef EF_TRACK_H
+#define EF_TRACK_H
+
+#include <stddef.h>
+
+typedef struct ef_detection {
+    long frame;          /* frame number (increasing along the array) */
+    double t, x, y;      /* s, cm */
+    double theta;        /* rad, any branch (taken mod pi) */
+} ef_detection;
+
+typedef struct ef_track_opts {
+    double max_speed;    /* cm/s */
+    int memory;          /* frames a track may miss */
+} ef_track_opts;
+
+/* Link n detections (sorted by frame).  track[k] gets detection k's track
+ * (0, 1, ... in order of their first detection) and theta[k] its
+ * continuous angle.  Returns the number of tracks, or -1 when out of
+ * memory. */
+long ef_track_link(const ef_detection *det, size_t n, const ef_track_opts *opts, long *track, double *theta);
+
+#endif
