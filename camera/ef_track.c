@@ -122,10 +122,16 @@ static int link_frame(linker *L, size_t first, int nd, int *match)
             int b = order[q].b;
             double dx = det[b].x - p->x, dy = det[b].y - p->y;
             if (dx * dx + dy * dy > g * g) continue;
+            /* two hypotheses, the cheaper counts: the particle kept its velocity, or a contact
+             * stopped it (a collision reverses velocities; the first alone then swaps the pair) */
             double ex = dx - tr[a].vx * dt, ey = dy - tr[a].vy * dt;
+            double moved = fmin(ex * ex + ey * ey, dx * dx + dy * dy);
+            double dth = remainder(det[b].theta - tr[a].theta - tr[a].omega * dt, M_PI);
+            double dth0 = remainder(det[b].theta - tr[a].theta, M_PI);
+            double turned = L->o->theta_weight * fmin(fabs(dth), fabs(dth0));
             edge *e = need(&L->edges, ne + 1, sizeof *e);
             if (!e) return -1;
-            e[ne++] = (edge){ a, b, ex * ex + ey * ey };
+            e[ne++] = (edge){ a, b, moved + turned * turned };
             int ra = find(parent, a), rb = find(parent, nt + b);
             if (ra != rb) parent[ra] = rb;
         }

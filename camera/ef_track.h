@@ -1,9 +1,14 @@
 /* ef_track — detections linked into trajectories.
  *
- * Frame by frame, every open track predicts its next centre from its last
- * velocity (x + v dt) and orientation from its last rate (theta + omega
- * dt); it may take a detection within max_speed * dt of its last centre,
- * at the cost |detection - prediction|^2.  The choice is global: the
+ * Frame by frame, every open track may take a detection within
+ * max_speed * dt of its last centre, at the cost
+ *     min(|r - r_last - v dt|^2, |r - r_last|^2) + (w dtheta)^2,
+ * the better of two predictions (it kept its last velocity v, or a contact
+ * stopped it: in a collision velocities reverse, and the first prediction
+ * alone swaps the two particles), and dtheta the angle (mod pi) from the
+ * better of theta_last + omega dt and theta_last, weighted by w (cm/rad,
+ * about half a particle length: an elongated particle's orientation tells
+ * two neighbours apart).  The choice is global: the
  * least total cost over the frame (ef_assign), solved separately on each
  * group of tracks and detections that compete (so a frame of many
  * particles is many small problems).  Leaving a track or a detection
@@ -26,6 +31,7 @@ typedef struct ef_detection {
 typedef struct ef_track_opts {
     double max_speed;    /* cm/s */
     int memory;          /* frames a track may miss */
+    double theta_weight; /* w, cm/rad (0: position only) */
 } ef_track_opts;
 
 /* Link n detections (sorted by frame).  track[k] gets detection k's track

@@ -10,6 +10,7 @@
 
 #include "ef_case.h"
 #include "ef_domain.h"
+#include "ef_frames.h"
 #include "ef_flow.h"
 #include "ef_observe.h"
 #include "ef_reference.h"
@@ -53,60 +54,11 @@ static int finish(writer *w, int ok, ef_err *err)
     return rc;
 }
 
-/* Feed frames.csv to the observer. */
-static int read_frames(const char *path, ef_observe *o, double *y, size_t n, ef_err *err)
+static int observe(void *ctx, double t, const double *y, size_t n, ef_err *err)
 {
-    FILE *fp = fopen(path, "r");
-    if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot open: %s", path, strerror(errno));
-    char buf[1024];
-    long line = 1;
-    int rc = 0;
-    if (!fgets(buf, sizeof buf, fp) || strncmp(buf, "t,id,x,y,vx,vy,theta,omega", 26) != 0) {
-        fclose(fp);
-        return ef_err_set(err, EF_EINPUT, "%s:1: expected the header t,id,x,y,vx,vy,theta,omega", path);
-    }
-    double tcur = NAN;
-    size_t seen = 0;
-    while (fgets(buf, sizeof buf, fp)) {
-        line++;
-        if (!strchr(buf, '\n')) {
-            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: the line has no newline: the file is cut off", path, line);
-            break;
-        }
-        double v[8];
-        char *p = buf, *end;
-        int k;
-        for (k = 0; k < 8; k++) {
-            v[k] = strtod(p, &end);
-            if (end == p || !isfinite(v[k]) || (k < 7 && *end != ',')) break;
-            p = end + 1;
-        }
-        if (k < 8) {
-            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d: expected a finite number", path, line, k + 1);
-            break;
-        }
-        size_t id = (size_t)v[1];
-        if (v[1] < 0 || (double)id != v[1] || id >= n) {
-            rc = ef_err_set(err, EF_EINPUT, "%s:%ld: particle id %g is not in 0..%zu (run.ini count)",
-                            path, line, v[1], n - 1);
-            break;
-        }
-        if (v[0] != tcur) {
-            if (seen && seen != n) {
-                rc = ef_err_set(err, EF_EINPUT, "%s:%ld: the frame at t = %g has %zu rows, expected %zu",
-                                path, line, tcur, seen, n);
-                break;
-            }
-            if (seen) ef_observe_frame(o, y);
-            tcur = v[0], seen = 0;
-        }
-        memcpy(y + EF_NSTATE * id, v + 2, EF_NSTATE * sizeof *y);
-        seen++;
-    }
-    if (!rc && seen == n) ef_observe_frame(o, y);
-    else if (!rc && seen) rc = ef_err_set(err, EF_EINPUT, "%s: the last frame is incomplete", path);
-    fclose(fp);
-    return rc;
+    (void)t, (void)n, (void)err;
+    ef_observe_frame(ctx, y);
+    return 0;
 }
 
 int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err)
@@ -125,21 +77,21 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
     snprintf(path, sizeof path, "%s/run.ini", dir);
     int rc = ef_case_read(&c, path, err);
     ef_reference ref;
-    if (!rc && reference) rc = ef_reference_read(reference, &ref, err);
     /* the run's model and domain; the flow does not enter the observables */
     ef_sim_def def;
     ef_case_sim_def(&c, NULL, &def);
     ef_flow_def fd = { .kind = "uniform" };
     ef_flow *flow = rc ? NULL : ef_flow_create(&fd, err);
     ef_domain *dom = rc ? NULL : ef_domain_create(&def.domain, err);
+    if (!rc && !dom) rc = err->code;
+    if (!rc && reference) rc = ef_reference_read_in(reference, dom, &ref, err);
     const ef_model m = def.model;
     ef_system *sys = (flow && dom) ? ef_system_create(&m, flow, dom, err) : NULL;
     ef_observe *o = sys ? ef_observe_create(sys, err) : NULL;
-    double *y = o ? calloc(EF_NSTATE * m.n, sizeof *y) : NULL;
-    if (!rc && !y) rc = err->code ? err->code : EF_ENOMEM;
+    if (!rc && !o) rc = err->code ? err->code : EF_ENOMEM;
     if (!rc) {
         snprintf(path, sizeof path, "%s/frames.csv", dir);
-        rc = read_frames(path, o, y, m.n, err);
+        rc = ef_frames_read(path, m.n, observe, o, NULL, err);
         /* frames at t = warmup + k / fps, k = 0 .. duration * fps */
         long want = lround(c.duration * c.fps) + 1;
         if (!rc && ef_observe_frames(o) != want)
@@ -167,7 +119,6 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
         }
         fprintf(report, "wrote histogram.csv, residence.csv, regions.csv, profile.csv (with walls), observables.ini\n");
     }
-    free(y);
     ef_observe_free(o);
     ef_system_free(sys);
     ef_domain_free(dom);

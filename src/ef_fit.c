@@ -102,7 +102,13 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         return ef_err_set(err, EF_EINPUT, "%s: fit varies B, so [solver] kind must be stochastic "
                           "(lie, strang, baoab or em), not %s", c->path, c->solver_kind);
     ef_reference ref;
-    if ((rc = ef_reference_read(refpath, &ref, err))) return rc;
+    ef_sim_def shape;
+    ef_case_sim_def(c, NULL, &shape);
+    ef_domain *dom = ef_domain_create(&shape.domain, err);
+    if (!dom) return err->code;
+    rc = ef_reference_read_in(refpath, dom, &ref, err);
+    ef_domain_free(dom);
+    if (rc) return rc;
     if (c->step_warning[0] && !o->quiet) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
     ef_flow *flow = ef_case_flow(c, err);
     if (!flow) return err->code;
@@ -126,9 +132,12 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     run_job(&j, o->threads, tty);
     ef_fit_summarise(res, j.out, R, &ref);
     /* the reference's worth in runs: the case's, else the file's, else estimated */
-    const double kref = c->reference_runs > 0 ? c->reference_runs : (ref.runs > 0 ? ref.runs : 0);
+    const double kref = c->reference_runs > 0 ? c->reference_runs
+                      : ref.runs > 0 ? ref.runs
+                      : ref.seconds > 0 ? ref.seconds / c->duration : 0; /* a film's seconds in runs */
     if (res->best >= 0) ef_fit_refine(res, j.out, R, ref.freq, c->fit_gammabar.v, c->fit_B.v, kref);
     if (res->refined && !(c->reference_runs > 0) && ref.runs > 0) res->ref_runs_how = "from the reference's '# runs'";
+    else if (res->refined && !(c->reference_runs > 0) && ref.seconds > 0) res->ref_runs_how = "from the film's length";
     if (res->refined) {
         /* the check: R replicas at the refined point, on the same seeds; a
          * surrogate that misleads shows as a worse fit than the best point's */

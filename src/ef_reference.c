@@ -59,7 +59,61 @@ static int field(const char *line, int k, double *v)
     return 0;
 }
 
+/* The k-th comma-separated field of line as text (trimmed) into out. */
+static int text_field(const char *line, int k, char *out, size_t size)
+{
+    const char *p = line;
+    for (int i = 0; i < k; i++) {
+        p = strchr(p, ',');
+        if (!p) return -1;
+        p++;
+    }
+    size_t n = strcspn(p, ",");
+    while (n && (*p == ' ' || *p == '\t')) p++, n--;
+    while (n && strchr(" \t\r\n", p[n - 1])) n--;
+    if (n >= size) n = size - 1;
+    memcpy(out, p, n);
+    out[n] = 0;
+    return 0;
+}
+
+/* A film's frame times, to measure how many seconds of film a detections
+ * or tracks file holds. */
+typedef struct film_time {
+    int film;
+    double t;
+} film_time;
+
+static int by_film_time(const void *a, const void *b)
+{
+    const film_time *p = a, *q = b;
+    if (p->film != q->film) return p->film - q->film;
+    return (p->t > q->t) - (p->t < q->t);
+}
+
+/* Seconds of film: each film's distinct frame times times its frame
+ * interval (the smallest gap between them). */
+static double film_seconds(film_time *ft, size_t n)
+{
+    qsort(ft, n, sizeof *ft, by_film_time);
+    double total = 0;
+    for (size_t a = 0; a < n;) {
+        size_t b = a, frames = 1;
+        double dt = INFINITY;
+        for (; b + 1 < n && ft[b + 1].film == ft[a].film; b++)
+            if (ft[b + 1].t > ft[b].t) frames++, dt = fmin(dt, ft[b + 1].t - ft[b].t);
+        if (isfinite(dt)) total += (double)frames * dt;
+        a = b + 1;
+    }
+    return total;
+}
+
 int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
+{
+    return ef_reference_read_in(path, NULL, ref, err);
+}
+
+int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *ref, ef_err *err)
 {
     memset(ref, 0, sizeof *ref);
     ref->sigma = ref->runs = NAN;
@@ -71,6 +125,12 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
     int newline = 1;
     double h[EF_NBINS] = { 0 }, counts[EF_NBINS] = { 0 };
     gsl_rstat_workspace *st = gsl_rstat_alloc();
+    /* kind 5 detections, 6 tracks: columns t, x, y, theta, flag, film */
+    int ct = -1, cx = -1, cy = -1, cth = -1, cflag = -1, cfilm = -1, nfilms = 0;
+    enum { MAX_FILMS = 1024 };
+    char (*films)[64] = NULL;
+    film_time *ft = NULL;
+    size_t nft = 0, capft = 0;
     while (fgets(buf, sizeof buf, fp)) {
         line++;
         newline = strchr(buf, '\n') != NULL;
@@ -109,6 +169,20 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
         if (!kind) {
             snprintf(header, sizeof header, "%s", s);
             hline = line;
+            if (column(s, "frame") >= 0 && column(s, "flag") >= 0) kind = 5;
+            else if (column(s, "track") >= 0) kind = 6;
+            if (kind >= 5) {
+                ct = column(s, "t"), cx = column(s, "x"), cy = column(s, "y"), cth = column(s, "theta");
+                cflag = column(s, "flag"), cfilm = column(s, "film");
+                if (ct < 0 || cx < 0 || cy < 0 || cth < 0) {
+                    rc = ef_err_set(err, EF_EINPUT, "%s:%ld: a %s file needs the columns t, x, y and theta", path,
+                                    line, kind == 5 ? "detections" : "tracks");
+                    break;
+                }
+                films = calloc(MAX_FILMS, sizeof *films);
+                if (!films) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); break; }
+                continue;
+            }
             if ((col = column(s, "angle_deg")) >= 0) kind = 3;
             else if ((col = column(s, "angle_rad")) >= 0) kind = 4;
             else if ((col = column(s, "frequency")) >= 0) kind = 2;
@@ -124,6 +198,46 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
             continue;
         }
         double v;
+        if (kind >= 5) {
+            double t, x, y, th;
+            char flag[32] = "ok", film[64] = "";
+            int bad = field(s, ct, &t) ? ct : field(s, cx, &x) ? cx : field(s, cy, &y) ? cy
+                    : field(s, cth, &th) ? cth : -1;
+            if (bad >= 0) {
+                rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d: expected a finite number", path, line, bad + 1);
+                break;
+            }
+            if (cflag >= 0 && text_field(s, cflag, flag, sizeof flag)) {
+                rc = ef_err_set(err, EF_EINPUT, "%s:%ld: no flag column (column %d)", path, line, cflag + 1);
+                break;
+            }
+            if (cfilm >= 0) text_field(s, cfilm, film, sizeof film);
+            int f = 0;
+            while (f < nfilms && strcmp(films[f], film)) f++;
+            if (f == nfilms) {
+                if (nfilms == MAX_FILMS) {
+                    rc = ef_err_set(err, EF_EINPUT, "%s:%ld: more than %d films", path, line, MAX_FILMS);
+                    break;
+                }
+                snprintf(films[nfilms++], sizeof films[0], "%s", film);
+            }
+            if (nft == capft) {
+                film_time *more = realloc(ft, (capft = capft ? 2 * capft : 4096) * sizeof *more);
+                if (!more) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); break; }
+                ft = more;
+            }
+            ft[nft++] = (film_time){ f, t };
+            if (strcmp(flag, "ok")) continue; /* merged, edge, small: not a particle measured */
+            if (dom) {
+                ef_domain_wrap(dom, &x, &y, NULL);
+                if (!ef_domain_in_detection(dom, x, y)) continue;
+            }
+            h[ef_observe_angle_bin(th)] += 1;
+            double tm = fmod(th, M_PI);
+            gsl_rstat_add(tm < 0 ? tm + M_PI : tm, st);
+            ref->samples++;
+            continue;
+        }
         if (field(s, col, &v)) {
             rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d: expected a finite number", path, line, col + 1);
             break;
@@ -175,7 +289,10 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
         rc = ef_err_set(err, EF_EINPUT, "%s: %d bin rows after the header on line %ld; expected 18",
                         path, rows, hline);
     if (!rc && kind >= 3 && ref->samples < 2)
-        rc = ef_err_set(err, EF_EINPUT, "%s: fewer than 2 angles", path);
+        rc = ef_err_set(err, EF_EINPUT, "%s: fewer than 2 angles%s", path,
+                        kind >= 5 ? " (ok detections inside the detection region)" : "");
+    if (!rc && kind >= 5) ref->seconds = film_seconds(ft, nft), ref->films = nfilms;
+    free(ft), free(films);
     double sum = 0;
     for (int k = 0; k < EF_NBINS; k++) sum += h[k];
     if (!rc && !(sum > 0)) rc = ef_err_set(err, EF_EINPUT, "%s: the bins sum to 0", path);
@@ -196,7 +313,8 @@ int ef_reference_read(const char *path, ef_reference *ref, ef_err *err)
         if (kind >= 3 && isnan(ref->sigma)) ref->sigma = gsl_rstat_sd(st);
         snprintf(ref->format, sizeof ref->format, "%s",
                  kind == 1 ? "histogram counts" : kind == 2 ? "histogram frequencies"
-                 : kind == 3 ? "angles (degrees)" : "angles (radians)");
+                 : kind == 3 ? "angles (degrees)" : kind == 4 ? "angles (radians)"
+                 : kind == 5 ? "camera detections" : "camera tracks");
     }
     gsl_rstat_free(st);
     return rc;

@@ -1,6 +1,7 @@
 /* ellipflow — command line.  Each command reads as its story: read the
  * case, set up, run, report; errors come back as ef_err and are printed
  * here, in one place. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,8 +9,10 @@
 #include <gsl/gsl_errno.h>
 
 #include "ef_analyze.h"
+#include "ef_camera.h"
 #include "ef_case.h"
 #include "ef_err.h"
+#include "ef_film.h"
 #include "ef_fit.h"
 #include "ef_flowinfo.h"
 #include "ef_output.h"
@@ -31,6 +34,10 @@ static void usage(FILE *fp)
             "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N] [--quiet]\n"
             "  ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...] [--quiet]\n"
             "  ellipflow verify [NAME] [--quiet]   (NAME: one of the studies; none runs them all)\n"
+            "  ellipflow render RUNDIR --camera CAMERA.ini [--out DIR] [--quiet]   (film a run)\n"
+            "  ellipflow detect SOURCE --camera CAMERA.ini [--case CASE.ini] [--out DIR] [--quiet]\n"
+            "  ellipflow track DETECTIONS.csv... [--max-speed CM_PER_S] [--memory FRAMES] [--out DIR] [--quiet]\n"
+            "  ellipflow film-check RUNDIR --detections FILE [--tracks FILE]   (a film against its run)\n"
             "  ellipflow COMMAND --help     (run --help lists every case key)\n"
             "  ellipflow --version\n"
             "--quiet: nothing on stdout and no notes or warnings; errors still go to stderr, and\n"
@@ -280,6 +287,146 @@ static int cmd_verify(int argc, char **argv)
     return failed ? EXIT_FAILURE : 0;
 }
 
+/* The camera commands' options: each takes a value except --quiet. */
+typedef struct film_args {
+    const char *pos[64];
+    int npos;
+    const char *camera, *casefile, *out, *detections, *tracks;
+    double max_speed;
+    int memory, quiet;
+} film_args;
+
+static int film_parse(int argc, char **argv, const char *allowed, film_args *a, ef_err *err)
+{
+    *a = (film_args){ .max_speed = 0, .memory = 2 };
+    for (int i = 2; i < argc; i++) {
+        const char *o = argv[i];
+        if (o[0] != '-') {
+            if (a->npos == 64) return ef_err_set(err, EF_EINPUT, "too many files (at most 64)");
+            a->pos[a->npos++] = o;
+            continue;
+        }
+        char word[40];
+        snprintf(word, sizeof word, " %s ", o);
+        if (!strstr(allowed, word))
+            return ef_err_set(err, EF_EINPUT, "unknown option '%s' (see 'ellipflow %s --help')", o, argv[1]);
+        if (!strcmp(o, "--quiet")) { a->quiet = 1; continue; }
+        if (i + 1 >= argc) return ef_err_set(err, EF_EINPUT, "%s needs a value", o);
+        const char *v = argv[++i];
+        char *end;
+        if (!strcmp(o, "--camera")) a->camera = v;
+        else if (!strcmp(o, "--case")) a->casefile = v;
+        else if (!strcmp(o, "--out")) a->out = v;
+        else if (!strcmp(o, "--detections")) a->detections = v;
+        else if (!strcmp(o, "--tracks")) a->tracks = v;
+        else if (!strcmp(o, "--max-speed")) {
+            a->max_speed = strtod(v, &end);
+            if (*end || !(a->max_speed > 0) || !isfinite(a->max_speed))
+                return ef_err_set(err, EF_EINPUT, "--max-speed '%s': expected a number > 0 (cm/s)", v);
+        } else if (!strcmp(o, "--memory")) {
+            long m = strtol(v, &end, 10);
+            if (*end || m < 0 || m > 1000) return ef_err_set(err, EF_EINPUT, "--memory '%s': expected 0..1000 frames", v);
+            a->memory = (int)m;
+        }
+    }
+    return 0;
+}
+
+static int cmd_render(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow render RUNDIR --camera CAMERA.ini [--out DIR] [--quiet]\n\n"
+               "Films a run as the camera would: every ellipse of RUNDIR/frames.csv at the camera's\n"
+               "times t0 + k / fps rasterised by its exact pixel coverage, the walls (the pixels outside\n"
+               "the fluid) opaque, then [render] lighting, blur, exposure and noise. Writes\n"
+               "DIR/frames/frame_NNNNN.png, mask.png, camera.ini (ready for detect) and render.ini\n"
+               "(default DIR: RUNDIR/film).\n\nThe camera file:\n");
+        ef_camera_help(stdout);
+        return 0;
+    }
+    film_args a;
+    ef_err err = { 0 };
+    char out[4200];
+    if (film_parse(argc, argv, " --camera --out --quiet ", &a, &err)) return fail(&err);
+    if (a.npos != 1 || !a.camera) {
+        ef_err_set(&err, EF_EINPUT, "'render' needs a run directory and --camera CAMERA.ini");
+        return fail(&err);
+    }
+    snprintf(out, sizeof out, "%s/film", a.pos[0]);
+    return ef_film_render(a.pos[0], a.camera, a.out ? a.out : out, a.quiet ? NULL : stdout, &err) ? fail(&err) : 0;
+}
+
+static int cmd_detect(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow detect SOURCE --camera CAMERA.ini [--case CASE.ini] [--out DIR] [--quiet]\n\n"
+               "Finds the particles in a film: SOURCE is a folder of PNG or TIFF frames (8 or 16 bit,\n"
+               "grey or colour, in name order) or a video FFmpeg decodes. The background is the\n"
+               "per-pixel median over the film (or [camera] background); the signal |I - B| / B is\n"
+               "thresholded (Otsu's, or [detect] threshold), and each blob's ellipse is the one of its\n"
+               "intensity-weighted second moments, blur taken out. Writes DIR/detections.csv\n"
+               "(frame,t,x,y,theta,major,minor,area_px,flag in cm, s, rad; flag ok, merged (touching\n"
+               "particles), edge (the frame's border or the mask), small (noise)) and detect.ini\n"
+               "(default DIR: the current folder). --case gives l and d for the typical particle and a\n"
+               "domain the frame must cover.\n\nThe camera file:\n");
+        ef_camera_help(stdout);
+        return 0;
+    }
+    film_args a;
+    ef_err err = { 0 };
+    if (film_parse(argc, argv, " --camera --case --out --quiet ", &a, &err)) return fail(&err);
+    if (a.npos != 1 || !a.camera) {
+        ef_err_set(&err, EF_EINPUT, "'detect' needs one film (a folder or a video) and --camera CAMERA.ini");
+        return fail(&err);
+    }
+    return ef_film_detect(a.pos[0], a.camera, a.casefile, a.out ? a.out : ".", a.quiet ? NULL : stdout, &err)
+               ? fail(&err) : 0;
+}
+
+static int cmd_track(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow track DETECTIONS.csv... [--max-speed CM_PER_S] [--memory FRAMES] [--out DIR] [--quiet]\n\n"
+               "Links the ok detections frame to frame by the least total cost (a global assignment):\n"
+               "each track predicts its centre from its velocity and may take a detection within\n"
+               "max-speed / fps of its last centre (default: one median major axis a frame); a track\n"
+               "bridges up to --memory missed frames (default 2); theta is made continuous (the\n"
+               "branch theta + k pi nearest the prediction). Several files (or a 'film' column) are\n"
+               "separate films. Writes DIR/tracks.csv ([film,]t,track,x,y,theta) and tracks.ini.\n");
+        return 0;
+    }
+    film_args a;
+    ef_err err = { 0 };
+    if (film_parse(argc, argv, " --max-speed --memory --out --quiet ", &a, &err)) return fail(&err);
+    if (a.npos < 1) {
+        ef_err_set(&err, EF_EINPUT, "'track' needs at least one detections.csv");
+        return fail(&err);
+    }
+    return ef_film_track(a.npos, a.pos, a.max_speed, a.memory, a.out ? a.out : ".",
+                         a.quiet ? NULL : stdout, &err) ? fail(&err) : 0;
+}
+
+static int cmd_film_check(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow film-check RUNDIR --detections FILE [--tracks FILE]\n\n"
+               "Measures a film of RUNDIR (rendered, then detected and tracked) against its truth,\n"
+               "RUNDIR/frames.csv: the isolated particles (no other centre within 1.2 l, clear of the\n"
+               "walls) found, the ok detections that are no particle or two, the RMS angle and centre\n"
+               "errors; with tracks, the points on their track's particle, theta continuous along a\n"
+               "track, and the mean track length as a fraction of the film. Prints key = value lines.\n");
+        return 0;
+    }
+    film_args a;
+    ef_err err = { 0 };
+    if (film_parse(argc, argv, " --detections --tracks ", &a, &err)) return fail(&err);
+    if (a.npos != 1 || !a.detections) {
+        ef_err_set(&err, EF_EINPUT, "'film-check' needs a run directory and --detections FILE");
+        return fail(&err);
+    }
+    return ef_film_check(a.pos[0], a.detections, a.tracks, stdout, &err) ? fail(&err) : 0;
+}
+
 int main(int argc, char **argv)
 {
     /* GSL reports through return codes here; its default handler aborts */
@@ -303,6 +450,10 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "analyze")) return cmd_analyze(argc, argv);
     if (!strcmp(cmd, "fit")) return cmd_fit(argc, argv);
     if (!strcmp(cmd, "flow-info")) return cmd_flowinfo(argc, argv);
+    if (!strcmp(cmd, "render")) return cmd_render(argc, argv);
+    if (!strcmp(cmd, "detect")) return cmd_detect(argc, argv);
+    if (!strcmp(cmd, "track")) return cmd_track(argc, argv);
+    if (!strcmp(cmd, "film-check")) return cmd_film_check(argc, argv);
     fprintf(stderr, "ellipflow: unknown command '%s'\n", cmd);
     usage(stderr);
     return EXIT_INPUT;

@@ -242,7 +242,7 @@ static void tracker_links_crossing_particles_bridges_a_gap_and_unwraps_theta(voi
     }
     long track[2 * F];
     double theta[2 * F];
-    ef_track_opts o = { 5.0, 2 };
+    ef_track_opts o = { 5.0, 2, 0 };
     assert_int_equal(ef_track_link(det, n, &o, track, theta), 2);
     for (size_t k = 0; k < n; k++) {
         assert_int_equal(track[k], truth[k]);
