@@ -8,7 +8,8 @@
 #     a missing binary fails;
 #   - a cmocka binary prints its TAP plan (1..N): fewer results than that
 #     (a crash, an abort) fails, and so does a non-zero exit;
-#   - the command-line scripts (tests/cli.sh; with --long, tests/cli_long.sh)
+#   - the command-line scripts (tests/cli.sh and tests/cli_camera.sh; with
+#     --long, tests/cli_long.sh)
 #     declare their plan the same way (1..N on their first line), and a
 #     script that stops early or exits non-zero fails.
 # Binaries run two at a time (the machines have 2 cores; TEST_JOBS=N for
@@ -18,8 +19,8 @@
 set -u
 self=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
 cd "$(dirname "$0")/.." || exit 1
-prefix=test_ cli=tests/cli.sh
-if [ "${1:-}" = --long ]; then prefix=long_ cli=tests/cli_long.sh; shift; fi
+prefix=test_ clis="tests/cli.sh tests/cli_camera.sh"
+if [ "${1:-}" = --long ]; then prefix=long_ clis=tests/cli_long.sh; shift; fi
 if [ "${VALGRIND:-0}" = 1 ]; then runner="valgrind -q --error-exitcode=99 --leak-check=full"; else runner=""; fi
 
 # tally NAME LOG RC: count a TAP log against its plan; prints "pass fail" and
@@ -55,14 +56,15 @@ run_binary() { # BIN LOG
   tally "$1" "$2" $?
 }
 
-run_cli() { # BUILD LOG
-  sh "$cli" "$1/ellipflow" >"$2" 2>&1
-  tally "$1/$(basename "$cli" .sh)" "$2" $?
+run_cli() { # BUILD:SCRIPT LOG
+  b=${1%%:*} script=${1#*:}
+  sh "$script" "$b/ellipflow" >"$2" 2>&1
+  tally "$b/$(basename "$script" .sh)" "$2" $?
 }
 
 # internal: run one item of the plan (called through xargs, below)
 if [ "${1:-}" = --item ]; then
-  work=$2 cli=$3 idx=$4 what=$5 arg=$6
+  work=$2 idx=$3 what=$4 arg=$5
   log="$work/$idx.log"
   if [ "${TEST_FAIL_FAST:-0}" = 1 ] && [ -e "$work/failed" ]; then
     echo "skipped: $arg (TEST_FAIL_FAST: an earlier test failed)" >"$log.report"
@@ -95,12 +97,14 @@ for b in "$@"; do
     k=$((k + 1))
     echo "$k bin $b/tests/$(basename "$src" .c)" >>"$list"
   done
-  if [ -e "$cli" ]; then k=$((k + 1)); echo "$k cli $b" >>"$list"; fi
+  for script in $clis; do
+    if [ -e "$script" ]; then k=$((k + 1)); echo "$k cli $b:$script" >>"$list"; fi
+  done
 done
 
 # run them, $jobs at a time, each as soon as a slot is free
 while read -r idx what arg; do printf '%s\n%s\n%s\n' "$idx" "$what" "$arg"; done <"$list" \
-  | xargs -n 3 -P "$jobs" sh "$self" --item "$work" "$cli"
+  | xargs -n 3 -P "$jobs" sh "$self" --item "$work"
 
 pass=0 fail=0
 while read -r idx what arg; do

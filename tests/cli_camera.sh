@@ -1,0 +1,211 @@
+#!/bin/sh
+# The camera commands end to end: the paper's channel run filmed by the
+# synthetic camera (40 px/cm, blur 1 px, noise 6 grey levels on 200, a 20 %
+# illumination gradient), detected, tracked and measured against the run;
+# the same film as a video and as TIFF frames; touching particles; a film
+# as the reference of analyze and fit; every bad input of the issue.
+# TAP, as tests/cli.sh.
+set -u
+plan=27 # the number of tests below: add a test, raise it
+. "$(dirname "$0")/tap.sh"
+
+here=$(cd "$(dirname "$0")/.." && pwd)
+val() { sed -n "s/^$1 = //p" "$2" | head -n 1; }
+# at_least / at_most VALUE LIMIT: awk compares decimals
+at_least() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a != "" && a + 0 >= b + 0) }'; }
+at_most() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a != "" && a + 0 <= b + 0) }'; }
+
+cat >"$tmp/cam.ini" <<'INI'
+[camera]
+scale = 40
+t0 = 5
+fps = 25
+blur = 1
+[render]
+noise = 6
+illumination = 0.2
+INI
+
+"$bin" run "$here/cases/channel/channel.ini" --quiet --out "$tmp/chan"
+if "$bin" render "$tmp/chan" --camera "$tmp/cam.ini" --out "$tmp/film" >"$tmp/render.txt" 2>&1 \
+   && [ "$(ls "$tmp/film/frames" | wc -l)" -eq 251 ] && [ -s "$tmp/film/mask.png" ] && [ -s "$tmp/film/render.ini" ] \
+   && grep -q '1160 x 200 px (a particle 19.6 x 10.0 px)' "$tmp/render.txt"; then
+  ok "render films the channel's 251 frames at 1160 x 200 px, a particle 19.6 x 10 px, with its mask and records"
+else nok "render" "$(cat "$tmp/render.txt")"; fi
+
+"$bin" render "$tmp/chan" --camera "$tmp/cam.ini" --out "$tmp/film2" --quiet
+if cmp -s "$tmp/film/frames/frame_00200.png" "$tmp/film2/frames/frame_00200.png" \
+   && cmp -s "$tmp/film/frames/frame_00000.png" "$tmp/film2/frames/frame_00000.png"; then
+  ok "render is deterministic: the same seed gives the same bytes"
+else nok "render determinism"; fi
+rm -rf "$tmp/film2"
+
+"$bin" detect "$tmp/film/frames" --camera "$tmp/film/camera.ini" --case "$here/cases/channel/channel.ini" \
+  --out "$tmp/det" >"$tmp/detect.txt" 2>&1
+"$bin" track "$tmp/det/detections.csv" --out "$tmp/det" --quiet
+"$bin" film-check "$tmp/chan" --detections "$tmp/det/detections.csv" --tracks "$tmp/det/tracks.csv" >"$tmp/check.ini" 2>&1
+c="$tmp/check.ini"
+if [ "$(head -n 1 "$tmp/det/detections.csv")" = "frame,t,x,y,theta,major,minor,area_px,flag" ]; then
+  ok "detections.csv has the columns frame,t,x,y,theta,major,minor,area_px,flag"
+else nok "detections header" "$(head -n 2 "$tmp/det/detections.csv")"; fi
+if at_least "$(val found_fraction "$c")" 0.99 && at_least "$(val isolated "$c")" 5000; then
+  ok "isolated particles found: $(val found "$c") of $(val isolated "$c") (at least 99 %)"
+else nok "found" "$(cat "$c")"; fi
+if at_most "$(val ok_false_fraction "$c")" 0.005; then
+  ok "false ok detections: $(val ok_false "$c") of $(val ok "$c") (at most 0.5 %)"
+else nok "false ok" "$(cat "$c")"; fi
+if at_most "$(val theta_rms_deg "$c")" 0.5; then ok "orientation error RMS $(val theta_rms_deg "$c") degrees (at most 0.5)"
+else nok "orientation error" "$(cat "$c")"; fi
+if at_most "$(val centre_rms_cm "$c")" 0.003; then ok "centre error RMS $(val centre_rms_cm "$c") cm (at most 0.003 cm, 0.12 px)"
+else nok "centre error" "$(cat "$c")"; fi
+if at_least "$(val right_particle_fraction "$c")" 0.99 && at_least "$(val theta_continuous_fraction "$c")" 0.99 \
+   && at_least "$(val mean_track_fraction_of_film "$c")" 0.5; then
+  ok "tracks: $(val right_particle_fraction "$c") of points on their particle, theta continuous on $(val theta_continuous_fraction "$c"), tracks $(val mean_track_fraction_of_film "$c") of the film on average"
+else nok "tracks" "$(cat "$c")"; fi
+# theta continuous in the file itself: no jump of pi/2 or more between a track's points
+jumps=$(awk -F, 'NR > 1 { if (NR > 2 && $2 == k && (($5 - th) ^ 2) >= 2.4674) j++; k = $2; th = $5 } END { print j + 0 }' "$tmp/det/tracks.csv")
+if [ "$jumps" -eq 0 ]; then ok "tracks.csv: theta never jumps by pi/2 or more along a track"; else nok "theta jumps: $jumps"; fi
+
+# the loop closed: the film as a reference, against the simulation's own histogram
+"$bin" analyze "$tmp/chan" --reference "$tmp/det/detections.csv" >"$tmp/an.txt" 2>&1
+e=$(sed -n 's/.*(camera detections): e = \([0-9.]*\).*/\1/p' "$tmp/an.txt")
+# the film's angles differ from the truth's by 0.3 degrees RMS: samples that close to a
+# 10-degree bin edge change bins, which alone makes e about 0.01 at this data volume
+# (docs/camera.md); anything beyond 0.015 is an error of the pipeline
+if at_most "$e" 0.015; then ok "analyze takes detections.csv: the film's histogram against frames.csv, e = $e"
+else nok "film histogram" "$(cat "$tmp/an.txt")"; fi
+"$bin" analyze "$tmp/chan" --reference "$tmp/det/tracks.csv" >"$tmp/an2.txt" 2>&1
+e2=$(sed -n 's/.*(camera tracks): e = \([0-9.]*\).*/\1/p' "$tmp/an2.txt")
+if [ "$e2" = "$e" ]; then ok "tracks.csv as a reference gives the detections' histogram (e = $e2)"
+else nok "tracks reference" "$(cat "$tmp/an2.txt")"; fi
+
+# the same film as a video (lossless FFV1) and as TIFF frames: the same detections
+ffmpeg -loglevel error -y -framerate 25 -i "$tmp/film/frames/frame_%05d.png" -c:v ffv1 "$tmp/film.mkv"
+"$bin" detect "$tmp/film.mkv" --camera "$tmp/film/camera.ini" --case "$here/cases/channel/channel.ini" --out "$tmp/detv" --quiet
+if cmp -s "$tmp/detv/detections.csv" "$tmp/det/detections.csv"; then ok "a video of the film (FFV1) gives the same detections"
+else nok "video detections differ" "$(diff "$tmp/detv/detections.csv" "$tmp/det/detections.csv" | head -5)"; fi
+mkdir -p "$tmp/tif"
+ffmpeg -loglevel error -y -i "$tmp/film/frames/frame_%05d.png" -pix_fmt gray16le "$tmp/tif/f_%03d.tif"
+"$bin" detect "$tmp/tif" --camera "$tmp/film/camera.ini" --out "$tmp/dett" --quiet 2>"$tmp/dett.err"
+# 16 bit TIFF: the levels x 257, the same relative signal; the film's own typical particle
+okt=$(awk -F, '$9 == "ok"' "$tmp/dett/detections.csv" 2>/dev/null | wc -l)
+okp=$(awk -F, '$9 == "ok"' "$tmp/det/detections.csv" | wc -l)
+if [ "$okt" -ge $((okp - 3)) ] && [ "$okt" -le $((okp + 3)) ]; then ok "16-bit TIFF frames: $okt ok detections (PNG: $okp)"
+else nok "TIFF frames: $okt ok against $okp" "$(cat "$tmp/dett.err")"; fi
+
+# touching particles are flagged merged, never measured as one
+cat >"$tmp/pair.ini" <<'INI'
+[particles]
+count = 2
+initial = pair.csv
+[model]
+gamma = 0
+gammabar = 0
+eps0 = 0
+[domain]
+kind = box
+xmin = 0
+xmax = 8
+ymin = 0
+ymax = 2
+[time]
+duration = 0.4
+fps = 25
+INI
+printf 'x,y,vx,vy,theta,omega\n1,1,10,0,0,0\n1.49,1,10,0,0,0\n' >"$tmp/pair.csv"
+"$bin" run "$tmp/pair.ini" --quiet --out "$tmp/pair"
+printf '[camera]\nscale = 40\nblur = 1\n' >"$tmp/cam0.ini"
+"$bin" render "$tmp/pair" --camera "$tmp/cam0.ini" --out "$tmp/pairfilm" --quiet
+"$bin" detect "$tmp/pairfilm/frames" --camera "$tmp/pairfilm/camera.ini" --case "$tmp/pair.ini" --out "$tmp/pairdet" --quiet
+flags=$(awk -F, 'NR > 1 { n[$9]++ } END { printf "%d %d", n["merged"], n["ok"] }' "$tmp/pairdet/detections.csv")
+if [ "$flags" = "11 0" ]; then ok "two touching particles: merged in all 11 frames, never ok"
+else nok "touching pair: merged, ok = $flags"; fi
+
+# fit takes a film: a 1 x 2 grid on a small case against its own film
+cat >"$tmp/fitcase.ini" <<'INI'
+[particles]
+count = 10
+seed = 3
+[model]
+B = 0.5
+[flow]
+kind = shear
+rate = 0.5
+[domain]
+kind = box
+xmin = 0
+xmax = 8
+ymin = 0
+ymax = 4
+[time]
+duration = 2
+fps = 25
+[solver]
+kind = baoab
+step = 0.004
+[fit]
+gammabar = 0.36
+B = 0.25, 0.5
+replicas = 2
+INI
+"$bin" run "$tmp/fitcase.ini" --quiet --out "$tmp/fitrun"
+printf '[camera]\nscale = 40\nblur = 1\n[render]\nnoise = 6\n' >"$tmp/cam1.ini"
+"$bin" render "$tmp/fitrun" --camera "$tmp/cam1.ini" --out "$tmp/fitfilm" --quiet
+"$bin" detect "$tmp/fitfilm/frames" --camera "$tmp/fitfilm/camera.ini" --out "$tmp/fitdet" --quiet
+if "$bin" fit "$tmp/fitcase.ini" --reference "$tmp/fitdet/detections.csv" --out "$tmp/fitout" --quiet 2>"$tmp/fit.err" \
+   && [ -s "$tmp/fitout/fit.csv" ]; then ok "fit takes a film's detections.csv as its reference"
+else nok "fit with detections" "$(cat "$tmp/fit.err")"; fi
+
+# bad input: a clear error naming the file, non-zero exit, no detections.csv left behind
+# expect NAME WANT ARGS...: the command fails with WANT in its message and leaves no result in $tmp/bad
+expect() {
+  name=$1 want=$2
+  shift 2
+  rm -rf "$tmp/bad"
+  msg=$("$bin" "$@" --out "$tmp/bad" 2>&1 >/dev/null)
+  rc=$?
+  if [ $rc -eq 0 ]; then nok "$name: exit 0" "$msg"; return; fi
+  case $msg in *"$want"*) ;; *) nok "$name: message" "got: $msg"; return ;; esac
+  if [ -e "$tmp/bad/detections.csv" ] || [ -e "$tmp/bad/tracks.csv" ] || [ -e "$tmp/bad/frames" ]; then
+    nok "$name: left a complete-looking result"; return
+  fi
+  ok "$name"
+}
+mk() { rm -rf "$tmp/$1"; mkdir -p "$tmp/$1"; for k in 0 1 2 3; do cp "$tmp/pairfilm/frames/frame_0000$k.png" "$tmp/$1/"; done; }
+mk corrupt
+head -c 300 "$tmp/pairfilm/frames/frame_00004.png" >"$tmp/corrupt/frame_00004.png"
+expect "a truncated PNG names the frame" "corrupt/frame_00004.png: not a readable PNG" detect "$tmp/corrupt" --camera "$tmp/cam0.ini"
+mk sizes
+cp "$tmp/film/frames/frame_00000.png" "$tmp/sizes/frame_00009.png"
+expect "frames of different sizes name the frame and both sizes" "sizes/frame_00009.png: a 1160 x 200 frame, but the film's first frame (frame_00000.png) is 320 x 80" \
+  detect "$tmp/sizes" --camera "$tmp/cam0.ini"
+rm -rf "$tmp/one"; mkdir -p "$tmp/one"; cp "$tmp/pairfilm/frames/frame_00000.png" "$tmp/one/"
+expect "a 1-frame film" "a 1-frame film: the median background needs 3 frames or more" detect "$tmp/one" --camera "$tmp/cam0.ini"
+rm -rf "$tmp/empty"; mkdir -p "$tmp/empty"
+expect "an empty folder" "empty: the folder holds no frames" detect "$tmp/empty" --camera "$tmp/cam0.ini"
+head -c 5000 /dev/urandom >"$tmp/noise.mkv"
+expect "a video that does not decode" "noise.mkv: neither a folder of frames nor a video FFmpeg can read" detect "$tmp/noise.mkv" --camera "$tmp/cam0.ini"
+cp "$tmp/film/mask.png" "$tmp/bigmask.png"
+printf '[camera]\nscale = 40\nmask = bigmask.png\n' >"$tmp/cammask.ini"
+expect "a mask of another size" "bigmask.png: the mask is 1160 x 200 px, the frames 320 x 80" detect "$tmp/pairfilm/frames" --camera "$tmp/cammask.ini"
+printf '[camera]\nscale = 20\n' >"$tmp/camsmall.ini"
+expect "a frame that does not cover the case's domain" "the frame covers x 0..16, y 0..4 cm" \
+  detect "$tmp/pairfilm/frames" --camera "$tmp/camsmall.ini" --case "$here/cases/channel/channel.ini"
+printf 'frame,t,x,y\n0,0,1,1\n' >"$tmp/cols.csv"
+expect "detections.csv with missing columns" "cols.csv:1: the header lacks the column(s) theta, flag" track "$tmp/cols.csv"
+printf 'frame,t,x,y,theta,major,minor,area_px,flag\n0,0,1,1,0,0.5,0.25,100,ok\n1,0.04,1,1,0,0.5,0.25,100,ok\n2,0.09,1,1,0,0.5,0.25,100,ok\n' >"$tmp/times.csv"
+expect "times that are not frame times" "times.csv:4: t = 0.09 is not frame 2's time" track "$tmp/times.csv"
+printf '[camera]\nscale = 40\nparticles = grey\n' >"$tmp/badcam.ini"
+expect "a bad camera key names file, line and key" "badcam.ini:3: [camera] particles = 'grey': expected dark or bright" \
+  detect "$tmp/pairfilm/frames" --camera "$tmp/badcam.ini"
+printf '[camera]\nscale = 40\nt0 = 0.013\n' >"$tmp/camt0.ini"
+expect "render: no frame on the camera's times" "no frame falls on the camera's times t0 + k / fps" render "$tmp/pair" --camera "$tmp/camt0.ini"
+
+# --help lists every camera key
+help=$("$bin" detect --help)
+missing=""
+for k in scale x0 y0 fps t0 particles mask background blur threshold min_area margin merged width height level contrast \
+         noise illumination exposure bits seed; do
+  printf '%s\n' "$help" | grep -q "^  $k " || missing="$missing $k"
+done
+if [ -z "$missing" ]; then ok "detect --help lists every camera key"; else nok "--help lacks:$missing"; fi
