@@ -24,6 +24,7 @@ struct ef_detector {
     ef_blob *blobs;
     double *acc;         /* per blob: W, Su, Sv, Suu, Svv, Suv about its seed pixel */
     size_t nblobs, cap;
+    size_t nclaimed;     /* pixels[0..nclaimed): the last frame's claimed pixels */
 };
 
 ef_detector *ef_detector_create(int w, int h, const unsigned char *mask, int margin)
@@ -32,10 +33,10 @@ ef_detector *ef_detector_create(int w, int h, const unsigned char *mask, int mar
     size_t n = (size_t)w * h;
     if (!d) return NULL;
     d->w = w, d->h = h, d->mask = mask, d->margin = margin;
-    d->label = malloc(n * sizeof *d->label);
+    d->label = calloc(n, sizeof *d->label);
     d->pixels = malloc(n * sizeof *d->pixels);
     d->stack = malloc(n * sizeof *d->stack);
-    d->layer = malloc(n);
+    d->layer = calloc(n, 1);
     if (!d->label || !d->pixels || !d->stack || !d->layer || margin > 250) {
         ef_detector_free(d);
         return NULL;
@@ -70,8 +71,8 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef
 {
     const int w = d->w, h = d->h;
     const unsigned char *mask = d->mask;
-    memset(d->label, 0, (size_t)w * h * sizeof *d->label);
-    memset(d->layer, 0, (size_t)w * h);
+    /* label and layer are all 0 between frames: each frame clears what it claimed */
+    for (size_t p = 0; p < d->nclaimed; p++) d->label[d->pixels[p]] = 0, d->layer[d->pixels[p]] = 0;
     d->nblobs = 0;
     size_t np = 0;
     /* 1. blobs */
@@ -126,6 +127,7 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef
         }
         from = end;
     }
+    d->nclaimed = np;
     /* 3. moments about each blob's seed pixel (no cancellation) */
     double *acc = d->acc;
     if (d->nblobs) memset(acc, 0, d->nblobs * 6 * sizeof *acc);
@@ -183,8 +185,9 @@ double ef_detect_otsu(const double *count, size_t nbins, double lo, double hi)
 void ef_detect_signal(const float *img, const float *bg, const unsigned char *mask, size_t n, int bright,
                       float *s)
 {
-    for (size_t k = 0; k < n; k++) {
-        if (bg[k] <= 0 || (mask && mask[k])) { s[k] = 0; continue; }
-        s[k] = bright ? (img[k] - bg[k]) / bg[k] : (bg[k] - img[k]) / bg[k];
-    }
+    const float sign = bright ? 1.0f : -1.0f;
+    for (size_t k = 0; k < n; k++) s[k] = bg[k] > 0 ? sign * (img[k] - bg[k]) / bg[k] : 0;
+    if (mask)
+        for (size_t k = 0; k < n; k++)
+            if (mask[k]) s[k] = 0;
 }

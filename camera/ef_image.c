@@ -26,6 +26,14 @@ int ef_image_init(ef_image *img, int w, int h, ef_err *err)
     return 0;
 }
 
+/* A w x h frame, its buffer kept when the size is unchanged (a film's
+ * frames are read one after another into one image). */
+static int ensure(ef_image *img, int w, int h, ef_err *err)
+{
+    if (img->px && img->w == w && img->h == h) return 0;
+    return ef_image_init(img, w, h, err);
+}
+
 void ef_image_fini(ef_image *img)
 {
     free(img->px);
@@ -56,14 +64,13 @@ static int read_png(const char *path, FILE *fp, ef_image *img, ef_err *err)
     png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &ctx, png_fail, png_quiet);
     png_infop info = png ? png_create_info_struct(png) : NULL;
     png_bytep volatile data = NULL;
-    png_bytep *volatile rows = NULL;
     if (!info) {
         png_destroy_read_struct(&png, NULL, NULL);
         return ef_err_set(err, EF_ENOMEM, "%s: out of memory for the PNG reader", path);
     }
     if (setjmp(ctx.jmp)) {
         png_destroy_read_struct(&png, &info, NULL);
-        free(data), free(rows);
+        free(data);
         return ef_err_set(err, EF_EINPUT, "%s: not a readable PNG (libpng: %s)", path, ctx.msg);
     }
     png_init_io(png, fp);
@@ -81,32 +88,30 @@ static int read_png(const char *path, FILE *fp, ef_image *img, ef_err *err)
                           "grey or colour)", path, (unsigned)w, (unsigned)h, ch, EF_IMAGE_MAX_SIDE);
     }
     size_t stride = png_get_rowbytes(png, info);
-    data = malloc(stride * h);
-    rows = malloc(h * sizeof *rows);
-    if (!data || !rows) png_error(png, "out of memory");
-    for (png_uint_32 j = 0; j < h; j++) rows[j] = data + j * stride;
-    png_read_image(png, rows);
-    png_read_end(png, NULL);
-    png_destroy_read_struct(&png, &info, NULL);
-    free(rows);
-    int rc = ef_image_init(img, (int)w, (int)h, err);
-    if (rc) {
-        free(data);
+    if (ensure(img, (int)w, (int)h, err)) {
+        png_destroy_read_struct(&png, &info, NULL);
         return ef_err_prefix(err, "%s", path);
     }
     img->maxval = bytes == 2 ? 65535 : 255;
+    data = malloc(stride);
+    if (!data) png_error(png, "out of memory");
     for (png_uint_32 j = 0; j < h; j++) {
-        const png_byte *r = data + j * stride;
+        png_read_row(png, data, NULL);
         float *out = img->px + (size_t)j * w;
-        for (png_uint_32 i = 0; i < w; i++) {
-            double v[3];
-            for (int c = 0; c < ch; c++) {
-                const png_byte *s = r + ((size_t)i * ch + c) * bytes;
-                v[c] = bytes == 2 ? (s[0] << 8 | s[1]) : s[0]; /* PNG is big-endian */
+        if (ch == 1 && bytes == 1)
+            for (png_uint_32 i = 0; i < w; i++) out[i] = data[i];
+        else
+            for (png_uint_32 i = 0; i < w; i++) {
+                double v[3];
+                for (int c = 0; c < ch; c++) {
+                    const png_byte *q = data + ((size_t)i * ch + c) * bytes;
+                    v[c] = bytes == 2 ? (q[0] << 8 | q[1]) : q[0]; /* PNG is big-endian */
+                }
+                out[i] = ch == 1 ? (float)v[0] : luma(v[0], v[1], v[2]);
             }
-            out[i] = ch == 1 ? (float)v[0] : luma(v[0], v[1], v[2]);
-        }
     }
+    png_read_end(png, NULL);
+    png_destroy_read_struct(&png, &info, NULL);
     free(data);
     return 0;
 }
@@ -198,7 +203,7 @@ static int read_tiff(const char *path, ef_image *img, ef_err *err)
                           (unsigned)bps, (unsigned)spp);
     }
     int rc = w > EF_IMAGE_MAX_SIDE || h > EF_IMAGE_MAX_SIDE ? ef_image_init(img, -1, -1, err)
-                                                             : ef_image_init(img, (int)w, (int)h, err);
+                                                             : ensure(img, (int)w, (int)h, err);
     if (rc) {
         TIFFClose(tif);
         return ef_err_prefix(err, "%s", path);

@@ -286,22 +286,26 @@ static int compare_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* The per-pixel median of up to 101 frames spread over the film. */
-static int median_background(ef_film *film, ef_image *frame, float *bg, ef_err *err)
+/* The per-pixel median of up to 25 frames spread over the film (a pixel
+ * lies under a particle in a few per cent of the frames, so 13 of 25
+ * covered is beyond any film that can be detected).  The frames stay in
+ * *stack (K of them) for the threshold. */
+enum { KMAX = 25 };
+static int median_background(ef_film *film, ef_image *frame, float *bg, float **stack, size_t *K, ef_err *err)
 {
-    size_t n = ef_film_count(film), K = n < 101 ? n : 101, npx = (size_t)frame->w * frame->h;
-    float *stack = malloc(K * npx * sizeof *stack), col[101];
-    if (!stack) return ef_err_set(err, EF_ENOMEM, "out of memory for the median background (%zu frames)", K);
+    size_t n = ef_film_count(film), npx = (size_t)frame->w * frame->h;
+    *K = n < KMAX ? n : KMAX;
+    float *st = *stack = malloc(*K * npx * sizeof *st), col[KMAX];
+    if (!st) return ef_err_set(err, EF_ENOMEM, "out of memory for the median background (%zu frames)", *K);
     int rc = 0;
-    for (size_t k = 0; k < K && !rc; k++) {
-        size_t f = K > 1 ? (size_t)llround((double)k * (n - 1) / (K - 1)) : 0;
-        if (!(rc = ef_film_frame(film, f, frame, err))) memcpy(stack + k * npx, frame->px, npx * sizeof *stack);
+    for (size_t k = 0; k < *K && !rc; k++) {
+        size_t f = *K > 1 ? (size_t)llround((double)k * (n - 1) / (*K - 1)) : 0;
+        if (!(rc = ef_film_frame(film, f, frame, err))) memcpy(st + k * npx, frame->px, npx * sizeof *st);
     }
     for (size_t p = 0; !rc && p < npx; p++) {
-        for (size_t k = 0; k < K; k++) col[k] = stack[k * npx + p];
-        bg[p] = (float)gsl_stats_float_median(col, 1, K);
+        for (size_t k = 0; k < *K; k++) col[k] = st[k * npx + p];
+        bg[p] = (float)gsl_stats_float_median(col, 1, *K);
     }
-    free(stack);
     return rc;
 }
 
@@ -327,7 +331,8 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
     ef_film *film = NULL;
     ef_image frame = { 0 };
     unsigned char *mask = NULL;
-    float *bg = NULL, *s = NULL;
+    float *bg = NULL, *s = NULL, *stack = NULL; /* stack: the background's frames */
+    size_t nstack = 0;
     det_row *rows = NULL;
     size_t nrows = 0, cap = 0;
     ef_detector *det = NULL;
@@ -373,22 +378,24 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
         if (!rc) memcpy(bg, b.px, npx * sizeof *bg);
         ef_image_fini(&b);
     } else if (!rc) {
-        rc = median_background(film, &frame, bg, err);
+        rc = median_background(film, &frame, bg, &stack, &nstack, err);
     }
-    /* the threshold: Otsu's over the signal of up to 11 frames, and at least
-     * 5 noise sigma (the noise from the median absolute signal) */
+    /* the threshold: Otsu's over the signal of the background's frames (or
+     * up to 11 frames), and at least 5 noise sigma (the noise from the
+     * median absolute signal) */
     double threshold = cam.threshold, noise = NAN, otsu = NAN;
     if (!rc) {
         enum { NB = 512 };
         const double lo = -0.5, hi = 1.5;
         double count[NB] = { 0 };
-        size_t K = n < 11 ? n : 11;
+        size_t K = nstack ? nstack : n < 11 ? n : 11;
         float *absdev = malloc(npx * sizeof *absdev);
         if (!absdev) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
         for (size_t k = 0; k < K && !rc; k++) {
+            const float *img = stack ? stack + k * npx : frame.px;
             size_t f = K > 1 ? (size_t)llround((double)k * (n - 1) / (K - 1)) : 0;
-            if ((rc = ef_film_frame(film, f, &frame, err))) break;
-            ef_detect_signal(frame.px, bg, mask, npx, cam.bright, s);
+            if (!stack && (rc = ef_film_frame(film, f, &frame, err))) break;
+            ef_detect_signal(img, bg, mask, npx, cam.bright, s);
             for (size_t p = 0; p < npx; p++) {
                 double x = s[p] < lo ? lo : s[p] >= hi ? hi - 1e-9 : s[p];
                 count[(size_t)((x - lo) / (hi - lo) * NB)]++;
@@ -397,6 +404,8 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
             if (k == 0) noise = 1.4826 * gsl_stats_float_median(absdev, 1, npx);
         }
         free(absdev);
+        free(stack);
+        stack = NULL;
         if (!rc) {
             /* Otsu above the noise: the background's mode is cut at 3 sigma so that the split is
              * between the background's tail and the particles */
@@ -410,7 +419,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
                                 cam.bright ? "bright" : "dark");
         }
     }
-    int margin = isnan(cam.margin) ? (int)ceil(2 * cam.blur + 1) : (int)cam.margin;
+    int margin = isnan(cam.margin) ? (int)fmax(1, ceil(2 * cam.blur)) : (int)cam.margin;
     if (!rc && !(det = ef_detector_create(w, h, mask, margin))) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
     for (size_t f = 0; !rc && f < n; f++) {
         if ((rc = ef_film_frame(film, f, &frame, err))) break;
@@ -489,7 +498,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
                 "%ld small; wrote %s/detections.csv, detect.ini\n", source, n, w, h, threshold, noise, nflag[0],
                 nflag[1], nflag[2], nflag[3], outdir);
     ef_detector_free(det);
-    free(rows), free(bg), free(s), free(mask);
+    free(rows), free(bg), free(s), free(mask), free(stack);
     ef_image_fini(&frame);
     ef_film_free(film);
     if (have_case) ef_case_fini(&c);
