@@ -47,7 +47,7 @@ static const key table[] = {
     { "detect", "margin", K_DOUBLE, F(margin), "auto", 0, 50, 0, "px",
       "ring around a blob whose signal joins its moments (the blurred edge); auto = 2 blur, at least 1" },
     { "detect", "merged", K_DOUBLE, F(merged), "1.5", 1, INF, 1, "",
-      "a blob this many times the typical particle's area (or 1.3 x its major axis) is flagged merged" },
+      "a blob whose ellipse has this many times the typical particle's area (or 1.3 x its major axis) is flagged merged" },
 
     { "render", "width", K_INT, F(width), "0", 0, 32768, 0, "px", "frame width; 0 = the case domain's extent" },
     { "render", "height", K_INT, F(height), "0", 0, 32768, 0, "px", "frame height; 0 = the case domain's extent" },

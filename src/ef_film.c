@@ -452,7 +452,8 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
         size_t k = 0;
         if (!a || !m) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
         for (size_t i = 0; !rc && i < nrows; i++)
-            if (!rows[i].edge && rows[i].area >= cam.min_area) a[k] = rows[i].area, m[k++] = rows[i].major;
+            if (!rows[i].edge && rows[i].area >= cam.min_area)
+                a[k] = M_PI / 4 * rows[i].major * rows[i].minor, m[k++] = rows[i].major;
         if (k) {
             qsort(a, k, sizeof *a, compare_double), qsort(m, k, sizeof *m, compare_double);
             area_t = gsl_stats_median_from_sorted_data(a, 1, k), major_t = gsl_stats_median_from_sorted_data(m, 1, k);
@@ -467,8 +468,11 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
         fprintf(fp, "frame,t,x,y,theta,major,minor,area_px,flag\n");
         for (size_t i = 0; i < nrows; i++) {
             const det_row *d = &rows[i];
+            /* merged by the blob's own ellipse (blur taken out), not its thresholded pixels, which
+             * grow with the blur and shrink with the threshold */
+            double ellipse_area = M_PI / 4 * d->major * d->minor;
             int flag = d->area < cam.min_area ? 3 : d->edge ? 2
-                     : (d->area > cam.merged * area_t || d->major > 1.3 * major_t) ? 1 : 0;
+                     : (ellipse_area > cam.merged * area_t || d->major > 1.3 * major_t) ? 1 : 0;
             nflag[flag]++;
             double th = M_PI - d->theta; /* the image's v runs down: y up turns the angle over */
             if (th >= M_PI) th -= M_PI;
@@ -482,7 +486,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
     if (ini) {
         fprintf(ini, "; ellipflow %s detect: %s\n[detect.out]\nsource = %s\nframes = %zu\nwidth_px = %d\n"
                 "height_px = %d\nbackground = %s\nnoise_sigma = %.6g\notsu = %.6g\nthreshold_used = %.6g\n"
-                "margin_used = %d\ntypical_area_px = %.6g\ntypical_major_px = %.6g\ntypical_from = %s\n"
+                "margin_used = %d\ntypical_ellipse_area_px = %.6g\ntypical_major_px = %.6g\ntypical_from = %s\n"
                 "ok = %ld\nmerged = %ld\nedge = %ld\nsmall = %ld\n\n", EF_VERSION, source, source, n, w, h,
                 cam.background[0] ? cam.background : "the per-pixel median of the film", noise, otsu, threshold,
                 margin, area_t, major_t, typical_how, nflag[0], nflag[1], nflag[2], nflag[3]);
