@@ -22,7 +22,7 @@ struct ef_detector {
     int32_t *stack;
     uint8_t *layer;      /* ring layer (1..margin) that claimed a pixel, 0 otherwise */
     ef_blob *blobs;
-    double *acc;         /* per blob: W, Su, Sv, Suu, Svv, Suv about its seed pixel */
+    double *acc;         /* per blob: W, Su, Sv, Suu, Svv, Suv about its seed pixel, then the same for f */
     size_t nblobs, cap;
     size_t nclaimed;     /* pixels[0..nclaimed): the last frame's claimed pixels */
 };
@@ -58,7 +58,7 @@ static int new_blob(ef_detector *d)
         size_t cap = d->cap ? 2 * d->cap : 64;
         ef_blob *b = realloc(d->blobs, cap * sizeof *b);
         if (b) d->blobs = b;
-        double *a = realloc(d->acc, cap * 6 * sizeof *a);
+        double *a = realloc(d->acc, cap * 12 * sizeof *a);
         if (a) d->acc = a;
         if (!a || !b) return -1;
         d->cap = cap;
@@ -67,7 +67,8 @@ static int new_blob(ef_detector *d)
     return (int)++d->nblobs;
 }
 
-int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef_blob **blobs, size_t *n)
+int ef_detector_frame(ef_detector *d, const float *s, double threshold, double noise, const ef_blob **blobs,
+                      size_t *n)
 {
     const int w = d->w, h = d->h;
     const unsigned char *mask = d->mask;
@@ -85,8 +86,10 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef
         size_t top = 0;
         d->stack[top++] = k0;
         d->label[k0] = L;
+        double interior = 0;
+        int ninterior = 0;
         while (top) {
-            int k = d->stack[--top], u = k % w, v = k / w;
+            int k = d->stack[--top], u = k % w, v = k / w, above = 0;
             d->pixels[np++] = k;
             b->area++;
             for (int q = 0; q < 8; q++) {
@@ -94,11 +97,16 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef
                 if (uu < 0 || vv < 0 || uu >= w || vv >= h) { b->edge = 1; continue; }
                 int kk = vv * w + uu;
                 if (mask && mask[kk]) { b->edge = 1; continue; }
-                if (d->label[kk] || s[kk] < threshold) continue;
+                if (s[kk] < threshold) continue;
+                above++;
+                if (d->label[kk]) continue;
                 d->label[kk] = L;
                 d->stack[top++] = kk;
             }
+            if (above == 8) interior += s[k], ninterior++;
         }
+        b = &d->blobs[L - 1];
+        b->plateau = ninterior ? interior / ninterior : NAN;
     }
     /* 2. rings, a layer at a time; a layer's new pixels are pixels[from..np) */
     size_t from = 0;
@@ -128,26 +136,42 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef
         from = end;
     }
     d->nclaimed = np;
-    /* 3. moments about each blob's seed pixel (no cancellation) */
+    /* 3. moments about each blob's seed pixel (no cancellation): of s, and of f(s) */
     double *acc = d->acc;
-    if (d->nblobs) memset(acc, 0, d->nblobs * 6 * sizeof *acc);
+    if (d->nblobs) memset(acc, 0, d->nblobs * 12 * sizeof *acc);
+    for (size_t i = 0; i < d->nblobs; i++) { /* f's ramp: lo, 1 / (hi - lo) in acc[6], acc[7] until used */
+        ef_blob *b = &d->blobs[i];
+        double lo = 3 * noise, hi = b->plateau - 3 * noise;
+        if (!(hi > lo + 3 * noise)) lo = 0, hi = isnan(b->plateau) ? threshold : b->plateau; /* no clear plateau */
+        b->fuu = lo, b->fvv = 1 / (hi - lo);
+    }
     for (size_t p = 0; p < np; p++) {
         int k = d->pixels[p], L = d->label[k];
         if (L <= 0) continue;
-        double *a = acc + 6 * (size_t)(L - 1);
+        double *a = acc + 12 * (size_t)(L - 1);
         const ef_blob *b = &d->blobs[L - 1];
-        double u = k % w + 0.5 - b->u, v = k / w + 0.5 - b->v, f = s[k];
-        a[0] += f, a[1] += f * u, a[2] += f * v, a[3] += f * u * u, a[4] += f * v * v, a[5] += f * u * v;
+        double u = k % w + 0.5 - b->u, v = k / w + 0.5 - b->v, x = s[k];
+        double f = (x - b->fuu) * b->fvv;
+        f = f < 0 ? 0 : f > 1 ? 1 : f;
+        a[0] += x, a[1] += x * u, a[2] += x * v, a[3] += x * u * u, a[4] += x * v * v, a[5] += x * u * v;
+        a[6] += f, a[7] += f * u, a[8] += f * v, a[9] += f * u * u, a[10] += f * v * v, a[11] += f * u * v;
     }
     for (size_t i = 0; i < d->nblobs; i++) {
-        const double *a = acc + 6 * i;
+        const double *a = acc + 12 * i, *g = a + 6;
         ef_blob *b = &d->blobs[i];
         double mu = a[1] / a[0], mv = a[2] / a[0];
         b->weight = a[0];
-        b->u += mu, b->v += mv;
         b->muu = a[3] / a[0] - mu * mu;
         b->mvv = a[4] / a[0] - mv * mv;
         b->muv = a[5] / a[0] - mu * mv;
+        if (g[0] > 0) {
+            double fu = g[1] / g[0], fv = g[2] / g[0];
+            b->fuu = g[3] / g[0] - fu * fu, b->fvv = g[4] / g[0] - fv * fv, b->fuv = g[5] / g[0] - fu * fv;
+            b->u += fu, b->v += fv;
+        } else { /* no pixel on the ramp: the linear moments */
+            b->fuu = b->muu, b->fvv = b->mvv, b->fuv = b->muv;
+            b->u += mu, b->v += mv;
+        }
     }
     *blobs = d->blobs;
     *n = d->nblobs;
@@ -158,7 +182,7 @@ void ef_blob_ellipse(const ef_blob *b, double psf_var, double *theta, double *ma
 {
     double half = 0.5 * (b->muu + b->mvv), dif = 0.5 * (b->muu - b->mvv);
     double r = hypot(dif, b->muv), l1 = half + r, l2 = half - r, off = psf_var + 1.0 / 12;
-    double th = 0.5 * atan2(2 * b->muv, b->muu - b->mvv);
+    double th = 0.5 * atan2(2 * b->fuv, b->fuu - b->fvv);
     if (th < 0) th += M_PI;
     if (th >= M_PI) th -= M_PI;
     *theta = th;

@@ -7,6 +7,15 @@
  *   3. each blob grows a ring of `margin` px (pixels nearer to no other
  *      blob), because the blurred edge carries signal the threshold cut;
  *   4. the moments of s over blob + ring: centre and covariance M.
+ * Noise enters the moments from every pixel of the region, most from the
+ * far ones.  The centre and the orientation are therefore taken from the
+ * moments of f(s) = clamp((s - lo) / (hi - lo), 0, 1), lo = 3 noise sigma
+ * and hi = the blob's plateau (its interior pixels' mean) - 3 sigma: the
+ * interior and the background become constants, free of noise, and only
+ * the edge carries weight.  Any pointwise f keeps the blurred ellipse's
+ * two mirror symmetries, so its moments keep the ellipse's centre and axes
+ * (the pixel grid alone breaks them, slightly); only the axes' lengths
+ * need the linear weighting and its blur correction below.
  * A uniform ellipse of full axes L, D has covariance diag(L^2, D^2) / 16
  * in its own frame; a Gaussian blur of sigma adds sigma^2 to both
  * eigenvalues and pixel integration adds 1/12 px^2 (box of width 1): so
@@ -18,9 +27,11 @@
 #include <stddef.h>
 
 typedef struct ef_blob {
-    double u, v;          /* weighted centre, px: column, row (pixel (i, j)'s centre is i + 0.5, j + 0.5) */
-    double muu, mvv, muv; /* weighted central second moments, px^2 */
+    double u, v;          /* centre (f-weighted), px: column, row (pixel (i, j)'s centre is i + 0.5, j + 0.5) */
+    double fuu, fvv, fuv; /* f-weighted central second moments: the orientation */
+    double muu, mvv, muv; /* s-weighted central second moments, px^2: the axes */
     double weight;        /* sum of s over blob and ring */
+    double plateau;       /* mean s of the interior pixels (NAN if none) */
     int area;             /* pixels at or above the threshold */
     int edge;             /* blob or ring meets the frame's border or the mask */
 } ef_blob;
@@ -32,12 +43,15 @@ typedef struct ef_detector ef_detector;
 ef_detector *ef_detector_create(int w, int h, const unsigned char *mask, int margin);
 void ef_detector_free(ef_detector *d);
 
-/* The blobs of one frame's signal s (w * h); *blobs stays valid until the
- * next call.  Returns 0, or -1 when out of memory. */
-int ef_detector_frame(ef_detector *d, const float *s, double threshold, const ef_blob **blobs, size_t *n);
+/* The blobs of one frame's signal s (w * h); noise: the signal's noise
+ * sigma (0 if none).  *blobs stays valid until the next call.  Returns 0,
+ * or -1 when out of memory. */
+int ef_detector_frame(ef_detector *d, const float *s, double threshold, double noise, const ef_blob **blobs,
+                      size_t *n);
 
 /* The blob's ellipse: angle of the major axis from +u toward +v in
- * [0, pi), and full axes (px), psf_var = sigma_blur^2 taken out. */
+ * [0, pi) (f-moments), and full axes (px; s-moments, psf_var =
+ * sigma_blur^2 taken out). */
 void ef_blob_ellipse(const ef_blob *b, double psf_var, double *theta, double *major, double *minor);
 
 /* Otsu's threshold of a histogram of nbins equal bins over [lo, hi): the

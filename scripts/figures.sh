@@ -2,10 +2,12 @@
 # Figures with gnuplot (PNG, pngcairo), from ellipflow's outputs.
 #   scripts/figures.sh flow CASE.ini OUT.png            the flow: speed as colour, arrows, walls
 #   scripts/figures.sh snapshots RUNDIR CASE.ini OUT.png ellipses at the start, 1/4, 3/4 and end of the record
-#   scripts/figures.sh histogram RUNDIR [REF.csv] OUT.png  orientation histogram (beside the reference)
+#   scripts/figures.sh histogram RUNDIR [REF.csv] OUT.png  orientation histogram (beside the reference; REF_LABEL names it)
 #   scripts/figures.sh fit FITDIR OUT.png                the fit's error over the grid, best point (and truth) marked
 #   scripts/figures.sh residence RUNDIR OUT.png          the residence density over the domain
 #   scripts/figures.sh profile RUNDIR OUT.png            order, speed and density against the distance from the wall
+#   scripts/figures.sh detect FRAMES CAMERA.ini DETECTIONS.csv [TRACKS.csv] OUT.png
+#                                                        the film's middle frame, its detections and track tails
 # Maps keep x and y at one scale up to an aspect ratio of 6; a longer domain
 # is drawn 6:1 with y stretched, and the title says by how much.  A periodic
 # run's particles are drawn in the cell (x - image_x Lx).
@@ -127,7 +129,7 @@ set style fill solid 0.6 border -1
 set boxwidth 4
 $(if [ -n "$ref" ]; then
   echo "plot \"$tmp/run.dat\" using (\$1-2.2):2 with boxes lc rgb \"#3182bd\" title \"simulation ($(basename "$dir"))\", \\"
-  echo "     \"$tmp/ref.dat\" using (\$1+2.2):2 with boxes lc rgb \"#e6550d\" title \"reference ($(basename "$ref"))\""
+  echo "     \"$tmp/ref.dat\" using (\$1+2.2):2 with boxes lc rgb \"#e6550d\" title \"${REF_LABEL:-reference ($(basename "$ref"))}\""
 else
   echo "plot \"$tmp/run.dat\" using 1:2:(8) with boxes lc rgb \"#3182bd\" title \"simulation ($(basename "$dir"))\""
 fi)
@@ -217,7 +219,42 @@ plot "$tmp/prof.dat" using 1:5 with linespoints pt 7 lw 2 lc rgb "#e6550d", 1 wi
 unset multiplot
 EOP
   finish "$out" ;;
+detect)
+  frames=$2 camera=$3 det=$4
+  if [ $# -ge 6 ]; then tracks=$5 out=$6; else tracks="" out=$5; fi
+  n=$(ls "$frames" | grep -ci '\.png$' || true)
+  [ "$n" -gt 0 ] || { echo "figures.sh: $frames holds no PNG frames" >&2; exit 1; }
+  k=$((n / 2))
+  png=$(ls "$frames" | grep -i '\.png$' | sort -V | sed -n "$((k + 1))p")
+  key() { awk -F' *= *' -v k="$1" '$1 == k {print $2; exit}' "$camera"; }
+  sc=$(key scale) x0=$(key x0) y0=$(key y0)
+  # the frame's number: the k-th frame of the folder; its detections by column frame
+  awk -F, -v f="$k" 'NR > 1 && $2 != "" && $1 == f {col = ($9 == "ok") ? 1 : ($9 == "merged") ? 2 : 3
+        print $3, $4, $6, $7, $5 * 57.29577951308232, col}' "$det" >"$tmp/ell.dat"
+  t=$(awk -F, -v f="$k" 'NR > 1 && $1 == f {print $2; exit}' "$det")
+  : >"$tmp/tails.dat"
+  [ -z "$tracks" ] || awk -F, -v t="$t" 'NR == 1 {for (i = 1; i <= NF; i++) c[$i] = i; next}
+        {tt = $c["t"]} tt <= t + 1e-9 && tt >= t - 0.4 {if ($c["track"] != k && NR > 2) print ""; k = $c["track"]; print $c["x"], $c["y"]}' \
+        "$tracks" >"$tmp/tails.dat"
+  # the frame's size from its PNG header (IHDR: width, height big-endian at byte 16)
+  set -- $(od -An -tu1 -j16 -N8 "$frames/$png")
+  pw=$(( ($1 << 24) + ($2 << 16) + ($3 << 8) + $4 )) ph=$(( ($5 << 24) + ($6 << 16) + ($7 << 8) + $8 ))
+  gnuplot <<EOP
+set terminal pngcairo noenhanced size $((pw + 160 > 1600 ? 1600 : pw + 160)),$(( (ph * ((pw + 160 > 1600 ? 1600 : pw + 160) - 160) / pw) + 120 )) font ",10"
+set output "$tmp/out.png"
+set title "$(basename "$frames")/$png (t = $t s): detections (green ok, orange merged, red edge or small), track tails over 0.4 s"
+set size ratio -1
+set xrange [$x0:$x0 + $pw / $sc]; set yrange [$y0:$y0 + $ph / $sc]
+set xlabel "x (cm)"; set ylabel "y (cm)"
+unset key
+set palette defined (1 "#31a354", 2 "#fd8d3c", 3 "#de2d26")
+set cbrange [1:3]; unset colorbox
+plot "$frames/$png" binary filetype=png dx=1.0/$sc dy=1.0/$sc origin=($x0 + 0.5/$sc, $y0 + 0.5/$sc) with rgbimage, \
+     "$tmp/tails.dat" using 1:2 with lines lw 1.5 lc rgb "#2171b5", \
+     "$tmp/ell.dat" using 1:2:3:4:5:6 with ellipses lw 1.5 lc palette
+EOP
+  finish "$out" ;;
 *)
-  sed -n '2,12p' "$0" >&2
+  sed -n '2,14p' "$0" >&2
   exit 2 ;;
 esac

@@ -20,6 +20,17 @@ sh scripts/figures.sh snapshots "$out" "$case" "$out/snapshots.png"
 sh scripts/figures.sh histogram "$out" "$ref" "$out/histogram.png"
 sh scripts/figures.sh fit "$out" "$out/fit.png"
 sh scripts/figures.sh residence "$out" "$out/residence.png"
+echo "== the channel filmed by the synthetic camera, detected, tracked (docs/camera.md)"
+film=$out/film
+"$prog" render "$out" --camera cases/channel/camera.ini --out "$film"
+"$prog" detect "$film/frames" --camera "$film/camera.ini" --case "$case" --out "$film"
+"$prog" track "$film/detections.csv" --out "$film"
+"$prog" film-check "$out" --detections "$film/detections.csv" --tracks "$film/tracks.csv" >"$film/film-check.ini"
+e_film=$("$prog" analyze "$out" --reference "$film/detections.csv" | sed -n 's/.*(camera detections): e = \([0-9.]*\).*/\1/p')
+REF_LABEL="the film (render, detect: ok particles in Omega_H), e = $e_film" \
+  sh scripts/figures.sh histogram "$out" "$film/histogram.csv" "$out/film_histogram.png"
+sh scripts/figures.sh detect "$film/frames" "$film/camera.ini" "$film/detections.csv" "$film/tracks.csv" "$out/film_detect.png"
+"$prog" analyze "$out" --reference "$ref" --quiet # the run's own observables again, as above
 t1=$(date +%s)
 get() { awk -F' *= *' -v k="$1" '$1 == k {print $2; exit}' "$out/fit.ini"; }
 echo
@@ -34,5 +45,8 @@ fi
 echo "  (the reference is 8 runs of the model: with it, the data leave gammabar open and bound B;"
 echo "   docs/paper.md, 'The fit', shows what more data recover)"
 echo "  the paper         gammabar = 0.36, B = 0.5, sigma = 0.987 against 0.997, e_sigma = 0.01"
-echo "  figures           $out/{flow,snapshots,histogram,fit,residence}.png"
+fc() { awk -F' *= *' -v k="$1" '$1 == k {print $2; exit}' "$film/film-check.ini"; }
+echo "  the film          $(fc found) of $(fc isolated) isolated particles found, angle error $(num "$(fc theta_rms_deg)") deg RMS, centre $(num "$(fc centre_rms_cm)") cm;"
+echo "                    tracks on the right particle $(fc right_particle_fraction); the film's histogram against the run's: e = $e_film"
+echo "  figures           $out/{flow,snapshots,histogram,fit,residence,film_histogram,film_detect}.png"
 echo "  time              $((t1 - t0)) s"

@@ -24,6 +24,7 @@
 #include "ef_image.h"
 #include "ef_output.h"
 #include "ef_render.h"
+#include "ef_reference.h"
 #include "ef_rng.h"
 #include "ef_track.h"
 #include "ef_version.h"
@@ -324,7 +325,7 @@ static int read_mask(const char *path, int w, int h, unsigned char **mask, ef_er
 int ef_film_detect(const char *source, const char *campath, const char *casefile, const char *outdir,
                    FILE *report, ef_err *err)
 {
-    static const char *const names[] = { "detections.csv", "detect.ini" };
+    static const char *const names[] = { "detections.csv", "detect.ini", "histogram.csv" };
     ef_camera cam;
     ef_case c;
     int have_case = 0;
@@ -337,7 +338,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
     size_t nrows = 0, cap = 0;
     ef_detector *det = NULL;
     int rc = ef_camera_read(&cam, campath, err);
-    if (!rc) rc = prepare(outdir, names, 2, err);
+    if (!rc) rc = prepare(outdir, names, 3, err);
     if (!rc && casefile) {
         have_case = 1;
         if (!(rc = ef_case_init(&c, err))) rc = ef_case_read(&c, casefile, err);
@@ -426,7 +427,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
         ef_detect_signal(frame.px, bg, mask, npx, cam.bright, s);
         const ef_blob *blobs;
         size_t nb;
-        if (ef_detector_frame(det, s, threshold, &blobs, &nb)) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); break; }
+        if (ef_detector_frame(det, s, threshold, isnan(noise) ? 0 : noise, &blobs, &nb)) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); break; }
         if (nrows + nb > cap) {
             size_t c2 = cap ? cap : 1024;
             while (c2 < nrows + nb) c2 *= 2;
@@ -497,10 +498,31 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
     if (!rc) rc = r1;
     int r2 = ini ? part_close(ini, outdir, "detect.ini", rc == 0, err) : 0;
     if (!rc) rc = r2;
+    /* with a case: the film's orientation histogram, as a run's histogram.csv (ok particles in its
+     * detection region, Omega_H for the channel) */
+    if (!rc && have_case) {
+        ef_sim_def def;
+        ef_case_sim_def(&c, NULL, &def);
+        ef_domain *dom = ef_domain_create(&def.domain, err);
+        ef_reference ref;
+        char p[PATH];
+        snprintf(p, sizeof p, "%s/detections.csv", outdir);
+        rc = dom ? ef_reference_read_in(p, dom, &ref, err) : err->code;
+        FILE *hf = rc ? NULL : part_open(outdir, "histogram.csv", err);
+        if (!rc && !hf) rc = err->code;
+        if (hf) {
+            fprintf(hf, "bin_lo_deg,bin_hi_deg,count,frequency\n");
+            for (int b = 0; b < EF_NBINS; b++)
+                fprintf(hf, "%d,%d,%.0f,%.10g\n", 10 * b, 10 * b + 10, nearbyint(ref.freq[b] * (double)ref.samples),
+                        ref.freq[b]);
+            rc = part_close(hf, outdir, "histogram.csv", 1, err);
+        }
+        ef_domain_free(dom);
+    }
     if (!rc && report)
         fprintf(report, "%s: %zu frames of %d x %d px, threshold %.3f (noise %.3f): %ld ok, %ld merged, %ld edge, "
-                "%ld small; wrote %s/detections.csv, detect.ini\n", source, n, w, h, threshold, noise, nflag[0],
-                nflag[1], nflag[2], nflag[3], outdir);
+                "%ld small; wrote %s/detections.csv, detect.ini%s\n", source, n, w, h, threshold, noise, nflag[0],
+                nflag[1], nflag[2], nflag[3], outdir, have_case ? ", histogram.csv" : "");
     ef_detector_free(det);
     free(rows), free(bg), free(s), free(mask), free(stack);
     ef_image_fini(&frame);

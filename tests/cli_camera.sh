@@ -69,9 +69,10 @@ if [ "$jumps" -eq 0 ]; then ok "tracks.csv: theta never jumps by pi/2 or more al
 # the loop closed: the film as a reference, against the simulation's own histogram
 "$bin" analyze "$tmp/chan" --reference "$tmp/det/detections.csv" >"$tmp/an.txt" 2>&1
 e=$(sed -n 's/.*(camera detections): e = \([0-9.]*\).*/\1/p' "$tmp/an.txt")
-# the film's angles differ from the truth's by 0.3 degrees RMS: samples that close to a
-# 10-degree bin edge change bins, which alone makes e about 0.01 at this data volume
-# (docs/camera.md); anything beyond 0.015 is an error of the pipeline
+# the film's angles differ from the truth's by 0.24 degrees RMS: samples that close to a
+# 10-degree bin edge change bins, which alone makes e 0.0096 on average at this data
+# volume (3902 samples), 0.012 in one film of ten (the truth's angles with Gaussian
+# errors of 0.24 degrees, 200 draws; docs/camera.md); beyond 0.015 the pipeline is wrong
 if at_most "$e" 0.015; then ok "analyze takes detections.csv: the film's histogram against frames.csv, e = $e"
 else nok "film histogram" "$(cat "$tmp/an.txt")"; fi
 "$bin" analyze "$tmp/chan" --reference "$tmp/det/tracks.csv" >"$tmp/an2.txt" 2>&1

@@ -144,7 +144,7 @@ static void detect_one(double cu, double cv, double a, double b, double th, doub
     ef_detect_signal(img, bg, NULL, W * H, 0, s);
     ef_detector *d = ef_detector_create(W, H, NULL, (int)ceil(2 * blur + 1));
     const ef_blob *blobs;
-    assert_int_equal(ef_detector_frame(d, s, 0.35, &blobs, nblobs), 0);
+    assert_int_equal(ef_detector_frame(d, s, 0.35, noise / 200, &blobs, nblobs), 0);
     if (*nblobs) *out = blobs[0];
     ef_detector_free(d);
     gsl_rng_free(r);
@@ -200,7 +200,7 @@ static void touching_ellipses_are_one_blob_and_apart_they_are_two(void **state)
         for (int k = 0; k < W * H; k++) s[k] = 0.7f * (cov[k] > 1 ? 1 : cov[k]);
         ef_detector *d = ef_detector_create(W, H, NULL, 3);
         const ef_blob *blobs;
-        assert_int_equal(ef_detector_frame(d, s, 0.35, &blobs, &n), 0);
+        assert_int_equal(ef_detector_frame(d, s, 0.35, 0, &blobs, &n), 0);
         assert_int_equal(n, apart ? 2 : 1);
         b = blobs[0];
         if (!apart) assert_true(b.area > 1.8 * M_PI * 50);
