@@ -493,36 +493,48 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
                 margin, area_t, major_t, typical_how, nflag[0], nflag[1], nflag[2], nflag[3]);
         ef_camera_write(&cam, ini);
     }
+    /* with a case: the film's orientation histogram, as a run's histogram.csv (ok particles in its
+     * detection region, Omega_H for the channel), from detections.csv before it is committed */
+    int histogram = 0;
+    if (!rc && have_case && fflush(fp) == 0) {
+        ef_sim_def def;
+        ef_case_sim_def(&c, NULL, &def);
+        ef_domain *dom = ef_domain_create(&def.domain, err);
+        ef_reference ref;
+        ef_err quiet = { 0 };
+        char p[PATH];
+        snprintf(p, sizeof p, "%s/detections.csv.part", outdir);
+        if (!dom) rc = err->code;
+        else if (ef_reference_read_in(p, dom, &ref, &quiet) == 0) {
+            FILE *hf = part_open(outdir, "histogram.csv", err);
+            if (!hf) rc = err->code;
+            else {
+                fprintf(hf, "bin_lo_deg,bin_hi_deg,count,frequency\n");
+                for (int b = 0; b < EF_NBINS; b++)
+                    fprintf(hf, "%d,%d,%.0f,%.10g\n", 10 * b, 10 * b + 10,
+                            nearbyint(ref.freq[b] * (double)ref.samples), ref.freq[b]);
+                rc = part_close(hf, outdir, "histogram.csv", 1, err);
+                histogram = !rc;
+            }
+        } else if (report) {
+            fprintf(report, "note: no histogram.csv: fewer than 2 ok particles in the case's detection region\n");
+        }
+        ef_domain_free(dom);
+    }
     /* detections.csv, then the record */
     int r1 = fp ? part_close(fp, outdir, "detections.csv", rc == 0, err) : 0;
     if (!rc) rc = r1;
     int r2 = ini ? part_close(ini, outdir, "detect.ini", rc == 0, err) : 0;
     if (!rc) rc = r2;
-    /* with a case: the film's orientation histogram, as a run's histogram.csv (ok particles in its
-     * detection region, Omega_H for the channel) */
-    if (!rc && have_case) {
-        ef_sim_def def;
-        ef_case_sim_def(&c, NULL, &def);
-        ef_domain *dom = ef_domain_create(&def.domain, err);
-        ef_reference ref;
+    if (rc && histogram) { /* nothing complete-looking of a failed detect */
         char p[PATH];
-        snprintf(p, sizeof p, "%s/detections.csv", outdir);
-        rc = dom ? ef_reference_read_in(p, dom, &ref, err) : err->code;
-        FILE *hf = rc ? NULL : part_open(outdir, "histogram.csv", err);
-        if (!rc && !hf) rc = err->code;
-        if (hf) {
-            fprintf(hf, "bin_lo_deg,bin_hi_deg,count,frequency\n");
-            for (int b = 0; b < EF_NBINS; b++)
-                fprintf(hf, "%d,%d,%.0f,%.10g\n", 10 * b, 10 * b + 10, nearbyint(ref.freq[b] * (double)ref.samples),
-                        ref.freq[b]);
-            rc = part_close(hf, outdir, "histogram.csv", 1, err);
-        }
-        ef_domain_free(dom);
+        snprintf(p, sizeof p, "%s/histogram.csv", outdir);
+        remove(p);
     }
     if (!rc && report)
         fprintf(report, "%s: %zu frames of %d x %d px, threshold %.3f (noise %.3f): %ld ok, %ld merged, %ld edge, "
                 "%ld small; wrote %s/detections.csv, detect.ini%s\n", source, n, w, h, threshold, noise, nflag[0],
-                nflag[1], nflag[2], nflag[3], outdir, have_case ? ", histogram.csv" : "");
+                nflag[1], nflag[2], nflag[3], outdir, histogram ? ", histogram.csv" : "");
     ef_detector_free(det);
     free(rows), free(bg), free(s), free(mask), free(stack);
     ef_image_fini(&frame);
