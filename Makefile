@@ -136,7 +136,7 @@ plot-flow: build
 # run FUZZ_SECONDS on its seed corpus tests/fuzz/corpus/NAME (new inputs go
 # to build-fuzz/corpus/NAME, crashes to build-fuzz/crash-NAME-*).
 FUZZ_SECONDS ?= 60
-FUZZ_TARGETS  = case initial grid_text grid_vtk reference
+FUZZ_TARGETS  = case initial grid_text grid_vtk reference camera frame detections
 FUZZ_SAN      = -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 FUZZ_BIN      = $(patsubst %,build-fuzz/fuzz_%,$(FUZZ_TARGETS))
 

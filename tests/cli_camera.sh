@@ -6,7 +6,7 @@
 # as the reference of analyze and fit; every bad input of the issue.
 # TAP, as tests/cli.sh.
 set -u
-plan=27 # the number of tests below: add a test, raise it
+plan=28 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -121,6 +121,20 @@ printf '[camera]\nscale = 40\nblur = 1\n' >"$tmp/cam0.ini"
 flags=$(awk -F, 'NR > 1 { n[$9]++ } END { printf "%d %d", n["merged"], n["ok"] }' "$tmp/pairdet/detections.csv")
 if [ "$flags" = "11 0" ]; then ok "two touching particles: merged in all 11 frames, never ok"
 else nok "touching pair: merged, ok = $flags"; fi
+
+# exposure: a particle moving at 10 cm/s along its long axis for 0.01 s is smeared by 4 px (at
+# 40 px/cm), a box of variance 4^2 / 12 px^2 added along the axis: the measured length grows
+# from 19.6 px to 4 sqrt(19.6^2 / 16 + 16 / 12) = 20.13 px (0.5033 cm); a ring of 3 px holds the
+# smeared ends (the default, 1 px at blur 0, cuts them: 0.5002 cm)
+printf 'x,y,vx,vy,theta,omega\n2,1,10,0,0,0\n' >"$tmp/one.csv"
+"$bin" run "$tmp/pair.ini" --quiet --out "$tmp/one" --set "particles.initial=$tmp/one.csv" --set particles.count=1
+printf '[camera]\nscale = 40\n[detect]\nmargin = 3\n[render]\nexposure = 0.01\n' >"$tmp/camexp.ini"
+"$bin" render "$tmp/one" --camera "$tmp/camexp.ini" --out "$tmp/onefilm" --quiet
+"$bin" detect "$tmp/onefilm/frames" --camera "$tmp/onefilm/camera.ini" --case "$tmp/pair.ini" --out "$tmp/onedet" --quiet
+L=$(awk -F, 'NR > 1 && $9 == "ok" { s += $6; n++ } END { if (n) printf "%.5f", s / n }' "$tmp/onedet/detections.csv")
+if awk -v L="$L" 'BEGIN { exit !(L != "" && L > 0.5003 && L < 0.5063) }'; then
+  ok "exposure 0.01 s at 10 cm/s: the particle measures $L cm long (box smear predicts 0.5033; still 0.49)"
+else nok "motion blur: length $L cm, expected 0.5033"; fi
 
 # fit takes a film: a 1 x 2 grid on a small case against its own film
 cat >"$tmp/fitcase.ini" <<'INI'
