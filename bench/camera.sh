@@ -8,7 +8,8 @@
 #     detections (1000 frames of 100 particles), best of 3;
 #   - accuracy: the same run filmed at 10, 20, 40 and 80 px/cm, blur 0, 1
 #     and 2 px, without noise and with 6 grey levels (20 % illumination
-#     gradient throughout), measured by film-check against frames.csv.
+#     gradient throughout), measured by film-check against frames.csv; the
+#     figure docs/figures/camera_accuracy.png (CAMERA_FIG).
 # Settings: CAMERA_BIN (default bin/ellipflow), CAMERA_OUT (bench/camera.md).
 set -eu
 cd "$(dirname "$0")/.."
@@ -76,9 +77,10 @@ ntr=$(sed -n 's/^tracks = //p' "$tmp/trk/tracks.ini")
         "$bin" render "$tmp/chan" --camera "$tmp/cam.ini" --out "$tmp/f" --quiet
         if "$bin" detect "$tmp/f/frames" --camera "$tmp/f/camera.ini" --case cases/channel/channel.ini --out "$tmp/f" --quiet 2>/dev/null; then
           "$bin" film-check "$tmp/chan" --detections "$tmp/f/detections.csv" >"$tmp/c.ini"
-          awk -F' = ' -v s="$s" -v b="$b" -v nz="$nz" '{ v[$1] = $2 }
+          awk -F' = ' -v s="$s" -v b="$b" -v nz="$nz" -v dat="$tmp/acc_b${b}_n${nz}.dat" '{ v[$1] = $2 }
             END { printf "| %s | %.2f | %s | %s | %.4f | %.4f | %.4f | %.6f | %.3f |\n", s, 0.245 * s, b, nz,
-                    v["found_fraction"], v["ok_false_fraction"], v["theta_rms_deg"], v["centre_rms_cm"], v["centre_rms_cm"] * s }' "$tmp/c.ini"
+                    v["found_fraction"], v["ok_false_fraction"], v["theta_rms_deg"], v["centre_rms_cm"], v["centre_rms_cm"] * s
+                  printf "%.2f %s %.5f %s\n", 0.245 * s, v["theta_rms_deg"], v["centre_rms_cm"] * s, v["found_fraction"] >>dat }' "$tmp/c.ini"
         else
           echo "| $s | | $b | $nz | detect failed | | | | |"
         fi
@@ -92,4 +94,30 @@ ntr=$(sed -n 's/^tracks = //p' "$tmp/trk/tracks.ini")
   echo "beyond what the moment method (or any other) can measure to a degree."
 } >"$tmp/camera.md"
 mv "$tmp/camera.md" "$out"
+# the figure: angle and centre errors against the semi-axis in px (log-log), a -1.5 slope for scale
+fig=${CAMERA_FIG:-docs/figures/camera_accuracy.png}
+if command -v gnuplot >/dev/null; then
+  plots="" cplots=""
+  for b in 0 1 2; do for nz in 0 6; do
+    f="$tmp/acc_b${b}_n${nz}.dat"; [ -s "$f" ] || continue
+    style=$([ "$nz" = 0 ] && echo "dt 2" || echo "dt 1")
+    plots="$plots${plots:+, }\"$f\" using 1:2 with linespoints pt 7 lw 2 $style lc $((b + 1)) title \"blur $b px, noise $nz\""
+    cplots="$cplots${cplots:+, }\"$f\" using 1:3 with linespoints pt 7 lw 2 $style lc $((b + 1)) title \"blur $b px, noise $nz\""
+  done; done
+  gnuplot <<EOP
+set terminal pngcairo noenhanced size 1200,520 font ",11"
+set output "$tmp/acc.png"
+set multiplot layout 1,2 title "the channel filmed at 10, 20, 40, 80 px/cm, 20 % illumination gradient (bench/camera.sh)"
+set logscale xy; set grid
+set xlabel "particle semi-axis l/2 (px)"
+set key bottom left
+set ylabel "angle error, RMS (degrees)"
+plot $plots, 0.76 * (x / 2.45) ** -1.5 with lines lc rgb "gray" dt 3 title "slope -1.5"
+set ylabel "centre error, RMS (px)"
+plot $cplots
+unset multiplot
+EOP
+  mv "$tmp/acc.png" "$fig"
+  echo "bench: wrote $fig" >&2
+fi
 echo "bench: wrote $out" >&2

@@ -6,7 +6,7 @@
 # as the reference of analyze and fit; every bad input of the issue.
 # TAP, as tests/cli.sh.
 set -u
-plan=28 # the number of tests below: add a test, raise it
+plan=29 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -79,6 +79,15 @@ else nok "film histogram" "$(cat "$tmp/an.txt")"; fi
 e2=$(sed -n 's/.*(camera tracks): e = \([0-9.]*\).*/\1/p' "$tmp/an2.txt")
 if [ "$e2" = "$e" ]; then ok "tracks.csv as a reference gives the detections' histogram (e = $e2)"
 else nok "tracks reference" "$(cat "$tmp/an2.txt")"; fi
+
+# two films pooled: tracks per film, a film column first
+cp "$tmp/det/detections.csv" "$tmp/second.csv"
+"$bin" track "$tmp/det/detections.csv" "$tmp/second.csv" --out "$tmp/two" --quiet
+films=$(awk -F, 'NR > 1 { f[$1]++ } END { for (k in f) n++; print n + 0 }' "$tmp/two/tracks.csv")
+if [ "$(head -n 1 "$tmp/two/tracks.csv")" = "film,t,track,x,y,theta" ] && [ "$films" -eq 2 ] \
+   && [ "$(sed -n 's/^tracks = //p' "$tmp/two/tracks.ini")" -eq 50 ]; then
+  ok "two films pooled: tracks.csv leads with a film column, 25 tracks in each"
+else nok "pooled films" "$(head -n 2 "$tmp/two/tracks.csv"; cat "$tmp/two/tracks.ini")"; fi
 
 # the same film as a video (lossless FFV1) and as TIFF frames: the same detections
 ffmpeg -loglevel error -y -framerate 25 -i "$tmp/film/frames/frame_%05d.png" -c:v ffv1 "$tmp/film.mkv"
