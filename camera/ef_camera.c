@@ -44,7 +44,7 @@ static const key table[] = {
       "signal |I - background| / background that makes a particle pixel; auto = Otsu's over the film" },
     { "detect", "min_area", K_DOUBLE, F(min_area), "8", 0, INF, 0, "px",
       "blobs with fewer pixels are flagged small (noise)" },
-    { "detect", "margin", K_DOUBLE, F(margin), "auto", 0, 50, 0, "px",
+    { "detect", "margin", K_AUTO, F(margin), "auto", 0, 50, 0, "px",
       "ring around a blob whose signal joins its moments (the blurred edge); auto = 2 blur, at least 1" },
     { "detect", "merged", K_DOUBLE, F(merged), "1.5", 1, INF, 1, "",
       "a blob whose ellipse has this many times the typical particle's area (or 1.3 x its major axis) is flagged merged" },
@@ -78,10 +78,6 @@ static int parse(ef_camera *c, const key *k, const char *text)
         }
         /* fall through */
     case K_DOUBLE: {
-        if (!strcmp(text, "auto") && !strcmp(k->name, "margin")) {
-            *(double *)at = NAN;
-            return 0;
-        }
         double v = strtod(text, &end);
         if (end == text || *end || errno == ERANGE || !isfinite(v) || v < k->lo || v > k->hi
             || (k->lo_open && v == k->lo))
@@ -126,7 +122,7 @@ static void expected(const key *k, char *buf, size_t size)
         else snprintf(buf, size, "a whole number in %g..%g", k->lo, k->hi);
         break;
     default: {
-        int n = snprintf(buf, size, "%sa number", k->type == K_AUTO || !strcmp(k->name, "margin") ? "auto or " : "");
+        int n = snprintf(buf, size, "%sa number", k->type == K_AUTO ? "auto or " : "");
         if (isfinite(k->hi)) snprintf(buf + n, size - n, " in %s%g, %g]", k->lo_open ? "(" : "[", k->lo, k->hi);
         else if (isfinite(k->lo)) snprintf(buf + n, size - n, " %s %g", k->lo_open ? ">" : ">=", k->lo);
     }
