@@ -75,28 +75,37 @@ void ef_render_ellipse(float *cov, int w, int h, double cu, double cv, double a,
         }
 }
 
-/* Blur rows then columns with GSL's Gaussian filter (window 8 sigma + 1;
- * the ends padded with the edge value, as a frame's border continues). */
+/* Blur rows then columns by GSL's Gaussian kernel (window 8 sigma + 1,
+ * normalised), the ends padded with the edge value as a frame's border
+ * continues.  The kernel is GSL's; the convolution is applied here, in
+ * place with one line of copy: gsl_filter_gaussian's moving-window
+ * machinery made it 60 % of a render. */
 static int blur(float *img, int w, int h, double sigma)
 {
-    size_t K = 2 * (size_t)ceil(4 * sigma) + 1, n = (size_t)(w > h ? w : h);
-    double alpha = (double)(K - 1) / (2 * sigma);
-    gsl_filter_gaussian_workspace *ws = gsl_filter_gaussian_alloc(K);
-    gsl_vector *x = gsl_vector_alloc(n), *y = gsl_vector_alloc(n);
-    int rc = ws && x && y ? 0 : GSL_ENOMEM;
-    for (int pass = 0; !rc && pass < 2; pass++) {
+    int r = (int)ceil(4 * sigma), K = 2 * r + 1, n = w > h ? w : h;
+    gsl_vector *ker = gsl_vector_alloc((size_t)K);
+    float *line = malloc((size_t)(n + 2 * r) * sizeof *line);
+    if (!ker || !line) {
+        gsl_vector_free(ker), free(line);
+        return GSL_ENOMEM;
+    }
+    gsl_filter_gaussian_kernel((double)(K - 1) / (2 * sigma), 0, 1, ker);
+    const double *kw = ker->data; /* contiguous: a fresh vector's stride is 1 */
+    for (int pass = 0; pass < 2; pass++) {
         int len = pass ? h : w, lines = pass ? w : h;
-        gsl_vector_view xv = gsl_vector_subvector(x, 0, (size_t)len), yv = gsl_vector_subvector(y, 0, (size_t)len);
+        size_t step = pass ? (size_t)w : 1;
         for (int l = 0; l < lines; l++) {
-            size_t step = pass ? (size_t)w : 1, at = pass ? (size_t)l : (size_t)l * w;
-            for (int k = 0; k < len; k++) gsl_vector_set(&xv.vector, (size_t)k, img[at + k * step]);
-            gsl_filter_gaussian(GSL_FILTER_END_PADVALUE, alpha, 0, &xv.vector, &yv.vector, ws);
-            for (int k = 0; k < len; k++) img[at + k * step] = (float)gsl_vector_get(&yv.vector, (size_t)k);
+            float *at = img + (pass ? (size_t)l : (size_t)l * w);
+            for (int k = -r; k < len + r; k++) line[k + r] = at[(size_t)(k < 0 ? 0 : k >= len ? len - 1 : k) * step];
+            for (int k = 0; k < len; k++) {
+                double sum = 0;
+                for (int q = 0; q < K; q++) sum += kw[q] * line[k + q];
+                at[(size_t)k * step] = (float)sum;
+            }
         }
     }
-    gsl_vector_free(x), gsl_vector_free(y);
-    gsl_filter_gaussian_free(ws);
-    return rc;
+    gsl_vector_free(ker), free(line);
+    return 0;
 }
 
 int ef_render_compose(float *img, const float *cov, const float *wall, int w, int h, const ef_render_look *look,

@@ -33,11 +33,15 @@ if "$bin" render "$tmp/chan" --camera "$tmp/cam.ini" --out "$tmp/film" >"$tmp/re
   ok "render films the channel's 251 frames at 1160 x 200 px, a particle 19.6 x 10 px, with its mask and records"
 else nok "render" "$(cat "$tmp/render.txt")"; fi
 
-"$bin" render "$tmp/chan" --camera "$tmp/cam.ini" --out "$tmp/film2" --quiet
-if cmp -s "$tmp/film/frames/frame_00200.png" "$tmp/film2/frames/frame_00200.png" \
-   && cmp -s "$tmp/film/frames/frame_00000.png" "$tmp/film2/frames/frame_00000.png"; then
-  ok "render is deterministic: the same seed gives the same bytes"
-else nok "render determinism"; fi
+# a second render, at 1 frame/s (every 25th record): its frame 0 (t = 5 s) is the first film's
+# frame 0 byte for byte (one noise stream a frame number, whatever else is filmed); its frame 5
+# is t = 10 s, not the first film's frame 5 (t = 5.2 s)
+sed 's/^fps = 25/fps = 1/' "$tmp/cam.ini" >"$tmp/cam_1fps.ini"
+"$bin" render "$tmp/chan" --camera "$tmp/cam_1fps.ini" --out "$tmp/film2" --quiet
+if [ "$(ls "$tmp/film2/frames" | wc -l)" -eq 11 ] && cmp -s "$tmp/film/frames/frame_00000.png" "$tmp/film2/frames/frame_00000.png" \
+   && ! cmp -s "$tmp/film/frames/frame_00005.png" "$tmp/film2/frames/frame_00005.png"; then
+  ok "render is deterministic: the same seed and frame give the same bytes"
+else nok "render determinism" "$(ls "$tmp/film2/frames" | head -3)"; fi
 rm -rf "$tmp/film2"
 
 "$bin" detect "$tmp/film/frames" --camera "$tmp/film/camera.ini" --case "$here/cases/channel/channel.ini" \
