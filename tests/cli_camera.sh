@@ -93,19 +93,26 @@ if [ "$(head -n 1 "$tmp/two/tracks.csv")" = "film,t,track,x,y,theta" ] && [ "$fi
   ok "two films pooled: tracks.csv leads with a film column, 25 tracks in each"
 else nok "pooled films" "$(head -n 2 "$tmp/two/tracks.csv"; cat "$tmp/two/tracks.ini")"; fi
 
-# the same film as a video (lossless FFV1) and as TIFF frames: the same detections
-ffmpeg -loglevel error -y -framerate 25 -i "$tmp/film/frames/frame_%05d.png" -c:v ffv1 "$tmp/film.mkv"
+# the film's first 30 frames as PNG frames, as a video (lossless FFV1) and as 16-bit TIFF frames:
+# the same detections from each
+mkdir -p "$tmp/sub"
+for f in $(ls "$tmp/film/frames" | head -n 30); do cp "$tmp/film/frames/$f" "$tmp/sub/"; done
+"$bin" detect "$tmp/sub" --camera "$tmp/film/camera.ini" --case "$here/cases/channel/channel.ini" --out "$tmp/dets" --quiet
+ffmpeg -loglevel error -y -framerate 25 -i "$tmp/sub/frame_%05d.png" -c:v ffv1 "$tmp/film.mkv"
 "$bin" detect "$tmp/film.mkv" --camera "$tmp/film/camera.ini" --case "$here/cases/channel/channel.ini" --out "$tmp/detv" --quiet
-if cmp -s "$tmp/detv/detections.csv" "$tmp/det/detections.csv"; then ok "a video of the film (FFV1) gives the same detections"
-else nok "video detections differ" "$(diff "$tmp/detv/detections.csv" "$tmp/det/detections.csv" | head -5)"; fi
+if [ -s "$tmp/dets/detections.csv" ] && cmp -s "$tmp/detv/detections.csv" "$tmp/dets/detections.csv"; then
+  ok "a video of the film (FFV1) gives the frames' detections, byte for byte"
+else nok "video detections differ" "$(diff "$tmp/detv/detections.csv" "$tmp/dets/detections.csv" | head -5)"; fi
 mkdir -p "$tmp/tif"
-ffmpeg -loglevel error -y -i "$tmp/film/frames/frame_%05d.png" -pix_fmt gray16le "$tmp/tif/f_%03d.tif"
-"$bin" detect "$tmp/tif" --camera "$tmp/film/camera.ini" --out "$tmp/dett" --quiet 2>"$tmp/dett.err"
-# 16 bit TIFF: the levels x 257, the same relative signal; the film's own typical particle
-okt=$(awk -F, '$9 == "ok"' "$tmp/dett/detections.csv" 2>/dev/null | wc -l)
-okp=$(awk -F, '$9 == "ok"' "$tmp/det/detections.csv" | wc -l)
-if [ "$okt" -ge $((okp - 3)) ] && [ "$okt" -le $((okp + 3)) ]; then ok "16-bit TIFF frames: $okt ok detections (PNG: $okp)"
-else nok "TIFF frames: $okt ok against $okp" "$(cat "$tmp/dett.err")"; fi
+ffmpeg -loglevel error -y -i "$tmp/sub/frame_%05d.png" -pix_fmt gray16le "$tmp/tif/f_%03d.tif"
+"$bin" detect "$tmp/tif" --camera "$tmp/film/camera.ini" --case "$here/cases/channel/channel.ini" --out "$tmp/dett" --quiet 2>"$tmp/dett.err"
+# 16 bit: the levels x 257, the same relative signal: the same particles, to rounding
+same=$(awk -F, 'NR == FNR { if (FNR > 1) a[FNR] = $0; next } FNR > 1 { split(a[FNR], p, ",")
+         if (p[1] == $1 && p[9] == $9 && (p[3] - $3) ^ 2 + (p[4] - $4) ^ 2 < 1e-8 && (p[5] - $5) ^ 2 < 1e-6) n++ }
+       END { print n + 0 }' "$tmp/dets/detections.csv" "$tmp/dett/detections.csv" 2>/dev/null)
+rows=$(($(wc -l <"$tmp/dets/detections.csv") - 1))
+if [ "$same" -eq "$rows" ] && [ "$rows" -gt 600 ]; then ok "16-bit TIFF frames: the same $rows detections, to 1e-4 cm and 1e-3 rad"
+else nok "TIFF frames: $same of $rows detections agree" "$(cat "$tmp/dett.err")"; fi
 
 # touching particles are flagged merged, never measured as one
 cat >"$tmp/pair.ini" <<'INI'

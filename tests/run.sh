@@ -91,14 +91,18 @@ trap 'rm -rf "$work"' EXIT
 list="$work/list"
 : >"$list"
 k=0
+# the command-line scripts first: they are the longest, and the binaries
+# fill the other slot around them (the wall time is about the CPU time / jobs)
+for b in "$@"; do
+  for script in $clis; do
+    if [ -e "$script" ]; then k=$((k + 1)); echo "$k cli $b:$script" >>"$list"; fi
+  done
+done
 for b in "$@"; do
   for src in tests/${prefix}*.c; do
     [ -e "$src" ] || continue
     k=$((k + 1))
     echo "$k bin $b/tests/$(basename "$src" .c)" >>"$list"
-  done
-  for script in $clis; do
-    if [ -e "$script" ]; then k=$((k + 1)); echo "$k cli $b:$script" >>"$list"; fi
   done
 done
 
