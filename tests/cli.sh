@@ -341,8 +341,15 @@ if "$bin" run "$fitcase" --quiet --out "$tmp/fitref" --set particles.seed=31337 
   fi
   # (whether its refined estimate and standard error cover the truth is a
   # statistical property, measured over 24 seed pairs in tests/cli_long.sh)
-  "$bin" fit "$fitcase" --quiet --threads 1 --reference "$tmp/fitref/histogram.csv" --out "$tmp/fit1" >/dev/null 2>&1
-  if cmp -s "$tmp/fit/fit.csv" "$tmp/fit1/fit.csv"; then ok "fit.csv does not depend on the number of threads"; else nok "fit thread independence"; fi
+  # threads: a 1 x 3 grid of 4 replicas (12 runs, shared unevenly), on 1 and on 3 threads
+  small="--set fit.gammabar=0.6 --set fit.B=0.25,0.5,0.75 --set fit.replicas=4"
+  # shellcheck disable=SC2086
+  "$bin" fit "$fitcase" --quiet --threads 1 $small --reference "$tmp/fitref/histogram.csv" --out "$tmp/fit1" >/dev/null 2>&1
+  # shellcheck disable=SC2086
+  "$bin" fit "$fitcase" --quiet --threads 3 $small --reference "$tmp/fitref/histogram.csv" --out "$tmp/fit3" >/dev/null 2>&1
+  if [ -s "$tmp/fit1/fit.csv" ] && cmp -s "$tmp/fit1/fit.csv" "$tmp/fit3/fit.csv" && cmp -s "$tmp/fit1/fit.ini" "$tmp/fit3/fit.ini"; then
+    ok "fit.csv and fit.ini do not depend on the number of threads (1 and 3)"
+  else nok "fit thread independence" "$(diff "$tmp/fit1/fit.ini" "$tmp/fit3/fit.ini" | head -5)"; fi
 else
   nok "fit run" "$(cat "$tmp/fit.txt")"
 fi

@@ -91,14 +91,17 @@ trap 'rm -rf "$work"' EXIT
 list="$work/list"
 : >"$list"
 k=0
-# the command-line scripts first: they are the longest, and the binaries
-# fill the other slot around them (the wall time is about the CPU time / jobs)
-for b in "$@"; do
+# longest first, so that the short ones fill the other slot at the end (the
+# wall time is then about the CPU time / jobs): the command-line scripts,
+# then the binaries, the last build directory's first (ASan's, the slower)
+rev=""
+for b in "$@"; do rev="$b $rev"; done
+for b in $rev; do
   for script in $clis; do
     if [ -e "$script" ]; then k=$((k + 1)); echo "$k cli $b:$script" >>"$list"; fi
   done
 done
-for b in "$@"; do
+for b in $rev; do
   for src in tests/${prefix}*.c; do
     [ -e "$src" ] || continue
     k=$((k + 1))
