@@ -169,7 +169,7 @@ int ef_image_write_png(const char *path, const ef_image *img, int bits, ef_err *
  * per thread for the error that follows it. */
 static _Thread_local char tiff_msg[256];
 
-static void tiff_error(const char *module, const char *fmt, va_list ap)
+__attribute__((format(printf, 2, 0))) static void tiff_error(const char *module, const char *fmt, va_list ap)
 {
     (void)module;
     vsnprintf(tiff_msg, sizeof tiff_msg, fmt, ap);
