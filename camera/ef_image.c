@@ -209,7 +209,15 @@ static int read_tiff(const char *path, ef_image *img, ef_err *err)
         return ef_err_prefix(err, "%s", path);
     }
     img->maxval = fmt == SAMPLEFORMAT_IEEEFP ? 1 : bps == 16 ? 65535 : 255;
-    unsigned char *buf = _TIFFmalloc(TIFFScanlineSize(tif));
+    /* a row must hold w pixels of spp samples as the tags say: a file's other tags can make
+     * libtiff's row shorter (found by make fuzz: 9 bytes for 5 RGB pixels, read past its end) */
+    tmsize_t row = TIFFScanlineSize(tif);
+    if (row < (tmsize_t)w * spp * (bps / 8)) {
+        TIFFClose(tif);
+        return ef_err_set(err, EF_EINPUT, "%s: inconsistent TIFF: a row of %ld bytes cannot hold %u pixels of %u "
+                          "samples of %u bit", path, (long)row, (unsigned)w, (unsigned)spp, (unsigned)bps);
+    }
+    unsigned char *buf = _TIFFmalloc(row);
     if (!buf) {
         TIFFClose(tif);
         return ef_err_set(err, EF_ENOMEM, "%s: out of memory", path);

@@ -299,6 +299,10 @@ static void frames_are_read_back_exactly_png_8_and_16_bit_and_tiff(void **state)
     fclose(fp);
     assert_int_not_equal(ef_image_read(p16, &back, &err), 0);
     assert_non_null(strstr(err.msg, p16));
+    /* a TIFF whose tags make a row too short for its pixels (make fuzz found the overread) */
+    const char *bad = "tests/fuzz/regressions/frame/row_too_short.tif";
+    assert_int_equal(ef_image_read(bad, &back, &err), EF_EINPUT);
+    assert_non_null(strstr(err.msg, "inconsistent TIFF: a row of 9 bytes cannot hold 5 pixels"));
     remove(p16), remove(p8), remove(pt);
     ef_image_fini(&img), ef_image_fini(&back);
 }
