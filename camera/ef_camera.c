@@ -45,7 +45,7 @@ static const key table[] = {
     { "detect", "min_area", K_DOUBLE, F(min_area), "8", 0, INF, 0, "px",
       "blobs with fewer pixels are flagged small (noise)" },
     { "detect", "margin", K_AUTO, F(margin), "auto", 0, 50, 0, "px",
-      "ring around a blob whose signal joins its moments (the blurred edge); auto = 2 blur, at least 1" },
+      "ring around a blob whose signal joins its moments (the blurred edge); auto = 3 blur, at least 1" },
     { "detect", "merged", K_DOUBLE, F(merged), "1.5", 1, INF, 1, "",
       "a blob whose ellipse has this many times the typical particle's area (or 1.3 x its major axis) is flagged merged" },
 

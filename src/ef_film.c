@@ -420,7 +420,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
                                 cam.bright ? "bright" : "dark");
         }
     }
-    int margin = isnan(cam.margin) ? (int)fmax(1, ceil(2 * cam.blur)) : (int)cam.margin;
+    int margin = isnan(cam.margin) ? (int)fmax(1, ceil(3 * cam.blur)) : (int)cam.margin;
     if (!rc && !(det = ef_detector_create(w, h, mask, margin))) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
     for (size_t f = 0; !rc && f < n; f++) {
         if ((rc = ef_film_frame(film, f, &frame, err))) break;

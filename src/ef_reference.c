@@ -82,6 +82,7 @@ static int text_field(const char *line, int k, char *out, size_t size)
 typedef struct film_time {
     int film;
     double t;
+    double frame; /* -1: no frame column (tracks.csv) */
 } film_time;
 
 static int by_film_time(const void *a, const void *b)
@@ -91,8 +92,10 @@ static int by_film_time(const void *a, const void *b)
     return (p->t > q->t) - (p->t < q->t);
 }
 
-/* Seconds of film: each film's distinct frame times times its frame
- * interval (the smallest gap between them). */
+/* Seconds of film, summed over films.  With frame numbers (detections):
+ * the frames from the first to the last times the frame interval (the
+ * least time a frame between two rows), frames without a detection
+ * included.  Without (tracks): the distinct times times the least gap. */
 static double film_seconds(film_time *ft, size_t n)
 {
     qsort(ft, n, sizeof *ft, by_film_time);
@@ -100,8 +103,13 @@ static double film_seconds(film_time *ft, size_t n)
     for (size_t a = 0; a < n;) {
         size_t b = a, frames = 1;
         double dt = INFINITY;
-        for (; b + 1 < n && ft[b + 1].film == ft[a].film; b++)
-            if (ft[b + 1].t > ft[b].t) frames++, dt = fmin(dt, ft[b + 1].t - ft[b].t);
+        for (; b + 1 < n && ft[b + 1].film == ft[a].film; b++) {
+            const film_time *p = &ft[b], *q = &ft[b + 1];
+            if (!(q->t > p->t)) continue;
+            frames++;
+            dt = fmin(dt, p->frame >= 0 && q->frame > p->frame ? (q->t - p->t) / (q->frame - p->frame) : q->t - p->t);
+        }
+        if (ft[a].frame >= 0) frames = (size_t)(ft[b].frame - ft[a].frame) + 1;
         if (isfinite(dt)) total += (double)frames * dt;
         a = b + 1;
     }
@@ -126,7 +134,7 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
     double h[EF_NBINS] = { 0 }, counts[EF_NBINS] = { 0 };
     gsl_rstat_workspace *st = gsl_rstat_alloc();
     /* kind 5 detections, 6 tracks: columns t, x, y, theta, flag, film */
-    int ct = -1, cx = -1, cy = -1, cth = -1, cflag = -1, cfilm = -1, nfilms = 0;
+    int ct = -1, cx = -1, cy = -1, cth = -1, cflag = -1, cfilm = -1, cframe = -1, nfilms = 0;
     enum { MAX_FILMS = 1024 };
     char (*films)[64] = NULL;
     film_time *ft = NULL;
@@ -173,7 +181,7 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
             else if (column(s, "track") >= 0) kind = 6;
             if (kind >= 5) {
                 ct = column(s, "t"), cx = column(s, "x"), cy = column(s, "y"), cth = column(s, "theta");
-                cflag = column(s, "flag"), cfilm = column(s, "film");
+                cflag = column(s, "flag"), cfilm = column(s, "film"), cframe = column(s, "frame");
                 if (ct < 0 || cx < 0 || cy < 0 || cth < 0) {
                     rc = ef_err_set(err, EF_EINPUT, "%s:%ld: a %s file needs the columns t, x, y and theta", path,
                                     line, kind == 5 ? "detections" : "tracks");
@@ -226,7 +234,13 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
                 if (!more) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); break; }
                 ft = more;
             }
-            ft[nft++] = (film_time){ f, t };
+            double frame = -1;
+            if (cframe >= 0 && (field(s, cframe, &frame) || frame < 0 || frame != floor(frame))) {
+                rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d (frame): expected a whole number >= 0", path, line,
+                                cframe + 1);
+                break;
+            }
+            ft[nft++] = (film_time){ f, t, frame };
             if (strcmp(flag, "ok")) continue; /* merged, edge, small: not a particle measured */
             if (dom) {
                 ef_domain_wrap(dom, &x, &y, NULL);

@@ -6,7 +6,7 @@
 # as the reference of analyze and fit; every bad input of the issue.
 # TAP, as tests/cli.sh.
 set -u
-plan=29 # the number of tests below: add a test, raise it
+plan=31 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -52,6 +52,13 @@ c="$tmp/check.ini"
 if [ "$(head -n 1 "$tmp/det/detections.csv")" = "frame,t,x,y,theta,major,minor,area_px,flag" ]; then
   ok "detections.csv has the columns frame,t,x,y,theta,major,minor,area_px,flag"
 else nok "detections header" "$(head -n 2 "$tmp/det/detections.csv")"; fi
+# the background is the film's median, not one of its frames: every frame has its particles (a
+# frame taken for the background would have none), and the noise is the sensor's 6 / 200
+frames_seen=$(awk -F, 'NR > 1 && $9 == "ok" { f[$1] = 1 } END { for (k in f) n++; print n + 0 }' "$tmp/det/detections.csv")
+noise=$(val noise_sigma "$tmp/det/detect.ini")
+if [ "$frames_seen" -eq 251 ] && at_least "$noise" 0.025 && at_most "$noise" 0.033; then
+  ok "the median background: ok particles in all 251 frames, noise sigma $noise (the sensor's 6 / 200 = 0.03)"
+else nok "background" "frames with detections: $frames_seen, noise $noise"; fi
 if at_least "$(val found_fraction "$c")" 0.99 && at_least "$(val isolated "$c")" 5000; then
   ok "isolated particles found: $(val found "$c") of $(val isolated "$c") (at least 99 %)"
 else nok "found" "$(cat "$c")"; fi
@@ -155,6 +162,23 @@ L=$(awk -F, 'NR > 1 && $9 == "ok" { s += $6; n++ } END { if (n) printf "%.5f", s
 if awk -v L="$L" 'BEGIN { exit !(L != "" && L > 0.5003 && L < 0.5063) }'; then
   ok "exposure 0.01 s at 10 cm/s: the particle measures $L cm long (box smear predicts 0.5033; still 0.49)"
 else nok "motion blur: length $L cm, expected 0.5033"; fi
+
+# and a particle turning at 100 rad/s over the same 0.01 s (1 rad): its covariance averages over
+# the turn, lambda_1 = (A + B) / 2 + (A - B) / 2 sin(1) / 1 with A, B = (19.6 px)^2 / 16, (10 px)^2 / 16:
+# it measures 4 sqrt(lambda_1) = 19.02 px (0.4755 cm) long, not 0.49
+# (it turns in place, so the median would hold it: the background is a shot of the empty box,
+# the same camera with the particles' contrast 1e-9)
+printf 'x,y,vx,vy,theta,omega\n4,1,0,0,0,100\n' >"$tmp/spin.csv"
+"$bin" run "$tmp/pair.ini" --quiet --out "$tmp/spin" --set "particles.initial=$tmp/spin.csv" --set particles.count=1
+printf '[camera]\nscale = 40\n[render]\ncontrast = 1e-9\n' >"$tmp/camempty.ini"
+"$bin" render "$tmp/spin" --camera "$tmp/camempty.ini" --out "$tmp/empty" --quiet
+"$bin" render "$tmp/spin" --camera "$tmp/camexp.ini" --out "$tmp/spinfilm" --quiet
+sed "s|^background = .*|background = $tmp/empty/frames/frame_00000.png|" "$tmp/spinfilm/camera.ini" >"$tmp/spinfilm/camspin.ini"
+"$bin" detect "$tmp/spinfilm/frames" --camera "$tmp/spinfilm/camspin.ini" --case "$tmp/pair.ini" --out "$tmp/spindet" --quiet
+Ls=$(awk -F, 'NR > 1 && $9 == "ok" { s += $6; n++ } END { if (n) printf "%.5f", s / n }' "$tmp/spindet/detections.csv")
+if awk -v L="$Ls" 'BEGIN { exit !(L != "" && L > 0.4725 && L < 0.4785) }'; then
+  ok "exposure 0.01 s at 100 rad/s: the particle measures $Ls cm long (the turn's average predicts 0.4755)"
+else nok "motion blur of a turn: length $Ls cm, expected 0.4755"; fi
 
 # fit takes a film: a 1 x 2 grid on a small case against its own film
 cat >"$tmp/fitcase.ini" <<'INI'

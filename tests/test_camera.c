@@ -142,7 +142,7 @@ static void detect_one(double cu, double cv, double a, double b, double th, doub
     assert_int_equal(ef_render_compose(img, cov, NULL, W, H, &look, r), 0);
     for (int k = 0; k < W * H; k++) bg[k] = 200;
     ef_detect_signal(img, bg, NULL, W * H, 0, s);
-    ef_detector *d = ef_detector_create(W, H, NULL, (int)ceil(2 * blur + 1));
+    ef_detector *d = ef_detector_create(W, H, NULL, (int)fmax(1, ceil(3 * blur))); /* detect's margin */
     const ef_blob *blobs;
     assert_int_equal(ef_detector_frame(d, s, 0.35, noise / 200, &blobs, nblobs), 0);
     if (*nblobs) *out = blobs[0];
@@ -172,6 +172,42 @@ static void moments_of_a_rendered_ellipse_give_its_centre_angle_and_axes(void **
     if (worst_th > 0.05 * DEG || worst_c > 0.01 || worst_ax > 0.03) {
         print_error("noise-free, blur 1 px: worst angle error %.4f deg, centre %.4f px, axes %.2f %%\n",
                     worst_th / DEG, worst_c, 100 * worst_ax);
+        fail();
+    }
+    /* without blur the signal is the coverage alone and the ring holds all of it: the axes are
+     * exact but for the pixel grid once the box's 1/12 px^2 is taken out (without it the minor
+     * axis is 0.66 % long) */
+    double w0L = 0, w0D = 0, m0D = 0;
+    for (int k = 0; k < 12; k++) {
+        double cu = 30.2 + fmod(0.37 * k, 1.0), cv = 23.6 + fmod(0.61 * k, 1.0), th = (7 + 15.3 * k) * DEG;
+        ef_blob b;
+        size_t n;
+        detect_one(cu, cv, 10, 5, th, 0.0, 0, 1, &b, &n);
+        double t, L, D;
+        ef_blob_ellipse(&b, 0.0, &t, &L, &D);
+        w0L = fmax(w0L, fabs(L / 20 - 1)), w0D = fmax(w0D, fabs(D / 10 - 1)), m0D += (D / 10 - 1) / 12;
+    }
+    if (w0L > 0.0015 || w0D > 0.004 || fabs(m0D) > 0.002) {
+        print_error("blur 0: worst axis errors %.3f %% (major), %.3f %% (minor), mean minor %.3f %%\n", 100 * w0L,
+                    100 * w0D, 100 * m0D);
+        fail();
+    }
+    /* noise 6 on 200, 400 frames of fixed seeds: the clamped ramp's angle error (0.248 degrees RMS)
+     * against the linear weighting's 0.284 */
+    double se = 0;
+    for (int k = 0; k < 400; k++) {
+        double cu = 30.2 + fmod(0.37 * k, 1.0), cv = 23.6 + fmod(0.61 * k, 1.0), th = (7 + 15.3 * k) * DEG;
+        ef_blob b;
+        size_t n;
+        detect_one(cu, cv, 10, 5, th, 1.0, 6, (unsigned long)k + 1, &b, &n);
+        assert_int_equal(n, 1);
+        double t, L, D;
+        ef_blob_ellipse(&b, 1.0, &t, &L, &D);
+        se += pow(remainder(t - th, M_PI), 2);
+    }
+    double rms = sqrt(se / 400) / DEG;
+    if (rms > 0.265) {
+        print_error("noise 6: angle error %.4f degrees RMS (the clamped ramp gives 0.248)\n", rms);
         fail();
     }
     /* the unweighted alternative (threshold then pixel count) is what the weighting beats: the
@@ -207,6 +243,34 @@ static void touching_ellipses_are_one_blob_and_apart_they_are_two(void **state)
         else assert_true(fabs(blobs[1].u - 46) < 0.05 && fabs(blobs[0].u - 20) < 0.05); /* rings do not mix */
         ef_detector_free(d);
     }
+}
+
+static void a_ring_pixel_as_near_to_two_blobs_joins_neither(void **state)
+{
+    (void)state;
+    /* two blurred ellipses end to end, tips 3 px apart: the middle of the gap is 2 px (the ring)
+     * from both and carries both tails; given to either blob it pulls that blob's centre 0.05 px
+     * toward the other */
+    enum { W = 64, H = 48 };
+    static float cov[W * H], img[W * H], bg[W * H], s[W * H];
+    memset(cov, 0, sizeof cov);
+    ef_render_ellipse(cov, W, H, 18.3, 24.4, 10, 5, 0, 1.0);
+    ef_render_ellipse(cov, W, H, 41.3, 24.4, 10, 5, 0, 1.0);
+    ef_render_look look = { 200, 0.7, 0, 1.0, 0, 0 };
+    assert_int_equal(ef_render_compose(img, cov, NULL, W, H, &look, NULL), 0);
+    for (int k = 0; k < W * H; k++) bg[k] = 200;
+    ef_detect_signal(img, bg, NULL, W * H, 0, s);
+    ef_detector *d = ef_detector_create(W, H, NULL, 2);
+    const ef_blob *b;
+    size_t n;
+    assert_int_equal(ef_detector_frame(d, s, 0.35, 0, &b, &n), 0);
+    assert_int_equal(n, 2);
+    double e0 = fabs(b[0].u - 18.3), e1 = fabs(b[1].u - 41.3);
+    if (e0 > 0.025 || e1 > 0.025 || fabs(b[0].v - 24.4) > 0.01 || fabs(b[1].v - 24.4) > 0.01) {
+        print_error("centres off by %.4f and %.4f px along the pair\n", e0, e1);
+        fail();
+    }
+    ef_detector_free(d);
 }
 
 static void otsu_splits_two_modes_between_them(void **state)
@@ -349,6 +413,7 @@ int main(void)
         cmocka_unit_test(assignment_matches_brute_force_on_random_matrices_with_forbidden_entries),
         cmocka_unit_test(moments_of_a_rendered_ellipse_give_its_centre_angle_and_axes),
         cmocka_unit_test(touching_ellipses_are_one_blob_and_apart_they_are_two),
+        cmocka_unit_test(a_ring_pixel_as_near_to_two_blobs_joins_neither),
         cmocka_unit_test(otsu_splits_two_modes_between_them),
         cmocka_unit_test(tracker_links_crossing_particles_bridges_a_gap_and_unwraps_theta),
         cmocka_unit_test(frames_are_read_back_exactly_png_8_and_16_bit_and_tiff),

@@ -265,6 +265,29 @@ static void reference_readers_accept_counts_frequencies_and_angle_lists(void **s
     assert_int_equal(ef_reference_read(p, &r, &err), 0);
     assert_true(r.freq[0] == 1.0); /* 3.2 rad = 183.3 deg -> bin 0 */
     remove(p);
+
+    /* a camera's detections: the ok rows only; inside the channel's Omega_H only when given its
+     * domain; two films of 3 frames at 25 fps are 0.24 s of film */
+    p = write_file("film,frame,t,x,y,theta,major,minor,area_px,flag\n"
+                   "a,0,5,10,1,0.05,0.49,0.25,140,ok\n"      /* bin 0, in Omega_H */
+                   "a,0,5,12,1,1.6,0.98,0.25,280,merged\n"   /* not a particle */
+                   "a,1,5.04,1,1,0.3,0.49,0.25,140,ok\n"     /* bin 1, x < 2.5: outside Omega_H */
+                   "a,2,5.08,10,4,0.5,0.49,0.25,140,edge\n"  /* not measured */
+                   "b,0,5,20,4,3.3,0.49,0.25,140,ok\n"       /* 3.3 rad = 189 deg: bin 0 */
+                   "b,2,5.08,20,4.1,0.35,0.49,0.25,140,ok\n"); /* bin 2 */
+    assert_int_equal(ef_reference_read(p, &r, &err), 0);
+    assert_int_equal((int)r.samples, 4);
+    assert_true(r.freq[0] == 0.5 && r.freq[1] == 0.25 && r.freq[2] == 0.25);
+    assert_int_equal(r.films, 2);
+    assert_true(fabs(r.seconds - 6 * 0.04) < 1e-12); /* film b: frames 0 to 2 (1 without a detection) */
+    ef_domain_def cd = { .kind = "channel" };
+    ef_domain *ch = ef_domain_create(&cd, &err);
+    assert_non_null(ch);
+    assert_int_equal(ef_reference_read_in(p, ch, &r, &err), 0);
+    assert_int_equal((int)r.samples, 3);
+    assert_true(fabs(r.freq[0] - 2.0 / 3) < 1e-15 && fabs(r.freq[2] - 1.0 / 3) < 1e-15);
+    ef_domain_free(ch);
+    remove(p);
 }
 
 static void bad_truncated_or_inconsistent_references_are_refused_with_file_and_line(void **state)
