@@ -832,7 +832,7 @@ static long frame_at(const truth *tr, double t)
 }
 
 /* The true particle nearest (x, y) at frame f within r, or -1. */
-static long nearest(const truth *tr, const ef_domain *dom, size_t f, double x, double y, double r, const double *period)
+static long nearest(const truth *tr, size_t f, double x, double y, double r, const double *period)
 {
     long best = -1;
     double bd = r * r;
@@ -841,7 +841,6 @@ static long nearest(const truth *tr, const ef_domain *dom, size_t f, double x, d
         double dx = ef_domain_min_image(x - p[0], period[0]), dy = ef_domain_min_image(y - p[1], period[1]);
         if (dx * dx + dy * dy < bd) bd = dx * dx + dy * dy, best = (long)i;
     }
-    (void)dom;
     return best;
 }
 
@@ -879,7 +878,7 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
         for (size_t k = a; k < b; k++) {
             if (!s.d[k].ok) continue;
             ok_total++;
-            long i = nearest(&tr, dom, (size_t)f, s.d[k].x, s.d[k].y, 0.5 * d, period);
+            long i = nearest(&tr, (size_t)f, s.d[k].x, s.d[k].y, 0.5 * d, period);
             if (i < 0) ok_false++;
             /* an ok blob holding two centres within l/2 is two particles measured as one */
             long i2 = -1;
@@ -962,7 +961,7 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
             points++, tpoints++;
             long f = frame_at(&tr, t);
             if (f < 0) { rc = ef_err_set(err, EF_EINPUT, "%s:%ld: t = %.10g is no frame time of %s", trackpath, line, t, p); break; }
-            long i = nearest(&tr, dom, (size_t)f, x, y, 0.5 * d, period);
+            long i = nearest(&tr, (size_t)f, x, y, 0.5 * d, period);
             if (i < 0) continue;
             votes[i]++;
             /* theta continuous: track and truth differ by one multiple of pi along the track */
