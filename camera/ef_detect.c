@@ -139,11 +139,13 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, double n
     /* 3. moments about each blob's seed pixel (no cancellation): of s, and of f(s) */
     double *acc = d->acc;
     if (d->nblobs) memset(acc, 0, d->nblobs * 12 * sizeof *acc);
-    for (size_t i = 0; i < d->nblobs; i++) { /* f's ramp: lo, 1 / (hi - lo) in acc[6], acc[7] until used */
+    for (size_t i = 0; i < d->nblobs; i++) { /* f's ramp, held in fuu (lo) and fvv (cap) until used */
         ef_blob *b = &d->blobs[i];
-        double lo = 3 * noise, hi = b->plateau - 3 * noise;
-        if (!(hi > lo + 3 * noise)) lo = 0, hi = isnan(b->plateau) ? threshold : b->plateau; /* no clear plateau */
-        b->fuu = lo, b->fvv = 1 / (hi - lo);
+        double lo = 3 * noise, cap = b->plateau - 6 * noise; /* f = min(max(s - lo, 0), cap) */
+        /* a blob too small for an interior (a few px across) or too faint for a plateau above the
+         * noise: no cap, or its sub-pixel edge would be flattened into a thresholded shape */
+        if (!(cap > 3 * noise)) cap = INFINITY;
+        b->fuu = lo, b->fvv = cap;
     }
     for (size_t p = 0; p < np; p++) {
         int k = d->pixels[p], L = d->label[k];
@@ -151,8 +153,8 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, double n
         double *a = acc + 12 * (size_t)(L - 1);
         const ef_blob *b = &d->blobs[L - 1];
         double u = k % w + 0.5 - b->u, v = k / w + 0.5 - b->v, x = s[k];
-        double f = (x - b->fuu) * b->fvv;
-        f = f < 0 ? 0 : f > 1 ? 1 : f;
+        double f = x - b->fuu;
+        f = f < 0 ? 0 : f > b->fvv ? b->fvv : f;
         a[0] += x, a[1] += x * u, a[2] += x * v, a[3] += x * u * u, a[4] += x * v * v, a[5] += x * u * v;
         a[6] += f, a[7] += f * u, a[8] += f * v, a[9] += f * u * u, a[10] += f * v * v, a[11] += f * u * v;
     }

@@ -9,10 +9,11 @@
  *   4. the moments of s over blob + ring: centre and covariance M.
  * Noise enters the moments from every pixel of the region, most from the
  * far ones.  The centre and the orientation are therefore taken from the
- * moments of f(s) = clamp((s - lo) / (hi - lo), 0, 1), lo = 3 noise sigma
- * and hi = the blob's plateau (its interior pixels' mean) - 3 sigma: the
+ * moments of f(s) = min(max(s - lo, 0), hi - lo), lo = 3 noise sigma and
+ * hi = the blob's plateau (its interior pixels' mean) - 3 sigma: the
  * interior and the background become constants, free of noise, and only
- * the edge carries weight.  Any pointwise f keeps the blurred ellipse's
+ * the edge carries weight (a blob without an interior, a few px across,
+ * keeps f = max(s - lo, 0): a cap would flatten its sub-pixel edge).  Any pointwise f keeps the blurred ellipse's
  * two mirror symmetries, so its moments keep the ellipse's centre and axes
  * (the pixel grid alone breaks them, slightly); only the axes' lengths
  * need the linear weighting and its blur correction below.
