@@ -12,13 +12,14 @@
 #include <png.h>
 #include <tiffio.h>
 
-enum { EF_IMAGE_MAX_SIDE = 1 << 15 }; /* 32768 px: beyond any camera; bounds w * h */
+enum { EF_IMAGE_MAX_SIDE = 1 << 15 }; /* 32768 px a side: beyond any camera */
+#define EF_IMAGE_MAX_PIXELS (1L << 26)  /* 67 Mpx (256 MB of float): beyond any camera's frame */
 
 int ef_image_init(ef_image *img, int w, int h, ef_err *err)
 {
-    if (w < 1 || h < 1 || w > EF_IMAGE_MAX_SIDE || h > EF_IMAGE_MAX_SIDE)
-        return ef_err_set(err, EF_EINPUT, "a %d x %d frame (expected 1 to %d pixels a side)", w, h,
-                          EF_IMAGE_MAX_SIDE);
+    if (w < 1 || h < 1 || w > EF_IMAGE_MAX_SIDE || h > EF_IMAGE_MAX_SIDE || (long)w * h > EF_IMAGE_MAX_PIXELS)
+        return ef_err_set(err, EF_EINPUT, "a %d x %d frame (expected 1 to %d pixels a side, %ld in all)", w, h,
+                          EF_IMAGE_MAX_SIDE, EF_IMAGE_MAX_PIXELS);
     float *px = calloc((size_t)w * (size_t)h, sizeof *px);
     if (!px) return ef_err_set(err, EF_ENOMEM, "out of memory for a %d x %d frame", w, h);
     free(img->px);
@@ -88,6 +89,17 @@ static int read_png(const char *path, FILE *fp, ef_image *img, ef_err *err)
                           "grey or colour)", path, (unsigned)w, (unsigned)h, ch, EF_IMAGE_MAX_SIDE);
     }
     size_t stride = png_get_rowbytes(png, info);
+    /* deflate compresses at most 1032:1, so a header claiming more pixels than its file could
+     * hold is refused before anything is allocated (make fuzz: a 200-byte file claiming 3.4 GB) */
+    long here = ftell(fp);
+    fseek(fp, 0, SEEK_END);
+    long size = ftell(fp);
+    fseek(fp, here, SEEK_SET);
+    if (size >= 0 && (double)stride * h > 1032.0 * (double)size) {
+        png_destroy_read_struct(&png, &info, NULL);
+        return ef_err_set(err, EF_EINPUT, "%s: claims %u x %u pixels, which no PNG of %ld bytes can hold (deflate "
+                          "compresses at most 1032:1)", path, (unsigned)w, (unsigned)h, size);
+    }
     if (ensure(img, (int)w, (int)h, err)) {
         png_destroy_read_struct(&png, &info, NULL);
         return ef_err_prefix(err, "%s", path);
@@ -201,6 +213,18 @@ static int read_tiff(const char *path, ef_image *img, ef_err *err)
         TIFFClose(tif);
         return ef_err_set(err, EF_EINPUT, "%s: unsupported TIFF %s: %u bit, %u samples a pixel", path, why,
                           (unsigned)bps, (unsigned)spp);
+    }
+    /* an uncompressed TIFF must hold its pixels (a header can claim any size: make fuzz) */
+    uint16_t comp = COMPRESSION_NONE;
+    TIFFGetFieldDefaulted(tif, TIFFTAG_COMPRESSION, &comp);
+    FILE *fs = fopen(path, "rb");
+    long fsize = -1;
+    if (fs && fseek(fs, 0, SEEK_END) == 0) fsize = ftell(fs);
+    if (fs) fclose(fs);
+    if (comp == COMPRESSION_NONE && fsize >= 0 && (double)w * h * spp * (bps / 8) > (double)fsize) {
+        TIFFClose(tif);
+        return ef_err_set(err, EF_EINPUT, "%s: an uncompressed TIFF claiming %u x %u pixels, but the file has %ld bytes",
+                          path, (unsigned)w, (unsigned)h, fsize);
     }
     int rc = w > EF_IMAGE_MAX_SIDE || h > EF_IMAGE_MAX_SIDE ? ef_image_init(img, -1, -1, err)
                                                              : ensure(img, (int)w, (int)h, err);

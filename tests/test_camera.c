@@ -367,6 +367,10 @@ static void frames_are_read_back_exactly_png_8_and_16_bit_and_tiff(void **state)
     const char *bad = "tests/fuzz/regressions/frame/row_too_short.tif";
     assert_int_equal(ef_image_read(bad, &back, &err), EF_EINPUT);
     assert_non_null(strstr(err.msg, "inconsistent TIFF: a row of 9 bytes cannot hold 5 pixels"));
+    /* a 200-byte TIFF claiming 27400 x 31235 pixels is refused before anything is allocated */
+    bad = "tests/fuzz/regressions/frame/claims_3gb.img";
+    assert_int_equal(ef_image_read(bad, &back, &err), EF_EINPUT);
+    assert_non_null(strstr(err.msg, "claims_3gb.img"));
     remove(p16), remove(p8), remove(pt);
     ef_image_fini(&img), ef_image_fini(&back);
 }
