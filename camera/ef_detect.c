@@ -208,12 +208,13 @@ double ef_detect_otsu(const double *count, size_t nbins, double lo, double hi)
     return lo + (hi - lo) * (double)cut / (double)nbins;
 }
 
-void ef_detect_signal(const float *img, const float *bg, const unsigned char *mask, size_t n, int bright,
-                      float *s)
+void ef_detect_inverse(const float *bg, const unsigned char *mask, size_t n, float *inv)
+{
+    for (size_t k = 0; k < n; k++) inv[k] = bg[k] > 0 && !(mask && mask[k]) ? 1.0f / bg[k] : 0.0f;
+}
+
+void ef_detect_signal(const float *img, const float *inv, size_t n, int bright, float *s)
 {
     const float sign = bright ? 1.0f : -1.0f;
-    for (size_t k = 0; k < n; k++) s[k] = bg[k] > 0 ? sign * (img[k] - bg[k]) / bg[k] : 0;
-    if (mask)
-        for (size_t k = 0; k < n; k++)
-            if (mask[k]) s[k] = 0;
+    for (size_t k = 0; k < n; k++) s[k] = inv[k] > 0 ? sign * (img[k] * inv[k] - 1.0f) : 0.0f;
 }

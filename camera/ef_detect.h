@@ -59,9 +59,12 @@ void ef_blob_ellipse(const ef_blob *b, double psf_var, double *theta, double *ma
  * bin edge that maximises the between-class variance. */
 double ef_detect_otsu(const double *count, size_t nbins, double lo, double hi);
 
-/* s = (B - I) / B (dark) or (I - B) / B (bright) over n pixels; 0 where
- * B <= 0 or mask is set. */
-void ef_detect_signal(const float *img, const float *bg, const unsigned char *mask, size_t n, int bright,
-                      float *s);
+/* inv = 1 / B over n pixels, 0 where B <= 0 or mask is set: once a film,
+ * so that each frame's signal is a multiplication, not a division. */
+void ef_detect_inverse(const float *bg, const unsigned char *mask, size_t n, float *inv);
+
+/* s = (B - I) / B (dark) or (I - B) / B (bright) over n pixels, from
+ * inv = 1 / B (ef_detect_inverse); 0 where inv is 0. */
+void ef_detect_signal(const float *img, const float *inv, size_t n, int bright, float *s);
 
 #endif

@@ -381,6 +381,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
     } else if (!rc) {
         rc = median_background(film, &frame, bg, &stack, &nstack, err);
     }
+    if (!rc) ef_detect_inverse(bg, mask, npx, bg); /* bg holds 1 / B from here */
     /* the threshold: Otsu's over the signal of the background's frames (or
      * up to 11 frames), and at least 5 noise sigma (the noise from the
      * median absolute signal) */
@@ -396,7 +397,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
             const float *img = stack ? stack + k * npx : frame.px;
             size_t f = K > 1 ? (size_t)llround((double)k * (n - 1) / (K - 1)) : 0;
             if (!stack && (rc = ef_film_frame(film, f, &frame, err))) break;
-            ef_detect_signal(img, bg, mask, npx, cam.bright, s);
+            ef_detect_signal(img, bg, npx, cam.bright, s);
             for (size_t p = 0; p < npx; p++) {
                 double x = s[p] < lo ? lo : s[p] >= hi ? hi - 1e-9 : s[p];
                 count[(size_t)((x - lo) / (hi - lo) * NB)]++;
@@ -424,7 +425,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
     if (!rc && !(det = ef_detector_create(w, h, mask, margin))) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
     for (size_t f = 0; !rc && f < n; f++) {
         if ((rc = ef_film_frame(film, f, &frame, err))) break;
-        ef_detect_signal(frame.px, bg, mask, npx, cam.bright, s);
+        ef_detect_signal(frame.px, bg, npx, cam.bright, s);
         const ef_blob *blobs;
         size_t nb;
         if (ef_detector_frame(det, s, threshold, isnan(noise) ? 0 : noise, &blobs, &nb)) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); break; }

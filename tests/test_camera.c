@@ -141,7 +141,8 @@ static void detect_one(double cu, double cv, double a, double b, double th, doub
     gsl_rng_set(r, seed);
     assert_int_equal(ef_render_compose(img, cov, NULL, W, H, &look, r), 0);
     for (int k = 0; k < W * H; k++) bg[k] = 200;
-    ef_detect_signal(img, bg, NULL, W * H, 0, s);
+    ef_detect_inverse(bg, NULL, W * H, bg); /* in place: 1 / B */
+    ef_detect_signal(img, bg, W * H, 0, s);
     ef_detector *d = ef_detector_create(W, H, NULL, (int)fmax(1, ceil(3 * blur))); /* detect's margin */
     const ef_blob *blobs;
     assert_int_equal(ef_detector_frame(d, s, 0.35, noise / 200, &blobs, nblobs), 0);
@@ -259,7 +260,8 @@ static void a_ring_pixel_as_near_to_two_blobs_joins_neither(void **state)
     ef_render_look look = { 200, 0.7, 0, 1.0, 0, 0 };
     assert_int_equal(ef_render_compose(img, cov, NULL, W, H, &look, NULL), 0);
     for (int k = 0; k < W * H; k++) bg[k] = 200;
-    ef_detect_signal(img, bg, NULL, W * H, 0, s);
+    ef_detect_inverse(bg, NULL, W * H, bg); /* in place: 1 / B */
+    ef_detect_signal(img, bg, W * H, 0, s);
     ef_detector *d = ef_detector_create(W, H, NULL, 3);
     const ef_blob *b;
     size_t n;
