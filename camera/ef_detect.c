@@ -23,6 +23,7 @@ struct ef_detector {
     uint8_t *layer;      /* ring layer (1..margin) that claimed a pixel, 0 otherwise */
     ef_blob *blobs;
     double *acc;         /* per blob: W, Su, Sv, Suu, Svv, Suv about its seed pixel, then the same for f */
+    double *fcap;        /* per blob: the cap of f (INFINITY without a plateau) */
     size_t nblobs, cap;
     size_t nclaimed;     /* pixels[0..nclaimed): the last frame's claimed pixels */
 };
@@ -47,7 +48,7 @@ ef_detector *ef_detector_create(int w, int h, const unsigned char *mask, int mar
 void ef_detector_free(ef_detector *d)
 {
     if (!d) return;
-    free(d->label), free(d->pixels), free(d->stack), free(d->layer), free(d->blobs), free(d->acc), free(d);
+    free(d->label), free(d->pixels), free(d->stack), free(d->layer), free(d->blobs), free(d->acc), free(d->fcap), free(d);
 }
 
 static const int DU[8] = { -1, 0, 1, -1, 1, -1, 0, 1 }, DV[8] = { -1, -1, -1, 0, 0, 1, 1, 1 };
@@ -60,7 +61,9 @@ static int new_blob(ef_detector *d)
         if (b) d->blobs = b;
         double *a = realloc(d->acc, cap * 12 * sizeof *a);
         if (a) d->acc = a;
-        if (!a || !b) return -1;
+        double *c = realloc(d->fcap, cap * sizeof *c);
+        if (c) d->fcap = c;
+        if (!a || !b || !c) return -1;
         d->cap = cap;
     }
     memset(&d->blobs[d->nblobs], 0, sizeof d->blobs[0]);
@@ -139,22 +142,22 @@ int ef_detector_frame(ef_detector *d, const float *s, double threshold, double n
     /* 3. moments about each blob's seed pixel (no cancellation): of s, and of f(s) */
     double *acc = d->acc;
     if (d->nblobs) memset(acc, 0, d->nblobs * 12 * sizeof *acc);
-    for (size_t i = 0; i < d->nblobs; i++) { /* f's ramp, held in fuu (lo) and fvv (cap) until used */
-        ef_blob *b = &d->blobs[i];
-        double lo = 3 * noise, cap = b->plateau - 6 * noise; /* f = min(max(s - lo, 0), cap) */
-        /* a blob too small for an interior (a few px across) or too faint for a plateau above the
-         * noise: no cap, or its sub-pixel edge would be flattened into a thresholded shape */
-        if (!(cap > 3 * noise)) cap = INFINITY;
-        b->fuu = lo, b->fvv = cap;
+    /* f = min(max(s - lo, 0), cap); a blob too small for an interior (a few px across) or too faint
+     * for a plateau above the noise has no cap, or its sub-pixel edge would be flattened into a
+     * thresholded shape */
+    const double lo = 3 * noise;
+    for (size_t i = 0; i < d->nblobs; i++) {
+        double cap = d->blobs[i].plateau - 6 * noise;
+        d->fcap[i] = cap > 3 * noise ? cap : INFINITY;
     }
     for (size_t p = 0; p < np; p++) {
         int k = d->pixels[p], L = d->label[k];
         if (L <= 0) continue;
-        double *a = acc + 12 * (size_t)(L - 1);
+        double *a = acc + 12 * (size_t)(L - 1), cap = d->fcap[L - 1];
         const ef_blob *b = &d->blobs[L - 1];
         double u = k % w + 0.5 - b->u, v = k / w + 0.5 - b->v, x = s[k];
-        double f = x - b->fuu;
-        f = f < 0 ? 0 : f > b->fvv ? b->fvv : f;
+        double f = x - lo;
+        f = f < 0 ? 0 : f > cap ? cap : f;
         a[0] += x, a[1] += x * u, a[2] += x * v, a[3] += x * u * u, a[4] += x * v * v, a[5] += x * u * v;
         a[6] += f, a[7] += f * u, a[8] += f * v, a[9] += f * u * u, a[10] += f * v * v, a[11] += f * u * v;
     }

@@ -47,7 +47,7 @@ static void *need(buf *b, size_t n, size_t size)
 typedef struct linker {
     const ef_detection *det;
     const ef_track_opts *o;
-    buf tr, edges, parent, match, order, gate, cost, work, rowcol, group;
+    buf tr, edges, parent, order, gate, cost, work, rowcol, group;
     size_t ntr;
 } linker;
 
@@ -206,7 +206,7 @@ long ef_track_link(const ef_detection *det, size_t n, const ef_track_opts *o, lo
         L.ntr = nopen;
         first = last;
     }
-    buf *all[] = { &L.tr, &L.edges, &L.parent, &L.match, &L.order, &L.gate, &L.cost, &L.work, &L.rowcol,
+    buf *all[] = { &L.tr, &L.edges, &L.parent, &L.order, &L.gate, &L.cost, &L.work, &L.rowcol,
                    &L.group, &mbuf };
     for (size_t k = 0; k < sizeof all / sizeof all[0]; k++) free(all[k]->p);
     return rc ? -1 : ntracks;

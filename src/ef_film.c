@@ -281,12 +281,6 @@ typedef struct det_row {
     int area, edge;
 } det_row;
 
-static int compare_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
 /* The per-pixel median of up to 25 frames spread over the film (a pixel
  * lies under a particle in a few per cent of the frames, so 13 of 25
  * covered is beyond any film that can be detected).  The frames stay in
@@ -310,12 +304,19 @@ static int median_background(ef_film *film, ef_image *frame, float *bg, float **
     return rc;
 }
 
+/* An image the frames' size (the mask, the background): what names it in errors. */
+static int read_frame_sized(const char *path, const char *what, int w, int h, ef_image *img, ef_err *err)
+{
+    int rc = ef_image_read(path, img, err);
+    if (!rc && (img->w != w || img->h != h))
+        rc = ef_err_set(err, EF_EINPUT, "%s: the %s is %d x %d px, the frames %d x %d", path, what, img->w, img->h, w, h);
+    return rc;
+}
+
 static int read_mask(const char *path, int w, int h, unsigned char **mask, ef_err *err)
 {
     ef_image m = { 0 };
-    int rc = ef_image_read(path, &m, err);
-    if (!rc && (m.w != w || m.h != h))
-        rc = ef_err_set(err, EF_EINPUT, "%s: the mask is %d x %d px, the frames %d x %d", path, m.w, m.h, w, h);
+    int rc = read_frame_sized(path, "mask", w, h, &m, err);
     if (!rc && !(*mask = malloc((size_t)w * h))) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
     for (size_t k = 0; !rc && k < (size_t)w * h; k++) (*mask)[k] = m.px[k] > 0;
     ef_image_fini(&m);
@@ -372,10 +373,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
         rc = ef_err_set(err, EF_ENOMEM, "out of memory");
     if (!rc && cam.background[0]) {
         ef_image b = { 0 };
-        rc = ef_image_read(cam.background, &b, err);
-        if (!rc && (b.w != w || b.h != h))
-            rc = ef_err_set(err, EF_EINPUT, "%s: the background is %d x %d px, the frames %d x %d", cam.background,
-                            b.w, b.h, w, h);
+        rc = read_frame_sized(cam.background, "background", w, h, &b, err);
         if (!rc) memcpy(bg, b.px, npx * sizeof *bg);
         ef_image_fini(&b);
     } else if (!rc) {
@@ -457,7 +455,7 @@ int ef_film_detect(const char *source, const char *campath, const char *casefile
             if (!rows[i].edge && rows[i].area >= cam.min_area)
                 a[k] = M_PI / 4 * rows[i].major * rows[i].minor, m[k++] = rows[i].major;
         if (k) {
-            qsort(a, k, sizeof *a, compare_double), qsort(m, k, sizeof *m, compare_double);
+            gsl_sort(a, 1, k), gsl_sort(m, 1, k);
             area_t = gsl_stats_median_from_sorted_data(a, 1, k), major_t = gsl_stats_median_from_sorted_data(m, 1, k);
         }
         free(a), free(m);
