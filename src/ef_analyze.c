@@ -12,6 +12,8 @@
 #include "ef_domain.h"
 #include "ef_frames.h"
 #include "ef_flow.h"
+#include "ef_motion.h"
+#include "ef_tracks.h"
 #include "ef_observe.h"
 #include "ef_reference.h"
 #include "ef_system.h"
@@ -61,6 +63,27 @@ static int observe(void *ctx, double t, const double *y, size_t n, ef_err *err)
     return 0;
 }
 
+/* The motion statistics of the run's frames as a camera would see them
+ * at the run's frame rate ([fit] stride), in the case's flow. */
+static int motion_of(ef_case *c, const char *dir, double l, double d, const ef_domain *dom, double *s, ef_err *err)
+{
+    char path[EF_PATH_MAX + 32];
+    snprintf(path, sizeof path, "%s/frames.csv", dir);
+    ef_tracks tr;
+    int rc = ef_tracks_read(path, &tr, err);
+    if (rc) return rc;
+    ef_flow *flow = ef_case_flow(c, err);
+    ef_motion_def md = { flow, dom, (l * l - d * d) / (l * l + d * d), tr.dt, c->fit_stride };
+    ef_motion *mo = flow ? ef_motion_create(&md, err) : NULL;
+    if (!mo) rc = err->code ? err->code : EF_ENOMEM;
+    else if (ef_motion_add_tracks(mo, &tr)) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
+    if (!rc) ef_motion_summary(mo, s);
+    ef_motion_free(mo);
+    ef_flow_free(flow);
+    ef_tracks_free(&tr);
+    return rc;
+}
+
 int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err)
 {
     char path[EF_PATH_MAX + 32];
@@ -99,9 +122,19 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
                             "makes %ld: the file is cut off or from another run", path, ef_observe_frames(o),
                             c.duration, c.fps, want);
     }
+    double mot[EF_MOTION_NSTATS];
+    if (!rc) rc = motion_of(&c, dir, m.l, m.d, dom, mot, err);
     if (!rc) {
         writer w = { dir, 0, { { 0 } }, { 0 } };
         rc = ef_observe_write(o, open_part, &w, err);
+        FILE *fm = rc ? NULL : open_part(&w, "motion.csv", err);
+        if (!rc && !fm) rc = err->code;
+        if (fm) {
+            fprintf(fm, "statistic,family,value\n");
+            for (int i = 0; i < EF_MOTION_NSTATS; i++)
+                fprintf(fm, "%s,%s,%.9g\n", ef_motion_stat_name(i), ef_motion_family_name(ef_motion_stat_family(i)),
+                        mot[i]);
+        }
         int frc = finish(&w, rc == 0, err);
         if (!rc) rc = frc;
     }
@@ -117,7 +150,7 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
                 fprintf(report, ", sigma_ref = %.4f, e_sigma = %.4f", ref.sigma, ef_reference_sigma_error(sigma, ref.sigma));
             fputc('\n', report);
         }
-        fprintf(report, "wrote histogram.csv, residence.csv, regions.csv, profile.csv (with walls), observables.ini\n");
+        fprintf(report, "wrote histogram.csv, residence.csv, regions.csv, profile.csv (with walls), observables.ini, motion.csv\n");
     }
     ef_observe_free(o);
     ef_system_free(sys);

@@ -57,8 +57,10 @@ typedef struct ef_case {
     /* [output] */
     int vtk;
     /* [fit] */
-    ef_case_list fit_gammabar, fit_B;
-    ef_case_list fit_truth; /* n = 0: unset; else gammabar, B */
+    ef_case_list fit_gammabar, fit_B, fit_gamma, fit_A, fit_eps0; /* n = 0: the [model] value */
+    ef_case_list fit_truth; /* n = 0: unset; else one value per fitted axis */
+    char fit_observables[256];
+    int fit_stride;
     int replicas;
     char reference[EF_PATH_MAX];
     double reference_runs; /* 0: estimated by the fit */

@@ -8,6 +8,7 @@
 #include "ef_case.h"
 #include "ef_domain.h"
 #include "ef_init.h"
+#include "ef_motion.h"
 #include "ef_shape.h"
 #include "ef_solver.h"
 #include "ef_system.h"
@@ -40,16 +41,32 @@ int ef_case_validate(const ef_case *c, ef_err *err)
                               WHERE("domain", "ymax"), c->ymin, c->ymax);
     }
     /* the fit's refinement interpolates between grid neighbours */
-    const ef_case_list *lists[2] = { &c->fit_gammabar, &c->fit_B };
-    const char *lkeys[2] = { "gammabar", "B" };
-    for (int q = 0; q < 2; q++)
+    const ef_case_list *lists[5] = { &c->fit_gammabar, &c->fit_B, &c->fit_gamma, &c->fit_A, &c->fit_eps0 };
+    const char *lkeys[5] = { "gammabar", "B", "gamma", "A", "eps0" };
+    int naxes = 0, nfree = 0;
+    for (int q = 0; q < 5; q++) {
+        naxes += lists[q]->n > 0, nfree += lists[q]->n > 1;
         for (int k = 1; k < lists[q]->n; k++)
             if (!(lists[q]->v[k] > lists[q]->v[k - 1]))
                 return ef_err_set(err, EF_EINPUT, "%s: expected strictly increasing values (%g then %g)",
                                   WHERE("fit", lkeys[q]), lists[q]->v[k - 1], lists[q]->v[k]);
-    if (c->fit_truth.n && c->fit_truth.n != 2)
-        return ef_err_set(err, EF_EINPUT, "%s: expected two values, gammabar and B (got %d)", WHERE("fit", "truth"),
-                          c->fit_truth.n);
+    }
+    if (nfree > 4)
+        return ef_err_set(err, EF_EINPUT, "%s: %d axes of the fit have 2 or more values; at most 4 can be fitted "
+                          "(a single value fixes a parameter)", WHERE("fit", "eps0"), nfree);
+    if (c->fit_truth.n && c->fit_truth.n != naxes)
+        return ef_err_set(err, EF_EINPUT, "%s: expected %d values, one per [fit] axis (gammabar, B%s%s%s), got %d",
+                          WHERE("fit", "truth"), naxes, c->fit_gamma.n ? ", gamma" : "", c->fit_A.n ? ", A" : "",
+                          c->fit_eps0.n ? ", eps0" : "", c->fit_truth.n);
+    {
+        char obs[sizeof c->fit_observables], *save = NULL;
+        snprintf(obs, sizeof obs, "%s", c->fit_observables);
+        for (char *tok = strtok_r(obs, ", ", &save); tok; tok = strtok_r(NULL, ", ", &save))
+            if (strcmp(tok, "all") && ef_motion_family(tok) < 0)
+                return ef_err_set(err, EF_EINPUT, "%s: unknown observable '%s' (expected all, or some of histogram, "
+                                  "omega, omega_acf, orientation, relaxation, slip, slip_acf, translation)",
+                                  WHERE("fit", "observables"), tok);
+    }
     if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
         return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",
                           WHERE("flow", "file"));

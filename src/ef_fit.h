@@ -17,6 +17,7 @@
 #include "ef_case.h"
 #include "ef_err.h"
 #include "ef_observe.h"
+#include "ef_synlik.h"
 
 typedef struct ef_fit_point {
     double gammabar, B;
@@ -53,6 +54,18 @@ typedef struct ef_fit_result {
     double check_z;          /* its e over the best point's, in paired s.e. */
     int failed;              /* failed runs, the check's included */
     double ref_sigma;
+    int histogram;           /* 1 if the histogram fit ran (its grid: gammabar x B only) */
+    /* the motion fit (ef_synlik), with a tracks reference */
+    int motion;              /* 1 if it ran */
+    char motion_note[240];   /* why not, or what it left out */
+    ef_synlik_grid grid;     /* the fit's free axes */
+    ef_synlik_result sl;
+    int families[EF_MOTION_NFAMILIES];
+    double *mot_best;        /* the best point's replicas' statistics (R x EF_MOTION_NSTATS), */
+    int *mok_best;           /* and which succeeded */
+    double mot_ref[EF_MOTION_NSTATS];
+    double film_dt;          /* the reference's frame interval */
+    int check_failed;
 } ef_fit_result;
 
 typedef struct ef_fit_opts {

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "ef_fit_motion.h"
 #include "ef_fit_refine.h"
 
 /* key = value, or a comment saying why there is none (never "nan") */
@@ -20,6 +21,21 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
                  ef_err *err)
 {
     char a[EF_PATH_MAX + 64], b[EF_PATH_MAX + 64];
+    if (!res->histogram) { /* the motion fit alone: axes beyond gammabar and B */
+        snprintf(b, sizeof b, "%s/fit.ini.part", dir);
+        FILE *fp = fopen(b, "w");
+        if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", b, strerror(errno));
+        fprintf(fp, "; ellipflow fit summary\n[fit_result]\ncase = %s\nreference = %s\nreplicas = %d\nseed = %llu\n"
+                    "histogram_fit = no (it fits gammabar and B only; this grid varies other parameters)\n"
+                    "failed_runs = %d\n", c->path, refpath, c->replicas, c->seed, res->failed);
+        ef_fit_motion_ini(fp, res, c);
+        int bad = ferror(fp);
+        if (fclose(fp) || bad) return ef_err_set(err, EF_EIO, "%s: write error", b);
+        int rc = ef_fit_motion_write(dir, res, c->replicas, err);
+        snprintf(a, sizeof a, "%s/fit.ini", dir);
+        if (!rc && rename(b, a)) rc = ef_err_set(err, EF_EIO, "%s: cannot rename", b);
+        return rc;
+    }
     snprintf(a, sizeof a, "%s/fit.csv.part", dir);
     FILE *fp = fopen(a, "w");
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", a, strerror(errno));
@@ -72,7 +88,7 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
                 res->ref_runs, res->ref_runs_how);
     } else
         fputs("refined = no (the surrogate's minimiser did not converge, or too few points)\n", fp);
-    if (c->fit_truth.n == 2) {
+    if (c->fit_truth.n >= 2) {
         const double tg = c->fit_truth.v[0], tb = c->fit_truth.v[1];
         fprintf(fp, "; [fit] truth: the point the reference was made at, and the refined estimate's distance\n"
                     "; from it in its standard errors (|z| < 2 holds it in the 2 s.e. interval)\n"
@@ -90,8 +106,11 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
             fprintf(fp, "failure = %sgammabar %.6g, B %.6g: %d runs: %s\n", p == &res->check ? "check, " : "",
                     p->gammabar, p->B, p->failed, p->failure);
     }
+    ef_fit_motion_ini(fp, res, c);
     bad = ferror(fp);
     if (fclose(fp) || bad) return ef_err_set(err, EF_EIO, "%s: write error", b);
+    int rc = ef_fit_motion_write(dir, res, c->replicas, err);
+    if (rc) return rc;
     char fa[EF_PATH_MAX + 64], fb[EF_PATH_MAX + 64];
     snprintf(fa, sizeof fa, "%s/fit.csv", dir);
     snprintf(fb, sizeof fb, "%s/fit.ini", dir);

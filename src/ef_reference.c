@@ -9,6 +9,8 @@
 
 #include <gsl/gsl_rstat.h>
 
+#include "ef_csv.h"
+
 double ef_reference_hist_error(const double *h, const double *r)
 {
     double sh = 0, sr = 0, e = 0;
@@ -21,60 +23,6 @@ double ef_reference_hist_error(const double *h, const double *r)
 double ef_reference_sigma_error(double sigma, double sigma_ref)
 {
     return fabs(sigma_ref - sigma) / fabs(sigma_ref);
-}
-
-static char *trim(char *s)
-{
-    while (*s == ' ' || *s == '\t') s++;
-    size_t n = strlen(s);
-    while (n && strchr(" \t\r\n", s[n - 1])) s[--n] = 0;
-    return s;
-}
-
-/* Column index of name in a comma-separated header, or -1. */
-static int column(const char *header, const char *name)
-{
-    char buf[1024];
-    snprintf(buf, sizeof buf, "%s", header);
-    int k = 0;
-    for (char *save = NULL, *tok = strtok_r(buf, ",", &save); tok; tok = strtok_r(NULL, ",", &save), k++)
-        if (!strcmp(trim(tok), name)) return k;
-    return -1;
-}
-
-/* The k-th comma-separated field of line as a finite number. */
-static int field(const char *line, int k, double *v)
-{
-    const char *p = line;
-    for (int i = 0; i < k; i++) {
-        p = strchr(p, ',');
-        if (!p) return -1;
-        p++;
-    }
-    char *end;
-    errno = 0;
-    *v = strtod(p, &end);
-    while (*end == ' ' || *end == '\t') end++;
-    if (end == p || errno == ERANGE || !isfinite(*v) || (*end && *end != ',')) return -1;
-    return 0;
-}
-
-/* The k-th comma-separated field of line as text (trimmed) into out. */
-static int text_field(const char *line, int k, char *out, size_t size)
-{
-    const char *p = line;
-    for (int i = 0; i < k; i++) {
-        p = strchr(p, ',');
-        if (!p) return -1;
-        p++;
-    }
-    size_t n = strcspn(p, ",");
-    while (n && (*p == ' ' || *p == '\t')) p++, n--;
-    while (n && strchr(" \t\r\n", p[n - 1])) n--;
-    if (n >= size) n = size - 1;
-    memcpy(out, p, n);
-    out[n] = 0;
-    return 0;
 }
 
 /* A film's frame times, to measure how many seconds of film a detections
@@ -142,7 +90,7 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
     while (fgets(buf, sizeof buf, fp)) {
         line++;
         newline = strchr(buf, '\n') != NULL;
-        char *s = trim(buf);
+        char *s = ef_csv_trim(buf);
         if (!*s) continue;
         if (*s == '#') {
             /* '# sigma = VALUE' (rad) and '# runs = VALUE': numbers > 0 */
@@ -177,11 +125,11 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
         if (!kind) {
             snprintf(header, sizeof header, "%s", s);
             hline = line;
-            if (column(s, "frame") >= 0 && column(s, "flag") >= 0) kind = 5;
-            else if (column(s, "track") >= 0) kind = 6;
+            if (ef_csv_column(s, "frame") >= 0 && ef_csv_column(s, "flag") >= 0) kind = 5;
+            else if (ef_csv_column(s, "track") >= 0 || ef_csv_column(s, "id") >= 0) kind = 6; /* or a run's frames.csv */
             if (kind >= 5) {
-                ct = column(s, "t"), cx = column(s, "x"), cy = column(s, "y"), cth = column(s, "theta");
-                cflag = column(s, "flag"), cfilm = column(s, "film"), cframe = column(s, "frame");
+                ct = ef_csv_column(s, "t"), cx = ef_csv_column(s, "x"), cy = ef_csv_column(s, "y"), cth = ef_csv_column(s, "theta");
+                cflag = ef_csv_column(s, "flag"), cfilm = ef_csv_column(s, "film"), cframe = ef_csv_column(s, "frame");
                 if (ct < 0 || cx < 0 || cy < 0 || cth < 0) {
                     rc = ef_err_set(err, EF_EINPUT, "%s:%ld: a %s file needs the columns t, x, y and theta", path,
                                     line, kind == 5 ? "detections" : "tracks");
@@ -191,35 +139,35 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
                 if (!films) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); break; }
                 continue;
             }
-            if ((col = column(s, "angle_deg")) >= 0) kind = 3;
-            else if ((col = column(s, "angle_rad")) >= 0) kind = 4;
-            else if ((col = column(s, "frequency")) >= 0) kind = 2;
-            else if ((col = column(s, "count")) >= 0) kind = 1;
+            if ((col = ef_csv_column(s, "angle_deg")) >= 0) kind = 3;
+            else if ((col = ef_csv_column(s, "angle_rad")) >= 0) kind = 4;
+            else if ((col = ef_csv_column(s, "frequency")) >= 0) kind = 2;
+            else if ((col = ef_csv_column(s, "count")) >= 0) kind = 1;
             else {
                 rc = ef_err_set(err, EF_EINPUT,
                                 "%s:%ld: expected a header with a 'count' or 'frequency' column "
                                 "(18 bins) or 'angle_deg' / 'angle_rad' (a list of angles)", path, line);
                 break;
             }
-            lo = column(s, "bin_lo_deg");
-            if (kind == 2) cnt = column(s, "count"); /* both given: they must agree */
+            lo = ef_csv_column(s, "bin_lo_deg");
+            if (kind == 2) cnt = ef_csv_column(s, "count"); /* both given: they must agree */
             continue;
         }
         double v;
         if (kind >= 5) {
             double t, x, y, th;
             char flag[32] = "ok", film[64] = "";
-            int bad = field(s, ct, &t) ? ct : field(s, cx, &x) ? cx : field(s, cy, &y) ? cy
-                    : field(s, cth, &th) ? cth : -1;
+            int bad = ef_csv_number(s, ct, &t) ? ct : ef_csv_number(s, cx, &x) ? cx : ef_csv_number(s, cy, &y) ? cy
+                    : ef_csv_number(s, cth, &th) ? cth : -1;
             if (bad >= 0) {
                 rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d: expected a finite number", path, line, bad + 1);
                 break;
             }
-            if (cflag >= 0 && text_field(s, cflag, flag, sizeof flag)) {
+            if (cflag >= 0 && ef_csv_text(s, cflag, flag, sizeof flag)) {
                 rc = ef_err_set(err, EF_EINPUT, "%s:%ld: no flag column (column %d)", path, line, cflag + 1);
                 break;
             }
-            if (cfilm >= 0) text_field(s, cfilm, film, sizeof film);
+            if (cfilm >= 0) ef_csv_text(s, cfilm, film, sizeof film);
             int f = 0;
             while (f < nfilms && strcmp(films[f], film)) f++;
             if (f == nfilms) {
@@ -235,7 +183,7 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
                 ft = more;
             }
             double frame = -1;
-            if (cframe >= 0 && (field(s, cframe, &frame) || frame < 0 || frame != floor(frame))) {
+            if (cframe >= 0 && (ef_csv_number(s, cframe, &frame) || frame < 0 || frame != floor(frame))) {
                 rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d (frame): expected a whole number >= 0", path, line,
                                 cframe + 1);
                 break;
@@ -252,7 +200,7 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
             ref->samples++;
             continue;
         }
-        if (field(s, col, &v)) {
+        if (ef_csv_number(s, col, &v)) {
             rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d: expected a finite number", path, line, col + 1);
             break;
         }
@@ -280,11 +228,11 @@ int ef_reference_read_in(const char *path, const ef_domain *dom, ef_reference *r
             break;
         }
         double b;
-        if (lo >= 0 && (field(s, lo, &b) || fabs(b - 10.0 * rows) > 1e-9)) {
+        if (lo >= 0 && (ef_csv_number(s, lo, &b) || fabs(b - 10.0 * rows) > 1e-9)) {
             rc = ef_err_set(err, EF_EINPUT, "%s:%ld: bin_lo_deg: expected %d", path, line, 10 * rows);
             break;
         }
-        if (cnt >= 0 && (field(s, cnt, &counts[rows]) || counts[rows] < 0 || counts[rows] != floor(counts[rows])
+        if (cnt >= 0 && (ef_csv_number(s, cnt, &counts[rows]) || counts[rows] < 0 || counts[rows] != floor(counts[rows])
                          || counts[rows] > 0x1p53)) {
             rc = ef_err_set(err, EF_EINPUT, "%s:%ld: column %d (count): expected a whole number from 0 to 2^53",
                             path, line, cnt + 1);

@@ -1,0 +1,272 @@
+/* ef_motion — see ef_motion.h.  Every statistic is kept as sums, so
+ * tracks and films pool by adding; the summary divides once. */
+#include "ef_motion.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { NOMEGA_LAGS = 4, NORIENT_LAGS = 5, NSLIP_LAGS = 4 };
+static const double omega_lags[NOMEGA_LAGS] = { 0.2, 0.5, 1, 2 };      /* s */
+static const double orient_lags[NORIENT_LAGS] = { 0.2, 0.5, 1, 2, 4 }; /* s */
+static const double slip_lags[NSLIP_LAGS] = { 0.2, 0.5, 1, 2 };        /* s */
+
+static const char *const family_names[EF_MOTION_NFAMILIES] = {
+    "histogram", "omega", "omega_acf", "orientation", "relaxation", "slip", "slip_acf", "translation"
+};
+static const int family_of[EF_MOTION_NSTATS] = { 0, 0, 0, 0, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 3, 4, 4,
+                                                 5, 5, 5, 5, 6, 6, 6, 6, 7, 7 };
+static const char *const stat_names[EF_MOTION_NSTATS] = {
+    "cos2theta", "sin2theta", "cos4theta", "sin4theta",
+    "omega_mean", "omega_sd",
+    "omega_acf_0.2", "omega_acf_0.5", "omega_acf_1", "omega_acf_2",
+    "orientation_acf_0.2", "orientation_acf_0.5", "orientation_acf_1", "orientation_acf_2", "orientation_acf_4",
+    "relaxation_g", "relaxation_omega",
+    "slip_along_mean", "slip_along_sd", "slip_across_mean", "slip_across_sd",
+    "slip_acf_0.2", "slip_acf_0.5", "slip_acf_1", "slip_acf_2",
+    "translation_u", "translation_v"
+};
+
+/* sums for a correlation of a with b (vectors of dim components) */
+typedef struct corr {
+    double n, a[2], b[2], aa, bb, ab;
+} corr;
+
+/* sums for the least squares y = p x1 + q x2 */
+typedef struct lsq {
+    double n, x11, x12, x22, y1, y2;
+} lsq;
+
+typedef struct sums {
+    double nh, c2, s2, c4, s4;     /* histogram harmonics */
+    double nw, w, ww;              /* omega */
+    corr wacf[NOMEGA_LAGS], sacf[NSLIP_LAGS];
+    double no[NORIENT_LAGS], co[NORIENT_LAGS];
+    lsq relax, trans;
+    double ns, al, aal, ac, aac;   /* slip along and across */
+} sums;
+
+struct ef_motion {
+    ef_motion_def def;
+    int lw[NOMEGA_LAGS], lo[NORIENT_LAGS], ls[NSLIP_LAGS]; /* lags in frames */
+    sums s;
+    long cap;                      /* scratch capacity, frames */
+    unsigned char *in;             /* frame k valid and in the region */
+    ef_flow_sample *f;             /* the flow at frame k */
+    double *w, *vx, *vy;           /* omega_k and the slip v_k - u: NaN where undefined */
+};
+
+static int lag_frames(double s, double dt)
+{
+    long k = lround(s / dt);
+    return k < 1 ? 1 : (int)k;
+}
+
+ef_motion *ef_motion_create(const ef_motion_def *def, ef_err *err)
+{
+    if (!(def->dt > 0) || def->stride < 1) {
+        ef_err_set(err, EF_EINPUT, "motion statistics need a frame interval > 0 and a stride >= 1 (got %g s, %d)",
+                   def->dt, def->stride);
+        return NULL;
+    }
+    ef_motion *m = calloc(1, sizeof *m);
+    if (!m) {
+        ef_err_set(err, EF_ENOMEM, "out of memory");
+        return NULL;
+    }
+    m->def = *def;
+    for (int k = 0; k < NOMEGA_LAGS; k++) m->lw[k] = lag_frames(omega_lags[k], def->dt);
+    for (int k = 0; k < NORIENT_LAGS; k++) m->lo[k] = lag_frames(orient_lags[k], def->dt);
+    for (int k = 0; k < NSLIP_LAGS; k++) m->ls[k] = lag_frames(slip_lags[k], def->dt);
+    return m;
+}
+
+void ef_motion_free(ef_motion *m)
+{
+    if (!m) return;
+    free(m->in), free(m->f), free(m->w), free(m->vx), free(m->vy);
+    free(m);
+}
+
+void ef_motion_clear(ef_motion *m) { memset(&m->s, 0, sizeof m->s); }
+
+static int reserve(ef_motion *m, long n)
+{
+    if (n <= m->cap) return 0;
+    unsigned char *in = realloc(m->in, (size_t)n);
+    if (in) m->in = in;
+    ef_flow_sample *f = realloc(m->f, (size_t)n * sizeof *f);
+    if (f) m->f = f;
+    double *p[3] = { m->w, m->vx, m->vy };
+    int ok = in && f;
+    for (int k = 0; k < 3; k++) {
+        double *q = realloc(p[k], (size_t)n * sizeof *q);
+        if (q) p[k] = q;
+        ok = ok && q;
+    }
+    m->w = p[0], m->vx = p[1], m->vy = p[2];
+    if (!ok) return -1;
+    m->cap = n;
+    return 0;
+}
+
+static void flow_at(const ef_motion *m, double x, double y, ef_flow_sample *f)
+{
+    if (m->def.flow) ef_flow_eval(m->def.flow, x, y, f);
+    else memset(f, 0, sizeof *f);
+}
+
+static void corr_add(corr *c, int dim, const double *a, const double *b)
+{
+    c->n++;
+    for (int d = 0; d < dim; d++) {
+        c->a[d] += a[d], c->b[d] += b[d];
+        c->aa += a[d] * a[d], c->bb += b[d] * b[d], c->ab += a[d] * b[d];
+    }
+}
+
+static double corr_value(const corr *c, int dim)
+{
+    if (c->n < 2) return NAN;
+    double va = c->aa / c->n, vb = c->bb / c->n, cab = c->ab / c->n;
+    for (int d = 0; d < dim; d++) {
+        double ma = c->a[d] / c->n, mb = c->b[d] / c->n;
+        va -= ma * ma, vb -= mb * mb, cab -= ma * mb;
+    }
+    return va > 0 && vb > 0 ? cab / sqrt(va * vb) : NAN;
+}
+
+static void lsq_add(lsq *l, double x1, double x2, double y)
+{
+    l->n++;
+    l->x11 += x1 * x1, l->x12 += x1 * x2, l->x22 += x2 * x2, l->y1 += x1 * y, l->y2 += x2 * y;
+}
+
+/* p, q of the least squares; NaN if (nearly) singular */
+static void lsq_solve(const lsq *l, double *p, double *q)
+{
+    double det = l->x11 * l->x22 - l->x12 * l->x12;
+    if (l->n < 3 || !(det > 1e-12 * l->x11 * l->x22)) {
+        *p = *q = NAN;
+        return;
+    }
+    *p = (l->y1 * l->x22 - l->y2 * l->x12) / det;
+    *q = (l->y2 * l->x11 - l->y1 * l->x12) / det;
+}
+
+int ef_motion_add(ef_motion *m, long n, const double *x, const double *y, const double *theta, size_t step)
+{
+    if (n < 1) return 0;
+    if (reserve(m, n)) return -1;
+    sums *S = &m->s;
+    const int s = m->def.stride;
+    const double h = s * m->def.dt;
+    for (long k = 0; k < n; k++) {
+        double px = x[k * step], py = y[k * step];
+        m->in[k] = isfinite(theta[k * step]) && isfinite(px) && isfinite(py);
+        if (!m->in[k]) continue;
+        if (m->def.dom) {
+            ef_domain_wrap(m->def.dom, &px, &py, NULL);
+            m->in[k] = ef_domain_in_detection(m->def.dom, px, py);
+        }
+        if (m->in[k]) flow_at(m, px, py, &m->f[k]);
+    }
+#define TH(k) theta[(size_t)(k) * step]
+#define X(k) x[(size_t)(k) * step]
+#define Y(k) y[(size_t)(k) * step]
+    for (long k = 0; k < n; k++) {
+        m->w[k] = m->vx[k] = m->vy[k] = NAN;
+        if (!m->in[k]) continue;
+        const double t = TH(k);
+        S->nh++, S->c2 += cos(2 * t), S->s2 += sin(2 * t), S->c4 += cos(4 * t), S->s4 += sin(4 * t);
+        for (int q = 0; q < NORIENT_LAGS; q++)
+            if (k + m->lo[q] < n && m->in[k + m->lo[q]]) S->no[q]++, S->co[q] += cos(2 * (TH(k + m->lo[q]) - t));
+        if (k + s >= n || !m->in[k + s]) continue;
+        const double w = (TH(k + s) - t) / h, vx = (X(k + s) - X(k)) / h, vy = (Y(k + s) - Y(k)) / h;
+        S->nw++, S->w += w, S->ww += w * w;
+        m->w[k] = w;
+        /* the slip against the flow at the midpoint, along and across it */
+        double mx = 0.5 * (X(k) + X(k + s)), my = 0.5 * (Y(k) + Y(k + s));
+        if (m->def.dom) ef_domain_wrap(m->def.dom, &mx, &my, NULL);
+        ef_flow_sample fm;
+        flow_at(m, mx, my, &fm);
+        const double sx = vx - fm.u[0], sy = vy - fm.u[1], un = hypot(fm.u[0], fm.u[1]);
+        const double ex = un > 1e-9 ? fm.u[0] / un : 1, ey = un > 1e-9 ? fm.u[1] / un : 0; /* at rest: along x */
+        const double al = sx * ex + sy * ey, ac = -sx * ey + sy * ex;
+        S->ns++, S->al += al, S->aal += al * al, S->ac += ac, S->aac += ac * ac;
+        m->vx[k] = sx, m->vy[k] = sy;
+        if (k + 2 * s >= n || !m->in[k + 2 * s]) continue;
+        const double tm = TH(k + s), h2 = h * h;
+        const double alpha = (TH(k + 2 * s) - 2 * tm + t) / h2, wbar = (TH(k + 2 * s) - t) / (2 * h);
+        lsq_add(&S->relax, ef_flow_jeffery_rate(&m->f[k + s], m->def.lambda, cos(tm), sin(tm)), wbar, alpha);
+        const double ax = (X(k + 2 * s) - 2 * X(k + s) + X(k)) / h2, ay = (Y(k + 2 * s) - 2 * Y(k + s) + Y(k)) / h2;
+        const double vbx = (X(k + 2 * s) - X(k)) / (2 * h), vby = (Y(k + 2 * s) - Y(k)) / (2 * h);
+        lsq_add(&S->trans, m->f[k + s].u[0], vbx, ax);
+        lsq_add(&S->trans, m->f[k + s].u[1], vby, ay);
+    }
+    for (long k = 0; k < n; k++) {
+        if (isnan(m->w[k])) continue;
+        for (int q = 0; q < NOMEGA_LAGS; q++)
+            if (k + m->lw[q] < n && !isnan(m->w[k + m->lw[q]])) corr_add(&S->wacf[q], 1, &m->w[k], &m->w[k + m->lw[q]]);
+        const double a[2] = { m->vx[k], m->vy[k] };
+        for (int q = 0; q < NSLIP_LAGS; q++) {
+            long j = k + m->ls[q];
+            if (j >= n || isnan(m->vx[j])) continue;
+            const double b[2] = { m->vx[j], m->vy[j] };
+            corr_add(&S->sacf[q], 2, a, b);
+        }
+    }
+#undef TH
+#undef X
+#undef Y
+    return 0;
+}
+
+int ef_motion_add_tracks(ef_motion *m, const ef_tracks *tr)
+{
+    for (size_t k = 0; k < tr->ntracks; k++) {
+        const ef_tracks_track *t = &tr->track[k];
+        if (ef_motion_add(m, t->n, t->x, t->y, t->theta, 1)) return -1;
+    }
+    return 0;
+}
+
+static double mean_of(double sum, double n) { return n >= 2 ? sum / n : NAN; }
+
+static double sd_of(double sum, double sq, double n)
+{
+    if (n < 2) return NAN;
+    double mu = sum / n, v = (sq - n * mu * mu) / (n - 1);
+    return sqrt(fmax(v, 0));
+}
+
+void ef_motion_summary(const ef_motion *m, double *s)
+{
+    const sums *S = &m->s;
+    int i = 0;
+    s[i++] = mean_of(S->c2, S->nh), s[i++] = mean_of(S->s2, S->nh);
+    s[i++] = mean_of(S->c4, S->nh), s[i++] = mean_of(S->s4, S->nh);
+    s[i++] = mean_of(S->w, S->nw), s[i++] = sd_of(S->w, S->ww, S->nw);
+    for (int q = 0; q < NOMEGA_LAGS; q++) s[i++] = corr_value(&S->wacf[q], 1);
+    for (int q = 0; q < NORIENT_LAGS; q++) s[i++] = mean_of(S->co[q], S->no[q]);
+    lsq_solve(&S->relax, &s[i], &s[i + 1]);
+    i += 2;
+    s[i++] = mean_of(S->al, S->ns), s[i++] = sd_of(S->al, S->aal, S->ns);
+    s[i++] = mean_of(S->ac, S->ns), s[i++] = sd_of(S->ac, S->aac, S->ns);
+    for (int q = 0; q < NSLIP_LAGS; q++) s[i++] = corr_value(&S->sacf[q], 2);
+    lsq_solve(&S->trans, &s[i], &s[i + 1]);
+    i += 2;
+}
+
+size_t ef_motion_samples(const ef_motion *m) { return (size_t)m->s.nh; }
+
+const char *ef_motion_stat_name(int i) { return i >= 0 && i < EF_MOTION_NSTATS ? stat_names[i] : NULL; }
+int ef_motion_stat_family(int i) { return i >= 0 && i < EF_MOTION_NSTATS ? family_of[i] : -1; }
+const char *ef_motion_family_name(int f) { return f >= 0 && f < EF_MOTION_NFAMILIES ? family_names[f] : NULL; }
+
+int ef_motion_family(const char *name)
+{
+    for (int f = 0; f < EF_MOTION_NFAMILIES; f++)
+        if (!strcmp(name, family_names[f])) return f;
+    return -1;
+}

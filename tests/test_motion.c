@@ -1,0 +1,375 @@
+/* The motion fit's parts against exact answers: the camera-like
+ * statistics of an exactly sampled Ornstein-Uhlenbeck angular velocity
+ * (variance and autocorrelation of a finite difference), the relaxation
+ * and translation regressions on deterministic orbits, their independence
+ * of theta's offset by multiples of pi; the N-dimensional surrogate's
+ * minimum of exactly quadratic families in 2, 3 and 4 dimensions; the
+ * synthetic likelihood's estimate and standard error on Gaussian
+ * statistics with a known mean, and its coverage; bad tracks refused with
+ * file and line. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "ef_flow.h"
+#include "ef_motion.h"
+#include "ef_synlik.h"
+#include "ef_tracks.h"
+
+static int stat_index(const char *name)
+{
+    for (int i = 0; i < EF_MOTION_NSTATS; i++)
+        if (!strcmp(ef_motion_stat_name(i), name)) return i;
+    fail_msg("no statistic %s", name);
+    return -1;
+}
+
+/* theta of an exactly sampled OU angular velocity domega = -G omega dt +
+ * B dW, frame interval dt: (omega, theta increment) are jointly Gaussian
+ * over a step. */
+static void ou_track(double G, double B, double dt, long n, unsigned long seed, double *theta)
+{
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, seed);
+    const double e = exp(-G * dt), s2 = B * B / (2 * G);
+    const double v1 = s2 * (1 - e * e);
+    const double v2 = B * B / (G * G) * (dt - 2 * (1 - e) / G + (1 - e * e) / (2 * G));
+    const double c12 = B * B / (2 * G * G) * (1 - e) * (1 - e);
+    const double l11 = sqrt(v1), l21 = c12 / l11, l22 = sqrt(v2 - l21 * l21);
+    double w = gsl_ran_gaussian(r, sqrt(s2));
+    theta[0] = 0.3;
+    for (long k = 1; k < n; k++) {
+        double z1 = gsl_ran_gaussian(r, 1), z2 = gsl_ran_gaussian(r, 1);
+        theta[k] = theta[k - 1] + w * (1 - e) / G + l21 * z1 + l22 * z2;
+        w = w * e + l11 * z1;
+    }
+    gsl_rng_free(r);
+}
+
+static void summary_of(const ef_motion_def *md, long n, const double *x, const double *y, const double *th, double *s)
+{
+    ef_err err = { 0 };
+    ef_motion *m = ef_motion_create(md, &err);
+    assert_non_null(m);
+    assert_int_equal(ef_motion_add(m, n, x, y, th, 1), 0);
+    ef_motion_summary(m, s);
+    ef_motion_free(m);
+}
+
+/* The measured omega_k = (theta_{k+s} - theta_k) / h is the OU process
+ * averaged over h: variance s2 2 (Gh - 1 + e^-Gh) / (Gh)^2, and at lags
+ * tau >= h autocorrelation e^-G tau (cosh Gh - 1) / (Gh - 1 + e^-Gh). */
+static void an_ou_angular_velocity_has_the_exact_variance_and_autocorrelation_of_its_finite_difference(void **state)
+{
+    (void)state;
+    const double gammabar = 1, B = 1, G = gammabar + B * B / 2, dt = 0.04;
+    const int stride = 2;
+    const long n = 1000000;
+    double *th = malloc((size_t)n * sizeof *th), *x = calloc((size_t)n, sizeof *x), s[EF_MOTION_NSTATS];
+    assert_non_null(th), assert_non_null(x);
+    ou_track(G, B, dt, n, 7, th);
+    ef_motion_def md = { NULL, NULL, 0.5, dt, stride };
+    summary_of(&md, n, x, x, th, s);
+    const double h = stride * dt, gh = G * h, s2 = B * B / (2 * G);
+    const double var = s2 * 2 * (gh - 1 + exp(-gh)) / (gh * gh);
+    /* sampling error of the s.d. ~ sd / sqrt(2 T G): 0.3 % here */
+    assert_true(fabs(s[stat_index("omega_sd")] / sqrt(var) - 1) < 0.015);
+    assert_true(fabs(s[stat_index("omega_mean")]) < 0.01);
+    const char *names[4] = { "omega_acf_0.2", "omega_acf_0.5", "omega_acf_1", "omega_acf_2" };
+    const double lags[4] = { 0.2, 0.5, 1, 2 };
+    for (int q = 0; q < 4; q++) {
+        const double tau = (double)lround(lags[q] / dt) * dt; /* lags are whole frames: 0.5 s is 13 of 0.04 s */
+        double want = exp(-G * tau) * (cosh(gh) - 1) / (gh - 1 + exp(-gh));
+        assert_true(fabs(s[stat_index(names[q])] - want) < 0.01);
+    }
+    /* the orientation: theta(t + tau) - theta(t) is Gaussian with variance
+     * 2 s2 (G tau - 1 + e^-G tau) / G^2, so <cos 2 dtheta> = e^(-2 var) */
+    const char *onames[2] = { "orientation_acf_0.2", "orientation_acf_0.5" };
+    for (int q = 0; q < 2; q++) {
+        double t = (double)lround(lags[q] / dt) * dt, v = 2 * s2 * (G * t - 1 + exp(-G * t)) / (G * G);
+        assert_true(fabs(s[stat_index(onames[q])] - exp(-2 * v)) < 0.01);
+    }
+    /* in a fluid at rest g = 0: the regression's omega coefficient is
+     * -(gammabar + B^2/2) biased by the finite h; its g column is zero, so
+     * the pair is singular and both are undefined, never made up */
+    assert_true(isnan(s[stat_index("relaxation_g")]));
+    free(th), free(x);
+}
+
+/* RK4 of the deterministic model in simple shear u = (G y, 0): v' = gamma
+ * (u - v), omega' = gammabar (g(theta) - omega); frames every dt. */
+static void orbit(double gamma, double gammabar, double G, double lambda, double dt, long n, double *x, double *y,
+                  double *th)
+{
+    double z[6] = { 1, 0.5, 0.3, 2, 0.2, 3 }; /* x, y, vx, vy, theta, omega */
+    const int sub = 100;
+    const double h = dt / sub;
+    for (long k = 0; k < n; k++) {
+        x[k] = z[0], y[k] = z[1], th[k] = z[4];
+        for (int q = 0; q < sub; q++) {
+            double kk[4][6], t[6];
+            for (int st = 0; st < 4; st++) {
+                const double c = st == 0 ? 0 : st == 3 ? 1 : 0.5;
+                for (int i = 0; i < 6; i++) t[i] = z[i] + (st ? c * h * kk[st - 1][i] : 0);
+                double g = -G / 2 + lambda * (G / 2) * (cos(t[4]) * cos(t[4]) - sin(t[4]) * sin(t[4]));
+                double d[6] = { t[2], t[3], gamma * (G * t[1] - t[2]), -gamma * t[3], t[5], gammabar * (g - t[5]) };
+                memcpy(kk[st], d, sizeof d);
+            }
+            for (int i = 0; i < 6; i++) z[i] += h / 6 * (kk[0][i] + 2 * kk[1][i] + 2 * kk[2][i] + kk[3][i]);
+        }
+    }
+}
+
+/* The second differences are centred (h^2 errors): the regressions
+ * alpha = a g + b omegabar and a = c u + e vbar recover gammabar,
+ * -gammabar, gamma, -gamma on a noiseless orbit. */
+static void relaxation_and_translation_regressions_recover_the_frictions_on_a_deterministic_orbit(void **state)
+{
+    (void)state;
+    const double gamma = 0.7, gammabar = 2, G = 1.3, lambda = 0.5, dt = 0.01;
+    const long n = 600;
+    double x[600], y[600], th[600], s[EF_MOTION_NSTATS];
+    orbit(gamma, gammabar, G, lambda, dt, n, x, y, th);
+    ef_err err = { 0 };
+    ef_flow_def fd = { .kind = "shear", .rate = G };
+    ef_flow *f = ef_flow_create(&fd, &err);
+    assert_non_null(f);
+    ef_motion_def md = { f, NULL, lambda, dt, 1 };
+    summary_of(&md, n, x, y, th, s);
+    assert_true(fabs(s[stat_index("relaxation_g")] / gammabar - 1) < 1e-3);
+    assert_true(fabs(s[stat_index("relaxation_omega")] / -gammabar - 1) < 1e-3);
+    assert_true(fabs(s[stat_index("translation_u")] / gamma - 1) < 1e-3);
+    assert_true(fabs(s[stat_index("translation_v")] / -gamma - 1) < 1e-3);
+    ef_flow_free(f);
+}
+
+/* A tracker gives theta up to a multiple of pi per track: no statistic
+ * depends on it. */
+static void no_statistic_depends_on_thetas_offset_by_multiples_of_pi(void **state)
+{
+    (void)state;
+    const long n = 5000;
+    double *th = malloc(2 * n * sizeof *th), *th2 = th + n, *x = calloc((size_t)n, sizeof *x);
+    double *y = calloc((size_t)n, sizeof *y), a[EF_MOTION_NSTATS], b[EF_MOTION_NSTATS];
+    ou_track(1.5, 1, 0.04, n, 11, th);
+    for (long k = 0; k < n; k++) x[k] = 0.01 * (double)k, y[k] = 0.5 + 0.1 * sin(th[k]), th2[k] = th[k] - 7 * M_PI;
+    ef_err err = { 0 };
+    ef_flow_def fd = { .kind = "shear", .rate = 0.8 };
+    ef_flow *f = ef_flow_create(&fd, &err);
+    ef_motion_def md = { f, NULL, 0.5, 0.04, 2 };
+    summary_of(&md, n, x, y, th, a);
+    summary_of(&md, n, x, y, th2, b);
+    for (int i = 0; i < EF_MOTION_NSTATS; i++) {
+        assert_true(isfinite(a[i]));
+        assert_true(fabs(a[i] - b[i]) <= 1e-9 * fmax(1, fabs(a[i])));
+    }
+    ef_flow_free(f);
+    free(th), free(x), free(y);
+}
+
+/* mu_i(u) = a_i + b_i . u + u^T Q_i u on the 3^n lattice: the surrogate is
+ * exact, so its minimum is u* where s = mu(u*), off the lattice. */
+static void surrogate_min_in(int n, unsigned long seed)
+{
+    enum { M = 10 };
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, seed);
+    double a[M], b[M][4], Q[M][4][4], ustar[4], uhat[4], cov[16], W[M * M] = { 0 };
+    for (int i = 0; i < M; i++) {
+        a[i] = gsl_ran_gaussian(r, 1);
+        for (int p = 0; p < n; p++) {
+            b[i][p] = gsl_ran_gaussian(r, 1);
+            for (int q = 0; q < n; q++) Q[i][p][q] = 0.2 * gsl_ran_gaussian(r, 1);
+        }
+        W[i * M + i] = 0.5 + gsl_rng_uniform(r);
+    }
+    W[1] = W[M] = 0.1; /* a correlation */
+    for (int p = 0; p < n; p++) ustar[p] = gsl_rng_uniform(r) * 1.2 - 0.6;
+    int npts = 1;
+    for (int p = 0; p < n; p++) npts *= 3;
+    double *u = malloc((size_t)npts * n * sizeof *u), *mu = malloc((size_t)npts * M * sizeof *mu), s[M];
+    for (int k = 0; k < npts; k++) {
+        for (int p = 0, q = k; p < n; p++, q /= 3) u[k * n + p] = q % 3 - 1;
+        for (int i = 0; i < M; i++) {
+            double v = a[i];
+            for (int p = 0; p < n; p++) {
+                v += b[i][p] * u[k * n + p];
+                for (int q = 0; q < n; q++) v += Q[i][p][q] * u[k * n + p] * u[k * n + q];
+            }
+            mu[k * M + i] = v;
+        }
+    }
+    for (int i = 0; i < M; i++) {
+        s[i] = a[i];
+        for (int p = 0; p < n; p++) {
+            s[i] += b[i][p] * ustar[p];
+            for (int q = 0; q < n; q++) s[i] += Q[i][p][q] * ustar[p] * ustar[q];
+        }
+    }
+    assert_int_equal(ef_synlik_surrogate_min(n, npts, u, M, mu, s, W, uhat, cov), 1);
+    for (int p = 0; p < n; p++) {
+        assert_true(fabs(uhat[p] - ustar[p]) < 1e-5);
+        assert_true(cov[p * n + p] > 0);
+    }
+    free(u), free(mu);
+    gsl_rng_free(r);
+}
+
+static void the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3_and_4_dimensions(void **state)
+{
+    (void)state;
+    for (unsigned long seed = 1; seed <= 5; seed++) {
+        surrogate_min_in(2, seed);
+        surrogate_min_in(3, seed);
+        surrogate_min_in(4, seed);
+    }
+}
+
+/* Gaussian statistics with mean mu(theta) = A theta + small curvature on
+ * a 7 x 7 grid, R replicas a point and a reference worth K of them: the
+ * fit's error over 60 references is near the efficient one,
+ * sqrt(diag((A^T C^-1 A)^-1) (1/K + 1/R)), its bootstrap s.e. matches the
+ * actual error, and the 2-s.e. interval holds theta0 about 95 % of the
+ * time. */
+static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standard_error(void **state)
+{
+    (void)state;
+    enum { NG = 7, R = 8, NREF = 60 };
+    const int m = EF_MOTION_NSTATS;
+    const double K = 8, theta0[2] = { 2.3, 3.6 };
+    double gv[NG], A[EF_MOTION_NSTATS][2], sd[EF_MOTION_NSTATS];
+    for (int k = 0; k < NG; k++) gv[k] = k;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 99);
+    for (int i = 0; i < m; i++) {
+        A[i][0] = gsl_ran_gaussian(r, 1), A[i][1] = gsl_ran_gaussian(r, 1);
+        sd[i] = 2 + gsl_rng_uniform(r) * 3;
+    }
+    /* analytic s.e.: C diagonal */
+    double F[2][2] = { { 0 } };
+    for (int i = 0; i < m; i++)
+        for (int p = 0; p < 2; p++)
+            for (int q = 0; q < 2; q++) F[p][q] += A[i][p] * A[i][q] / (sd[i] * sd[i]);
+    const double det = F[0][0] * F[1][1] - F[0][1] * F[0][1], sc = 1 / K + 1.0 / R;
+    const double se0 = sqrt(F[1][1] / det * sc), se1 = sqrt(F[0][0] / det * sc);
+    ef_synlik_grid g = { 2, { NG, NG }, { gv, gv }, { "a", "b" } };
+    double *S = malloc((size_t)NG * NG * R * m * sizeof *S), sref[EF_MOTION_NSTATS];
+    int *ok = malloc((size_t)NG * NG * R * sizeof *ok), fam[EF_MOTION_NFAMILIES], hold[2] = { 0 }, runs = 0;
+    for (int f = 0; f < EF_MOTION_NFAMILIES; f++) fam[f] = 1;
+    double se_mean[2] = { 0 }, rms[2] = { 0 }, sec[2] = { 0 };
+    for (int it = 0; it < NREF; it++) {
+        for (int k = 0; k < NG * NG; k++)
+            for (int rr = 0; rr < R; rr++) {
+                ok[k * R + rr] = 1;
+                double t0 = gv[k / NG], t1 = gv[k % NG];
+                for (int i = 0; i < m; i++)
+                    S[((size_t)k * R + rr) * m + i] = A[i][0] * t0 + A[i][1] * t1 + 0.02 * A[i][0] * t0 * t1
+                                                       + gsl_ran_gaussian(r, sd[i]);
+            }
+        for (int i = 0; i < m; i++)
+            sref[i] = A[i][0] * theta0[0] + A[i][1] * theta0[1] + 0.02 * A[i][0] * theta0[0] * theta0[1]
+                      + gsl_ran_gaussian(r, sd[i] / sqrt(K));
+        ef_synlik_result res;
+        char msg[200];
+        assert_int_equal(ef_synlik_fit(&g, R, S, ok, sref, K, fam, &res, msg, sizeof msg), 0);
+        if (res.refined) {
+            runs++;
+            for (int a = 0; a < 2; a++) {
+                hold[a] += fabs(res.axis[a].hat - theta0[a]) < 2 * res.axis[a].se;
+                rms[a] += (res.axis[a].hat - theta0[a]) * (res.axis[a].hat - theta0[a]);
+                sec[a] += res.axis[a].se_curvature;
+                se_mean[a] += res.axis[a].se;
+            }
+        }
+        ef_synlik_free(&res);
+    }
+    assert_true(runs >= NREF - 2);
+    for (int a = 0; a < 2; a++) {
+        const double se = se_mean[a] / runs, err = sqrt(rms[a] / runs), ideal = a ? se1 : se0;
+        /* the estimator is nearly efficient, its bootstrap s.e. is its
+         * actual error (the rms over 60 draws is itself good to 10 %), and
+         * the surrogate's curvature alone would claim less */
+        assert_true(err / ideal > 0.8 && err / ideal < 1.4);
+        assert_true(se / err > 0.8 && se / err < 1.4);
+        assert_true(sec[a] / runs < se);
+        /* 95 % nominal; 60 draws: 49 of 60 is 3 s.d. below */
+        assert_true(hold[a] >= 0.82 * runs);
+    }
+    free(S), free(ok);
+    gsl_rng_free(r);
+}
+
+static void expect_refused(const char *text, const char *want)
+{
+    char path[] = "/tmp/ef_tracks_XXXXXX";
+    int fd = mkstemp(path);
+    assert_true(fd >= 0);
+    FILE *fp = fdopen(fd, "w");
+    fputs(text, fp);
+    fclose(fp);
+    ef_tracks tr;
+    ef_err err = { 0 };
+    assert_int_not_equal(ef_tracks_read(path, &tr, &err), 0);
+    if (!strstr(err.msg, want)) fail_msg("expected '%s' in: %s", want, err.msg);
+    assert_non_null(strstr(err.msg, path));
+    remove(path);
+}
+
+static void bad_tracks_are_refused_with_file_and_line(void **state)
+{
+    (void)state;
+    expect_refused("t,track,x,y,theta\n0,0,1,1,0\n0.04,0,1,1,0.1\n0,1,2,2,0\n", ":4: track 1 has one point");
+    expect_refused("t,track,x,y,theta\n0,0,1,1,0\n0.04,0,1,1,0.1\n0.04,0,1,1,0.1\n", ":4: track 0 has a second point");
+    expect_refused("t,track,x,y,theta\n0,0,1,1,0\n0.04,0,1,1,1.8\n", ":3: track 0: theta jumps by 1.8 rad");
+    expect_refused("t,track,x,y,theta\n0,0,1,1,0\n0.04,0,1,1,0.1\n0.1,0,1,1,0.1\n", ":4: t = 0.1 is not on the frame grid");
+    expect_refused("t,x,y,theta\n0,1,1,0\n", ":1: expected the columns t, track (or id), x, y and theta");
+    expect_refused("t,track,x,y,theta\n0,0,1,1,0\n0.04,0,1,nan,0.1\n", ":3: column 4: expected a finite number");
+    expect_refused("t,track,x,y,theta\n0,0,1,1,0\n0.04,0,1,1,0.1", ":3: the last line has no newline");
+}
+
+static void tracks_lay_out_films_and_gaps_on_the_frame_grid(void **state)
+{
+    (void)state;
+    char path[] = "/tmp/ef_tracks_XXXXXX";
+    int fd = mkstemp(path);
+    FILE *fp = fdopen(fd, "w");
+    /* film b starts at another time; track 3 misses a frame */
+    fputs("film,t,track,x,y,theta\na,0,3,1,1,0\na,0.08,3,1.2,1,0.2\na,0.04,3,1.1,1,0.1\na,0.16,3,1.4,1,0.4\n"
+          "b,5,3,7,7,3\nb,5.04,3,7,7,3.1\n", fp);
+    fclose(fp);
+    ef_tracks tr;
+    ef_err err = { 0 };
+    assert_int_equal(ef_tracks_read(path, &tr, &err), 0);
+    remove(path);
+    assert_int_equal(tr.films, 2);
+    assert_int_equal((int)tr.ntracks, 2); /* the same id in two films: two tracks */
+    assert_true(fabs(tr.dt - 0.04) < 1e-12);
+    assert_true(fabs(tr.seconds - (5 + 2) * 0.04) < 1e-12);
+    const ef_tracks_track *t = &tr.track[0];
+    assert_int_equal(t->n, 5);
+    assert_true(fabs(t->theta[2] - 0.2) < 1e-15 && isnan(t->theta[3]) && fabs(t->x[4] - 1.4) < 1e-15);
+    ef_tracks_free(&tr);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(an_ou_angular_velocity_has_the_exact_variance_and_autocorrelation_of_its_finite_difference),
+        cmocka_unit_test(relaxation_and_translation_regressions_recover_the_frictions_on_a_deterministic_orbit),
+        cmocka_unit_test(no_statistic_depends_on_thetas_offset_by_multiples_of_pi),
+        cmocka_unit_test(the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3_and_4_dimensions),
+        cmocka_unit_test(the_synthetic_likelihood_recovers_a_known_parameter_with_its_standard_error),
+        cmocka_unit_test(bad_tracks_are_refused_with_file_and_line),
+        cmocka_unit_test(tracks_lay_out_films_and_gaps_on_the_frame_grid),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
