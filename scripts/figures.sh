@@ -4,6 +4,8 @@
 #   scripts/figures.sh snapshots RUNDIR CASE.ini OUT.png ellipses at the start, 1/4, 3/4 and end of the record
 #   scripts/figures.sh histogram RUNDIR [REF.csv] OUT.png  orientation histogram (beside the reference; REF_LABEL names it)
 #   scripts/figures.sh fit FITDIR OUT.png                the fit's error over the grid, best point (and truth) marked
+#   scripts/figures.sh motion-fit FITDIR OUT.png         the motion fit's D over a 2-axis grid, the refined point and its 2 s.e. ellipse
+#   scripts/figures.sh motion-stats FITDIR OUT.png       each motion statistic: the reference against the best point's replicas
 #   scripts/figures.sh residence RUNDIR OUT.png          the residence density over the domain
 #   scripts/figures.sh profile RUNDIR OUT.png            order, speed and density against the distance from the wall
 #   scripts/figures.sh detect FRAMES CAMERA.ini DETECTIONS.csv [TRACKS.csv] OUT.png
@@ -174,6 +176,83 @@ plot "$tmp/grid.dat" using 1:2:3 with image notitle, \
      "$tmp/grid.dat" using 1:(\$4 > 0 ? \$2 : NaN):(0.46):(0.46) with boxxyerror fs empty lc rgb "#333333" lw 1 notitle, \
      "$tmp/best.dat" using 1:2:(0.46):(0.46) with boxxyerror fs empty lc rgb "blue" lw 4 notitle$( [ -s "$tmp/truth.dat" ] && printf ', \\\n     "%s" using 1:2 with points pt 6 ps 5 lw 3 lc rgb "#1a9850" notitle' "$tmp/truth.dat")
 EOP
+  finish "$out" ;;
+motion-fit)
+  dir=$2 out=$3
+  ini="$dir/fit.ini" csv="$dir/fit_motion.csv"
+  mv_() { sed -n "/^\[motion_fit\]/,\$s/^$1 = //p" "$ini" | head -n 1; }
+  [ "$(head -1 "$csv" | awk -F, '{print NF}')" = 5 ] || { echo "figures.sh: motion-fit draws 2-axis grids only ($csv)" >&2; exit 1; }
+  xa=$(head -1 "$csv" | cut -d, -f1) ya=$(head -1 "$csv" | cut -d, -f2)
+  # grid cells at their indices (the axes need not be uniform); values placed between them
+  awk -F, 'NR > 1 {if (!($1 in gi)) {gi[$1] = ng + 0; gv[ng++] = $1}; if (!($2 in bi)) {bi[$2] = nb + 0; bv[nb++] = $2}
+           print gi[$1], bi[$2], log($3) / log(10), $5}
+           END {for (i = 0; i < ng; i++) printf "%s\"%s\" %d", (i ? "," : ""), gv[i], i > "/dev/stderr"}' "$csv" >"$tmp/grid.dat" 2>"$tmp/xt"
+  awk -F, 'NR > 1 && !($2 in s) {s[$2] = n++; printf "%s\"%s\" %d", (n > 1 ? "," : ""), $2, n - 1}' "$csv" >"$tmp/yt"
+  place() { # FILE of "x y" pairs in parameter units -> grid indices
+    awk -v csv="$csv" 'function at(v, vals, n,   k) {
+          if (v <= vals[0]) return (v - vals[0]) / (vals[1] - vals[0])
+          for (k = 1; k < n; k++) if (v <= vals[k]) return k - 1 + (v - vals[k - 1]) / (vals[k] - vals[k - 1])
+          return n - 1 + (v - vals[n - 1]) / (vals[n - 1] - vals[n - 2]) }
+        BEGIN {FS = ","; while ((getline line < csv) > 0) { if (++r == 1) continue; split(line, f, ",")
+               if (!(f[1] in gi)) {gi[f[1]] = ng + 0; gv[ng++] = f[1]}; if (!(f[2] in bi)) {bi[f[2]] = nb + 0; bv[nb++] = f[2]} }
+               FS = " "}
+        {print at($1, gv, ng), at($2, bv, nb)}' "$1"
+  }
+  echo "$(mv_ "best_$xa") $(mv_ "best_$ya")" >"$tmp/best.p" && place "$tmp/best.p" >"$tmp/best.dat"
+  hx=$(mv_ "refined_$xa") hy=$(mv_ "refined_$ya") sx=$(mv_ "refined_${xa}_se") sy=$(mv_ "refined_${ya}_se")
+  rho=$(mv_ "correlation_${xa}_${ya}")
+  : >"$tmp/hat.dat"; : >"$tmp/ell.dat"; : >"$tmp/truth.dat"
+  note=""
+  if [ -n "$hx" ] && [ -n "$sx" ] && [ -n "$sy" ]; then
+    echo "$hx $hy" >"$tmp/hat.p" && place "$tmp/hat.p" >"$tmp/hat.dat"
+    awk -v x="$hx" -v y="$hy" -v sx="$sx" -v sy="$sy" -v r="${rho:-0}" 'BEGIN {for (k = 0; k <= 72; k++) {t = k * 3.14159265 / 36
+          print x + 2 * sx * cos(t), y + 2 * sy * (r * cos(t) + sqrt(1 - r * r) * sin(t))}}' >"$tmp/ell.p"
+    place "$tmp/ell.p" >"$tmp/ell.dat"
+    note="\nred: refined $xa = $hx +- $sx, $ya = $hy +- $sy (2 s.e. ellipse, correlation ${rho:-n/a})"
+  fi
+  tx=$(mv_ "truth_$xa") ty=$(mv_ "truth_$ya")
+  if [ -n "$tx" ] && [ -n "$ty" ]; then
+    echo "$tx $ty" >"$tmp/truth.p" && place "$tmp/truth.p" >"$tmp/truth.dat"
+    note="$note\ngreen circle: the truth ([fit] truth), $xa = $tx, $ya = $ty"
+  fi
+  gnuplot <<EOP
+set terminal pngcairo noenhanced size 900,720 font ",11"
+set output "$tmp/out.png"
+set title "motion fit: D = -2 log synthetic likelihood (log10 colour), thin boxes: consistent with the best (blue)$note"
+unset key
+set xlabel "$xa"; set ylabel "$ya"
+set cblabel "log10 D"
+set xtics ($(cat "$tmp/xt")); set ytics ($(cat "$tmp/yt"))
+set xrange [-0.5:$(awk '{print $1}' "$tmp/grid.dat" | sort -n | tail -1).5]
+set yrange [-0.5:$(awk '{print $2}' "$tmp/grid.dat" | sort -n | tail -1).5]
+set palette defined (0 "#ffffcc", 1 "#fd8d3c", 2 "#800026")
+plot "$tmp/grid.dat" using 1:2:3 with image notitle, \
+     "$tmp/grid.dat" using 1:2:(sprintf("%.0f", 10**\$3)) with labels font ",9" notitle, \
+     "$tmp/grid.dat" using 1:(\$4 > 0 ? \$2 : NaN):(0.46):(0.46) with boxxyerror fs empty lc rgb "#333333" lw 1 notitle, \
+     "$tmp/best.dat" using 1:2:(0.46):(0.46) with boxxyerror fs empty lc rgb "blue" lw 4 notitle$( [ -s "$tmp/ell.dat" ] && printf ', \\\n     "%s" using 1:2 with lines lw 2 lc rgb "red" notitle, "%s" using 1:2 with points pt 7 ps 1.5 lc rgb "red" notitle' "$tmp/ell.dat" "$tmp/hat.dat")$( [ -s "$tmp/truth.dat" ] && printf ', \\\n     "%s" using 1:2 with points pt 6 ps 5 lw 3 lc rgb "#1a9850" notitle' "$tmp/truth.dat")
+EOP
+  finish "$out" ;;
+motion-stats)
+  dir=$2 out=$3
+  fams="histogram omega omega_acf orientation relaxation slip slip_acf translation"
+  {
+    echo 'set terminal pngcairo noenhanced size 1400,800 font ",10"'
+    echo "set output \"$tmp/out.png\""
+    echo 'set multiplot layout 2,4 title "motion statistics: the reference (orange) against the best grid point (blue: replica mean +- s.d. of one run)"'
+    echo 'set key off'
+    echo 'set xtics rotate by 30 right font ",8"'
+    for f in $fams; do
+      awk -F, -v f="$f" 'NR > 1 && $2 == f {n++; print n, $4, $5, $6}' "$dir/motion_stats.csv" >"$tmp/$f.dat"
+      [ -s "$tmp/$f.dat" ] || continue
+      tics=$(awk -F, -v f="$f" 'NR > 1 && $2 == f {n++; printf "%s\"%s\" %d", (n > 1 ? "," : ""), $1, n}' "$dir/motion_stats.csv")
+      echo "set title \"$f\""
+      echo "set xrange [0.5:$(wc -l <"$tmp/$f.dat").5]"
+      echo "set xtics ($tics)"
+      echo "plot \"$tmp/$f.dat\" using (\$1-0.1):3:4 with yerrorbars pt 7 lc rgb \"#3182bd\", \"$tmp/$f.dat\" using (\$1+0.1):2 with points pt 9 ps 1.5 lc rgb \"#e6550d\""
+    done
+    echo 'unset multiplot'
+  } >"$tmp/ms.gp"
+  gnuplot "$tmp/ms.gp"
   finish "$out" ;;
 residence)
   dir=$2 out=$3

@@ -1,7 +1,8 @@
 #!/bin/sh
 # The paper's experiment from one command (make run): the channel case, its
 # observables against the shipped synthetic reference, the (gammabar, B) fit
-# on the paper's grid, the figures, and a short summary.  Outputs in out/channel/.
+# on the paper's grid, the film of the run, the motion fit against 8
+# synthetic films, the figures, and a short summary.  Outputs in out/channel/.
 set -eu
 prog=${ELLIPFLOW:-bin/ellipflow}
 case=cases/channel/channel.ini
@@ -30,6 +31,13 @@ e_film=$("$prog" analyze "$out" --reference "$film/detections.csv" | sed -n 's/.
 REF_LABEL="the film (render, detect: ok particles in Omega_H), e = $e_film" \
   sh scripts/figures.sh histogram "$out" "$film/histogram.csv" "$out/film_histogram.png"
 sh scripts/figures.sh detect "$film/frames" "$film/camera.ini" "$film/detections.csv" "$film/tracks.csv" "$out/film_detect.png"
+echo "== the motion fit (docs/fit.md): 8 synthetic films at (0.36, 0.5), the grid extended past gammabar = 0.36"
+sh scripts/make_films.sh 8 "$out/reference_films.csv"
+mgrid="--set fit.gammabar=0.2,0.24,0.28,0.32,0.36,0.4,0.44 --set fit.truth=0.36,0.5"
+# shellcheck disable=SC2086
+"$prog" fit "$case" --reference "$out/reference_films.csv" --out "$out/motion_fit" $mgrid | tee "$out/motion_fit.txt"
+sh scripts/figures.sh motion-fit "$out/motion_fit" "$out/motion_fit.png"
+sh scripts/figures.sh motion-stats "$out/motion_fit" "$out/motion_stats.png"
 "$prog" analyze "$out" --reference "$ref" --quiet # the run's own observables again, as above
 t1=$(date +%s)
 get() { awk -F' *= *' -v k="$1" '$1 == k {print $2; exit}' "$out/fit.ini"; }
@@ -45,8 +53,11 @@ fi
 echo "  (the reference is 8 runs of the model: with it, the data leave gammabar open and bound B;"
 echo "   docs/paper.md, 'The fit', shows what more data recover)"
 echo "  the paper         gammabar = 0.36, B = 0.5, sigma = 0.987 against 0.997, e_sigma = 0.01"
+mget() { sed -n "/^\[motion_fit\]/,\$s/^$1 = //p" "$out/motion_fit/fit.ini" | head -n 1; }
+echo "  motion fit        8 films (the reference's runs, read as a camera would): gammabar = $(num "$(mget refined_gammabar)") +- $(num "$(mget refined_gammabar_se)") (determined: $(mget refined_gammabar_determined)),"
+echo "                    B = $(num "$(mget refined_B)") +- $(num "$(mget refined_B_se)") (determined: $(mget refined_B_determined)); best grid point $(mget best_gammabar), $(mget best_B), $(mget consistent_points) of 49 consistent"
 fc() { awk -F' *= *' -v k="$1" '$1 == k {print $2; exit}' "$film/film-check.ini"; }
 echo "  the film          $(fc found) of $(fc isolated) isolated particles found, angle error $(num "$(fc theta_rms_deg)") deg RMS, centre $(num "$(fc centre_rms_cm)") cm;"
 echo "                    tracks on the right particle $(fc right_particle_fraction); the film's histogram against the run's: e = $e_film"
-echo "  figures           $out/{flow,snapshots,histogram,fit,residence,film_histogram,film_detect}.png"
+echo "  figures           $out/{flow,snapshots,histogram,fit,residence,film_histogram,film_detect,motion_fit,motion_stats}.png"
 echo "  time              $((t1 - t0)) s"

@@ -61,6 +61,7 @@ typedef struct ef_case {
     ef_case_list fit_truth; /* n = 0: unset; else one value per fitted axis */
     char fit_observables[256];
     int fit_stride;
+    int fit_refine_replicas;
     int replicas;
     char reference[EF_PATH_MAX];
     double reference_runs; /* 0: estimated by the fit */

@@ -65,6 +65,8 @@ typedef struct job {
     const ef_reference *ref;
     int naxes, which[EF_SYNLIK_MAXAXES];      /* free axes: axes[which[a]] */
     const ef_synlik_grid *g;                  /* their values; NULL: one point, `at` */
+    const int *pts;                           /* NULL, or the grid points to run (task t: pts[t / R]) */
+    int r0;                                   /* the first replica's index (its seed's) */
     const double *at;
     int R, ntasks;
     ef_fit_run *out;
@@ -91,7 +93,7 @@ static int run_motion(const job *j, const double *buf, long nf, size_t n, double
 static void run_task(void *ctx, int t)
 {
     job *j = ctx;
-    int point = t / j->R, r = t % j->R;
+    int point = j->pts ? j->pts[t / j->R] : t / j->R, r = j->r0 + t % j->R;
     ef_fit_run *o = &j->out[t];
     ef_sim_def def = *j->base;
     for (int a = 0, k = point; a < j->naxes; a++) {
@@ -250,14 +252,69 @@ static void histogram_fit(ef_fit_result *res, const ef_case *c, job *j, const ef
     free(check);
 }
 
-/* The motion fit over the runs' statistics j->mot, and its check. */
-static void motion_fit(ef_fit_result *res, job *j, double kref, const ef_fit_opts *o, int tty)
+/* The second stage: `extra` more replicas (seeds R, R + 1, ...) at the
+ * points of the block around the first stage's best point, into the
+ * statistics of R + extra replicas a point (*S2, *ok2; 0 elsewhere). */
+static int second_stage(ef_fit_result *res, job *j, int extra, const ef_fit_opts *o, int tty, double **S2, int **ok2)
+{
+    const int R = j->R, R2 = R + extra;
+    int P = 1;
+    for (int a = 0; a < res->grid.naxes; a++) P *= res->grid.n[a];
+    int *pts = malloc((size_t)P * sizeof *pts);
+    *S2 = calloc((size_t)P * R2 * EF_MOTION_NSTATS, sizeof **S2);
+    *ok2 = calloc((size_t)P * R2, sizeof **ok2);
+    const int np = pts ? ef_synlik_block(&res->grid, res->sl.best, pts) : 0;
+    ef_fit_run *out = calloc((size_t)np * extra, sizeof *out);
+    double *mot = calloc((size_t)np * extra * EF_MOTION_NSTATS, sizeof *mot);
+    int *mok = calloc((size_t)np * extra, sizeof *mok), rc = -1;
+    if (pts && *S2 && *ok2 && out && mot && mok) {
+        for (int k = 0; k < P; k++) {
+            memcpy(*S2 + (size_t)k * R2 * EF_MOTION_NSTATS, j->mot + (size_t)k * R * EF_MOTION_NSTATS,
+                   (size_t)R * EF_MOTION_NSTATS * sizeof **S2);
+            memcpy(*ok2 + (size_t)k * R2, j->mok + (size_t)k * R, (size_t)R * sizeof **ok2);
+        }
+        job je = *j;
+        je.pts = pts, je.r0 = R, je.R = extra, je.ntasks = np * extra, je.out = out, je.mot = mot, je.mok = mok;
+        run_job(&je, o->threads, tty);
+        for (int p = 0; p < np; p++) {
+            memcpy(*S2 + ((size_t)pts[p] * R2 + R) * EF_MOTION_NSTATS, mot + (size_t)p * extra * EF_MOTION_NSTATS,
+                   (size_t)extra * EF_MOTION_NSTATS * sizeof **S2);
+            memcpy(*ok2 + (size_t)pts[p] * R2 + R, mok + (size_t)p * extra, (size_t)extra * sizeof **ok2);
+            for (int r = 0; r < extra; r++) res->failed += !out[p * extra + r].ok;
+        }
+        res->extra_runs = np * extra;
+        rc = 0;
+    }
+    free(pts), free(out), free(mot), free(mok);
+    return rc;
+}
+
+/* The motion fit over the runs' statistics j->mot (and a second stage's),
+ * and its check. */
+static void motion_fit(ef_fit_result *res, job *j, double kref, int extra, const ef_fit_opts *o, int tty)
 {
     const int R = j->R;
     char msg[200];
     if (ef_synlik_fit(&res->grid, R, j->mot, j->mok, res->mot_ref, kref, res->families, &res->sl, msg, sizeof msg)) {
         snprintf(res->motion_note, sizeof res->motion_note, "%s", msg);
         return;
+    }
+    double *S2 = NULL;
+    int *ok2 = NULL;
+    if (extra > 0) {
+        res->first_best = res->sl.best;
+        if (second_stage(res, j, extra, o, tty, &S2, &ok2)) {
+            snprintf(res->motion_note, sizeof res->motion_note, "out of memory for the second stage");
+            free(S2), free(ok2);
+            return;
+        }
+        ef_synlik_free(&res->sl);
+        int rc = ef_synlik_fit(&res->grid, R + extra, S2, ok2, res->mot_ref, kref, res->families, &res->sl, msg, sizeof msg);
+        free(S2), free(ok2);
+        if (rc) {
+            snprintf(res->motion_note, sizeof res->motion_note, "%s", msg);
+            return;
+        }
     }
     res->motion = 1;
     res->mot_best = malloc((size_t)R * EF_MOTION_NSTATS * sizeof *res->mot_best);
@@ -369,7 +426,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         run_job(&j, o->threads, tty);
         res->best = -1;
         if (histogram) histogram_fit(res, c, &j, &ref, kref, o, tty);
-        if (motion) motion_fit(res, &j, kref > 0 ? kref : 1, o, tty);
+        if (motion) motion_fit(res, &j, kref > 0 ? kref : 1, c->fit_refine_replicas, o, tty);
         for (int k = 0; k < P * R; k++) res->failed += !j.out[k].ok;
         res->failed += res->check.failed;
     }

@@ -66,6 +66,8 @@ typedef struct ef_fit_result {
     double mot_ref[EF_MOTION_NSTATS];
     double film_dt;          /* the reference's frame interval */
     int check_failed;
+    int extra_runs;          /* the second stage's runs (0: none) */
+    int first_best;          /* the first stage's best point */
 } ef_fit_result;
 
 typedef struct ef_fit_opts {

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_blas.h>
 #include <gsl/gsl_cdf.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
@@ -93,16 +94,23 @@ static int cholesky(double *a, int m)
     return rc ? -1 : 0;
 }
 
-/* d^T A^-1 d, A given by its Cholesky factor L */
+/* z = L^-1 x (m numbers), L a lower Cholesky factor: the statistics
+ * whitened, so that x^T (L L^T)^-1 x = |z|^2 */
+static void whiten(const double *L, int m, const double *x, double *z)
+{
+    memcpy(z, x, (size_t)m * sizeof *z);
+    gsl_matrix_const_view A = gsl_matrix_const_view_array(L, (size_t)m, (size_t)m);
+    gsl_vector_view v = gsl_vector_view_array(z, (size_t)m);
+    gsl_blas_dtrsv(CblasLower, CblasNoTrans, CblasNonUnit, &A.matrix, &v.vector);
+}
+
+/* d^T (L L^T)^-1 d; L NULL: d^T d */
 static double quad(const double *L, int m, const double *d)
 {
-    double z[EF_MOTION_NSTATS];
-    gsl_matrix_const_view A = gsl_matrix_const_view_array(L, (size_t)m, (size_t)m);
-    gsl_vector_const_view b = gsl_vector_const_view_array(d, (size_t)m);
-    gsl_vector_view x = gsl_vector_view_array(z, (size_t)m);
-    gsl_linalg_cholesky_solve(&A.matrix, &b.vector, &x.vector);
-    double q = 0;
-    for (int i = 0; i < m; i++) q += d[i] * z[i];
+    double z[EF_MOTION_NSTATS], q = 0;
+    if (L) whiten(L, m, d, z);
+    else memcpy(z, d, (size_t)m * sizeof *z);
+    for (int i = 0; i < m; i++) q += z[i] * z[i];
     return q;
 }
 
@@ -234,11 +242,13 @@ static int surrogate_cov(const surrogate *q, const double *u, double *cov)
 {
     double G[EF_MOTION_NSTATS * MAXA], col[EF_MOTION_NSTATS], z[EF_MOTION_NSTATS * MAXA], F[MAXA * MAXA];
     surrogate_grad(q, u, G);
-    gsl_matrix_const_view L = gsl_matrix_const_view_array(q->L, (size_t)q->m, (size_t)q->m);
     for (int a = 0; a < q->n; a++) {
         for (int i = 0; i < q->m; i++) col[i] = G[i * q->n + a];
-        gsl_vector_view b = gsl_vector_view_array(col, (size_t)q->m);
-        gsl_linalg_cholesky_svx(&L.matrix, &b.vector);
+        if (q->L) {
+            gsl_matrix_const_view L = gsl_matrix_const_view_array(q->L, (size_t)q->m, (size_t)q->m);
+            gsl_vector_view b = gsl_vector_view_array(col, (size_t)q->m);
+            gsl_linalg_cholesky_svx(&L.matrix, &b.vector);
+        }
         for (int i = 0; i < q->m; i++) z[i * q->n + a] = col[i];
     }
     for (int a = 0; a < q->n; a++)
@@ -303,6 +313,19 @@ static int point_mean(const double *S, const int *ok, int R, int k, int m, const
     return nr;
 }
 
+/* The n vectors of statistics S (stats stat[0..m-1] of each, rows of
+ * EF_MOTION_NSTATS) whitened into Z (same layout, columns 0..m-1); rows
+ * of failed runs left as they are (never read). */
+static void whiten_set(const double *L, int m, const int *stat, const double *S, const int *ok, int n, double *Z)
+{
+    double x[EF_MOTION_NSTATS];
+    for (int r = 0; r < n; r++) {
+        if (!ok[r]) continue;
+        for (int i = 0; i < m; i++) x[i] = S[(size_t)r * EF_MOTION_NSTATS + stat[i]];
+        whiten(L, m, x, Z + (size_t)r * EF_MOTION_NSTATS);
+    }
+}
+
 /* The s.d. of D_k - D_b over a paired bootstrap of the replicas (the same
  * replica indices at both points: they share seeds), the metric by its
  * Cholesky factor L: how much of a difference of D is replica noise.  Sk,
@@ -352,6 +375,12 @@ static int block_of(const ef_synlik_grid *g, int best, int *pts, int *i0, int *i
     return np;
 }
 
+int ef_synlik_block(const ef_synlik_grid *g, int best, int *pts)
+{
+    int i0[MAXA], i1[MAXA];
+    return block_of(g, best, pts, i0, i1);
+}
+
 typedef struct fitstate {
     int m;
     double *C, *L;   /* covariance and its Cholesky factor, m x m */
@@ -389,8 +418,9 @@ typedef struct estimate {
 
 typedef struct scratch {
     int *pts;
-    double *u, *mu, *L;
+    double *u, *mu;
     surrogate *q;
+    int id[EF_MOTION_NSTATS]; /* 0, 1, ...: the whitened statistics' columns */
 } scratch;
 
 static int weighted_mean(const double *S, const int *ok, int R, int k, int m, const int *stat, const int *cnt,
@@ -408,19 +438,18 @@ static int weighted_mean(const double *S, const int *ok, int R, int k, int m, co
     return nr;
 }
 
-static int estimate_once(const ef_synlik_grid *g, int R, const double *S, const int *ok, const int *cnt,
-                         const double *s, const ef_synlik_result *res, const double *C, const double *Lc, int best,
-                         scratch *w, estimate *e)
+static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const int *ok, const int *cnt,
+                         const double *z, const ef_synlik_result *res, int best, scratch *w, estimate *e)
 {
     const int n = g->naxes, m = res->nstats, P = npoints(g);
     double d[EF_MOTION_NSTATS];
     if (best < 0) { /* the best point of these replicas */
         double Db = INFINITY;
         for (int k = 0; k < P; k++) {
-            int nr = weighted_mean(S, ok, R, k, m, res->stat, cnt, w->mu);
+            int nr = weighted_mean(Z, ok, R, k, m, w->id, cnt, w->mu);
             if (nr < 2) continue;
-            for (int i = 0; i < m; i++) d[i] = s[i] - w->mu[i];
-            double D = quad(Lc, m, d) / (1 / res->ref_runs + 1.0 / nr);
+            for (int i = 0; i < m; i++) d[i] = z[i] - w->mu[i];
+            double D = quad(NULL, m, d) / (1 / res->ref_runs + 1.0 / nr);
             if (D < Db) Db = D, best = k;
         }
         if (best < 0) return -1;
@@ -433,22 +462,23 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *S, const 
         e->half[a] = hi > lo ? 0.5 * (hi - lo) : 1;
     }
     for (int p = 0; p < np; p++) {
-        int nr = weighted_mean(S, ok, R, w->pts[p], m, res->stat, cnt, w->mu + (size_t)nu * m);
+        int nr = weighted_mean(Z, ok, R, w->pts[p], m, w->id, cnt, w->mu + (size_t)nu * m);
         if (nr < 2) continue;
         if (w->pts[p] == best) nrb = nr;
         for (int a = 0; a < n; a++) w->u[nu * n + a] = (g->v[a][index_on(g, w->pts[p], a)] - e->centre[a]) / e->half[a];
         nu++;
     }
     if (!nrb) return -1;
-    /* the metric: one run's covariance times (1/K + 1/R) at the best point */
+    /* whitened: the metric is the identity over one run's covariance times
+     * (1/K + 1/R) at the best point */
     const double scale = 1 / res->ref_runs + 1.0 / nrb;
-    for (int i = 0; i < m * m; i++) w->L[i] = C[i] * scale;
-    if (cholesky(w->L, m)) return -1;
     surrogate *q = w->q;
     memset(q, 0, sizeof *q);
-    q->n = n, q->m = m, q->s = s, q->L = w->L;
+    q->n = n, q->m = m, q->s = z, q->L = NULL;
     if (!surrogate_fit(q, nu, w->u, w->mu) || !surrogate_minimise(q, e->uhat, &e->D)) return -1;
+    e->D /= scale;
     e->covok = !surrogate_cov(q, e->uhat, e->cov);
+    for (int a = 0; a < n * n; a++) e->cov[a] *= scale;
     for (int a = 0; a < n; a++) {
         e->hat[a] = e->centre[a] + e->uhat[a] * e->half[a];
         e->lo[a] = q->lo[a], e->hi[a] = q->hi[a];
@@ -465,21 +495,20 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *S, const 
  * surrogate's own noise (a standard error from the surrogate's curvature
  * alone, for the reference's noise alone, was 3 to 4 times too small on
  * the channel: docs/fit.md). */
-static void refine(const ef_synlik_grid *g, int R, const double *S, const int *ok, const double *sref,
-                   ef_synlik_result *res, fitstate *fs)
+static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *ok, const double *z,
+                   ef_synlik_result *res)
 {
     enum { NBOOT = 200 };
     const int n = g->naxes, m = res->nstats, P = npoints(g);
     scratch w = { malloc((size_t)P * sizeof(int)), malloc((size_t)P * n * sizeof(double)),
-                  malloc((size_t)P * m * sizeof(double)), malloc((size_t)m * m * sizeof(double)),
-                  calloc(1, sizeof(surrogate)) };
+                  malloc((size_t)P * m * sizeof(double)), calloc(1, sizeof(surrogate)), { 0 } };
+    for (int i = 0; i < m; i++) w.id[i] = i;
     double *boot = malloc((size_t)NBOOT * n * sizeof *boot);
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_taus2);
-    if (!w.pts || !w.u || !w.mu || !w.L || !w.q || !boot || !rng) goto done;
-    double s[EF_MOTION_NSTATS], sb[EF_MOTION_NSTATS], mub[EF_MOTION_NSTATS], muk[EF_MOTION_NSTATS];
-    for (int i = 0; i < m; i++) s[i] = sref[res->stat[i]];
+    if (!w.pts || !w.u || !w.mu || !w.q || !boot || !rng) goto done;
+    double sb[EF_MOTION_NSTATS], mub[EF_MOTION_NSTATS], muk[EF_MOTION_NSTATS];
     estimate e;
-    if (estimate_once(g, R, S, ok, NULL, s, res, fs->C, fs->L, res->best, &w, &e)) goto done;
+    if (estimate_once(g, R, Z, ok, NULL, z, res, res->best, &w, &e)) goto done;
     res->refined = 1;
     res->D_hat = e.D;
     /* the bootstrap */
@@ -487,17 +516,17 @@ static void refine(const ef_synlik_grid *g, int R, const double *S, const int *o
     int okb[EF_MAX_BOOT_R], nokb = 0, *cnt = calloc((size_t)R, sizeof *cnt), *kcnt = calloc((size_t)R, sizeof *kcnt);
     for (int r = 0; r < R; r++)
         if (ok[res->best * R + r]) okb[nokb++] = r;
-    weighted_mean(S, ok, R, res->best, m, res->stat, NULL, mub);
+    weighted_mean(Z, ok, R, res->best, m, w.id, NULL, mub);
     gsl_rng_set(rng, 12345);
     int nb = 0, nin = 0;
     for (int it = 0; it < NBOOT && cnt && kcnt && nokb >= 2; it++) {
         memset(cnt, 0, (size_t)R * sizeof *cnt), memset(kcnt, 0, (size_t)R * sizeof *kcnt);
         for (int a = 0; a < R; a++) cnt[gsl_rng_uniform_int(rng, (unsigned long)R)]++;
         for (int a = 0; a < kref; a++) kcnt[okb[gsl_rng_uniform_int(rng, (unsigned long)nokb)]]++;
-        weighted_mean(S, ok, R, res->best, m, res->stat, kcnt, muk);
-        for (int i = 0; i < m; i++) sb[i] = s[i] + muk[i] - mub[i];
+        weighted_mean(Z, ok, R, res->best, m, w.id, kcnt, muk);
+        for (int i = 0; i < m; i++) sb[i] = z[i] + muk[i] - mub[i];
         estimate eb;
-        if (estimate_once(g, R, S, ok, cnt, sb, res, fs->C, fs->L, -1, &w, &eb)) continue;
+        if (estimate_once(g, R, Z, ok, cnt, sb, res, -1, &w, &eb)) continue;
         for (int a = 0; a < n; a++) boot[nb * n + a] = eb.hat[a];
         int in = 1; /* its best point inside the data's block */
         for (int a = 0; a < n; a++) in &= index_on(g, eb.best, a) >= e.i0[a] && index_on(g, eb.best, a) <= e.i1[a];
@@ -538,7 +567,7 @@ static void refine(const ef_synlik_grid *g, int R, const double *S, const int *o
 done:
     gsl_rng_free(rng);
     free(boot);
-    free(w.pts), free(w.u), free(w.mu), free(w.L), free(w.q);
+    free(w.pts), free(w.u), free(w.mu), free(w.q);
 }
 
 int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok, const double *sref, double K,
@@ -576,6 +605,18 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok
         if (res->best == before) break;
     }
     if (rc) snprintf(msg, msgsize, "the motion fit has no grid point with 2 or more successful runs, or a singular covariance");
+    /* every replica's statistics and the reference's whitened once: D is a
+     * squared norm from here on */
+    double *Z = rc ? NULL : malloc((size_t)P * R * EF_MOTION_NSTATS * sizeof *Z), zref[EF_MOTION_NSTATS];
+    if (!rc && !Z) rc = -1, snprintf(msg, msgsize, "out of memory");
+    int id[EF_MOTION_NSTATS];
+    for (int i = 0; i < m; i++) id[i] = i;
+    if (!rc) {
+        whiten_set(fs.L, m, res->stat, S, ok, P * R, Z);
+        double x[EF_MOTION_NSTATS];
+        for (int i = 0; i < m; i++) x[i] = sref[res->stat[i]];
+        whiten(fs.L, m, x, zref);
+    }
     if (!rc) {
         for (int a = 0; a < g->naxes; a++) res->axis[a].lo = INFINITY, res->axis[a].hi = -INFINITY;
         const size_t st = (size_t)R * EF_MOTION_NSTATS;
@@ -583,8 +624,8 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok
             res->z[k] = NAN;
             if (isnan(res->D[k])) continue;
             double sd = k == res->best ? 0
-                      : paired_sd(S + k * st, ok + k * R, S + res->best * st, ok + res->best * R, R, m, res->stat, sref,
-                                  fs.L, K, 3000u + (unsigned long)k);
+                      : paired_sd(Z + k * st, ok + k * R, Z + res->best * st, ok + res->best * R, R, m, id, zref, NULL,
+                                  K, 3000u + (unsigned long)k);
             res->z[k] = sd > 0 ? (res->D[k] - res->D[res->best] - res->threshold) / sd
                       : res->D[k] - res->D[res->best] < res->threshold ? -INFINITY : INFINITY;
             if (!(res->z[k] < 2)) continue;
@@ -594,7 +635,7 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok
                 res->axis[a].lo = fmin(res->axis[a].lo, v), res->axis[a].hi = fmax(res->axis[a].hi, v);
             }
         }
-        refine(g, R, S, ok, sref, res, &fs);
+        refine(g, R, Z, ok, zref, res);
         if (!res->refined)
             for (int a = 0; a < g->naxes; a++) {
                 res->axis[a].hat = g->v[a][index_on(g, res->best, a)], res->axis[a].se = NAN;
@@ -603,7 +644,7 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok
         /* keep the covariance for the check */
         res->cov_ = fs.C, fs.C = NULL;
     }
-    free(fs.C), free(fs.L), free(pts);
+    free(fs.C), free(fs.L), free(pts), free(Z);
     return rc;
 }
 
@@ -611,21 +652,24 @@ void ef_synlik_check(ef_synlik_result *res, const ef_synlik_grid *g, int R, cons
                      const double *Sb, const int *okb, const double *sref)
 {
     const int m = res->nstats;
-    double mu[EF_MOTION_NSTATS], d[EF_MOTION_NSTATS];
+    double mu[EF_MOTION_NSTATS], d[EF_MOTION_NSTATS], x[EF_MOTION_NSTATS], zref[EF_MOTION_NSTATS];
+    int id[EF_MOTION_NSTATS];
+    for (int i = 0; i < m; i++) id[i] = i;
+    double *L = malloc((size_t)m * m * sizeof *L), *Z = malloc(2 * (size_t)R * EF_MOTION_NSTATS * sizeof *Z);
     int nr = point_mean(S, ok, R, 0, m, res->stat, mu);
-    double *L = malloc((size_t)m * m * sizeof *L);
-    if (!L || nr < 2 || !res->cov_) {
-        free(L);
-        return;
+    if (L && Z && nr >= 2 && res->cov_) {
+        memcpy(L, res->cov_, (size_t)m * m * sizeof *L);
+        if (!cholesky(L, m)) {
+            for (int i = 0; i < m; i++) d[i] = sref[res->stat[i]] - mu[i], x[i] = sref[res->stat[i]];
+            res->D_check = quad(L, m, d) / (1 / res->ref_runs + 1.0 / nr);
+            whiten_set(L, m, res->stat, S, ok, R, Z);
+            whiten_set(L, m, res->stat, Sb, okb, R, Z + (size_t)R * EF_MOTION_NSTATS);
+            whiten(L, m, x, zref);
+            double sd = paired_sd(Z, ok, Z + (size_t)R * EF_MOTION_NSTATS, okb, R, m, id, zref, NULL, res->ref_runs, 7000u);
+            res->check_z = sd > 0 ? (res->D_check - res->D[res->best] - res->threshold) / sd : NAN;
+        }
     }
-    memcpy(L, res->cov_, (size_t)m * m * sizeof *L);
-    if (!cholesky(L, m)) {
-        for (int i = 0; i < m; i++) d[i] = sref[res->stat[i]] - mu[i];
-        res->D_check = quad(L, m, d) / (1 / res->ref_runs + 1.0 / nr);
-        double sd = paired_sd(S, ok, Sb, okb, R, m, res->stat, sref, L, res->ref_runs, 7000u);
-        res->check_z = sd > 0 ? (res->D_check - res->D[res->best] - res->threshold) / sd : NAN;
-    }
-    free(L);
+    free(L), free(Z);
     if (!(res->check_z < 2))
         for (int a = 0; a < g->naxes; a++)
             if (res->axis[a].determined) {

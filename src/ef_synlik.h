@@ -87,6 +87,10 @@ void ef_synlik_check(ef_synlik_result *res, const ef_synlik_grid *g, int R, cons
 
 void ef_synlik_free(ef_synlik_result *res);
 
+/* The grid points of the block around point best (3 values an axis,
+ * shifted inwards at the grid's edge) into pts; returns their number. */
+int ef_synlik_block(const ef_synlik_grid *g, int best, int *pts);
+
 /* The refinement's core, for its test: m statistics' means mu (npts x m)
  * at npts points u (npts x n offsets), fitted by quadratics; the minimum
  * of (s - mu(u))^T Winv^-1 (s - mu(u)) (Winv m x m, s.p.d.) inside the

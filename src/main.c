@@ -128,7 +128,16 @@ static int cmd_fit(int argc, char **argv)
                "Reference FILE: a CSV histogram of 18 bins of 10 degrees (a 'count' or 'frequency'\n"
                "column, optional bin_lo_deg) or a list of angles (header angle_deg or angle_rad);\n"
                "a comment line '# sigma = VALUE' gives the measured sigma (rad), '# runs = N' its data\n"
-               "volume in runs of the case (as [fit] reference_runs).\n");
+               "volume in runs of the case (as [fit] reference_runs).\n\n"
+               "The motion fit (docs/fit.md): with a tracks reference (tracks.csv of 'ellipflow\n"
+               "track', film,t,track,x,y,theta, or a run's frames.csv) the runs are also read as a\n"
+               "camera reads the film (27 statistics of angular velocity, orientation memory,\n"
+               "relaxation toward Jeffery's rate, slip: [fit] observables, stride) and fitted by a\n"
+               "synthetic likelihood: the [motion_fit] section of fit.ini, fit_motion.csv,\n"
+               "motion_stats.csv.  Any of [fit] gammabar, B, gamma, A, eps0 given as a list is an\n"
+               "axis (1 to 4 with two or more values; a single value fixes it); [fit]\n"
+               "refine_replicas adds runs at the block around the best.  The reference should be\n"
+               "K films of the case's duration (K = film seconds / duration).\n");
         return 0;
     }
     ef_case c;

@@ -25,17 +25,6 @@ INI
 
 # expect_error NAME EXPECTED-SUBSTRING ARGS...: fails with that message,
 # exit code != 0, and leaves no frames.csv / run.ini in its --out dir
-expect_error() {
-  name=$1 want=$2
-  shift 2
-  out="$tmp/out_$n"
-  msg=$("$bin" "$@" --out "$out" 2>&1 >/dev/null)
-  rc=$?
-  if [ $rc -eq 0 ]; then nok "$name: exit 0" "$msg"; return; fi
-  case $msg in *"$want"*) ;; *) nok "$name: message" "got: $msg"; return ;; esac
-  if [ -e "$out/frames.csv" ] || [ -e "$out/run.ini" ]; then nok "$name: left complete-looking output"; return; fi
-  ok "$name"
-}
 
 with() { f="$tmp/case_$n.ini"; cat "$base" >"$f"; printf '%s\n' "$@" >>"$f"; echo "$f"; }
 
@@ -353,7 +342,7 @@ if "$bin" run "$fitcase" --quiet --out "$tmp/fitref" --set particles.seed=31337 
 else
   nok "fit run" "$(cat "$tmp/fit.txt")"
 fi
-expect_error "[fit] truth takes two values" "fit.truth: expected two values, gammabar and B (got 1)" run "$base" --set fit.truth=0.5
+expect_error "[fit] truth takes a value per axis" "fit.truth: expected 2 values, one per [fit] axis (gammabar, B), got 1" run "$base" --set fit.truth=0.5
 expect_error "fit without a reference" "fit needs a reference" fit "$fitcase"
 expect_error "fit with a deterministic solver" "must be stochastic" fit "$fitcase" --reference "$tmp/fitref/histogram.csv" --set solver.kind=erk --set model.B=0
 
