@@ -1,5 +1,5 @@
 #!/bin/sh
-# The motion fit end to end on a small sheared box (tests/data/fit_box.ini):
+# The motion fit end to end on a small sheared box (tests/data/fit_box.ini, 30 s runs):
 # a reference of 10 runs at (gammabar, B) = (0.6, 0.5) pooled as films, the
 # fit's best point and refined estimate against it, its files, threads, a
 # translation axis, analyze's motion.csv, and every bad input.  TAP, as
@@ -10,7 +10,11 @@ plan=12 # the number of tests below: add a test, raise it
 
 here=$(cd "$(dirname "$0")/.." && pwd)
 val() { sed -n "/^\[motion_fit\]/,\$s/^$1 = //p" "$2" | head -n 1; }
-fitcase="$here/tests/data/fit_box.ini"
+# the box of tests/data/fit_box.ini with 30 s runs; the reference's worth
+# from its films' length (10 films of 30.2 s: 10.07 runs)
+fitcase="$tmp/box.ini"
+sed -e 's/^duration = 60$/duration = 30/' -e 's/^reference_runs = 10 .*$/reference_runs = 0/' \
+  "$here/tests/data/fit_box.ini" >"$fitcase"
 
 # the reference: 10 runs of the case on seeds no fit uses, as the films of
 # one tracks file (film,t,track,x,y,theta)
@@ -25,8 +29,8 @@ done
 if "$bin" fit "$fitcase" --quiet --reference "$tmp/ref.csv" --out "$tmp/fit" >"$tmp/fit.txt" 2>&1; then
   f="$tmp/fit/fit.ini"
   if [ "$(val motion_fit "$f")" = yes ] && [ "$(val best_gammabar "$f")" = 0.6 ] && [ "$(val best_B "$f")" = 0.5 ] \
-     && [ "$(val statistics "$f")" = 27 ] && [ "$(val reference_runs "$f")" = 10 ]; then
-    ok "the motion fit's best point is the reference's (0.6, 0.5), from 27 statistics of a reference worth 10 runs"
+     && [ "$(val statistics "$f")" = 27 ] && [ "$(val reference_runs "$f")" = 10.07 ]; then
+    ok "the motion fit's best point is the reference's (0.6, 0.5), from 27 statistics of 10 films (10.07 runs)"
   else nok "motion fit best point" "$(sed -n '/motion_fit/,$p' "$f")"; fi
   zg=$(val truth_z_gammabar "$f") zb=$(val truth_z_B "$f")
   if awk -v a="$zg" -v b="$zb" 'BEGIN { exit !(a != "" && b != "" && a * a < 4 && b * b < 4) }'; then
