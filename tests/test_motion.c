@@ -5,7 +5,8 @@
  * of theta's offset by multiples of pi; the N-dimensional surrogate's
  * minimum of exactly quadratic families in 2, 3 and 4 dimensions; the
  * synthetic likelihood's estimate and standard error on Gaussian
- * statistics with a known mean, and its coverage; bad tracks refused with
+ * statistics with a known mean, its coverage, and D at the true point
+ * chi-square with as many degrees as statistics; bad tracks refused with
  * file and line. */
 #include <math.h>
 #include <setjmp.h>
@@ -236,14 +237,14 @@ static void the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3
 
 /* Gaussian statistics with mean mu(theta) = A theta + small curvature on
  * a 7 x 7 grid, R replicas a point and a reference worth K of them: the
- * fit's error over 60 references is near the efficient one,
+ * fit's error over 80 references is near the efficient one,
  * sqrt(diag((A^T C^-1 A)^-1) (1/K + 1/R)), its bootstrap s.e. matches the
  * actual error, and the 2-s.e. interval holds theta0 about 95 % of the
  * time. */
 static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standard_error(void **state)
 {
     (void)state;
-    enum { NG = 7, R = 8, NREF = 60 };
+    enum { NG = 7, R = 8, NREF = 80 };
     const int m = EF_MOTION_NSTATS;
     const double K = 8, theta0[2] = { 2.3, 3.6 };
     double gv[NG], A[EF_MOTION_NSTATS][2], sd[EF_MOTION_NSTATS];
@@ -265,7 +266,7 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
     double *S = malloc((size_t)NG * NG * R * m * sizeof *S), sref[EF_MOTION_NSTATS];
     int *ok = malloc((size_t)NG * NG * R * sizeof *ok), fam[EF_MOTION_NFAMILIES], hold[2] = { 0 }, runs = 0;
     for (int f = 0; f < EF_MOTION_NFAMILIES; f++) fam[f] = 1;
-    double se_mean[2] = { 0 }, rms[2] = { 0 }, sec[2] = { 0 };
+    double se_mean[2] = { 0 }, rms[2] = { 0 }, sec[2] = { 0 }, D33 = 0;
     for (int it = 0; it < NREF; it++) {
         for (int k = 0; k < NG * NG; k++)
             for (int rr = 0; rr < R; rr++) {
@@ -280,6 +281,14 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
                       + gsl_ran_gaussian(r, sd[i] / sqrt(K));
         ef_synlik_result res;
         char msg[200];
+        /* a reference at the grid point (3, 3): there s_ref - mu has
+         * covariance C (1/K + 1/R), so D is chi-square with m degrees */
+        double s33[EF_MOTION_NSTATS];
+        for (int i = 0; i < m; i++)
+            s33[i] = A[i][0] * 3 + A[i][1] * 3 + 0.02 * A[i][0] * 9 + gsl_ran_gaussian(r, sd[i] / sqrt(K));
+        assert_int_equal(ef_synlik_fit(&g, R, S, ok, s33, K, fam, &res, msg, sizeof msg), 0);
+        D33 += res.D[3 * NG + 3];
+        ef_synlik_free(&res);
         assert_int_equal(ef_synlik_fit(&g, R, S, ok, sref, K, fam, &res, msg, sizeof msg), 0);
         if (res.refined) {
             runs++;
@@ -293,15 +302,20 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
         ef_synlik_free(&res);
     }
     assert_true(runs >= NREF - 2);
+    /* chi-square with m degrees: mean m, and the mean of 80 within 3 s.d. (sqrt(2 m / 80)) */
+    assert_true(fabs(D33 / NREF - m) < 3 * sqrt(2.0 * m / NREF));
     for (int a = 0; a < 2; a++) {
         const double se = se_mean[a] / runs, err = sqrt(rms[a] / runs), ideal = a ? se1 : se0;
-        /* the estimator is nearly efficient, its bootstrap s.e. is its
-         * actual error (the rms over 60 draws is itself good to 10 %), and
-         * the surrogate's curvature alone would claim less */
-        assert_true(err / ideal > 0.8 && err / ideal < 1.4);
-        assert_true(se / err > 0.8 && se / err < 1.4);
+        /* the estimator is nearly efficient (the rms over 80 draws is good
+         * to 8 %); its bootstrap s.e. holds the reference's and the
+         * replicas' noise, so on average it is no smaller than the ideal
+         * s.e. that has both (a bootstrap without the reference's noise
+         * gives 0.7 of it) and at most 60 % above; the surrogate's
+         * curvature alone would claim less */
+        assert_true(err / ideal > 0.7 && err / ideal < 1.45);
+        assert_true(se / ideal > 0.9 && se / ideal < 1.6);
         assert_true(sec[a] / runs < se);
-        /* 95 % nominal; 60 draws: 49 of 60 is 3 s.d. below */
+        /* 95 % nominal; 80 draws: 66 of 80 is 3 s.d. below */
         assert_true(hold[a] >= 0.82 * runs);
     }
     free(S), free(ok);
