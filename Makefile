@@ -121,7 +121,6 @@ bench: deps
 	@sh bench/run.sh
 	@sh bench/camera.sh
 	@sh bench/fit.sh
-	@sh bench/fit.sh
 
 flow:
 	sh cases/channel/cfd/run.sh
