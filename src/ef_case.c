@@ -166,9 +166,9 @@ static const param table[] = {
       "relaxation, slip, slip_acf, translation (comma-separated)" },
     { "fit", "stride", T_INT, F(fit_stride), "2", 1, 1000, 0, NULL, "frames",
       "frames a finite difference of the motion statistics spans (h = stride / film fps)" },
-    { "fit", "refine_replicas", T_INT, F(fit_refine_replicas), "0", 0, EF_MAX_REPLICAS, 0, NULL, "",
+    { "fit", "refine_replicas", T_INT, F(fit_refine_replicas), "24", 0, EF_MAX_REPLICAS, 0, NULL, "",
       "the motion fit's second stage: this many more replicas at the points of the block around the best, "
-      "whose surrogate the refinement fits (0: none)" },
+      "whose surrogate the refinement fits (0: none; docs/fit.md)" },
     { "fit", "replicas", T_INT, F(replicas), "8", 1, EF_MAX_REPLICAS, 0, NULL, "",
       "independent runs per grid point (seeds derived from [particles] seed)" },
     { "fit", "reference", T_STRING, F(reference), "", 0, 0, 0, NULL, "",

@@ -13,7 +13,7 @@ val() { sed -n "/^\[motion_fit\]/,\$s/^$1 = //p" "$2" | head -n 1; }
 # the box of tests/data/fit_box.ini with 30 s runs; the reference's worth
 # from its films' length (10 films of 30.2 s: 10.07 runs)
 fitcase="$tmp/box.ini"
-sed -e 's/^duration = 60$/duration = 30/' -e 's/^reference_runs = 10 .*$/reference_runs = 0/' \
+sed -e 's/^duration = 60$/duration = 30/' -e 's/^reference_runs = 10 .*$/reference_runs = 0\nrefine_replicas = 0/' \
   "$here/tests/data/fit_box.ini" >"$fitcase"
 
 # the reference: 10 runs of the case on seeds no fit uses, as the films of
@@ -45,15 +45,15 @@ else
   nok "motion fit" "$(cat "$tmp/fit.txt")"; nok "motion fit truth" "no fit"; nok "motion fit files" "no fit"
 fi
 
-# threads: a 1 x 3 grid of 4 replicas on 1 and on 3 threads
-small="--set fit.gammabar=0.6 --set fit.B=0.25,0.5,0.75 --set fit.replicas=4"
+# threads: a 1 x 3 grid of 4 replicas and a second stage of 3 more at each, on 1 and on 3 threads
+small="--set fit.gammabar=0.6 --set fit.B=0.25,0.5,0.75 --set fit.replicas=4 --set fit.refine_replicas=3"
 # shellcheck disable=SC2086
 "$bin" fit "$fitcase" --quiet --threads 1 $small --reference "$tmp/ref.csv" --out "$tmp/t1" >/dev/null 2>&1
 # shellcheck disable=SC2086
 "$bin" fit "$fitcase" --quiet --threads 3 $small --reference "$tmp/ref.csv" --out "$tmp/t3" >/dev/null 2>&1
 if [ -s "$tmp/t1/fit_motion.csv" ] && cmp -s "$tmp/t1/fit.ini" "$tmp/t3/fit.ini" && cmp -s "$tmp/t1/fit_motion.csv" "$tmp/t3/fit_motion.csv" \
-   && cmp -s "$tmp/t1/motion_stats.csv" "$tmp/t3/motion_stats.csv"; then
-  ok "the motion fit's files do not depend on the number of threads (1 and 3)"
+   && cmp -s "$tmp/t1/motion_stats.csv" "$tmp/t3/motion_stats.csv" && grep -q '^second_stage_runs = 9$' "$tmp/t1/fit.ini"; then
+  ok "the motion fit's files, its second stage's included (9 runs), do not depend on the number of threads (1 and 3)"
 else nok "motion fit threads" "$(diff "$tmp/t1/fit.ini" "$tmp/t3/fit.ini" | head -5)"; fi
 
 # a translation axis: gamma alone (gammabar, B fixed); no histogram fit then
