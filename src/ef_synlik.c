@@ -116,12 +116,17 @@ static double quad(const double *L, int m, const double *d)
 
 /* --- the quadratic surrogate --------------------------------------------- */
 
+/* In whitened statistics (identity metric): mu(u) = sum_j c_j t_j(u), and
+ * D(u) = |s - mu(u)|^2 = s.s - 2 sum_j b_j t_j + sum_jk M_jk t_j t_k with
+ * b_j = s.c_j, M_jk = c_j.c_k, so an evaluation costs nterms^2, not m
+ * nterms. */
 typedef struct surrogate {
     int n, m, nterms;
     int ta[MAXTERMS], tb[MAXTERMS];  /* term = u[ta] u[tb]; -1 for 1 */
     double lo[MAXA], hi[MAXA];       /* the box */
     double coef[EF_MOTION_NSTATS][MAXTERMS];
-    const double *s, *L;             /* target, metric's Cholesky factor */
+    const double *s;                 /* the target (whitened) */
+    double ss, b[MAXTERMS], M[MAXTERMS][MAXTERMS];
 } surrogate;
 
 static double term(const surrogate *q, int t, const double *u)
@@ -156,29 +161,33 @@ static int surrogate_fit(surrogate *q, int npts, const double *u, const double *
             if (distinct[a] >= 2 && distinct[b] >= 2 && (a != b || distinct[a] >= 3)) q->ta[t] = a, q->tb[t] = b, t++;
     q->nterms = t;
     if (npts < t || t < 2) return 0;
-    gsl_matrix *X = gsl_matrix_alloc((size_t)npts, (size_t)t), *cov = gsl_matrix_alloc((size_t)t, (size_t)t);
+    gsl_matrix *X = gsl_matrix_alloc((size_t)npts, (size_t)t);
     gsl_vector *y = gsl_vector_alloc((size_t)npts), *c = gsl_vector_alloc((size_t)t);
     gsl_multifit_linear_workspace *ws = gsl_multifit_linear_alloc((size_t)npts, (size_t)t);
     for (int p = 0; p < npts; p++)
         for (int j = 0; j < t; j++) gsl_matrix_set(X, (size_t)p, (size_t)j, term(q, j, u + p * q->n));
+    /* one design for every statistic: its SVD once, then a solve each */
+    gsl_multifit_linear_svd(X, ws);
     for (int i = 0; i < q->m; i++) {
-        double chisq;
+        double rnorm, snorm;
         for (int p = 0; p < npts; p++) gsl_vector_set(y, (size_t)p, mu[p * q->m + i]);
-        gsl_multifit_linear(X, y, c, cov, &chisq, ws);
+        gsl_multifit_linear_solve(0, X, y, c, &rnorm, &snorm, ws);
         for (int j = 0; j < t; j++) q->coef[i][j] = gsl_vector_get(c, (size_t)j);
     }
     gsl_multifit_linear_free(ws);
-    gsl_matrix_free(X), gsl_matrix_free(cov);
+    gsl_matrix_free(X);
     gsl_vector_free(y), gsl_vector_free(c);
-    return 1;
-}
-
-static void surrogate_mu(const surrogate *q, const double *u, double *mu)
-{
-    for (int i = 0; i < q->m; i++) {
-        mu[i] = 0;
-        for (int j = 0; j < q->nterms; j++) mu[i] += q->coef[i][j] * term(q, j, u);
+    q->ss = 0;
+    for (int i = 0; i < q->m; i++) q->ss += q->s[i] * q->s[i];
+    for (int j = 0; j < t; j++) {
+        q->b[j] = 0;
+        for (int i = 0; i < q->m; i++) q->b[j] += q->s[i] * q->coef[i][j];
+        for (int k = 0; k < t; k++) {
+            q->M[j][k] = 0;
+            for (int i = 0; i < q->m; i++) q->M[j][k] += q->coef[i][j] * q->coef[i][k];
+        }
     }
+    return 1;
 }
 
 /* d mu_i / d u_a at u into G (m x n) */
@@ -202,15 +211,20 @@ static void surrogate_grad(const surrogate *q, const double *u, double *G)
 static double surrogate_D(const gsl_vector *x, void *p)
 {
     const surrogate *q = p;
-    double u[MAXA], mu[EF_MOTION_NSTATS], d[EF_MOTION_NSTATS], out = 0;
+    double u[MAXA], t[MAXTERMS], out = 0;
     for (int a = 0; a < q->n; a++) {
         double v = gsl_vector_get(x, (size_t)a);
         u[a] = fmin(fmax(v, q->lo[a]), q->hi[a]);
         out += fabs(v - u[a]);
     }
-    surrogate_mu(q, u, mu);
-    for (int i = 0; i < q->m; i++) d[i] = q->s[i] - mu[i];
-    return quad(q->L, q->m, d) * (1 + out) + out;
+    for (int j = 0; j < q->nterms; j++) t[j] = term(q, j, u);
+    double D = q->ss;
+    for (int j = 0; j < q->nterms; j++) {
+        double mj = 0;
+        for (int k = 0; k < q->nterms; k++) mj += q->M[j][k] * t[k];
+        D += t[j] * (mj - 2 * q->b[j]);
+    }
+    return fmax(D, 0) * (1 + out) + out;
 }
 
 static int surrogate_minimise(surrogate *q, double *uhat, double *Dhat)
@@ -237,18 +251,13 @@ static int surrogate_minimise(surrogate *q, double *uhat, double *Dhat)
     return status == GSL_SUCCESS;
 }
 
-/* (G^T A^-1 G)^-1 (n x n) at u, A by its Cholesky factor: 0, or -1 if singular */
+/* (G^T G)^-1 (n x n) at u (whitened: the metric is the identity): 0, or -1 if singular */
 static int surrogate_cov(const surrogate *q, const double *u, double *cov)
 {
     double G[EF_MOTION_NSTATS * MAXA], col[EF_MOTION_NSTATS], z[EF_MOTION_NSTATS * MAXA], F[MAXA * MAXA];
     surrogate_grad(q, u, G);
     for (int a = 0; a < q->n; a++) {
         for (int i = 0; i < q->m; i++) col[i] = G[i * q->n + a];
-        if (q->L) {
-            gsl_matrix_const_view L = gsl_matrix_const_view_array(q->L, (size_t)q->m, (size_t)q->m);
-            gsl_vector_view b = gsl_vector_view_array(col, (size_t)q->m);
-            gsl_linalg_cholesky_svx(&L.matrix, &b.vector);
-        }
         for (int i = 0; i < q->m; i++) z[i * q->n + a] = col[i];
     }
     for (int a = 0; a < q->n; a++)
@@ -269,17 +278,22 @@ static int surrogate_cov(const surrogate *q, const double *u, double *cov)
 int ef_synlik_surrogate_min(int n, int npts, const double *u, int m, const double *mu, const double *s,
                             const double *Winv, double *uhat, double *cov)
 {
-    if (n < 1 || n > MAXA || m < 1 || m > EF_MOTION_NSTATS) return 0;
+    if (n < 1 || n > MAXA || m < 1 || m > EF_MOTION_NSTATS || npts < 1) return 0;
     surrogate *q = calloc(1, sizeof *q);
-    double *L = malloc((size_t)m * (size_t)m * sizeof *L), Dhat;
-    int ok = q && L;
+    double *L = malloc((size_t)m * m * sizeof *L), *zmu = malloc((size_t)npts * m * sizeof *zmu), z[EF_MOTION_NSTATS], Dhat;
+    int ok = q && L && zmu;
     if (ok) {
-        memcpy(L, Winv, (size_t)m * (size_t)m * sizeof *L);
-        q->n = n, q->m = m, q->s = s, q->L = L;
-        ok = !cholesky(L, m) && surrogate_fit(q, npts, u, mu) && surrogate_minimise(q, uhat, &Dhat);
+        memcpy(L, Winv, (size_t)m * m * sizeof *L);
+        ok = !cholesky(L, m);
+    }
+    if (ok) { /* whitened, the metric is the identity */
+        for (int p = 0; p < npts; p++) whiten(L, m, mu + (size_t)p * m, zmu + (size_t)p * m);
+        whiten(L, m, s, z);
+        q->n = n, q->m = m, q->s = z;
+        ok = surrogate_fit(q, npts, u, zmu) && surrogate_minimise(q, uhat, &Dhat);
         if (ok && cov && surrogate_cov(q, uhat, cov)) ok = 0;
     }
-    free(q), free(L);
+    free(q), free(L), free(zmu);
     return ok;
 }
 
@@ -474,7 +488,7 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const 
     const double scale = 1 / res->ref_runs + 1.0 / nrb;
     surrogate *q = w->q;
     memset(q, 0, sizeof *q);
-    q->n = n, q->m = m, q->s = z, q->L = NULL;
+    q->n = n, q->m = m, q->s = z;
     if (!surrogate_fit(q, nu, w->u, w->mu) || !surrogate_minimise(q, e->uhat, &e->D)) return -1;
     e->D /= scale;
     e->covok = !surrogate_cov(q, e->uhat, e->cov);

@@ -236,7 +236,7 @@ static void the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3
 }
 
 /* Gaussian statistics with mean mu(theta) = A theta + small curvature on
- * a 7 x 7 grid, R replicas a point and a reference worth K of them: the
+ * a 5 x 5 grid, R replicas a point and a reference worth K of them: the
  * fit's error over 80 references is near the efficient one,
  * sqrt(diag((A^T C^-1 A)^-1) (1/K + 1/R)), its bootstrap s.e. matches the
  * actual error, and the 2-s.e. interval holds theta0 about 95 % of the
@@ -244,9 +244,9 @@ static void the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3
 static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standard_error(void **state)
 {
     (void)state;
-    enum { NG = 7, R = 8, NREF = 80 };
+    enum { NG = 5, R = 8, NREF = 80 };
     const int m = EF_MOTION_NSTATS;
-    const double K = 8, theta0[2] = { 2.3, 3.6 };
+    const double K = 8, theta0[2] = { 1.3, 2.6 };
     double gv[NG], A[EF_MOTION_NSTATS][2], sd[EF_MOTION_NSTATS];
     for (int k = 0; k < NG; k++) gv[k] = k;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
@@ -281,13 +281,13 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
                       + gsl_ran_gaussian(r, sd[i] / sqrt(K));
         ef_synlik_result res;
         char msg[200];
-        /* a reference at the grid point (3, 3): there s_ref - mu has
+        /* a reference at the grid point (2, 2): there s_ref - mu has
          * covariance C (1/K + 1/R), so D is chi-square with m degrees */
         double s33[EF_MOTION_NSTATS];
         for (int i = 0; i < m; i++)
-            s33[i] = A[i][0] * 3 + A[i][1] * 3 + 0.02 * A[i][0] * 9 + gsl_ran_gaussian(r, sd[i] / sqrt(K));
+            s33[i] = A[i][0] * 2 + A[i][1] * 2 + 0.02 * A[i][0] * 4 + gsl_ran_gaussian(r, sd[i] / sqrt(K));
         assert_int_equal(ef_synlik_fit(&g, R, S, ok, s33, K, fam, &res, msg, sizeof msg), 0);
-        D33 += res.D[3 * NG + 3];
+        D33 += res.D[2 * NG + 2];
         ef_synlik_free(&res);
         assert_int_equal(ef_synlik_fit(&g, R, S, ok, sref, K, fam, &res, msg, sizeof msg), 0);
         if (res.refined) {
