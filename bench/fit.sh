@@ -22,7 +22,7 @@ timed() { # NAME ARGS...: one line of the table
   /usr/bin/time -f "%e %M" -o "$tmp/t" "$bin" fit "$case" --quiet "$@" >/dev/null 2>"$tmp/err" || { cat "$tmp/err" >&2; exit 1; }
   set -- $(cat "$tmp/t")
   runs=$(awk -F' *= *' '/^\[motion_fit\]/{m=1} m && $1 == "second_stage_runs" {print $2}' "$tmp/o/fit.ini")
-  echo "| $name | $1 | $(( $2 / 1024 )) |"
+  echo "| $name; second stage: $runs runs | $1 | $(( $2 / 1024 )) |"
 }
 cores=$(nproc)
 {
