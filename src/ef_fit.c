@@ -295,7 +295,7 @@ static void motion_fit(ef_fit_result *res, job *j, double kref, int extra, const
 {
     const int R = j->R;
     char msg[200];
-    if (ef_synlik_fit(&res->grid, R, j->mot, j->mok, res->mot_ref, kref, res->families, &res->sl, msg, sizeof msg)) {
+    if (ef_synlik_fit(&res->grid, R, R, j->mot, j->mok, res->mot_ref, kref, res->families, &res->sl, msg, sizeof msg)) {
         snprintf(res->motion_note, sizeof res->motion_note, "%s", msg);
         return;
     }
@@ -309,7 +309,8 @@ static void motion_fit(ef_fit_result *res, job *j, double kref, int extra, const
             return;
         }
         ef_synlik_free(&res->sl);
-        int rc = ef_synlik_fit(&res->grid, R + extra, S2, ok2, res->mot_ref, kref, res->families, &res->sl, msg, sizeof msg);
+        int rc = ef_synlik_fit(&res->grid, R + extra, R, S2, ok2, res->mot_ref, kref, res->families, &res->sl, msg,
+                               sizeof msg);
         free(S2), free(ok2);
         if (rc) {
             snprintf(res->motion_note, sizeof res->motion_note, "%s", msg);

@@ -313,16 +313,19 @@ static int npoints(const ef_synlik_grid *g)
     return p;
 }
 
-/* mean of point k's ok replicas over the stats in use; their count */
-static int point_mean(const double *S, const int *ok, int R, int k, int m, const int *stat, double *mu)
+/* the mean of point k's ok replicas, replica r counted cnt[r] times (NULL:
+ * once), over the stats in use; how many counted */
+static int weighted_mean(const double *S, const int *ok, int R, int k, int m, const int *stat, const int *cnt,
+                         double *mu)
 {
     int nr = 0;
     for (int i = 0; i < m; i++) mu[i] = 0;
-    for (int r = 0; r < R; r++)
-        if (ok[k * R + r]) {
-            nr++;
-            for (int i = 0; i < m; i++) mu[i] += S[((size_t)k * R + r) * EF_MOTION_NSTATS + stat[i]];
-        }
+    for (int r = 0; r < R; r++) {
+        int c = cnt ? cnt[r] : 1;
+        if (!ok[k * R + r] || !c) continue;
+        nr += c;
+        for (int i = 0; i < m; i++) mu[i] += c * S[((size_t)k * R + r) * EF_MOTION_NSTATS + stat[i]];
+    }
     for (int i = 0; i < m; i++) mu[i] = nr ? mu[i] / nr : NAN;
     return nr;
 }
@@ -398,6 +401,7 @@ int ef_synlik_block(const ef_synlik_grid *g, int best, int *pts)
 typedef struct fitstate {
     int m;
     double *C, *L;   /* covariance and its Cholesky factor, m x m */
+    const int *sel;  /* NULL, or 1 for the first stage's replicas (the best point's choice) */
 } fitstate;
 
 /* every point's D with the covariance pooled over pts; the best point */
@@ -411,12 +415,21 @@ static int distances(const ef_synlik_grid *g, int R, const double *S, const int 
     double mu[EF_MOTION_NSTATS], d[EF_MOTION_NSTATS], Dbest = INFINITY;
     res->best = -1;
     for (int k = 0; k < npoints(g); k++) {
-        int nr = point_mean(S, ok, R, k, m, res->stat, mu);
+        int nr = weighted_mean(S, ok, R, k, m, res->stat, NULL, mu);
         res->D[k] = NAN;
         if (nr < 2) continue;
         for (int i = 0; i < m; i++) d[i] = sref[res->stat[i]] - mu[i];
         res->D[k] = quad(fs->L, m, d) / (1 / res->ref_runs + 1.0 / nr);
-        if (res->D[k] < Dbest) Dbest = res->D[k], res->best = k;
+        /* the best point as the design chose it: from the first stage's
+         * replicas (all of them without a second stage) */
+        double Dsel = res->D[k];
+        if (fs->sel) {
+            int n1 = weighted_mean(S, ok, R, k, m, res->stat, fs->sel, mu);
+            if (n1 < 2) continue;
+            for (int i = 0; i < m; i++) d[i] = sref[res->stat[i]] - mu[i];
+            Dsel = quad(fs->L, m, d) / (1 / res->ref_runs + 1.0 / n1);
+        }
+        if (Dsel < Dbest) Dbest = Dsel, res->best = k;
     }
     return res->best >= 0 ? 0 : -1;
 }
@@ -437,30 +450,17 @@ typedef struct scratch {
     int id[EF_MOTION_NSTATS]; /* 0, 1, ...: the whitened statistics' columns */
 } scratch;
 
-static int weighted_mean(const double *S, const int *ok, int R, int k, int m, const int *stat, const int *cnt,
-                         double *mu)
-{
-    int nr = 0;
-    for (int i = 0; i < m; i++) mu[i] = 0;
-    for (int r = 0; r < R; r++) {
-        int c = cnt ? cnt[r] : 1;
-        if (!ok[k * R + r] || !c) continue;
-        nr += c;
-        for (int i = 0; i < m; i++) mu[i] += c * S[((size_t)k * R + r) * EF_MOTION_NSTATS + stat[i]];
-    }
-    for (int i = 0; i < m; i++) mu[i] = nr ? mu[i] / nr : NAN;
-    return nr;
-}
 
 static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const int *ok, const int *cnt,
-                         const double *z, const ef_synlik_result *res, int best, scratch *w, estimate *e)
+                         const int *sel, const double *z, const ef_synlik_result *res, int best, scratch *w,
+                         estimate *e)
 {
     const int n = g->naxes, m = res->nstats, P = npoints(g);
     double d[EF_MOTION_NSTATS];
-    if (best < 0) { /* the best point of these replicas */
+    if (best < 0) { /* the best point of these replicas (of sel's, the first stage's) */
         double Db = INFINITY;
         for (int k = 0; k < P; k++) {
-            int nr = weighted_mean(Z, ok, R, k, m, w->id, cnt, w->mu);
+            int nr = weighted_mean(Z, ok, R, k, m, w->id, sel ? sel : cnt, w->mu);
             if (nr < 2) continue;
             for (int i = 0; i < m; i++) d[i] = z[i] - w->mu[i];
             double D = quad(NULL, m, d) / (1 / res->ref_runs + 1.0 / nr);
@@ -522,32 +522,38 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
     if (!w.pts || !w.u || !w.mu || !w.q || !boot || !rng) goto done;
     double sb[EF_MOTION_NSTATS], mub[EF_MOTION_NSTATS], muk[EF_MOTION_NSTATS];
     estimate e;
-    if (estimate_once(g, R, Z, ok, NULL, z, res, res->best, &w, &e)) goto done;
+    if (estimate_once(g, R, Z, ok, NULL, NULL, z, res, res->best, &w, &e)) goto done;
     res->refined = 1;
     res->D_hat = e.D;
     /* the bootstrap */
     const int kref = (int)fmin(fmax(round(res->ref_runs), 1), EF_MAX_BOOT_R);
     int okb[EF_MAX_BOOT_R], nokb = 0, *cnt = calloc((size_t)R, sizeof *cnt), *kcnt = calloc((size_t)R, sizeof *kcnt);
+    int *sel = calloc((size_t)R, sizeof *sel);
+    const int R1 = res->R1;
     for (int r = 0; r < R; r++)
         if (ok[res->best * R + r]) okb[nokb++] = r;
     weighted_mean(Z, ok, R, res->best, m, w.id, NULL, mub);
     gsl_rng_set(rng, 12345);
     int nb = 0, nin = 0;
-    for (int it = 0; it < NBOOT && cnt && kcnt && nokb >= 2; it++) {
+    for (int it = 0; it < NBOOT && cnt && kcnt && sel && nokb >= 2; it++) {
         memset(cnt, 0, (size_t)R * sizeof *cnt), memset(kcnt, 0, (size_t)R * sizeof *kcnt);
-        for (int a = 0; a < R; a++) cnt[gsl_rng_uniform_int(rng, (unsigned long)R)]++;
+        /* stratified by stage: R1 draws among the first stage's replicas,
+         * which alone choose the best point, R - R1 among the second's */
+        for (int a = 0; a < R1; a++) cnt[gsl_rng_uniform_int(rng, (unsigned long)R1)]++;
+        for (int a = R1; a < R; a++) cnt[R1 + gsl_rng_uniform_int(rng, (unsigned long)(R - R1))]++;
+        for (int r = 0; r < R; r++) sel[r] = r < R1 ? cnt[r] : 0;
         for (int a = 0; a < kref; a++) kcnt[okb[gsl_rng_uniform_int(rng, (unsigned long)nokb)]]++;
         weighted_mean(Z, ok, R, res->best, m, w.id, kcnt, muk);
         for (int i = 0; i < m; i++) sb[i] = z[i] + muk[i] - mub[i];
         estimate eb;
-        if (estimate_once(g, R, Z, ok, cnt, sb, res, -1, &w, &eb)) continue;
+        if (estimate_once(g, R, Z, ok, cnt, R1 < R ? sel : NULL, sb, res, -1, &w, &eb)) continue;
         for (int a = 0; a < n; a++) boot[nb * n + a] = eb.hat[a];
         int in = 1; /* its best point inside the data's block */
         for (int a = 0; a < n; a++) in &= index_on(g, eb.best, a) >= e.i0[a] && index_on(g, eb.best, a) <= e.i1[a];
         nin += in;
         nb++;
     }
-    free(cnt), free(kcnt);
+    free(cnt), free(kcnt), free(sel);
     res->boot_ok = nb;
     res->boot_in_block = nb ? (double)nin / nb : NAN;
     for (int a = 0; a < n; a++) {
@@ -584,8 +590,8 @@ done:
     free(w.pts), free(w.u), free(w.mu), free(w.q);
 }
 
-int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok, const double *sref, double K,
-                  const int *families, ef_synlik_result *res, char *msg, size_t msgsize)
+int ef_synlik_fit(const ef_synlik_grid *g, int R, int R1, const double *S, const int *ok, const double *sref,
+                  double K, const int *families, ef_synlik_result *res, char *msg, size_t msgsize)
 {
     memset(res, 0, sizeof *res);
     res->D_check = res->check_z = NAN;
@@ -604,7 +610,11 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok
     res->ref_runs = K;
     res->threshold = gsl_cdf_chisq_Pinv(0.95, g->naxes);
     const int m = res->nstats;
-    fitstate fs = { m, malloc((size_t)m * m * sizeof(double)), malloc((size_t)m * m * sizeof(double)) };
+    res->R1 = R1 > 0 && R1 < R ? R1 : R;
+    int *sel = NULL;
+    if (res->R1 < R && (sel = calloc((size_t)R, sizeof *sel)))
+        for (int r = 0; r < res->R1; r++) sel[r] = 1;
+    fitstate fs = { m, malloc((size_t)m * m * sizeof(double)), malloc((size_t)m * m * sizeof(double)), sel };
     int *pts = malloc((size_t)P * sizeof *pts), i0[MAXA], i1[MAXA];
     res->D = malloc((size_t)P * sizeof *res->D);
     res->z = malloc((size_t)P * sizeof *res->z);
@@ -658,7 +668,7 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok
         /* keep the covariance for the check */
         res->cov_ = fs.C, fs.C = NULL;
     }
-    free(fs.C), free(fs.L), free(pts), free(Z);
+    free(fs.C), free(fs.L), free(pts), free(Z), free(sel);
     return rc;
 }
 
@@ -670,7 +680,7 @@ void ef_synlik_check(ef_synlik_result *res, const ef_synlik_grid *g, int R, cons
     int id[EF_MOTION_NSTATS];
     for (int i = 0; i < m; i++) id[i] = i;
     double *L = malloc((size_t)m * m * sizeof *L), *Z = malloc(2 * (size_t)R * EF_MOTION_NSTATS * sizeof *Z);
-    int nr = point_mean(S, ok, R, 0, m, res->stat, mu);
+    int nr = weighted_mean(S, ok, R, 0, m, res->stat, NULL, mu);
     if (L && Z && nr >= 2 && res->cov_) {
         memcpy(L, res->cov_, (size_t)m * m * sizeof *L);
         if (!cholesky(L, m)) {

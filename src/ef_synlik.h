@@ -59,6 +59,7 @@ typedef struct ef_synlik_result {
     double threshold;                   /* chi-square 95 % quantile, n d.o.f. */
     double shrinkage;                   /* the covariance's shrinkage intensity, 0 .. 1 */
     double ref_runs;                    /* K */
+    int R1;                             /* the first stage's replicas */
     int refined, edge;                  /* edge: the minimum on the block's edge */
     double D_hat;                       /* the surrogate's D at the minimum */
     int boot_ok;                        /* bootstrap resamples that refined */
@@ -72,11 +73,14 @@ typedef struct ef_synlik_result {
 
 /* Fit the reference's statistics sref (EF_MOTION_NSTATS) worth K runs, from
  * the replicas' statistics S (point k, replica r at S + (k R + r)
- * EF_MOTION_NSTATS; ok[k R + r] 0 for a failed run), using the families
- * with families[f] != 0.  0, or -1 with msg set (no usable statistic,
- * every point failed). */
-int ef_synlik_fit(const ef_synlik_grid *g, int R, const double *S, const int *ok, const double *sref, double K,
-                  const int *families, ef_synlik_result *res, char *msg, size_t msgsize);
+ * EF_MOTION_NSTATS; ok[k R + r] 0 for a failed run, or a replica not run
+ * there), using the families with families[f] != 0.  The replicas r < R1
+ * are the first stage's, run at every point: they alone choose the best
+ * point, in the data and in every bootstrap resample, as the two-stage
+ * design does (R1 = R: one stage).  0, or -1 with msg set (no usable
+ * statistic, every point failed). */
+int ef_synlik_fit(const ef_synlik_grid *g, int R, int R1, const double *S, const int *ok, const double *sref,
+                  double K, const int *families, ef_synlik_result *res, char *msg, size_t msgsize);
 
 /* The check: R replicas at the refined point (S, ok as above, one point;
  * Sb, okb: the best grid point's replicas, on the same seeds); sets D_check

@@ -286,10 +286,10 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
         double s33[EF_MOTION_NSTATS];
         for (int i = 0; i < m; i++)
             s33[i] = A[i][0] * 2 + A[i][1] * 2 + 0.02 * A[i][0] * 4 + gsl_ran_gaussian(r, sd[i] / sqrt(K));
-        assert_int_equal(ef_synlik_fit(&g, R, S, ok, s33, K, fam, &res, msg, sizeof msg), 0);
+        assert_int_equal(ef_synlik_fit(&g, R, R, S, ok, s33, K, fam, &res, msg, sizeof msg), 0);
         D33 += res.D[2 * NG + 2];
         ef_synlik_free(&res);
-        assert_int_equal(ef_synlik_fit(&g, R, S, ok, sref, K, fam, &res, msg, sizeof msg), 0);
+        assert_int_equal(ef_synlik_fit(&g, R, R, S, ok, sref, K, fam, &res, msg, sizeof msg), 0);
         if (res.refined) {
             runs++;
             for (int a = 0; a < 2; a++) {
