@@ -435,9 +435,10 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     ef_flow_free(flow);
     ef_domain_free(dom);
     if (rc) return rc;
-    if ((histogram && res->best < 0) || (!histogram && !res->motion))
-        return ef_err_set(err, EF_ESOLVER, "every run of the fit failed%s%s", res->p ? ": " : "",
-                          res->p ? res->p[0].failure : "");
+    if (histogram && res->best < 0)
+        return ef_err_set(err, EF_ESOLVER, "every run of the fit failed: %s", res->p[0].failure);
+    if (!histogram && !res->motion)
+        return ef_err_set(err, EF_EINPUT, "%s: the motion fit found no estimate: %s", refpath, res->motion_note);
 
     ef_case_outdir(c, o->outdir, outdir, sizeof outdir);
     if (ef_output_mkdirs(outdir) != 0)
