@@ -96,10 +96,8 @@ static void run_task(void *ctx, int t)
     int point = j->pts ? j->pts[t / j->R] : t / j->R, r = j->r0 + t % j->R;
     ef_fit_run *o = &j->out[t];
     ef_sim_def def = *j->base;
-    for (int a = 0, k = point; a < j->naxes; a++) {
-        int stride = 1;
-        for (int b = a + 1; b < j->naxes && j->g; b++) stride *= j->g->n[b];
-        double v = j->g ? j->g->v[a][(k / stride) % j->g->n[a]] : j->at[a];
+    for (int a = 0; a < j->naxes; a++) {
+        double v = j->g ? j->g->v[a][ef_synlik_index(j->g, point, a)] : j->at[a];
         *(double *)((char *)&def.model + axes[j->which[a]].field) = v;
     }
     def.seed = ef_rng_derive(j->base->seed, (unsigned long long)r);
@@ -257,9 +255,7 @@ static void histogram_fit(ef_fit_result *res, const ef_case *c, job *j, const ef
  * statistics of R + extra replicas a point (*S2, *ok2; 0 elsewhere). */
 static int second_stage(ef_fit_result *res, job *j, int extra, const ef_fit_opts *o, int tty, double **S2, int **ok2)
 {
-    const int R = j->R, R2 = R + extra;
-    int P = 1;
-    for (int a = 0; a < res->grid.naxes; a++) P *= res->grid.n[a];
+    const int R = j->R, R2 = R + extra, P = ef_synlik_points(&res->grid);
     int *pts = malloc((size_t)P * sizeof *pts);
     *S2 = calloc((size_t)P * R2 * EF_MOTION_NSTATS, sizeof **S2);
     *ok2 = calloc((size_t)P * R2, sizeof **ok2);
@@ -406,9 +402,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         snprintf(res->motion_note, sizeof res->motion_note, "the reference (%s) has no tracks: only the histogram "
                  "observable is available", ref.format);
     const int motion = !rc && tracks && j.naxes > 0;
-    int P = 1;
-    for (int a = 0; a < j.naxes; a++) P *= res->grid.n[a];
-    const int R = c->replicas;
+    const int P = ef_synlik_points(&res->grid), R = c->replicas;
     j.base = &base, j.ref = &ref, j.g = &res->grid, j.ntasks = P * R, j.md = motion ? &md : NULL;
     j.out = rc ? NULL : calloc((size_t)j.ntasks, sizeof *j.out);
     j.mot = motion ? calloc((size_t)j.ntasks * EF_MOTION_NSTATS, sizeof *j.mot) : NULL;

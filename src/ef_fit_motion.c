@@ -34,12 +34,6 @@ static void families_used(const ef_fit_result *res, char *buf, size_t size)
         }
 }
 
-static int point_index(const ef_synlik_grid *g, int k, int a)
-{
-    for (int b = g->naxes - 1; b > a; b--) k /= g->n[b];
-    return k % g->n[a];
-}
-
 void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
 {
     fputs("\n[motion_fit]\n; the motion fit: a Gaussian synthetic likelihood of the film's motion statistics, sampled\n"
@@ -56,7 +50,7 @@ void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
                 "reference_runs = %.4g\ncovariance_shrinkage = %.4g\nconsistent_threshold = %.4g\n",
             fam, sl->nstats, res->film_dt, c->fit_stride, sl->ref_runs, sl->shrinkage, sl->threshold);
     fprintf(fp, "refine_replicas = %d\nsecond_stage_runs = %d\n", c->fit_refine_replicas, res->extra_runs);
-    for (int a = 0; a < g->naxes; a++) fprintf(fp, "best_%s = %.6g\n", g->name[a], g->v[a][point_index(g, sl->best, a)]);
+    for (int a = 0; a < g->naxes; a++) fprintf(fp, "best_%s = %.6g\n", g->name[a], g->v[a][ef_synlik_index(g, sl->best, a)]);
     fprintf(fp, "best_D = %.6g\nconsistent_points = %d\n", sl->D[sl->best], sl->nconsistent);
     for (int a = 0; a < g->naxes; a++)
         fprintf(fp, "consistent_%s = [%.6g, %.6g]\n", g->name[a], sl->axis[a].lo, sl->axis[a].hi);
@@ -121,11 +115,11 @@ int ef_fit_motion_write(const char *dir, const ef_fit_result *res, int R, ef_err
     char path[1200];
     FILE *fp = part(dir, "fit_motion.csv", path, sizeof path, err);
     if (!fp) return err->code;
-    int P = 1;
-    for (int a = 0; a < g->naxes; a++) fprintf(fp, "%s,", g->name[a]), P *= g->n[a];
+    const int P = ef_synlik_points(g);
+    for (int a = 0; a < g->naxes; a++) fprintf(fp, "%s,", g->name[a]);
     fputs("D,z,consistent\n", fp);
     for (int k = 0; k < P; k++) {
-        for (int a = 0; a < g->naxes; a++) fprintf(fp, "%.6g,", g->v[a][point_index(g, k, a)]);
+        for (int a = 0; a < g->naxes; a++) fprintf(fp, "%.6g,", g->v[a][ef_synlik_index(g, k, a)]);
         fprintf(fp, "%.6g,%.4g,%d\n", sl->D[k], sl->z[k], sl->z[k] < 2);
     }
     int rc = done(fp, path, err);
@@ -162,10 +156,9 @@ void ef_fit_motion_report(FILE *fp, const ef_fit_result *res, const ef_case *c, 
         fprintf(fp, "second stage: %d more replicas at each point of the block around the first best point (%d runs)\n",
                 c->fit_refine_replicas, res->extra_runs);
     fprintf(fp, "best grid point:");
-    for (int a = 0; a < g->naxes; a++) fprintf(fp, "%s %s = %g", a ? "," : "", g->name[a], g->v[a][point_index(g, sl->best, a)]);
+    for (int a = 0; a < g->naxes; a++) fprintf(fp, "%s %s = %g", a ? "," : "", g->name[a], g->v[a][ef_synlik_index(g, sl->best, a)]);
     fprintf(fp, ": D = %.2f (-2 log synthetic likelihood; covariance shrinkage %.2f)\n", sl->D[sl->best], sl->shrinkage);
-    int P = 1;
-    for (int a = 0; a < g->naxes; a++) P *= g->n[a];
+    const int P = ef_synlik_points(g);
     fprintf(fp, "consistent with the best (D within %.2f of it, give or take 2 s.d. of replica noise): %d of %d points",
             sl->threshold, sl->nconsistent, P);
     for (int a = 0; a < g->naxes; a++) fprintf(fp, ", %s in [%g, %g]", g->name[a], sl->axis[a].lo, sl->axis[a].hi);

@@ -299,14 +299,13 @@ int ef_synlik_surrogate_min(int n, int npts, const double *u, int m, const doubl
 
 /* --- the fit ------------------------------------------------------------- */
 
-/* the grid index of point k on axis a */
-static int index_on(const ef_synlik_grid *g, int k, int a)
+int ef_synlik_index(const ef_synlik_grid *g, int k, int a)
 {
     for (int b = g->naxes - 1; b > a; b--) k /= g->n[b];
     return k % g->n[a];
 }
 
-static int npoints(const ef_synlik_grid *g)
+int ef_synlik_points(const ef_synlik_grid *g)
 {
     int p = 1;
     for (int a = 0; a < g->naxes; a++) p *= g->n[a];
@@ -379,14 +378,14 @@ static double paired_sd(const double *Sk, const int *okk, const double *Sb, cons
 static int block_of(const ef_synlik_grid *g, int best, int *pts, int *i0, int *i1)
 {
     for (int a = 0; a < g->naxes; a++) {
-        int ib = index_on(g, best, a), hi = g->n[a] > 3 ? g->n[a] - 3 : 0;
+        int ib = ef_synlik_index(g, best, a), hi = g->n[a] > 3 ? g->n[a] - 3 : 0;
         i0[a] = ib - 1 < 0 ? 0 : ib - 1 > hi ? hi : ib - 1;
         i1[a] = i0[a] + 2 < g->n[a] ? i0[a] + 2 : g->n[a] - 1;
     }
     int np = 0;
-    for (int k = 0; k < npoints(g); k++) {
+    for (int k = 0; k < ef_synlik_points(g); k++) {
         int in = 1;
-        for (int a = 0; a < g->naxes && in; a++) in = index_on(g, k, a) >= i0[a] && index_on(g, k, a) <= i1[a];
+        for (int a = 0; a < g->naxes && in; a++) in = ef_synlik_index(g, k, a) >= i0[a] && ef_synlik_index(g, k, a) <= i1[a];
         if (in) pts[np++] = k;
     }
     return np;
@@ -414,7 +413,7 @@ static int distances(const ef_synlik_grid *g, int R, const double *S, const int 
     if (cholesky(fs->L, m)) return -1;
     double mu[EF_MOTION_NSTATS], d[EF_MOTION_NSTATS], Dbest = INFINITY;
     res->best = -1;
-    for (int k = 0; k < npoints(g); k++) {
+    for (int k = 0; k < ef_synlik_points(g); k++) {
         int nr = weighted_mean(S, ok, R, k, m, res->stat, NULL, mu);
         res->D[k] = NAN;
         if (nr < 2) continue;
@@ -455,7 +454,7 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const 
                          const int *sel, const double *z, const ef_synlik_result *res, int best, scratch *w,
                          estimate *e)
 {
-    const int n = g->naxes, m = res->nstats, P = npoints(g);
+    const int n = g->naxes, m = res->nstats, P = ef_synlik_points(g);
     double d[EF_MOTION_NSTATS];
     if (best < 0) { /* the best point of these replicas (of sel's, the first stage's) */
         double Db = INFINITY;
@@ -472,14 +471,14 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const 
     int np = block_of(g, best, w->pts, e->i0, e->i1), nu = 0, nrb = 0;
     for (int a = 0; a < n; a++) {
         double lo = g->v[a][e->i0[a]], hi = g->v[a][e->i1[a]];
-        e->centre[a] = g->v[a][index_on(g, best, a)];
+        e->centre[a] = g->v[a][ef_synlik_index(g, best, a)];
         e->half[a] = hi > lo ? 0.5 * (hi - lo) : 1;
     }
     for (int p = 0; p < np; p++) {
         int nr = weighted_mean(Z, ok, R, w->pts[p], m, w->id, cnt, w->mu + (size_t)nu * m);
         if (nr < 2) continue;
         if (w->pts[p] == best) nrb = nr;
-        for (int a = 0; a < n; a++) w->u[nu * n + a] = (g->v[a][index_on(g, w->pts[p], a)] - e->centre[a]) / e->half[a];
+        for (int a = 0; a < n; a++) w->u[nu * n + a] = (g->v[a][ef_synlik_index(g, w->pts[p], a)] - e->centre[a]) / e->half[a];
         nu++;
     }
     if (!nrb) return -1;
@@ -513,7 +512,7 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
                    ef_synlik_result *res)
 {
     enum { NBOOT = 200 };
-    const int n = g->naxes, m = res->nstats, P = npoints(g);
+    const int n = g->naxes, m = res->nstats, P = ef_synlik_points(g);
     scratch w = { malloc((size_t)P * sizeof(int)), malloc((size_t)P * n * sizeof(double)),
                   malloc((size_t)P * m * sizeof(double)), calloc(1, sizeof(surrogate)), { 0 } };
     for (int i = 0; i < m; i++) w.id[i] = i;
@@ -549,7 +548,7 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
         if (estimate_once(g, R, Z, ok, cnt, R1 < R ? sel : NULL, sb, res, -1, &w, &eb)) continue;
         for (int a = 0; a < n; a++) boot[nb * n + a] = eb.hat[a];
         int in = 1; /* its best point inside the data's block */
-        for (int a = 0; a < n; a++) in &= index_on(g, eb.best, a) >= e.i0[a] && index_on(g, eb.best, a) <= e.i1[a];
+        for (int a = 0; a < n; a++) in &= ef_synlik_index(g, eb.best, a) >= e.i0[a] && ef_synlik_index(g, eb.best, a) <= e.i1[a];
         nin += in;
         nb++;
     }
@@ -596,7 +595,7 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, int R1, const double *S, const
     memset(res, 0, sizeof *res);
     res->D_check = res->check_z = NAN;
     res->best = -1;
-    const int P = npoints(g);
+    const int P = ef_synlik_points(g);
     /* the statistics: of the chosen families, finite in the reference and in every run */
     for (int i = 0; i < EF_MOTION_NSTATS; i++) {
         int use = families[ef_motion_stat_family(i)] && isfinite(sref[i]);
@@ -655,14 +654,14 @@ int ef_synlik_fit(const ef_synlik_grid *g, int R, int R1, const double *S, const
             if (!(res->z[k] < 2)) continue;
             res->nconsistent++;
             for (int a = 0; a < g->naxes; a++) {
-                double v = g->v[a][index_on(g, k, a)];
+                double v = g->v[a][ef_synlik_index(g, k, a)];
                 res->axis[a].lo = fmin(res->axis[a].lo, v), res->axis[a].hi = fmax(res->axis[a].hi, v);
             }
         }
         refine(g, R, Z, ok, zref, res);
         if (!res->refined)
             for (int a = 0; a < g->naxes; a++) {
-                res->axis[a].hat = g->v[a][index_on(g, res->best, a)], res->axis[a].se = NAN;
+                res->axis[a].hat = g->v[a][ef_synlik_index(g, res->best, a)], res->axis[a].se = NAN;
                 snprintf(res->axis[a].why, sizeof res->axis[a].why, "no refinement: too few points around the best");
             }
         /* keep the covariance for the check */

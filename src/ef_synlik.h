@@ -91,6 +91,11 @@ void ef_synlik_check(ef_synlik_result *res, const ef_synlik_grid *g, int R, cons
 
 void ef_synlik_free(ef_synlik_result *res);
 
+/* Point k's index on axis a (point k is row-major, axis 0 slowest), and
+ * the number of points. */
+int ef_synlik_index(const ef_synlik_grid *g, int k, int a);
+int ef_synlik_points(const ef_synlik_grid *g);
+
 /* The grid points of the block around point best (3 values an axis,
  * shifted inwards at the grid's edge) into pts; returns their number. */
 int ef_synlik_block(const ef_synlik_grid *g, int best, int *pts);
