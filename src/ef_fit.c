@@ -354,11 +354,13 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     /* the free axes (2 or more values), in the table's order */
     job j = { .R = c->replicas, .every = 1 };
     int histogram = 1;
-    for (int a = 0; a < NAXES; a++)
+    /* [fit] truth lists a value for every axis list given (n >= 1), in the table's order */
+    for (int a = 0, t = 0; a < NAXES; t += axis_list(c, a)->n > 0, a++)
         if (axis_list(c, a)->n >= 2) {
             histogram &= a < 2;
             res->grid.n[j.naxes] = axis_list(c, a)->n, res->grid.v[j.naxes] = axis_list(c, a)->v;
             res->grid.name[j.naxes] = axes[a].name;
+            res->truth[j.naxes] = t < c->fit_truth.n ? c->fit_truth.v[t] : NAN;
             j.which[j.naxes++] = a;
         }
     res->grid.naxes = j.naxes;

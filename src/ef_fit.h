@@ -59,6 +59,7 @@ typedef struct ef_fit_result {
     int motion;              /* 1 if it ran */
     char motion_note[240];   /* why not, or what it left out */
     ef_synlik_grid grid;     /* the fit's free axes */
+    double truth[EF_SYNLIK_MAXAXES]; /* [fit] truth on each free axis (NaN: unset) */
     ef_synlik_result sl;
     int families[EF_MOTION_NFAMILIES];
     double *mot_best;        /* the best point's replicas' statistics (R x EF_MOTION_NSTATS), */

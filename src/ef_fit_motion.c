@@ -7,21 +7,6 @@
 
 #include <gsl/gsl_statistics_double.h>
 
-/* [fit] truth's value for free axis a (truth lists every set [fit] axis
- * list in the order gammabar, B, gamma, A, eps0), or NaN */
-static double truth_of(const ef_case *c, const ef_fit_result *res, int a)
-{
-    if (!c->fit_truth.n) return NAN;
-    const ef_case_list *lists[5] = { &c->fit_gammabar, &c->fit_B, &c->fit_gamma, &c->fit_A, &c->fit_eps0 };
-    const char *names[5] = { "gammabar", "B", "gamma", "A", "eps0" };
-    for (int q = 0, t = 0; q < 5; q++) {
-        if (!lists[q]->n) continue;
-        if (!strcmp(names[q], res->grid.name[a])) return t < c->fit_truth.n ? c->fit_truth.v[t] : NAN;
-        t++;
-    }
-    return NAN;
-}
-
 static void families_used(const ef_fit_result *res, char *buf, size_t size)
 {
     int used[EF_MOTION_NFAMILIES] = { 0 };
@@ -79,7 +64,7 @@ void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
         fprintf(fp, "check_failed_runs = %d\n", res->check_failed);
     }
     for (int a = 0; a < g->naxes; a++) {
-        double t = truth_of(c, res, a);
+        double t = res->truth[a];
         if (!isfinite(t)) continue;
         fprintf(fp, "truth_%s = %.6g\n", g->name[a], t);
         if (sl->refined && sl->axis[a].se > 0) fprintf(fp, "truth_z_%s = %.3g\n", g->name[a], (sl->axis[a].hat - t) / sl->axis[a].se);
@@ -181,7 +166,7 @@ void ef_fit_motion_report(FILE *fp, const ef_fit_result *res, const ef_case *c, 
     }
     int any = 0;
     for (int a = 0; a < g->naxes; a++) {
-        double t = truth_of(c, res, a);
+        double t = res->truth[a];
         if (!isfinite(t) || !sl->refined) continue;
         fprintf(fp, "%s%s = %g: %.1f s.e. away", any++ ? ", " : "truth ([fit] truth): ", g->name[a], t,
                 sl->axis[a].se > 0 ? (sl->axis[a].hat - t) / sl->axis[a].se : NAN);
