@@ -29,7 +29,6 @@
 #include "ef_fit_report.h"
 #include "ef_fit_motion.h"
 #include "ef_fit_stats.h"
-#include "ef_csv.h"
 #include "ef_flow.h"
 #include "ef_motion.h"
 #include "ef_observe.h"
@@ -136,23 +135,6 @@ static void run_task(void *ctx, int t)
 static void run_job(job *j, int threads, int tty)
 {
     ef_pool_run(j->ntasks, threads, run_task, j, tty ? "fit" : NULL);
-}
-
-/* 1 if the reference's header names a track (or a run's particle id)
- * column: a tracks reference, with motion. */
-static int has_tracks(const char *path)
-{
-    FILE *fp = fopen(path, "r");
-    char buf[1024];
-    int yes = 0;
-    while (fp && fgets(buf, sizeof buf, fp)) {
-        char *s = ef_csv_trim(buf);
-        if (!*s || *s == '#') continue;
-        yes = ef_csv_column(s, "track") >= 0 || ef_csv_column(s, "id") >= 0;
-        break;
-    }
-    if (fp) fclose(fp);
-    return yes;
 }
 
 /* The reference's motion statistics: its tracks read, every film checked
@@ -364,16 +346,17 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
             j.which[j.naxes++] = a;
         }
     res->grid.naxes = j.naxes;
-    const int tracks = has_tracks(refpath);
-    if (!histogram && !tracks)
-        return ef_err_set(err, EF_EINPUT, "%s: fitting gamma, A or eps0 needs the motion statistics of a tracks "
-                          "reference (tracks.csv of 'ellipflow track', or a run's frames.csv)", refpath);
     ef_reference ref;
     ef_sim_def shape;
     ef_case_sim_def(c, NULL, &shape);
     ef_domain *dom = ef_domain_create(&shape.domain, err);
     if (!dom) return err->code;
     rc = ef_reference_read_in(refpath, dom, &ref, err);
+    /* a track (or a run's particle id) column: the motion fit's reference */
+    const int tracks = !rc && !strcmp(ref.format, "camera tracks");
+    if (!rc && !histogram && !tracks)
+        rc = ef_err_set(err, EF_EINPUT, "%s: fitting gamma, A or eps0 needs the motion statistics of a tracks "
+                        "reference (tracks.csv of 'ellipflow track', or a run's frames.csv)", refpath);
     ef_flow *flow = rc ? NULL : ef_case_flow(c, err);
     if (!rc && !flow) rc = err->code;
     if (rc) {
