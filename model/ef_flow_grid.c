@@ -1,16 +1,25 @@
 /* ef_flow_grid — [flow] kind = grid: a stationary 2D velocity field sampled
  * on a regular grid of nx x ny nodes, read from a file and interpolated
- * bicubically (GSL interp2d), so u and grad u are continuous.
+ * bicubically, so u and grad u are continuous.
  *
  * Files: legacy VTK STRUCTURED_POINTS or a text grid "x y ux uy [solid]",
  * read by ef_field (ef_field.h).
  *
+ * The interpolant is GSL's bicubic (gsl_interp2d_bicubic): on each cell the
+ * Hermite bicubic of the corner values f and of the node derivatives
+ * f_x, f_y, f_xy, which GSL takes from natural cubic splines (gsl_spline,
+ * cspline) along the grid lines: f_x along x, f_y along y, f_xy = (f_y)_x.
+ * We build those node derivatives with the same GSL calls, and evaluate u
+ * and grad u together: the cell index is arithmetic (the grid is uniform),
+ * the four Hermite weights in t and u are shared by both components and all
+ * six values, and each node keeps its eight numbers in one 64-byte record.
+ * gsl_spline2d would search the node arrays twice and set up the cell's
+ * coefficients again for each of the six values (tests/test_flow_grid.c
+ * checks the two agree to 1e-12).
+ *
  * Invariant: after create, the node coordinates are strictly increasing
- * and every stored value is finite, so no GSL call in eval can fail (GSL's
- * default error handler aborts); solid nodes carry u = 0 (no-slip) even if
- * the file says otherwise.  Eval is pure: it passes NULL accelerators
- * (GSL then bisects the node arrays instead of caching the last cell in a
- * mutable gsl_interp_accel), so threads may share one grid.
+ * and every stored value is finite; solid nodes carry u = 0 (no-slip) even
+ * if the file says otherwise.  Eval is pure, so threads may share a grid.
  *
  * Solids: a point is solid when its nearest node is solid.  That puts the
  * wall half-way between a fluid and a solid node, where a staircase wall
@@ -20,11 +29,11 @@
  * Inside solids and outside the grid (edges included in the grid) u = 0
  * and grad u = 0.
  *
- * Accuracy: GSL's bicubic takes the node derivatives from natural cubic
- * splines along each grid line, so away from the outer edges u is 4th and
- * grad u 3rd order in the spacing; within a few nodes of an outer edge the
- * natural end condition (u'' = 0) makes them 2nd order.  Linear fields are
- * exact everywhere.
+ * Accuracy: with node derivatives from natural cubic splines along each
+ * grid line, away from the outer edges u is 4th and grad u 3rd order in
+ * the spacing; within a few nodes of an outer edge the natural end
+ * condition (u'' = 0) makes them 2nd order.  Linear fields are exact
+ * everywhere.
  *
  * Periodic domains: a grid that spans one period of the domain exactly,
  * with equal values at its two ends, is extended by PAD nodes of the
@@ -41,8 +50,7 @@
 #include <string.h>
 #include <strings.h>
 
-#include <gsl/gsl_interp2d.h>
-#include <gsl/gsl_spline2d.h>
+#include <gsl/gsl_spline.h>
 
 #include "ef_field.h"
 
@@ -90,20 +98,26 @@ static int pad_periodic(ef_field *f, int dir, double period, ef_err *err)
 
 /* ---- the interpolated ef_field ------------------------------------------ */
 
+/* One node: the two components' values and derivatives per unit of the
+ * cell coordinates t = (x - x_i)/hx, u = (y - y_j)/hy, i.e. f_x hx, f_y hy
+ * and f_xy hx hy (cm/s). */
+typedef struct node {
+    double f[2], ft[2], fu[2], ftu[2];
+} node;
+
 typedef struct grid {
     size_t nx, ny;
     double x0, y0, hx, hy;     /* first node and spacing, cm */
     double xmax, ymax;         /* last node, cm */
     unsigned char *solid;      /* nx*ny, x fastest, 1 = solid; NULL = no mask */
-    gsl_spline2d *ux, *uy;     /* cm/s on the nodes */
+    node *node;                /* nx*ny, x fastest */
 } grid;
 
 static void grid_free(void *state)
 {
     grid *g = state;
     if (!g) return;
-    gsl_spline2d_free(g->ux);
-    gsl_spline2d_free(g->uy);
+    free(g->node);
     free(g->solid);
     free(g);
 }
@@ -118,6 +132,17 @@ static size_t nearest_node(const grid *g, double x, double y)
     return j * g->nx + i;
 }
 
+/* The cubic Hermite weights on [0, 1] at t: w[0], w[1] of the values at 0
+ * and 1, w[2], w[3] of the slopes there; dw their t-derivatives. */
+static void hermite(double t, double w[4], double dw[4])
+{
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = 2 * t3 - 3 * t2 + 1, w[1] = 3 * t2 - 2 * t3;
+    w[2] = t3 - 2 * t2 + t, w[3] = t3 - t2;
+    dw[0] = 6 * (t2 - t), dw[1] = -dw[0];
+    dw[2] = 3 * t2 - 4 * t + 1, dw[3] = 3 * t2 - 2 * t;
+}
+
 static void grid_eval(const void *state, double x, double y, ef_flow_sample *s)
 {
     const grid *g = state;
@@ -125,16 +150,77 @@ static void grid_eval(const void *state, double x, double y, ef_flow_sample *s)
     /* written so that NaN counts as outside */
     if (!(x >= g->x0 && x <= g->xmax && y >= g->y0 && y <= g->ymax)) return;
     if (g->solid && g->solid[nearest_node(g, x, y)]) return;
-    s->u[0] = gsl_spline2d_eval(g->ux, x, y, NULL, NULL);
-    s->u[1] = gsl_spline2d_eval(g->uy, x, y, NULL, NULL);
-    s->J[0][0] = gsl_spline2d_eval_deriv_x(g->ux, x, y, NULL, NULL);
-    s->J[0][1] = gsl_spline2d_eval_deriv_y(g->ux, x, y, NULL, NULL);
-    s->J[1][0] = gsl_spline2d_eval_deriv_x(g->uy, x, y, NULL, NULL);
-    s->J[1][1] = gsl_spline2d_eval_deriv_y(g->uy, x, y, NULL, NULL);
+    /* the cell (i, j): arithmetic, the last node belongs to the last cell */
+    const double fx = (x - g->x0) / g->hx, fy = (y - g->y0) / g->hy;
+    size_t i = (size_t)fx, j = (size_t)fy;
+    if (i > g->nx - 2) i = g->nx - 2;
+    if (j > g->ny - 2) j = g->ny - 2;
+    double wt[4], dwt[4], wu[4], dwu[4];
+    hermite(fx - (double)i, wt, dwt);
+    hermite(fy - (double)j, wu, dwu);
+    const node *c[2][2] = { { &g->node[j * g->nx + i], &g->node[(j + 1) * g->nx + i] },
+                            { &g->node[j * g->nx + i + 1], &g->node[(j + 1) * g->nx + i + 1] } };
+    for (int k = 0; k < 2; k++) {
+        double v = 0, vt = 0, vu = 0;
+        for (int a = 0; a < 2; a++)
+            for (int b = 0; b < 2; b++) {
+                const node *p = c[a][b];
+                /* f, f_t, f_u, f_tu at corner (a, b) against their weights */
+                v += (p->f[k] * wt[a] + p->ft[k] * wt[2 + a]) * wu[b]
+                     + (p->fu[k] * wt[a] + p->ftu[k] * wt[2 + a]) * wu[2 + b];
+                vt += (p->f[k] * dwt[a] + p->ft[k] * dwt[2 + a]) * wu[b]
+                      + (p->fu[k] * dwt[a] + p->ftu[k] * dwt[2 + a]) * wu[2 + b];
+                vu += (p->f[k] * wt[a] + p->ft[k] * wt[2 + a]) * dwu[b]
+                      + (p->fu[k] * wt[a] + p->ftu[k] * wt[2 + a]) * dwu[2 + b];
+            }
+        s->u[k] = v;
+        s->J[k][0] = vt / g->hx;
+        s->J[k][1] = vu / g->hy;
+    }
+}
+
+/* d[k] = the natural cubic spline's slope at node k of the n values
+ * z[k * stride] at nodes a[k] (GSL's cspline, as gsl_interp2d_bicubic
+ * takes it); 0, or EF_ENOMEM. */
+static int spline_slopes(const double *a, const double *z, size_t stride, size_t n, double *d,
+                         double *buf, gsl_spline *sp, gsl_interp_accel *acc)
+{
+    for (size_t k = 0; k < n; k++) buf[k] = z[k * stride];
+    if (gsl_spline_init(sp, a, buf, n)) return EF_ENOMEM;
+    gsl_interp_accel_reset(acc);
+    for (size_t k = 0; k < n; k++) d[k * stride] = gsl_spline_eval_deriv(sp, a[k], acc);
+    return 0;
+}
+
+/* The node derivatives of one component z (nx*ny, x fastest) into the
+ * records' component k, per unit t and u. */
+static int node_slopes(grid *g, const double *xa, const double *ya, const double *z, int k,
+                       double *zx, double *zy, double *zxy)
+{
+    const size_t nx = g->nx, ny = g->ny, nmax = nx > ny ? nx : ny;
+    double *buf = malloc(nmax * sizeof *buf);
+    gsl_spline *sx = gsl_spline_alloc(gsl_interp_cspline, nx), *sy = gsl_spline_alloc(gsl_interp_cspline, ny);
+    gsl_interp_accel *acc = gsl_interp_accel_alloc();
+    int rc = buf && sx && sy && acc ? 0 : EF_ENOMEM;
+    for (size_t j = 0; j < ny && !rc; j++) rc = spline_slopes(xa, z + j * nx, 1, nx, zx + j * nx, buf, sx, acc);
+    for (size_t i = 0; i < nx && !rc; i++) rc = spline_slopes(ya, z + i, nx, ny, zy + i, buf, sy, acc);
+    for (size_t j = 0; j < ny && !rc; j++) rc = spline_slopes(xa, zy + j * nx, 1, nx, zxy + j * nx, buf, sx, acc);
+    for (size_t m = 0; m < nx * ny && !rc; m++) {
+        node *p = &g->node[m];
+        p->f[k] = z[m];
+        p->ft[k] = zx[m] * g->hx;
+        p->fu[k] = zy[m] * g->hy;
+        p->ftu[k] = zxy[m] * g->hx * g->hy;
+    }
+    free(buf);
+    gsl_spline_free(sx);
+    gsl_spline_free(sy);
+    gsl_interp_accel_free(acc);
+    return rc;
 }
 
 /* Scale to cm and cm/s, zero the velocity on solid nodes and build the
- * splines. */
+ * node records. */
 static grid *grid_build(const ef_field *f, const ef_flow_def *def, ef_err *err)
 {
     const char *path = def->file;
@@ -143,7 +229,8 @@ static grid *grid_build(const ef_field *f, const ef_flow_def *def, ef_err *err)
     grid *g = calloc(1, sizeof *g);
     double *xa = malloc(nx * sizeof *xa), *ya = malloc(ny * sizeof *ya);
     double *ux = malloc(n * sizeof *ux), *uy = malloc(n * sizeof *uy);
-    if (!g || !xa || !ya || !ux || !uy) {
+    double *d = malloc(3 * n * sizeof *d); /* scratch: zx, zy, zxy of one component */
+    if (!g || !xa || !ya || !ux || !uy || !d) {
         ef_err_set(err, EF_ENOMEM, "out of memory for the flow grid %s", path);
         goto fail;
     }
@@ -177,14 +264,11 @@ static grid *grid_build(const ef_field *f, const ef_flow_def *def, ef_err *err)
     g->nx = nx, g->ny = ny;
     g->x0 = xa[0], g->y0 = ya[0], g->xmax = xa[nx - 1], g->ymax = ya[ny - 1];
     g->hx = f->hx * ls, g->hy = f->hy * ls;
-    g->ux = gsl_spline2d_alloc(gsl_interp2d_bicubic, nx, ny);
-    g->uy = gsl_spline2d_alloc(gsl_interp2d_bicubic, nx, ny);
-    if (!g->ux || !g->uy) {
+    if (!(g->node = aligned_alloc(64, n * sizeof *g->node)) || node_slopes(g, xa, ya, ux, 0, d, d + n, d + 2 * n)
+        || node_slopes(g, xa, ya, uy, 1, d, d + n, d + 2 * n)) {
         ef_err_set(err, EF_ENOMEM, "out of memory for the flow grid %s", path);
         goto fail;
     }
-    gsl_spline2d_init(g->ux, xa, ya, ux, nx, ny);
-    gsl_spline2d_init(g->uy, xa, ya, uy, nx, ny);
     if (f->solid) {
         if (!(g->solid = malloc(n))) {
             ef_err_set(err, EF_ENOMEM, "out of memory for the flow grid %s", path);
@@ -192,10 +276,10 @@ static grid *grid_build(const ef_field *f, const ef_flow_def *def, ef_err *err)
         }
         memcpy(g->solid, f->solid, n);
     }
-    free(xa), free(ya), free(ux), free(uy);
+    free(xa), free(ya), free(ux), free(uy), free(d);
     return g;
 fail:
-    free(xa), free(ya), free(ux), free(uy);
+    free(xa), free(ya), free(ux), free(uy), free(d);
     grid_free(g);
     return NULL;
 }

@@ -18,6 +18,9 @@
 
 #include <cmocka.h>
 
+#include <gsl/gsl_rng.h>
+#include <gsl/gsl_spline2d.h>
+
 #include "grid_files.h"
 
 #include "ef_domain.h"
@@ -48,6 +51,55 @@ static void linear_shear_and_rotation_are_reproduced_to_rounding_by_every_reader
             assert_true(eJ < 1e-12);
             ef_flow_free(flow);
         }
+}
+
+/* The fused evaluation (one cell lookup, all six values from shared
+ * Hermite weights) against GSL's own gsl_spline2d bicubic built on the same
+ * samples: value and both derivatives of both components at 20,000 random
+ * points of a non-square vortex grid, every cell, its edges and its last
+ * nodes included, agree to 1e-12 of the field's scale. */
+static void fused_evaluation_equals_gsl_spline2d_value_and_derivatives_to_1e12(void **state)
+{
+    (void)state;
+    spec s = { VORTEX, 31, 19, -0.61, -0.47, 0.083, NULL, 0 };
+    ef_flow *flow = grid_of(&s, VTK_BINARY);
+    double xa[31], ya[19], za[2][31 * 19];
+    for (size_t i = 0; i < s.nx; i++) xa[i] = node_x(&s, i);
+    for (size_t j = 0; j < s.ny; j++) ya[j] = node_y(&s, j);
+    gsl_spline2d *sp[2];
+    for (int k = 0; k < 2; k++) sp[k] = gsl_spline2d_alloc(gsl_interp2d_bicubic, s.nx, s.ny);
+    for (size_t j = 0; j < s.ny; j++)
+        for (size_t i = 0; i < s.nx; i++) {
+            double u[2];
+            int solid;
+            node_u(&s, i, j, u, &solid);
+            za[0][j * s.nx + i] = u[0], za[1][j * s.nx + i] = u[1];
+        }
+    for (int k = 0; k < 2; k++) gsl_spline2d_init(sp[k], xa, ya, za[k], s.nx, s.ny);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 20261215);
+    double du = 0, dJ = 0;
+    const double X = xa[s.nx - 1], Y = ya[s.ny - 1];
+    for (int n = 0; n < 20000; n++) {
+        double x = xa[0] + (X - xa[0]) * gsl_rng_uniform(r), y = ya[0] + (Y - ya[0]) * gsl_rng_uniform(r);
+        if (n % 10 == 1) x = xa[gsl_rng_uniform_int(r, s.nx)]; /* on a node line */
+        if (n % 10 == 2) y = ya[gsl_rng_uniform_int(r, s.ny)];
+        if (n == 3) x = X, y = Y; /* the last node */
+        ef_flow_sample f;
+        ef_flow_eval(flow, x, y, &f);
+        for (int k = 0; k < 2; k++) {
+            du = fmax(du, fabs(f.u[k] - gsl_spline2d_eval(sp[k], x, y, NULL, NULL)));
+            dJ = fmax(dJ, fabs(f.J[k][0] - gsl_spline2d_eval_deriv_x(sp[k], x, y, NULL, NULL)));
+            dJ = fmax(dJ, fabs(f.J[k][1] - gsl_spline2d_eval_deriv_y(sp[k], x, y, NULL, NULL)));
+        }
+    }
+    /* the vortex: |u| <= 1, |grad u| <= pi */
+    print_message("fused vs gsl_spline2d: max |du| %.2e, max |dJ| %.2e\n", du, dJ);
+    assert_true(du < 1e-12);
+    assert_true(dJ < 1e-12 * M_PI);
+    gsl_rng_free(r);
+    for (int k = 0; k < 2; k++) gsl_spline2d_free(sp[k]);
+    ef_flow_free(flow);
 }
 
 /* The vortex on grids covering [-0.61, 1.67]^2, errors measured on
@@ -295,6 +347,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(linear_shear_and_rotation_are_reproduced_to_rounding_by_every_reader),
+        cmocka_unit_test(fused_evaluation_equals_gsl_spline2d_value_and_derivatives_to_1e12),
         cmocka_unit_test(bicubic_error_falls_at_order_4_for_u_and_3_for_grad_u),
         cmocka_unit_test(ascii_binary_and_text_readers_give_the_same_field),
         cmocka_unit_test(float_vectors_match_the_double_field_to_single_precision),
