@@ -49,6 +49,20 @@ ef_rotation ef_system_rotation(const char *name)
     return name && !strcmp(name, rotation_names[EF_ROT_JEFFERY]) ? EF_ROT_JEFFERY : EF_ROT_INERTIAL;
 }
 
+static const char *const coupling_names[] = { [EF_COUPLING_MEAN_FIELD] = "mean-field",
+                                              [EF_COUPLING_PAIRWISE] = "pairwise" };
+
+const char *ef_system_coupling_name(int i)
+{
+    return i >= 0 && i < (int)(sizeof coupling_names / sizeof *coupling_names) ? coupling_names[i] : NULL;
+}
+
+ef_coupling ef_system_coupling(const char *name)
+{
+    return name && !strcmp(name, coupling_names[EF_COUPLING_PAIRWISE]) ? EF_COUPLING_PAIRWISE
+                                                                       : EF_COUPLING_MEAN_FIELD;
+}
+
 void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds)
 {
     *force_evals = s->force_evals;
@@ -227,7 +241,8 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
         U = pair_sums(s, y, acc);
     else
         memset(acc, 0, 3 * n * sizeof *acc); /* no interaction at all */
-    const double fm = 1.0 / (s->model.m * (double)n), fi = 1.0 / (s->model.I * (double)n);
+    const double nc = ef_model_coupling_n(&s->model);
+    const double fm = 1.0 / (s->model.m * nc), fi = 1.0 / (s->model.I * nc);
     for (size_t i = 0; i < n; i++) {
         acc[3 * i] *= fm;
         acc[3 * i + 1] *= fm;
@@ -235,7 +250,7 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
     }
     s->force_evals++;
     s->force_seconds += ef_clock_s() - t0;
-    return U / (double)n;
+    return U / nc;
 }
 
 int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
@@ -404,7 +419,9 @@ static double curvature(ef_system *s, double *y, double *acc, int c, int k)
 double ef_system_stiffest_contact(const ef_model *m, const char **which, ef_err *err)
 {
     enum { DEPTHS = 400 };
-    const double l = m->l, d = m->d, N = (double)m->n;
+    /* the contacts are measured in mean-field systems of one and two
+     * particles and then divided by the case's own Nc */
+    const double l = m->l, d = m->d, N = ef_model_coupling_n(m);
     const ef_flow_def fd = { .kind = "uniform" };
     ef_flow *flow = ef_flow_create(&fd, err);
     /* a wall along y = 0 long enough that its ends are far: 40 particle lengths */
@@ -412,6 +429,7 @@ double ef_system_stiffest_contact(const ef_model *m, const char **which, ef_err 
     ef_domain *dw = flow ? ef_domain_create(&wall, err) : NULL, *dn = dw ? ef_domain_create(&none, err) : NULL;
     ef_model one = *m, two = *m;
     one.n = 1, two.n = 2;
+    one.coupling = two.coupling = EF_COUPLING_MEAN_FIELD;
     ef_system *s1 = dn ? ef_system_create(&one, flow, dw, err) : NULL;
     ef_system *s2 = s1 ? ef_system_create(&two, flow, dn, err) : NULL;
     double best = 0;
@@ -433,7 +451,7 @@ double ef_system_stiffest_contact(const ef_model *m, const char **which, ef_err 
         }
         for (int k = 1; k < DEPTHS; k++) {
             const double t = (double)k / DEPTHS;
-            /* two particles of n = 2 feel F / (2 m); the case's, F / (m N) */
+            /* two particles of n = 2 feel F / (2 m); the case's, F / (m Nc) */
             y[0] = 0, y[1] = 0, y[4] = 0, y[6] = 0, y[7] = sqrt(2.0) * d * t, y[10] = 0;
             const double side = 2 * curvature(s2, y, acc, 1, 1) * 2 / N;
             y[7] = 0, y[6] = sqrt(2.0) * l * t;

@@ -24,10 +24,20 @@ enum { EF_NSTATE = 6 }; /* numbers per particle */
 
 typedef enum ef_rotation { EF_ROT_INERTIAL = 0, EF_ROT_JEFFERY = 1 } ef_rotation;
 
+/* How the interaction scales with N (docs/model.md, "Coupling"):
+ * mean-field is the paper's (1/N) sum U, so that the N -> infinity limit
+ * exists and every contact weakens as N grows; pairwise gives each pair
+ * (and each particle-ghost pair) its full eps0 whatever N is. */
+typedef enum ef_coupling { EF_COUPLING_MEAN_FIELD = 0, EF_COUPLING_PAIRWISE = 1 } ef_coupling;
+
 /* The rotation laws by name: the i-th ("inertial", "jeffery"; NULL past
- * the end, ef_names.h), and the law of a name (inertial if unknown). */
+ * the end, ef_names.h), and the law of a name (inertial if unknown).  The
+ * same for the couplings ("mean-field", "pairwise"; mean-field if
+ * unknown). */
 const char *ef_system_rotation_name(int i);
 ef_rotation ef_system_rotation(const char *name);
+const char *ef_system_coupling_name(int i);
+ef_coupling ef_system_coupling(const char *name);
 
 /* Model parameters, one value per field (MODEL.md's symbols). */
 typedef struct ef_model {
@@ -40,7 +50,15 @@ typedef struct ef_model {
     double eps0;        /* particle-particle strength, g cm^2/s^2 */
     double wall_factor; /* ghost strength = eps0 * wall_factor */
     ef_rotation rotation;
+    ef_coupling coupling;
 } ef_model;
+
+/* The N the interaction is divided by: N for mean-field coupling, 1 for
+ * pairwise. */
+static inline double ef_model_coupling_n(const ef_model *m)
+{
+    return m->coupling == EF_COUPLING_PAIRWISE ? 1.0 : (double)m->n;
+}
 
 /* Flags of ef_system_drift. */
 enum {
@@ -84,9 +102,9 @@ void ef_system_damping(const ef_system *sys, double *kA, double *kB);
 void ef_system_relaxation(const ef_system *sys, double *kappa, double *kappa_r);
 void ef_system_targets(const ef_system *sys, const double *y, double *target);
 
-/* Potential accelerations: acc[3 i] = F_x / (m N), acc[3 i + 1] = F_y / (m N),
- * acc[3 i + 2] = torque / (I N); returns the potential energy
- * (1/N)(sum_{i<j} U_ij + sum_{i,g} U_ig). */
+/* Potential accelerations: acc[3 i] = F_x / (m Nc), acc[3 i + 1] = F_y / (m Nc),
+ * acc[3 i + 2] = torque / (I Nc); returns the potential energy
+ * (1/Nc)(sum_{i<j} U_ij + sum_{i,g} U_ig), Nc = ef_model_coupling_n. */
 double ef_system_forces(ef_system *sys, const double *y, double *acc);
 
 /* Kinetic + potential energy (inertial rotation). */
@@ -122,9 +140,10 @@ size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts
  * potential's support, of a particle parallel to a wall of ghosts (across
  * the wall, and turning), and of two parallel particles side by side and
  * end to end (their relative motion: reduced mass m/2).  The frequencies
- * carry the model's 1/N, and the walls their eps0 x wall_factor, so a step
+ * carry the coupling's 1/Nc, and the walls their eps0 x wall_factor, so a step
  * that keeps h omega inside an integrator's imaginary stability interval
- * keeps every contact stable in the linear sense.  *which names the contact
+ * keeps every contact stable in the linear sense (with pairwise coupling
+ * the frequencies do not depend on N).  *which names the contact
  * ("a particle against a wall", ...). */
 double ef_system_stiffest_contact(const ef_model *m, const char **which, ef_err *err);
 

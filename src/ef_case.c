@@ -96,6 +96,8 @@ static const param table[] = {
       "wall ghosts interact with eps0 * wall_factor" },
     { "model", "rotation", T_CHOICE, F(rotation), "inertial", 0, 0, 0, ef_system_rotation_name, "",
       "inertial: the omega equation; jeffery: theta' = g (gammabar -> infinity)" },
+    { "model", "coupling", T_CHOICE, F(coupling), "mean-field", 0, 0, 0, ef_system_coupling_name, "",
+      "mean-field: the paper's (1/N) sum U (contacts weaken as N grows); pairwise: every pair its full eps0, whatever N" },
 
     { "flow", "kind", T_CHOICE, F(flow_kind), "uniform", 0, 0, 0, ef_flow_kind_name, "",
       "fluid velocity field u(r)" },

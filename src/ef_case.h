@@ -37,6 +37,7 @@ typedef struct ef_case {
     /* [model] */
     double gamma, gammabar, A, B, eps0, wall_factor;
     char rotation[EF_NAME_MAX];
+    char coupling[EF_NAME_MAX];
     /* [flow] */
     char flow_kind[EF_NAME_MAX];
     double viscosity;

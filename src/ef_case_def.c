@@ -239,6 +239,7 @@ void ef_case_sim_def(const ef_case *c, const ef_flow *flow, ef_sim_def *def)
     m->gamma = c->gamma, m->gammabar = c->gammabar, m->A = c->A, m->B = c->B;
     m->eps0 = c->eps0, m->wall_factor = c->wall_factor;
     m->rotation = ef_system_rotation(c->rotation);
+    m->coupling = ef_system_coupling(c->coupling);
     def->flow = (ef_flow_def){ .kind = c->flow_kind, .ux = c->ux, .uy = c->uy, .rate = c->rate,
                                .umax = c->umax, .y0 = c->y0, .height = c->height,
                                .file = c->flow_file[0] ? c->flow_file : NULL,

@@ -96,6 +96,57 @@ static void pair_acceleration_is_the_force_over_m_n_and_two_thirds_of_it_beside_
     }
 }
 
+/* Pairwise coupling gives each pair its full eps0: the pair's acceleration
+ * is F/m and its energy U whatever N is (2, 3, 50: the others far out of
+ * reach), a ghost's push does not fall with N either, and the stiffest
+ * contact's frequency is N's own only under mean-field coupling (it falls as
+ * 1/sqrt(N)). */
+static void pairwise_coupling_gives_a_pair_the_same_force_at_any_n(void **state)
+{
+    (void)state;
+    const double xi = 0.31, yi = 0.17, ti = 0.4, xj = 0.62, yj = 0.29, tj = 1.3;
+    ef_bp_shape sh = ef_bp_shape_make(0.49, 0.25);
+    ef_pair p;
+    assert_true(ef_bp_pair(&sh, 37.0, xj - xi, yj - yi, cos(ti), sin(ti), cos(tj), sin(tj), &p));
+    const size_t ns[3] = { 2, 3, 50 };
+    double first[7] = { 0 };
+    for (int k = 0; k < 3; k++) {
+        size_t n = ns[k];
+        ef_model m = particles(n);
+        m.coupling = ef_system_coupling("pairwise");
+        fixture f;
+        open_system(&f, &m, &(ef_domain_def){ .kind = "none" });
+        double *y = calloc(6 * n, sizeof *y), *acc = malloc(3 * n * sizeof *acc);
+        y[0] = xi, y[1] = yi, y[4] = ti, y[6] = xj, y[7] = yj, y[10] = tj;
+        for (size_t q = 2; q < n; q++) y[6 * q] = 40.0 + 3.0 * (double)q, y[6 * q + 1] = -30.0;
+        double U = ef_system_forces(f.sys, y, acc);
+        close_to(acc[0], p.fx / m.m, 1e-14, "F_x / m on i");
+        close_to(acc[1], p.fy / m.m, 1e-14, "F_y / m on i");
+        close_to(acc[2], p.ti / m.I, 1e-14, "torque / I on i");
+        close_to(acc[3], -p.fx / m.m, 1e-14, "F_x / m on j");
+        close_to(acc[5], p.tj / m.I, 1e-14, "torque / I on j");
+        close_to(U, p.U, 1e-14, "potential energy U");
+        double now[7] = { acc[0], acc[1], acc[2], acc[3], acc[4], acc[5], U };
+        for (int c = 0; c < 7; c++) {
+            if (k == 0) first[c] = now[c];
+            assert_true(now[c] == first[c]); /* the same bits at every N */
+        }
+        free(y), free(acc);
+        close_system(&f);
+    }
+    const char *which;
+    ef_err err = { 0 };
+    ef_model a = particles(2), b = particles(1000);
+    double mf2 = ef_system_stiffest_contact(&a, &which, &err), mf1000 = ef_system_stiffest_contact(&b, &which, &err);
+    a.coupling = b.coupling = EF_COUPLING_PAIRWISE;
+    double pw2 = ef_system_stiffest_contact(&a, &which, &err), pw1000 = ef_system_stiffest_contact(&b, &which, &err);
+    print_message("stiffest contact (rad/s): mean-field %.6g (N = 2), %.6g (N = 1000); pairwise %.6g, %.6g\n",
+                  mf2, mf1000, pw2, pw1000);
+    close_to(pw1000, pw2, 1e-12, "pairwise: the stiffest contact at N = 1000 and 2");
+    close_to(mf1000, mf2 * sqrt(2.0 / 1000.0), 1e-9, "mean-field: it falls as 1/sqrt(N)");
+    close_to(pw2, mf2 * sqrt(2.0), 1e-9, "pairwise at N = 2 is mean-field's times sqrt(2)");
+}
+
 /* acc and U by brute force over every pair and every ghost, each
  * separation at its nearest image along a periodic direction. */
 static double brute_force(const ef_system *sys, const ef_model *m, const double *y, double *acc)
@@ -386,6 +437,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(pair_acceleration_is_the_force_over_m_n_and_two_thirds_of_it_beside_a_distant_third),
+        cmocka_unit_test(pairwise_coupling_gives_a_pair_the_same_force_at_any_n),
         cmocka_unit_test(forces_torques_and_energy_equal_a_brute_force_sum_over_every_pair_and_ghost),
         cmocka_unit_test(periodic_forces_equal_the_brute_force_sum_at_the_nearest_image_of_unwrapped_positions),
         cmocka_unit_test(the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall),
