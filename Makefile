@@ -27,12 +27,14 @@ SUNDIALS_LIBS = -lsundials_cvode -lsundials_arkode -lsundials_nvecserial \
 # Camera films: libpng, libtiff and FFmpeg's libraries (all with pkg-config files).
 CAMERA_PKGS = libpng libtiff-4 libavformat libavcodec libavutil libswscale
 CAMERA_LIBS = $(shell pkg-config --libs $(CAMERA_PKGS) 2>/dev/null || echo -lpng16 -ltiff -lavformat -lavcodec -lavutil -lswscale)
+# Threads inside a run: OpenMP (gcc's libgomp, part of Debian's gcc).
+OPENMP    = -fopenmp
 LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) -linih -lm -pthread
 SANITIZE  = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 BUILD    ?= build
 CFLAGS   ?= $(OPT)
-ALL_CFLAGS = $(CFLAGS) $(WARN) $(GSL_CFLAGS) -MMD -MP
+ALL_CFLAGS = $(CFLAGS) $(OPENMP) $(WARN) $(GSL_CFLAGS) -MMD -MP
 
 # Layers, lowest first: model/ (the model, GSL only), solvers/ (the only
 # place that includes SUNDIALS), camera/ (frames, detection, tracking, the
@@ -70,13 +72,13 @@ $(BUILD)/libellipflow.a: $(LIB_OBJ)
 	ar rcs $@ $^
 
 $(BUILD)/ellipflow: $(BUILD)/src/main.o $(BUILD)/libellipflow.a
-	$(CC) $(CFLAGS) $^ $(LIBS) -o $@
+	$(CC) $(CFLAGS) $(OPENMP) $^ $(LIBS) -o $@
 
 $(BUILD)/tests/%: $(BUILD)/tests/%.o $(BUILD)/libellipflow.a
-	$(CC) $(CFLAGS) $^ -lcmocka $(LIBS) -o $@
+	$(CC) $(CFLAGS) $(OPENMP) $^ -lcmocka $(LIBS) -o $@
 
 $(MODEL_TEST_BIN): $(BUILD)/tests/%: $(BUILD)/tests/%.o $(BUILD)/libefmodel.a
-	$(CC) $(CFLAGS) $^ -lcmocka $(GSL_LIBS) -lm -o $@
+	$(CC) $(CFLAGS) $(OPENMP) $^ -lcmocka $(GSL_LIBS) -lm -o $@
 
 deps:
 	@sh scripts/deps.sh all
@@ -150,7 +152,7 @@ fuzz:
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) sh scripts/fuzz.sh $(FUZZ_TARGETS)
 
 build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h build-fuzz/libellipflow.a
-	clang $(FUZZ_SAN) -fsanitize=fuzzer $(CPPFLAGS) -Itests/fuzz $(WARN) $(GSL_CFLAGS) $< build-fuzz/libellipflow.a \
+	clang $(FUZZ_SAN) $(OPENMP) -fsanitize=fuzzer $(CPPFLAGS) -Itests/fuzz $(WARN) $(GSL_CFLAGS) $< build-fuzz/libellipflow.a \
 	    $(LIBS) -o $@
 
 clean:

@@ -48,12 +48,16 @@ static inline int ef_bp_pair(const ef_bp_shape *s, double eps, double dx,
                              double dy, double ci, double si, double cj,
                              double sj, ef_pair *out)
 {
+    /* beyond the cutoff sqrt(2) l for any angles (q >= |D|^2 / (2 l^2)):
+     * the cheap test first */
+    if (!(dx * dx + dy * dy < 2.0 * (s->l2md2 + s->d2))) return 0;
     double m11 = s->l2md2 * (ci * ci + cj * cj) + 2.0 * s->d2;
     double m12 = s->l2md2 * (ci * si + cj * sj);
     double m22 = s->l2md2 * (si * si + sj * sj) + 2.0 * s->d2;
     double det = m11 * m22 - m12 * m12; /* >= 4 d^4 > 0 */
-    double wx = (m22 * dx - m12 * dy) / det;
-    double wy = (m11 * dy - m12 * dx) / det;
+    double idet = 1.0 / det;
+    double wx = (m22 * dx - m12 * dy) * idet;
+    double wy = (m11 * dy - m12 * dx) * idet;
     double q = dx * wx + dy * wy;
     if (!(q < 1.0)) return 0;
 

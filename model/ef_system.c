@@ -1,23 +1,31 @@
 /* ef_system — see ef_system.h.
  *
- * Invariant of the force loop: every mobile pair within the cutoff is
- * visited exactly once (same cell: j after i; neighbour cells: the four
- * "forward" cells of the half stencil), every mobile-ghost pair once (full
- * stencil), so forces are equal and opposite to rounding.  Along a
- * periodic direction the stencil wraps (three or more cells a period, so
- * no cell is its own neighbour twice) and separations take the minimum
- * image; positions stay unwrapped, and the flow is evaluated at the
- * wrapped point. */
+ * The force loop: Verlet lists (ef_verlet) give each pair once, under its
+ * smaller index.  Pass 1, particle by particle: i evaluates its own pairs
+ * and ghosts, sums its side of each and stores the partner's side in the
+ * pair's slot.  Pass 2, particle by particle: i adds the stored sides of
+ * the pairs it is the partner of.  Every particle's sum runs in list
+ * order (ascending indices), so each pair is evaluated once, forces are
+ * equal and opposite to rounding, no two threads write one number, and the
+ * result is the same bits for any thread count.  Along a periodic
+ * direction separations take the minimum image; positions stay unwrapped,
+ * and the flow is evaluated at the wrapped point. */
 #include "ef_system.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "ef_cells.h"
 #include "ef_clock.h"
 #include "ef_potential.h"
 #include "ef_shape.h"
+#include "ef_verlet.h"
+
+/* Loops over the particles run on nt = team(s) threads: s->threads, or one
+ * below PAR_MIN particles, where a parallel region costs more than it
+ * saves.  Each iteration writes only its own particle's numbers. */
+enum { PAR_MIN = 512 };
+#define PARALLEL_FOR _Pragma("omp parallel for schedule(static) num_threads(nt) if (nt > 1)")
 
 struct ef_system {
     ef_model model;
@@ -29,7 +37,13 @@ struct ef_system {
     size_t nghost;
     double *ghost;   /* (x, y, theta) */
     double *gcs;     /* ghost (cos, sin) */
-    ef_cells *cells;
+    ef_verlet *verlet;
+    double *side;    /* 3 per listed pair: the partner's side (fx, fy, torque) */
+    unsigned char *hit; /* 1 per listed pair: 1 if inside the support */
+    size_t cap_side; /* pairs side and hit can hold */
+    double *energy;  /* scratch: each particle's U over its own pairs and ghosts */
+    size_t *nhit;    /* scratch: each particle's contacts (2 per particle: pairs, ghosts) */
+    int threads;     /* OpenMP threads of the per-particle loops */
     double *cs;      /* scratch: particle (cos, sin) */
     double *acc;     /* scratch: potential accelerations, 3 N */
     size_t contacts, wall_contacts; /* of the last force evaluation */
@@ -63,10 +77,11 @@ ef_coupling ef_system_coupling(const char *name)
                                                                        : EF_COUPLING_MEAN_FIELD;
 }
 
-void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds)
+void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds, long *list_builds)
 {
     *force_evals = s->force_evals;
     *force_seconds = s->force_seconds;
+    *list_builds = s->verlet->builds;
 }
 
 ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
@@ -93,15 +108,18 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
     s->gcs = malloc((2 * s->nghost + 1) * sizeof *s->gcs);
     s->cs = malloc((2 * n + 1) * sizeof *s->cs);
     s->acc = malloc((3 * n + 1) * sizeof *s->acc);
-    if (!s->ghost || !s->gcs || !s->cs || !s->acc) goto nomem;
+    s->energy = malloc((n + 1) * sizeof *s->energy);
+    s->nhit = malloc((2 * n + 1) * sizeof *s->nhit);
+    s->threads = 1;
+    if (!s->ghost || !s->gcs || !s->cs || !s->acc || !s->energy || !s->nhit) goto nomem;
     ef_domain_ghosts(dom, ef_domain_ghost_spacing(model->l), s->ghost);
     for (size_t g = 0; g < s->nghost; g++) {
         s->gcs[2 * g] = cos(s->ghost[3 * g + 2]);
         s->gcs[2 * g + 1] = sin(s->ghost[3 * g + 2]);
     }
-    s->cells = ef_cells_create(n, s->ghost, s->nghost, ef_bp_cutoff(model->l),
-                               bounded ? box : NULL, s->period, err);
-    if (!s->cells) {
+    s->verlet = ef_verlet_create(n, s->ghost, s->nghost, ef_bp_cutoff(model->l), bounded ? box : NULL,
+                                 s->period, err);
+    if (!s->verlet) {
         ef_system_free(s);
         return NULL;
     }
@@ -115,13 +133,22 @@ nomem:
 void ef_system_free(ef_system *s)
 {
     if (!s) return;
-    ef_cells_free(s->cells);
+    ef_verlet_free(s->verlet);
+    free(s->side);
+    free(s->hit);
+    free(s->energy);
+    free(s->nhit);
     free(s->ghost);
     free(s->gcs);
     free(s->cs);
     free(s->acc);
     free(s);
 }
+
+static int team(const ef_system *s) { return s->model.n >= PAR_MIN ? s->threads : 1; }
+
+void ef_system_set_threads(ef_system *s, int threads) { s->threads = threads > 0 ? threads : 1; }
+int ef_system_threads(const ef_system *s) { return s->threads; }
 
 const ef_model *ef_system_model(const ef_system *s) { return &s->model; }
 const ef_flow *ef_system_flow(const ef_system *s) { return s->flow; }
@@ -137,9 +164,12 @@ size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
 /* s->cs = (cos theta_i, sin theta_i), used by the pair loop and the drift */
 static void orientations(ef_system *s, const double *y)
 {
+    const int nt = team(s);
+    PARALLEL_FOR
     for (size_t i = 0; i < s->model.n; i++) {
-        s->cs[2 * i] = cos(y[EF_NSTATE * i + 4]);
-        s->cs[2 * i + 1] = sin(y[EF_NSTATE * i + 4]);
+        const double th = y[EF_NSTATE * i + 4]; /* read once: one sincos, not a cos and a sin */
+        s->cs[2 * i] = cos(th);
+        s->cs[2 * i + 1] = sin(th);
     }
 }
 
@@ -151,81 +181,76 @@ static void flow_at(const ef_system *s, const double *p, ef_flow_sample *f)
     ef_flow_eval(s->flow, x, y, f);
 }
 
-/* neighbour cell coordinate o of n cells: wrapped if periodic, else -1
- * when off the grid */
-static long neighbour(long o, long n, int periodic)
-{
-    if (o >= 0 && o < n) return o;
-    return periodic ? (o + n) % n : -1;
-}
-
-/* Raw forces and torques (not yet divided by m N, I N) into acc; returns
- * sum_{i<j} U_ij + sum U_ig.  Needs s->cs current for y. */
+/* Raw forces and torques (not yet divided by m Nc, I Nc) into acc; returns
+ * sum_{i<j} U_ij + sum U_ig, or NAN if the lists could not grow.  Needs
+ * s->cs current for y. */
 static double pair_sums(ef_system *s, const double *y, double *acc)
 {
-    const ef_cells *c = s->cells;
     const size_t n = s->model.n;
     const double eps = s->model.eps0, epsw = s->model.eps0 * s->model.wall_factor;
-    double *cs = s->cs;
-    double U = 0.0;
-    size_t contacts = 0, wall_contacts = 0;
-
-    memset(acc, 0, 3 * n * sizeof *acc);
-    ef_cells_bin(s->cells, y, EF_NSTATE);
-
-    /* half stencil (dx, dy) for mobile pairs, beyond the cell itself */
-    static const int fwd[4][2] = { { 1, 0 }, { -1, 1 }, { 0, 1 }, { 1, 1 } };
-    const long nx = (long)c->nx, ny = (long)c->ny;
     const double Lx = s->period[0], Ly = s->period[1];
-    const int px = Lx > 0, py = Ly > 0;
-    for (long cy = 0; cy < ny; cy++)
-        for (long cx = 0; cx < nx; cx++) {
-            size_t cell = (size_t)(cy * nx + cx);
-            for (size_t a = c->start[cell]; a < c->start[cell + 1]; a++) {
-                size_t i = c->item[a];
-                const double xi = y[EF_NSTATE * i], yi = y[EF_NSTATE * i + 1];
-                const double ci = cs[2 * i], si = cs[2 * i + 1];
-                ef_pair p;
-                for (int k = -1; k < 4; k++) {
-                    long ox = cx, oy = cy;
-                    size_t b0;
-                    if (k >= 0) {
-                        ox = neighbour(cx + fwd[k][0], nx, px), oy = neighbour(cy + fwd[k][1], ny, py);
-                        if (ox < 0 || oy < 0) continue;
-                    }
-                    size_t other = (size_t)(oy * nx + ox);
-                    b0 = (k < 0) ? a + 1 : c->start[other];
-                    for (size_t b = b0; b < c->start[other + 1]; b++) {
-                        size_t j = c->item[b];
-                        if (!ef_bp_pair(&s->shape, eps, ef_domain_min_image(y[EF_NSTATE * j] - xi, Lx),
-                                        ef_domain_min_image(y[EF_NSTATE * j + 1] - yi, Ly), ci, si,
-                                        cs[2 * j], cs[2 * j + 1], &p))
-                            continue;
-                        U += p.U;
-                        contacts++;
-                        acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
-                        acc[3 * j] -= p.fx, acc[3 * j + 1] -= p.fy, acc[3 * j + 2] += p.tj;
-                    }
-                }
-                if (!s->nghost) continue;
-                for (long dy = -1; dy <= 1; dy++)
-                    for (long dx = -1; dx <= 1; dx++) {
-                        long ox = neighbour(cx + dx, nx, px), oy = neighbour(cy + dy, ny, py);
-                        if (ox < 0 || oy < 0) continue;
-                        size_t other = (size_t)(oy * nx + ox);
-                        for (size_t b = c->gstart[other]; b < c->gstart[other + 1]; b++) {
-                            size_t g = c->gitem[b];
-                            if (!ef_bp_pair(&s->shape, epsw, ef_domain_min_image(s->ghost[3 * g] - xi, Lx),
-                                            ef_domain_min_image(s->ghost[3 * g + 1] - yi, Ly), ci, si,
-                                            s->gcs[2 * g], s->gcs[2 * g + 1], &p))
-                                continue;
-                            U += p.U;
-                            wall_contacts++;
-                            acc[3 * i] += p.fx, acc[3 * i + 1] += p.fy, acc[3 * i + 2] += p.ti;
-                        }
-                    }
-            }
+    ef_verlet *v = s->verlet;
+    if (ef_verlet_update(v, y, EF_NSTATE, s->threads) < 0) return NAN;
+    const size_t np = ef_verlet_pairs(v);
+    if (np > s->cap_side) {
+        size_t cap = np + np / 4 + 16;
+        double *side = realloc(s->side, 3 * cap * sizeof *side);
+        if (side) s->side = side;
+        unsigned char *hit = realloc(s->hit, cap);
+        if (hit) s->hit = hit;
+        if (!side || !hit) return NAN;
+        s->cap_side = cap;
+    }
+    const double *cs = s->cs;
+    double *side = s->side;
+    unsigned char *hit = s->hit;
+    const int nt = team(s);
+
+    /* pass 1: each particle's own pairs (j > i) and its ghosts */
+    PARALLEL_FOR
+    for (size_t i = 0; i < n; i++) {
+        const double xi = y[EF_NSTATE * i], yi = y[EF_NSTATE * i + 1], ci = cs[2 * i], si = cs[2 * i + 1];
+        double ax = 0, ay = 0, at = 0, U = 0;
+        size_t pairs = 0, walls = 0;
+        ef_pair p;
+        for (size_t k = v->start[i]; k < v->start[i + 1]; k++) {
+            const size_t j = v->pj[k];
+            hit[k] = (unsigned char)ef_bp_pair(&s->shape, eps, ef_domain_min_image(y[EF_NSTATE * j] - xi, Lx),
+                                               ef_domain_min_image(y[EF_NSTATE * j + 1] - yi, Ly), ci, si,
+                                               cs[2 * j], cs[2 * j + 1], &p);
+            if (!hit[k]) continue;
+            ax += p.fx, ay += p.fy, at += p.ti, U += p.U;
+            side[3 * k] = -p.fx, side[3 * k + 1] = -p.fy, side[3 * k + 2] = p.tj;
+            pairs++;
         }
+        for (size_t k = v->gstart[i]; k < v->gstart[i + 1]; k++) {
+            const size_t g = v->gk[k];
+            if (!ef_bp_pair(&s->shape, epsw, ef_domain_min_image(s->ghost[3 * g] - xi, Lx),
+                            ef_domain_min_image(s->ghost[3 * g + 1] - yi, Ly), ci, si, s->gcs[2 * g],
+                            s->gcs[2 * g + 1], &p))
+                continue;
+            ax += p.fx, ay += p.fy, at += p.ti, U += p.U;
+            walls++;
+        }
+        acc[3 * i] = ax, acc[3 * i + 1] = ay, acc[3 * i + 2] = at;
+        s->energy[i] = U;
+        s->nhit[2 * i] = pairs, s->nhit[2 * i + 1] = walls;
+    }
+    /* pass 2: the partner's side of every pair (i', i), i' < i */
+    PARALLEL_FOR
+    for (size_t i = 0; i < n; i++)
+        for (size_t r = v->rstart[i]; r < v->rstart[i + 1]; r++) {
+            const size_t k = v->rk[r];
+            if (!hit[k]) continue;
+            acc[3 * i] += side[3 * k], acc[3 * i + 1] += side[3 * k + 1], acc[3 * i + 2] += side[3 * k + 2];
+        }
+    /* in index order, whatever the threads */
+    double U = 0;
+    size_t contacts = 0, wall_contacts = 0;
+    for (size_t i = 0; i < n; i++) {
+        U += s->energy[i];
+        contacts += s->nhit[2 * i], wall_contacts += s->nhit[2 * i + 1];
+    }
     s->contacts = contacts;
     s->wall_contacts = wall_contacts;
     return U;
@@ -266,6 +291,8 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
     } else {
         orientations(s, y);
     }
+    const int nt = team(s);
+    PARALLEL_FOR
     for (size_t i = 0; i < n; i++) {
         const double *p = y + EF_NSTATE * i;
         double *dp = ydot + EF_NSTATE * i;
@@ -311,6 +338,8 @@ void ef_system_targets(const ef_system *s, const double *y, double *target)
     const ef_model *m = &s->model;
     double kap, kr;
     ef_system_relaxation(s, &kap, &kr);
+    const int nt = team(s);
+    PARALLEL_FOR
     for (size_t i = 0; i < m->n; i++) {
         const double *p = y + EF_NSTATE * i;
         double *q = target + 3 * i;
@@ -349,6 +378,8 @@ void ef_system_momentum(const ef_system *s, const double *y, double p[2], double
 
 void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
 {
+    const int nt = team(s);
+    PARALLEL_FOR
     for (size_t i = 0; i < s->model.n; i++) {
         const double *p = y + EF_NSTATE * i;
         ef_flow_sample f;
@@ -360,6 +391,9 @@ void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
 double ef_system_speed_scale(const ef_system *s, const double *y)
 {
     double vmax = 0.0;
+    const int nt = team(s);
+    /* a maximum is exact in any order */
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1) reduction(max : vmax)
     for (size_t i = 0; i < s->model.n; i++) {
         const double *p = y + EF_NSTATE * i;
         ef_flow_sample f;
@@ -375,10 +409,14 @@ double ef_system_speed_scale(const ef_system *s, const double *y)
 
 long ef_system_first_outside(const ef_system *s, const double *y)
 {
-    for (size_t i = 0; i < s->model.n; i++)
-        if (!ef_domain_contains(s->dom, y[EF_NSTATE * i], y[EF_NSTATE * i + 1]))
-            return (long)i;
-    return -1;
+    const long n = (long)s->model.n;
+    long first = n;
+    const int nt = team(s);
+    /* the smallest index outside: a minimum, exact in any order */
+#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1) reduction(min : first)
+    for (long i = 0; i < n; i++)
+        if (i < first && !ef_domain_contains(s->dom, y[EF_NSTATE * i], y[EF_NSTATE * i + 1])) first = i;
+    return first < n ? first : -1;
 }
 
 int ef_system_check_inside(const ef_system *s, const double *y, double t, const char *when, ef_err *err)

@@ -9,8 +9,10 @@
  * ef_system_omega_jeffery gives the rate for output.  In that limit the
  * torque term, (1/(gammabar I N)) dU/dtheta, vanishes with 1/gammabar.
  *
- * The object owns scratch space sized at creation, so evaluation allocates
- * nothing; one object serves one thread at a time. */
+ * The object owns scratch space sized at creation; evaluation allocates
+ * only when the neighbour lists outgrow it (rarely, and never in a steady
+ * state).  One object serves one caller at a time, which may give it
+ * threads (ef_system_set_threads). */
 #ifndef EF_SYSTEM_H
 #define EF_SYSTEM_H
 
@@ -74,6 +76,12 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
                             const ef_domain *dom, ef_err *err);
 void ef_system_free(ef_system *sys);
 
+/* Threads (OpenMP) of the loops over the particles: the pair sums, the
+ * flow and the drift (default 1).  Any count gives the same bits: each
+ * particle's numbers are computed by one thread in a fixed order. */
+void ef_system_set_threads(ef_system *sys, int threads);
+int ef_system_threads(const ef_system *sys);
+
 const ef_model *ef_system_model(const ef_system *sys);
 const ef_flow *ef_system_flow(const ef_system *sys);
 const ef_domain *ef_system_domain(const ef_system *sys);
@@ -128,9 +136,10 @@ long ef_system_first_outside(const ef_system *sys, const double *y);
  * e.g. " (step 26 of h = 0.01 s)", or ""), its position and velocity. */
 int ef_system_check_inside(const ef_system *sys, const double *y, double t, const char *when, ef_err *err);
 
-/* Work counters: force evaluations and the time spent in them (s, a
- * monotonic clock), for the run record and the benchmarks. */
-void ef_system_work(const ef_system *sys, long *force_evals, double *force_seconds);
+/* Work counters: force evaluations, the time spent in them (s, a
+ * monotonic clock) and the neighbour-list builds among them, for the run
+ * record and the benchmarks. */
+void ef_system_work(const ef_system *sys, long *force_evals, double *force_seconds, long *list_builds);
 
 /* Count pairs (mobile-mobile, mobile-ghost) with q < 1 at y. */
 size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts);

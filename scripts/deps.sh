@@ -10,7 +10,7 @@ build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev 
 build="$build libpng-dev libtiff-dev libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg"
 plot="gnuplot-nox"
 cfd="openfoam"
-fuzz="clang libclang-rt-dev"   # make fuzz: libFuzzer with ASan and UBSan
+fuzz="clang libclang-rt-dev libomp-dev"   # make fuzz: libFuzzer with ASan and UBSan, LLVM OpenMP
 
 case "${1:-build}" in
   build) want="$build" ;;

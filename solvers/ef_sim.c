@@ -39,6 +39,7 @@ ef_sim_def ef_sim_def_default(void)
     d.seed = 1;
     d.duration = 1, d.fps = 25;
     d.bound_step = 1;
+    d.threads = 1;
     return d;
 }
 
@@ -79,8 +80,12 @@ ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err)
     if (!s->uflow || !(s->dom = ef_domain_create(&def->domain, err))) return setup_failed(s, def, err);
     if (def->y0) memcpy(s->y, def->y0, EF_NSTATE * n * sizeof *s->y);
     else if (ef_init_random(&def->model, s->dom, def->seed, s->y, err)) return setup_failed(s, def, err);
-    if (!(s->sys = ef_system_create(&def->model, s->uflow, s->dom, err))
-        || !(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
+    if (!(s->sys = ef_system_create(&def->model, s->uflow, s->dom, err))) {
+        ef_sim_free(s);
+        return NULL;
+    }
+    ef_system_set_threads(s->sys, def->threads); /* before the solver, which reads it */
+    if (!(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
         ef_sim_free(s);
         return NULL;
     }

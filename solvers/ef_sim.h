@@ -33,6 +33,8 @@ typedef struct ef_sim_def {
                                    support, so a free flight has a zero error estimate
                                    and the step would otherwise grow past a collision */
     const char *label;          /* set-up errors (flow, domain, placement) start with it */
+    int threads;                /* OpenMP threads inside the run (default 1); the
+                                   results are the same bits for any count */
 } ef_sim_def;
 
 /* The defaults: the paper's particle and model (MODEL.md), a uniform flow

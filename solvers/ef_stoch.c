@@ -19,7 +19,10 @@
  *
  * Randomness: particle i draws from its own stream (ef_rng, from the seed
  * and i), in a fixed order per step (A: 2 normals if A > 0, B: 1 if B > 0),
- * so results do not depend on loop order or thread count. */
+ * so results do not depend on loop order or thread count.  The loops over
+ * the particles run on the system's threads (ef_system_set_threads); a
+ * caller's own noise (ef_solver_noise) may keep shared state, so loops
+ * that draw from it run on one. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -34,6 +37,9 @@
 #include "ef_sun.h"
 
 typedef enum { S_LIE, S_STRANG, S_BAOAB, S_EM } scheme;
+
+enum { PAR_MIN = 512 }; /* fewer particles: one thread */
+#define PARALLEL_FOR _Pragma("omp parallel for schedule(static) num_threads(nt) if (nt > 1)")
 
 typedef struct stoch {
     scheme kind;
@@ -60,6 +66,13 @@ static double stream_dW(void *ctx, size_t i, int c, double t, double tau)
     return sqrt(tau) * gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
 }
 
+/* threads for a loop over the particles; noisy: it draws noise */
+static int team(const stoch *s, int noisy)
+{
+    if (s->n < PAR_MIN || (noisy && s->noise.dW != stream_dW)) return 1;
+    return ef_system_threads(s->sys);
+}
+
 /* A standard normal for particle i, component c, over [t, t + tau],
  * drawn as dW / sqrt(tau). */
 static double xi(stoch *s, size_t i, int c, double t, double tau)
@@ -80,6 +93,8 @@ static void ou_step(stoch *s, double t, double tau)
     ef_system_damping(s->sys, &kA, &kB);
     const double eA = exp(-kA * tau), eB = exp(-kB * tau);
     const double sA = s->m->A * ou_scale(kA, tau), sB = s->m->B * ou_scale(kB, tau);
+    const int nt = team(s, 1);
+    PARALLEL_FOR
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
         if (s->m->A > 0) {
@@ -111,6 +126,8 @@ static void em_step(stoch *s)
     ef_system_drift(s->sys, s->y, s->f, EF_DRIFT_OU_DAMPING);
     s->rhs_evals++;
     for (size_t k = 0; k < EF_NSTATE * s->n; k++) s->y[k] += s->h * s->f[k];
+    const int nt = team(s, 1);
+    PARALLEL_FOR
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
         if (m->A > 0) {
@@ -126,6 +143,8 @@ static void baoab_drift(stoch *s, double tau)
 {
     const int jeffery = s->m->rotation == EF_ROT_JEFFERY;
     if (jeffery) ef_system_omega_jeffery(s->sys, s->y, s->f);
+    const int nt = team(s, 0);
+    PARALLEL_FOR
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
         p[0] += tau * p[2];
@@ -136,6 +155,8 @@ static void baoab_drift(stoch *s, double tau)
 
 static void baoab_kick(stoch *s, double tau)
 {
+    const int nt = team(s, 0);
+    PARALLEL_FOR
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
         p[2] += tau * s->acc[3 * i];
@@ -156,6 +177,8 @@ static void baoab_ou(stoch *s)
     const double sA = m->A * ou_scale(kap, s->h), sB = m->B * ou_scale(kr, s->h);
     const int jeffery = m->rotation == EF_ROT_JEFFERY;
     ef_system_targets(s->sys, s->y, s->f);
+    const int nt = team(s, 1);
+    PARALLEL_FOR
     for (size_t i = 0; i < s->n; i++) {
         double *p = s->y + EF_NSTATE * i;
         const double *q = s->f + 3 * i;

@@ -32,13 +32,18 @@ static void *worker(void *arg)
     return NULL;
 }
 
+int ef_pool_cores(void)
+{
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    return cores > 0 ? (int)(cores < EF_POOL_MAX ? cores : EF_POOL_MAX) : 1;
+}
+
 void ef_pool_run(int ntasks, int threads, void (*task)(void *ctx, int t), void *ctx, const char *progress)
 {
     pool p = { .task = task, .ctx = ctx, .ntasks = ntasks, .progress = progress };
     atomic_init(&p.next, 0);
     pthread_mutex_init(&p.lock, NULL);
-    long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    int nt = threads > 0 ? threads : (int)(cores > 0 ? cores : 1);
+    int nt = threads > 0 ? threads : ef_pool_cores();
     if (nt > ntasks) nt = ntasks;
     if (nt > EF_POOL_MAX) nt = EF_POOL_MAX;
     pthread_t th[EF_POOL_MAX];

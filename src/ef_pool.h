@@ -4,6 +4,9 @@
 
 enum { EF_POOL_MAX = 64 }; /* threads at most */
 
+/* The online cores (at least 1): the default thread count of fits and runs. */
+int ef_pool_cores(void);
+
 /* Run task(ctx, t) for t = 0 .. ntasks-1 on `threads` threads (0: one per
  * online core, the calling thread among them); tasks must write only their
  * own results.  progress != NULL: "progress: k of n runs" on stderr. */

@@ -10,6 +10,7 @@
 #include "ef_clock.h"
 #include "ef_observe.h"
 #include "ef_output.h"
+#include "ef_pool.h"
 #include "ef_shape.h"
 #include "ef_sim.h"
 #include "ef_version.h"
@@ -26,11 +27,11 @@ static void record(FILE *fp, void *ctx)
 {
     run_state *r = ctx;
     ef_solver_stats st = { 0 };
-    long nforce = 0, frames = 0;
+    long nforce = 0, nbuild = 0, frames = 0;
     double tforce = 0.0, tend = 0.0;
     if (r->sim) {
         ef_sim_stats(r->sim, &st);
-        ef_system_work(ef_sim_system(r->sim), &nforce, &tforce);
+        ef_system_work(ef_sim_system(r->sim), &nforce, &tforce, &nbuild);
         frames = ef_sim_frame_index(r->sim);
         tend = ef_sim_time(r->sim);
     }
@@ -44,7 +45,8 @@ static void record(FILE *fp, void *ctx)
     fprintf(fp, "solver_steps = %ld\nsolver_attempts = %ld\nrhs_evals = %ld\n"
                 "failed_steps = %ld\nnonlinear_failures = %ld\nwall_time_s = %.3f\n",
             st.steps, st.attempts, st.rhs_evals, st.failed_steps, st.nonlin_fails, r->wall_s);
-    fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\n", nforce, tforce);
+    fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\nneighbour_list_builds = %ld\n", nforce, tforce, nbuild);
+    if (r->sim) fprintf(fp, "threads = %d\n", ef_system_threads(ef_sim_system(r->sim)));
     if (r->c->contact && r->c->contact[0])
         fprintf(fp, "; the stochastic step: the stiffest contact's stability limit, and the step taken\n"
                     "contact = %s\ncontact_omega = %.6g\nstep_limit = %.6g\nstep_used = %.17g\n",
@@ -70,6 +72,7 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     ef_sim_def def;
     if (!ef_case_resolve(c, err) && (flow = ef_case_flow(c, err))) {
         ef_case_sim_def(c, flow, &def);
+        def.threads = opts->threads > 0 ? opts->threads : ef_pool_cores();
         r.sim = ef_sim_create(&def, err);
     }
     if (!r.sim) {

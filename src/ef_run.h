@@ -9,6 +9,7 @@
 typedef struct ef_run_opts {
     const char *outdir; /* NULL: out/<case name> */
     int quiet;          /* no progress on stderr */
+    int threads;        /* OpenMP threads inside the run; 0: one per online core */
 } ef_run_opts;
 
 /* Run the (validated) case; returns 0, or an error with frames so far kept

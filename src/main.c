@@ -59,18 +59,19 @@ static int has_help(int argc, char **argv)
 }
 
 /* Parse CASE.ini [--set ...] [--out DIR] [--quiet] [--reference F] [--threads N]
- * into c; fit options go to *fo when given. */
+ * into c; --reference goes to *fo (fit only), --threads to *threads (the
+ * commands that take it: NULL refuses it). */
 static int read_case_args_fit(int argc, char **argv, ef_case *c, const char **outdir, int *quiet,
-                              ef_fit_opts *fo, ef_err *err)
+                              ef_fit_opts *fo, int *threads, ef_err *err)
 {
     const char *path = NULL;
     int nset = 0;
     for (int i = 2; i < argc; i++) {
         const char *a = argv[i];
-        if (fo && (!strcmp(a, "--reference") || !strcmp(a, "--threads"))) {
+        if ((fo && !strcmp(a, "--reference")) || (threads && !strcmp(a, "--threads"))) {
             if (i + 1 >= argc) return ef_err_set(err, EF_EINPUT, "%s needs a value", a);
             if (!strcmp(a, "--reference")) fo->reference = argv[++i];
-            else if ((fo->threads = atoi(argv[++i])) < 1)
+            else if ((*threads = atoi(argv[++i])) < 1)
                 return ef_err_set(err, EF_EINPUT, "--threads '%s': expected a whole number >= 1", argv[i]);
         } else if (!strcmp(a, "--set") || !strcmp(a, "--out")) {
             if (i + 1 >= argc) return ef_err_set(err, EF_EINPUT, "%s needs a value", a);
@@ -96,8 +97,8 @@ static int read_case_args_fit(int argc, char **argv, ef_case *c, const char **ou
         if (!strcmp(argv[i], "--set")) {
             if ((rc = ef_case_set(c, argv[i + 1], ++nset, err))) return rc;
             i++;
-        } else if (!strcmp(argv[i], "--out") || (fo && (!strcmp(argv[i], "--reference")
-                                                         || !strcmp(argv[i], "--threads")))) {
+        } else if (!strcmp(argv[i], "--out") || (fo && !strcmp(argv[i], "--reference"))
+                   || (threads && !strcmp(argv[i], "--threads"))) {
             i++;
         }
     return 0;
@@ -106,7 +107,7 @@ static int read_case_args_fit(int argc, char **argv, ef_case *c, const char **ou
 static int read_case_args(int argc, char **argv, ef_case *c, const char **outdir, int *quiet,
                           ef_err *err)
 {
-    return read_case_args_fit(argc, argv, c, outdir, quiet, NULL, err);
+    return read_case_args_fit(argc, argv, c, outdir, quiet, NULL, NULL, err);
 }
 
 static int cmd_fit(int argc, char **argv)
@@ -145,7 +146,7 @@ static int cmd_fit(int argc, char **argv)
     ef_fit_opts fo = { 0 };
     ef_fit_result res = { 0 };
     if (ef_case_init(&c, &err)) return fail(&err);
-    int rc = read_case_args_fit(argc, argv, &c, &fo.outdir, &fo.quiet, &fo, &err);
+    int rc = read_case_args_fit(argc, argv, &c, &fo.outdir, &fo.quiet, &fo, &fo.threads, &err);
     /* --quiet: the files only, no report */
     if (!rc) rc = ef_fit(&c, &fo, &res, fo.quiet ? NULL : stdout, &err);
     ef_fit_result_free(&res); /* also after a failed fit */
@@ -156,18 +157,21 @@ static int cmd_fit(int argc, char **argv)
 static int cmd_run(int argc, char **argv)
 {
     if (has_help(argc, argv)) {
-        printf("usage: ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n\n"
+        printf("usage: ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--threads N]\n"
+               "                     [--quiet]\n\n"
                "Runs the case; writes frames.csv, walls.csv, run.ini, histogram.csv, residence.csv,\n"
                "regions.csv, profile.csv (with walls), observables.ini and (vtk = yes) particles.pvd with vtk/ into DIR\n"
-               "(default out/<case name>; see README.md).  Case file keys:\n");
+               "(default out/<case name>; see README.md).  --threads N: OpenMP threads inside the run\n"
+               "(default: one per online core); every output but run.ini's timings is the same bytes\n"
+               "for any N.  Case file keys:\n");
         ef_case_help(stdout);
         return 0;
     }
     ef_case c;
     ef_err err = { 0 };
-    ef_run_opts opts = { NULL, 0 };
+    ef_run_opts opts = { NULL, 0, 0 };
     if (ef_case_init(&c, &err)) return fail(&err);
-    int rc = read_case_args(argc, argv, &c, &opts.outdir, &opts.quiet, &err);
+    int rc = read_case_args_fit(argc, argv, &c, &opts.outdir, &opts.quiet, NULL, &opts.threads, &err);
     if (rc) {
         /* a refused case must not leave an earlier result looking like its own */
         char dir[EF_PATH_MAX + 8];

@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=69 # the number of tests below: add a test, raise it
+plan=71 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -436,3 +436,59 @@ if "$bin" run cases/channel/channel.ini --quiet --out "$tmp/ch60" --set time.dur
 else
   nok "channel case 60 s" "$(cat "$tmp/err")"
 fi
+
+# threads change no byte: a run of 2500 particles (above every loop's
+# threshold for threads: pairs, lists, flow, noise) with both noises and
+# pairwise coupling, on 1, 2 and 3 threads; run.ini differs only in its
+# timings and thread count
+thr="$tmp/threads.ini"
+cat >"$thr" <<'INI'
+[particles]
+count = 2500
+seed = 11
+[model]
+A = 0.3
+B = 0.5
+coupling = pairwise
+[flow]
+kind = shear
+rate = 1.3
+[domain]
+kind = box
+xmin = 0
+xmax = 75
+ymin = 0
+ymax = 50
+[time]
+duration = 0.2
+fps = 10
+[solver]
+kind = baoab
+step = 0.002
+[output]
+vtk = no
+INI
+trc=""
+for t in 1 2 3; do
+  "$bin" run "$thr" --quiet --threads $t --out "$tmp/thr$t" >/dev/null 2>"$tmp/thr$t.err"; trc="$trc$?"
+done
+same=yes
+for t in 2 3; do
+  for f in "$tmp"/thr1/*; do
+    b=$(basename "$f")
+    if [ "$b" = run.ini ]; then
+      grep -Ev '^(wall_time_s|force_time_s|threads) = ' "$f" >"$tmp/a.ini"
+      grep -Ev '^(wall_time_s|force_time_s|threads) = ' "$tmp/thr$t/$b" >"$tmp/b.ini"
+      cmp -s "$tmp/a.ini" "$tmp/b.ini" || same="no ($b, $t threads)"
+    else
+      cmp -s "$f" "$tmp/thr$t/$b" || same="no ($b, $t threads)"
+    fi
+  done
+done
+if [ "$trc" = 000 ] && [ "$same" = yes ] && grep -q '^threads = 3$' "$tmp/thr3/run.ini" \
+   && [ "$(wc -l <"$tmp/thr1/frames.csv")" -gt 7000 ]; then
+  ok "2500 particles on 1, 2 and 3 threads: every output the same bytes"
+else
+  nok "threads change outputs" "rc $trc, same: $same; $(cat "$tmp"/thr*.err)"
+fi
+expect_error "--threads 0 refused" "--threads '0': expected a whole number >= 1" run "$base" --threads 0

@@ -262,6 +262,107 @@ static void periodic_forces_equal_the_brute_force_sum_at_the_nearest_image_of_un
     assert_true(seen[0] > 1000 && seen[1] > 50);
 }
 
+/* The neighbour lists kept between calls: 40 small random moves (each
+ * particle up to 0.02 cm and 0.1 rad a move, so the lists hold for a few
+ * moves and are rebuilt when someone has gone skin/2), in a box with walls
+ * and in a periodic cell.  After every move the forces equal the brute-force
+ * sum, and they are the same bits as a fresh system's built at that very
+ * state: the sums do not depend on when the lists were built (what makes a
+ * resumed run repeat the uninterrupted one). */
+static void forces_through_small_moves_equal_brute_force_and_a_fresh_build_bit_for_bit(void **state)
+{
+    (void)state;
+    const ef_domain_def doms[2] = { { "box", 0.0, 9.0, 0.0, 6.0 }, { "periodic", 0.0, 5.1, 0.0, 3.7 } };
+    const double boxes[2][4] = { { 0.1, 8.9, 0.1, 5.9 }, { -5.1, 10.2, -3.7, 7.4 } };
+    const size_t n = 300;
+    for (int d = 0; d < 2; d++) {
+        ef_model m = particles(n);
+        fixture f, g;
+        open_system(&f, &m, &doms[d]);
+        gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+        gsl_rng_set(r, 31 + (unsigned long)d);
+        double *y = malloc(6 * n * sizeof *y), *a = malloc(3 * n * sizeof *a), *b = malloc(3 * n * sizeof *b),
+               *c = malloc(3 * n * sizeof *c);
+        scatter(r, n, boxes[d], y);
+        long builds = 0;
+        for (int move = 0; move < 40; move++) {
+            for (size_t i = 0; i < n; i++) {
+                y[6 * i] += 0.02 * (2 * gsl_rng_uniform(r) - 1);
+                y[6 * i + 1] += 0.02 * (2 * gsl_rng_uniform(r) - 1);
+                y[6 * i + 4] += 0.1 * (2 * gsl_rng_uniform(r) - 1);
+            }
+            double U = ef_system_forces(f.sys, y, a), Ub = brute_force(f.sys, &m, y, b);
+            close_to(U, Ub, 1e-12, "potential energy after a move");
+            double scale = 0;
+            for (size_t k = 0; k < 3 * n; k++) scale = fmax(scale, fabs(b[k]));
+            for (size_t k = 0; k < 3 * n; k++)
+                if (fabs(a[k] - b[k]) > 1e-12 * scale) {
+                    print_error("move %d, particle %zu component %zu: %.17g, brute force %.17g\n", move, k / 3,
+                                k % 3, a[k], b[k]);
+                    fail();
+                }
+            open_system(&g, &m, &doms[d]);
+            double Uf = ef_system_forces(g.sys, y, c);
+            assert_true(Uf == U);
+            assert_memory_equal(a, c, 3 * n * sizeof *a);
+            close_system(&g);
+        }
+        long evals;
+        double secs;
+        ef_system_work(f.sys, &evals, &secs, &builds);
+        print_message("%s: 40 moves, %ld list builds\n", doms[d].kind, builds);
+        assert_true(builds > 3 && builds < 30); /* the lists were kept, and renewed */
+        free(y), free(a), free(b), free(c);
+        gsl_rng_free(r);
+        close_system(&f);
+    }
+}
+
+/* Threads do not change a bit: forces, energy, contacts and the drift of
+ * 6000 particles (above every loop's threshold for threads) in a walled box
+ * at 1, 2 and 3 threads, and again after a move that keeps the lists. */
+static void forces_and_drift_are_the_same_bits_on_one_two_and_three_threads(void **state)
+{
+    (void)state;
+    const size_t n = 6000;
+    const ef_domain_def dom = { "box", 0.0, 60.0, 0.0, 30.0 };
+    const double box[4] = { 0.1, 59.9, 0.1, 29.9 };
+    ef_model m = particles(n);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(r, 77);
+    double *y = malloc(6 * n * sizeof *y), *acc[3], *dy[3];
+    scatter(r, n, box, y);
+    for (size_t i = 0; i < n; i++) y[6 * i + 2] = gsl_rng_uniform(r), y[6 * i + 5] = gsl_rng_uniform(r);
+    double U[3];
+    size_t contacts[3];
+    for (int t = 0; t < 3; t++) {
+        fixture f;
+        open_system(&f, &m, &dom);
+        ef_system_set_threads(f.sys, t + 1);
+        assert_int_equal(ef_system_threads(f.sys), t + 1);
+        acc[t] = malloc(3 * n * sizeof *acc[t]);
+        dy[t] = malloc(6 * n * sizeof *dy[t]);
+        ef_system_forces(f.sys, y, acc[t]);
+        for (size_t i = 0; i < n; i++) y[6 * i] += 1e-3; /* within the skin: the lists stay */
+        U[t] = ef_system_forces(f.sys, y, acc[t]);
+        contacts[t] = ef_system_contacts(f.sys, y, NULL);
+        ef_system_drift(f.sys, y, dy[t], EF_DRIFT_OU_DAMPING);
+        for (size_t i = 0; i < n; i++) y[6 * i] -= 1e-3;
+        close_system(&f);
+    }
+    print_message("%zu contacts, U = %.17g\n", contacts[0], U[0]);
+    assert_true(contacts[0] > 1000);
+    for (int t = 1; t < 3; t++) {
+        assert_true(U[t] == U[0]);
+        assert_int_equal(contacts[t], contacts[0]);
+        assert_memory_equal(acc[t], acc[0], 3 * n * sizeof *acc[0]);
+        assert_memory_equal(dy[t], dy[0], 6 * n * sizeof *dy[0]);
+    }
+    for (int t = 0; t < 3; t++) free(acc[t]), free(dy[t]);
+    free(y);
+    gsl_rng_free(r);
+}
+
 static void the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall(void **state)
 {
     (void)state;
@@ -440,6 +541,8 @@ int main(void)
         cmocka_unit_test(pairwise_coupling_gives_a_pair_the_same_force_at_any_n),
         cmocka_unit_test(forces_torques_and_energy_equal_a_brute_force_sum_over_every_pair_and_ghost),
         cmocka_unit_test(periodic_forces_equal_the_brute_force_sum_at_the_nearest_image_of_unwrapped_positions),
+        cmocka_unit_test(forces_through_small_moves_equal_brute_force_and_a_fresh_build_bit_for_bit),
+        cmocka_unit_test(forces_and_drift_are_the_same_bits_on_one_two_and_three_threads),
         cmocka_unit_test(the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall),
         cmocka_unit_test(the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099),
         cmocka_unit_test(random_placement_overlaps_no_particle_and_no_wall),

@@ -1,0 +1,179 @@
+#!/bin/sh
+# bench/scale.sh — production scale (issue 11): threads, the pair loop's
+# cost per particle-step from N = 1,000 up, walls that hold at large N, the
+# gridded flow's cost against an analytic flow, memory per particle.
+# Writes bench/scale.md (through a temporary file and mv).  `make bench`
+# runs it after building; by hand: `make && sh bench/scale.sh`.
+#
+# Settings (environment):
+#   SCALE_PLAN    "N:steps ..." of the throughput table (default below)
+#   SCALE_WALLS   "N ..." boxes run 60 s for the walls table (default 10000)
+#   SCALE_BIN     the program (default bin/ellipflow)
+#   SCALE_OUT     the results file (default bench/scale.md)
+#
+# The workload: the lattice of bench/run.sh (area fraction 0.3, l = 0.49,
+# d = 0.25) in a walled box 8 times wider than high under shear 1.3 1/s,
+# baoab at 2^-10 s, rotational noise B = 0.5, pairwise coupling with
+# eps0 = 40 g cm^2/s^2: the pair strength of the paper's channel case
+# (1000 / 25 particles), which keeps the stiffest contact (about 430 rad/s)
+# where the channel's is, so the step is as stable as there.  Each size runs
+# at 1 and at 2 threads, one process at a time, in turn (1, 2, 1, 2: the
+# faster of each pair is kept), so the ratio of the two is measured within
+# one stretch of the machine's load.
+set -eu
+
+cd "$(dirname "$0")/.."
+bin=${SCALE_BIN:-bin/ellipflow}
+out=${SCALE_OUT:-bench/scale.md}
+plan=${SCALE_PLAN:-"1000:2048 10000:1024 100000:128"}
+walls=${SCALE_WALLS:-"10000"}
+L=0.49 D=0.25 PHI=0.3 STEP=0.0009765625 SEED=20261215
+
+[ -x "$bin" ] || { echo "bench/scale.sh: $bin not found; run 'make' first" >&2; exit 1; }
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/ellipflow-scale.XXXXXX")
+trap 'rm -rf "$tmp"' EXIT INT TERM
+key() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
+
+# case N STEPS ASPECT FILE: the lattice case (duration STEPS x 2^-10 s)
+mkcase() {
+  n=$1 steps=$2 aspect=$3 ini=$4
+  box=$(awk -v n="$n" -v l=$L -v d=$D -v phi=$PHI -v aspect="$aspect" -v seed=$SEED \
+            -v csv="$ini.csv" -f bench/lattice.awk)
+  # shellcheck disable=SC2086 # "xmin xmax ymin ymax nx ny"
+  set -- $box
+  dur=$(awk -v s="$steps" -v h=$STEP 'BEGIN { printf "%.10g", s * h }')
+  cat >"$ini" <<EOF
+[particles]
+initial = $(basename "$ini").csv
+length = $L
+width = $D
+seed = $SEED
+[model]
+B = 0.5
+eps0 = 40
+coupling = pairwise
+[flow]
+kind = shear
+rate = 1.3
+[domain]
+kind = box
+xmin = $1
+xmax = $2
+ymin = $3
+ymax = $4
+[time]
+warmup = 0
+duration = $dur
+fps = $(awk -v t="$dur" 'BEGIN { printf "%.17g", 1 / t }')
+[solver]
+kind = baoab
+step = $STEP
+[output]
+vtk = no
+EOF
+}
+
+# runone INI THREADS DIR: run, "wall force_s rss_kB status" on stdout
+runone() {
+  if /usr/bin/time -f '%M' -o "$3.mem" "$bin" run "$1" --threads "$2" --quiet --out "$3" 2>"$3.err"; then st=ok
+  else st=failed; fi
+  if [ -f "$3/run.ini" ]; then echo "$(key "$3/run.ini" wall_time_s) $(key "$3/run.ini" force_time_s) $(tail -n 1 "$3.mem") $st"
+  else echo "- - $(tail -n 1 "$3.mem") $st"; fi
+}
+
+: >"$tmp/thr"
+for item in $plan; do
+  n=${item%%:*} steps=${item#*:}
+  echo "bench/scale: N = $n, $steps steps, 1 and 2 threads" >&2
+  mkcase "$n" "$steps" 8 "$tmp/c$n.ini"
+  for rep in 1 2; do
+    for t in 1 2; do
+      set -- $(runone "$tmp/c$n.ini" $t "$tmp/r$n.$t.$rep")
+      echo "$n $steps $t $rep $1 $2 $3 $4" >>"$tmp/thr"
+    done
+  done
+done
+
+: >"$tmp/walls"
+for n in $walls; do
+  mkcase "$n" 61440 1 "$tmp/w$n.ini"
+  # mean-field at the paper's eps0 = 1000 (each pair 1000 / N), pairwise at 40 a pair
+  for c in mean-field:1000 pairwise:40; do
+    coupling=${c%%:*} eps=${c#*:}
+    echo "bench/scale: walls, N = $n square box, $coupling, 60 s" >&2
+    if "$bin" run "$tmp/w$n.ini" --quiet --out "$tmp/w$n$coupling" --set model.coupling=$coupling \
+         --set model.eps0=$eps 2>"$tmp/w$n$coupling.err"; then
+      echo "$n $coupling $eps completed $(key "$tmp/w$n$coupling/run.ini" wall_time_s)" >>"$tmp/walls"
+    else
+      why=$(grep -o 'particle [0-9]* left the fluid domain at t = [0-9.e+-]* s' "$tmp/w$n$coupling.err" | head -n 1)
+      echo "$n $coupling $eps failed ${why:-$(head -n 1 "$tmp/w$n$coupling.err")}" >>"$tmp/walls"
+    fi
+  done
+done
+
+echo "bench/scale: the channel, gridded and analytic flow, 60 s each, in turn" >&2
+: >"$tmp/flow"
+for rep in 1 2 3; do
+  "$bin" run cases/channel/channel.ini --quiet --threads 1 --out "$tmp/fg" --set time.duration=60 \
+    --set output.vtk=no 2>/dev/null && g=$(key "$tmp/fg/run.ini" wall_time_s) || g=-
+  # plane Poiseuille across the channel's full height: an analytic flow of
+  # the same size, on the same domain, walls and particles
+  "$bin" run cases/channel/channel.ini --quiet --threads 1 --out "$tmp/fa" --set time.duration=60 \
+    --set output.vtk=no --set flow.kind=poiseuille --set flow.umax=3 --set flow.y0=0 --set flow.height=5 \
+    2>/dev/null && a=$(key "$tmp/fa/run.ini" wall_time_s) || a=-
+  echo "$g $a" >>"$tmp/flow"
+done
+
+{
+  echo "# Production scale"
+  echo
+  echo "Written by \`make bench\` (bench/scale.sh) on $(date -u '+%Y-%m-%d %H:%M') UTC; rerun it rather than edit."
+  echo "ellipflow at commit $(git rev-parse --short HEAD 2>/dev/null || echo '?'), $(nproc) cores, load average"
+  echo "$(cut -d' ' -f1-3 /proc/loadavg) at the end."
+  echo
+  echo "## Threads and the cost per particle-step"
+  echo
+  echo "baoab, B = 0.5, pairwise coupling (eps0 = 40), the lattice at area fraction 0.3 in a walled box"
+  echo "8 times wider than high, shear 1.3 1/s, step 2^-10 s. Wall is the run's own wall_time_s (set-up"
+  echo "and two frames included); the faster of two runs at each thread count, the runs taken in turn."
+  echo
+  echo "| N | steps | wall, 1 thread (s) | particle-steps/s, 1 thread | wall, 2 threads (s) | particle-steps/s, 2 threads | speed-up | cost per particle-step vs N = first, 1 thread | peak RSS per particle, 2 threads (bytes) |"
+  echo "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+  awk '{ key = $1 " " $3
+         if ($8 != "ok") { bad[key] = 1; next }
+         if (!(key in w) || $5 < w[key]) w[key] = $5
+         if ($3 == 2) rss[$1] = $7
+         steps[$1] = $2; if (!($1 in seen)) { seen[$1] = 1; order[++k] = $1 } }
+       END { for (i = 1; i <= k; i++) { n = order[i]; a = w[n " 1"]; b = w[n " 2"]
+               if (a == "" || b == "") { printf "| %d | %d | FAILED | | | | | | |\n", n, steps[n]; continue }
+               c = a / (n * steps[n]); if (i == 1) c0 = c
+               printf "| %d | %d | %.2f | %.3g | %.2f | %.3g | %.2f | %.2f | %.0f |\n", n, steps[n], a,
+                      n * steps[n] / a, b, n * steps[n] / b, a / b, c / c0, rss[n] * 1024 / n } }' "$tmp/thr"
+  echo
+  echo "## Walls at large N"
+  echo
+  echo "The same lattice in a square box (aspect 1), 60 s, both cores. mean-field is the paper's coupling at"
+  echo "the paper's eps0 = 1000 (each contact, walls included, 1000 / N), pairwise gives every pair eps0 = 40"
+  echo "(the channel case's 1000 / 25) whatever N."
+  echo
+  echo "| N | coupling | eps0 | result |"
+  echo "| ---: | --- | ---: | --- |"
+  awk '{ n = $1; c = $2; e = $3; st = $4; $1 = $2 = $3 = $4 = ""; sub(/^ +/, "")
+         if (st == "completed") printf "| %d | %s | %s | every particle inside for 60 s (%.0f s wall) |\n", n, c, e, $1
+         else printf "| %d | %s | %s | failed: %s |\n", n, c, e, $0 }' "$tmp/walls"
+  echo
+  echo "## The gridded flow"
+  echo
+  echo "cases/channel/channel.ini for 60 s on one thread with its CFD grid, and with an analytic plane"
+  echo "Poiseuille flow over the same domain (umax 3 cm/s, height 5 cm), in turn, three times. The ratio is"
+  echo "of the medians of wall_time_s. The particles' paths differ with the flow, so the pair work differs"
+  echo "a little too."
+  echo
+  awk '{ g[NR] = $1; a[NR] = $2 } END {
+         for (i = 1; i <= NR; i++) for (j = i + 1; j <= NR; j++) { if (g[j] < g[i]) { t = g[i]; g[i] = g[j]; g[j] = t }
+                                                                 if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t } }
+         m = int((NR + 1) / 2)
+         printf "grid: %.3f s, analytic: %.3f s (medians of %d), grid / analytic = %.2f\n", g[m], a[m], NR, g[m] / a[m] }' "$tmp/flow"
+} >"$out.tmp"
+mv "$out.tmp" "$out"
+echo "bench/scale: wrote $out" >&2

@@ -1,0 +1,212 @@
+/* ef_verlet — see ef_verlet.h.
+ *
+ * A build is two passes over the particles, each particle on its own
+ * (so any thread may do it): count what is within reach in the 3 x 3
+ * cells around it, then, after a prefix sum, fill and sort its slice.
+ * The reverse list is a counting sort of the pairs by their second index,
+ * filled in pair order, hence ascending in the first. */
+#include "ef_verlet.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ef_domain.h"
+
+enum { PAR_MIN = 2048 }; /* fewer particles: one thread (the set-up would cost more) */
+
+static const double SKIN = 0.2; /* in cutoffs */
+
+ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, double cutoff, const double *box,
+                            const double *period, ef_err *err)
+{
+    if (n >= UINT32_MAX || nghost >= UINT32_MAX) {
+        ef_err_set(err, EF_EINPUT, "%zu particles and %zu ghosts: at most 4294967294 of each", n, nghost);
+        return NULL;
+    }
+    ef_verlet *v = calloc(1, sizeof *v);
+    if (!v) goto nomem;
+    v->n = n, v->nghost = nghost, v->ghost = ghosts, v->cutoff = cutoff;
+    v->skin = SKIN * cutoff;
+    for (int k = 0; k < 2; k++) {
+        v->period[k] = period && box ? period[k] : 0;
+        /* a period must hold three cells of width reach */
+        /* (just under a third, so that floor(period / reach) cannot round to 2) */
+        if (v->period[k] > 0 && v->period[k] / 3 * (1 - 1e-12) - cutoff < v->skin)
+            v->skin = fmax(0.0, v->period[k] / 3 * (1 - 1e-12) - cutoff);
+    }
+    v->reach = cutoff + v->skin;
+    v->cells = ef_cells_create(n, ghosts, nghost, v->skin > 0 ? v->reach : cutoff, box, v->period, err);
+    if (!v->cells) {
+        ef_verlet_free(v);
+        return NULL;
+    }
+    v->ref = malloc((2 * n + 1) * sizeof *v->ref);
+    v->start = calloc(n + 1, sizeof *v->start);
+    v->rstart = calloc(n + 1, sizeof *v->rstart);
+    v->gstart = calloc(n + 1, sizeof *v->gstart);
+    v->count = malloc((n + 1) * sizeof *v->count);
+    /* a first guess: 4 pairs and 1 ghost a particle; grown on demand */
+    v->cap_pairs = 4 * n + 16, v->cap_ghosts = n + 16;
+    v->pj = malloc(v->cap_pairs * sizeof *v->pj);
+    v->rk = malloc(v->cap_pairs * sizeof *v->rk);
+    v->gk = malloc(v->cap_ghosts * sizeof *v->gk);
+    if (!v->ref || !v->start || !v->rstart || !v->gstart || !v->count || !v->pj || !v->rk || !v->gk) goto nomem;
+    return v;
+nomem:
+    ef_verlet_free(v);
+    ef_err_set(err, EF_ENOMEM, "out of memory for the neighbour lists (%zu particles)", n);
+    return NULL;
+}
+
+void ef_verlet_free(ef_verlet *v)
+{
+    if (!v) return;
+    ef_cells_free(v->cells);
+    free(v->ref);
+    free(v->start);
+    free(v->pj);
+    free(v->rstart);
+    free(v->rk);
+    free(v->gstart);
+    free(v->gk);
+    free(v->count);
+    free(v);
+}
+
+/* 1 if some particle moved more than skin/2 since the last build.  The
+ * maximum is exact in any order, so the answer does not depend on threads. */
+static int moved(const ef_verlet *v, const double *y, size_t stride, int threads)
+{
+    const double lim = 0.25 * v->skin * v->skin;
+    double worst = 0;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && v->n >= PAR_MIN) \
+    reduction(max : worst)
+    for (size_t i = 0; i < v->n; i++) {
+        double dx = y[stride * i] - v->ref[2 * i], dy = y[stride * i + 1] - v->ref[2 * i + 1];
+        double d2 = dx * dx + dy * dy;
+        if (!(d2 <= worst)) worst = isnan(d2) ? INFINITY : d2;
+    }
+    return !(worst <= lim);
+}
+
+/* neighbour cell coordinate o of n cells: wrapped if periodic, else -1 off the grid */
+static long neighbour(long o, long n, int periodic)
+{
+    if (o >= 0 && o < n) return o;
+    return periodic ? (o + n) % n : -1;
+}
+
+static void sort_u32(uint32_t *a, size_t n)
+{
+    for (size_t k = 1; k < n; k++) {
+        uint32_t x = a[k];
+        size_t m = k;
+        for (; m > 0 && a[m - 1] > x; m--) a[m] = a[m - 1];
+        a[m] = x;
+    }
+}
+
+/* Particle i's mobile partners j > i (ghosts = 0) or ghosts (ghosts = 1)
+ * within reach: counted, or written to out (then sorted).  Returns the
+ * count. */
+static size_t scan(const ef_verlet *v, const double *y, size_t stride, size_t i, int ghosts, uint32_t *out)
+{
+    const ef_cells *c = v->cells;
+    const double xi = y[stride * i], yi = y[stride * i + 1], r2 = v->reach * v->reach;
+    const size_t cell = ef_cells_index(c, xi, yi);
+    const long nx = (long)c->nx, ny = (long)c->ny, cx = (long)(cell % c->nx), cy = (long)(cell / c->nx);
+    const size_t *start = ghosts ? c->gstart : c->start, *item = ghosts ? c->gitem : c->item;
+    size_t m = 0;
+    for (long dy = -1; dy <= 1; dy++)
+        for (long dx = -1; dx <= 1; dx++) {
+            long ox = neighbour(cx + dx, nx, v->period[0] > 0), oy = neighbour(cy + dy, ny, v->period[1] > 0);
+            if (ox < 0 || oy < 0) continue;
+            size_t other = (size_t)(oy * nx + ox);
+            for (size_t b = start[other]; b < start[other + 1]; b++) {
+                size_t j = item[b];
+                double px, py;
+                if (ghosts) px = v->ghost[3 * j], py = v->ghost[3 * j + 1];
+                else if (j <= i) continue;
+                else px = y[stride * j], py = y[stride * j + 1];
+                double ex = ef_domain_min_image(px - xi, v->period[0]), ey = ef_domain_min_image(py - yi, v->period[1]);
+                if (!(ex * ex + ey * ey < r2)) continue;
+                if (out) out[m] = (uint32_t)j;
+                m++;
+            }
+        }
+    if (out) sort_u32(out, m);
+    return m;
+}
+
+/* start[0..n] from count[0..n-1]: an exclusive prefix sum; the total */
+static size_t prefix(const size_t *count, size_t n, size_t *start)
+{
+    start[0] = 0;
+    for (size_t i = 0; i < n; i++) start[i + 1] = start[i] + count[i];
+    return start[n];
+}
+
+/* grow *p (of *cap entries of size `size`, a second array q alongside if
+ * not NULL) to hold need entries; 0 or EF_ENOMEM */
+static int grow(void **p, void **q, size_t size, size_t qsize, size_t *cap, size_t need)
+{
+    if (need <= *cap) return 0;
+    size_t c = need + need / 4 + 16;
+    void *a = realloc(*p, c * size);
+    if (!a) return EF_ENOMEM;
+    *p = a;
+    if (q) {
+        void *b = realloc(*q, c * qsize);
+        if (!b) return EF_ENOMEM;
+        *q = b;
+    }
+    *cap = c;
+    return 0;
+}
+
+/* one list (ghosts = 0: pairs, 1: ghosts) into start[], out[] */
+static int build(ef_verlet *v, const double *y, size_t stride, int threads, int ghosts)
+{
+    const size_t n = v->n;
+    size_t *start = ghosts ? v->gstart : v->start;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && n >= PAR_MIN)
+    for (size_t i = 0; i < n; i++) v->count[i] = scan(v, y, stride, i, ghosts, NULL);
+    size_t total = prefix(v->count, n, start);
+    int rc = ghosts ? grow((void **)&v->gk, NULL, sizeof *v->gk, 0, &v->cap_ghosts, total)
+                    : grow((void **)&v->pj, (void **)&v->rk, sizeof *v->pj, sizeof *v->rk, &v->cap_pairs, total);
+    if (rc) return rc;
+    uint32_t *out = ghosts ? v->gk : v->pj;
+#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && n >= PAR_MIN)
+    for (size_t i = 0; i < n; i++) scan(v, y, stride, i, ghosts, out + start[i]);
+    return 0;
+}
+
+int ef_verlet_update(ef_verlet *v, const double *y, size_t stride, int threads)
+{
+    if (v->built && !moved(v, y, stride, threads)) return 0;
+    const size_t n = v->n;
+    v->built = 0;
+    ef_cells_bin(v->cells, y, stride);
+    int rc = build(v, y, stride, threads, 0);
+    if (!rc && v->nghost) rc = build(v, y, stride, threads, 1);
+    if (rc) { /* empty lists, so that no one reads a partial one */
+        memset(v->start, 0, (n + 1) * sizeof *v->start);
+        memset(v->rstart, 0, (n + 1) * sizeof *v->rstart);
+        memset(v->gstart, 0, (n + 1) * sizeof *v->gstart);
+        return rc;
+    }
+    if (!v->nghost) memset(v->gstart, 0, (n + 1) * sizeof *v->gstart);
+    /* the reverse list: pairs by their second index, in pair order */
+    const size_t np = v->start[n];
+    memset(v->count, 0, n * sizeof *v->count);
+    for (size_t k = 0; k < np; k++) v->count[v->pj[k]]++;
+    prefix(v->count, n, v->rstart);
+    memcpy(v->count, v->rstart, n * sizeof *v->count); /* the next free slot of each */
+    for (size_t i = 0; i < n; i++)
+        for (size_t k = v->start[i]; k < v->start[i + 1]; k++) v->rk[v->count[v->pj[k]]++] = k;
+    for (size_t i = 0; i < n; i++) v->ref[2 * i] = y[stride * i], v->ref[2 * i + 1] = y[stride * i + 1];
+    v->built = 1;
+    v->builds++;
+    return 1;
+}
