@@ -84,6 +84,13 @@ void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds
     *list_builds = s->verlet->builds;
 }
 
+void ef_system_set_work(ef_system *s, long force_evals, double force_seconds, long list_builds)
+{
+    s->force_evals = force_evals;
+    s->force_seconds = force_seconds;
+    s->verlet->builds = list_builds;
+}
+
 ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
                             const ef_domain *dom, ef_err *err)
 {

@@ -140,6 +140,8 @@ int ef_system_check_inside(const ef_system *sys, const double *y, double t, cons
  * monotonic clock) and the neighbour-list builds among them, for the run
  * record and the benchmarks. */
 void ef_system_work(const ef_system *sys, long *force_evals, double *force_seconds, long *list_builds);
+/* Set them (a resumed run continues its predecessor's counts). */
+void ef_system_set_work(ef_system *sys, long force_evals, double force_seconds, long list_builds);
 
 /* Count pairs (mobile-mobile, mobile-ghost) with q < 1 at y. */
 size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts);

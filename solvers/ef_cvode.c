@@ -116,8 +116,8 @@ static void cv_stats(const void *p, ef_solver_stats *st)
 }
 
 const ef_solver_ops ef_solver_cvode_bdf = {
-    "cvode-bdf", "rtol atol max_step max_steps", 0, 0, bdf_create, cv_advance, cv_set_max_step, cv_stats, cv_free
+    "cvode-bdf", "rtol atol max_step max_steps", 0, 0, bdf_create, cv_advance, cv_set_max_step, cv_stats, cv_free, NULL, NULL
 };
 const ef_solver_ops ef_solver_cvode_adams = {
-    "cvode-adams", "rtol atol max_step max_steps", 0, 0, adams_create, cv_advance, cv_set_max_step, cv_stats, cv_free
+    "cvode-adams", "rtol atol max_step max_steps", 0, 0, adams_create, cv_advance, cv_set_max_step, cv_stats, cv_free, NULL, NULL
 };

@@ -157,5 +157,5 @@ static void erk_stats(const void *p, ef_solver_stats *st)
 
 const ef_solver_ops ef_solver_erk = {
     "erk", "table rtol atol step max_step max_steps", 0, 0, erk_create, erk_advance, erk_set_max_step,
-    erk_stats, erk_free
+    erk_stats, erk_free, NULL, NULL
 };

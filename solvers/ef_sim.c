@@ -24,6 +24,7 @@ struct ef_sim {
     double t;
     long next, nframes;
     int warmed;
+    ef_solver_stats base;  /* the work of solvers replaced by ef_sim_restart */
 };
 
 ef_sim_def ef_sim_def_default(void)
@@ -148,4 +149,74 @@ void ef_sim_stats(const ef_sim *s, ef_solver_stats *st)
 {
     memset(st, 0, sizeof *st);
     if (s->solver) ef_solver_get_stats(s->solver, st);
+    st->steps += s->base.steps, st->attempts += s->base.attempts, st->rhs_evals += s->base.rhs_evals;
+    st->failed_steps += s->base.failed_steps, st->nonlin_fails += s->base.nonlin_fails;
+}
+
+/* A new solver at (t, y), its predecessor's work kept in base. */
+static int new_solver(ef_sim *s, ef_err *err)
+{
+    ef_solver_stats st;
+    ef_sim_stats(s, &st);
+    ef_solver *fresh = ef_solver_create(&s->def.solver, s->sys, s->t, s->y, err);
+    if (!fresh) return err->code;
+    ef_solver_free(s->solver);
+    s->solver = fresh;
+    s->base = st;
+    return 0;
+}
+
+int ef_sim_restart(ef_sim *s, ef_err *err)
+{
+    return ef_solver_saves(s->solver) ? 0 : new_solver(s, err);
+}
+
+/* The checkpoint: the frame reached, the state, the work counters, and the
+ * solver's own state if it has one. */
+void ef_sim_save(const ef_sim *s, ef_pack *b)
+{
+    const size_t n = s->def.model.n;
+    long evals, builds;
+    double secs;
+    ef_system_work(s->sys, &evals, &secs, &builds);
+    ef_pack_put_size(b, n);
+    ef_pack_put(b, &s->next, sizeof s->next);
+    ef_pack_put(b, &s->warmed, sizeof s->warmed);
+    ef_pack_put(b, &s->t, sizeof s->t);
+    ef_pack_put(b, s->y, EF_NSTATE * n * sizeof *s->y);
+    ef_pack_put(b, &s->base, sizeof s->base);
+    ef_pack_put(b, &evals, sizeof evals);
+    ef_pack_put(b, &secs, sizeof secs);
+    ef_pack_put(b, &builds, sizeof builds);
+    ef_solver_save(s->solver, b);
+}
+
+int ef_sim_load(ef_sim *s, ef_pack *b, ef_err *err)
+{
+    const size_t n = s->def.model.n;
+    long evals, builds;
+    double secs;
+    if (!ef_pack_expect_size(b, n))
+        return ef_err_set(err, EF_EINPUT, "the checkpoint holds another number of particles");
+    ef_pack_get(b, &s->next, sizeof s->next);
+    ef_pack_get(b, &s->warmed, sizeof s->warmed);
+    ef_pack_get(b, &s->t, sizeof s->t);
+    ef_pack_get(b, s->y, EF_NSTATE * n * sizeof *s->y);
+    ef_pack_get(b, &s->base, sizeof s->base);
+    ef_pack_get(b, &evals, sizeof evals);
+    ef_pack_get(b, &secs, sizeof secs);
+    ef_pack_get(b, &builds, sizeof builds);
+    if (b->bad || s->next < 0 || s->next > s->nframes)
+        return ef_err_set(err, EF_EINPUT, "the checkpoint's run state does not fit this case");
+    ef_system_set_work(s->sys, evals, secs, builds);
+    /* the solver: its own state, or (a kind restarted at checkpoints) a new
+     * one at (t, y), as the uninterrupted run made at this frame */
+    const ef_solver_stats saved = s->base;
+    if (ef_solver_load(s->solver, b))
+        return ef_err_set(err, EF_EINPUT, "the checkpoint's solver state does not fit [solver] kind = %s",
+                          s->def.solver.kind);
+    if (ef_solver_saves(s->solver)) return 0;
+    int rc = new_solver(s, err);
+    s->base = saved; /* the solver made at t = 0 did no work */
+    return rc;
 }

@@ -67,4 +67,15 @@ long ef_sim_frame_index(const ef_sim *s); /* frames given so far */
 double ef_sim_time(const ef_sim *s);     /* model time reached */
 void ef_sim_stats(const ef_sim *s, ef_solver_stats *st);
 
+/* Checkpoints (ef_solver.h): ef_sim_restart replaces a solver that cannot
+ * save its state by a new one at the current (t, y), keeping its work in
+ * the statistics (a run calls it at every checkpoint, before ef_sim_save);
+ * ef_sim_save appends the frame reached, the state, the work counters and
+ * the solver's own state; ef_sim_load restores them into a simulation
+ * freshly made from the same definition.  0, or an error (a pack that is
+ * not this simulation's). */
+int ef_sim_restart(ef_sim *s, ef_err *err);
+void ef_sim_save(const ef_sim *s, ef_pack *b);
+int ef_sim_load(ef_sim *s, ef_pack *b, ef_err *err);
+
 #endif

@@ -15,6 +15,7 @@
 #ifndef EF_SOLVER_H
 #define EF_SOLVER_H
 
+#include "ef_pack.h"
 #include "ef_err.h"
 #include "ef_system.h"
 
@@ -61,6 +62,18 @@ int ef_solver_advance(ef_solver *s, double tout, double *y, ef_err *err);
 void ef_solver_set_max_step(ef_solver *s, double hmax);
 
 void ef_solver_get_stats(const ef_solver *s, ef_solver_stats *st);
+
+/* Checkpoints.  A stochastic kind's whole state (time, step count, state,
+ * the forces it reuses, every particle's random stream, its counters) goes
+ * into a pack and comes back bit for bit: ef_solver_saves is 1.  The
+ * SUNDIALS kinds (cvode-*, erk) keep a history SUNDIALS does not hand out
+ * (step size, error estimates, BDF history): 0, and a run restarts them at
+ * every checkpoint (ef_sim_restart), so that an uninterrupted run and a
+ * resumed one integrate alike.  ef_solver_load: 0, or 1 with b->bad set if
+ * the pack is not this solver's. */
+int ef_solver_saves(const ef_solver *s);
+void ef_solver_save(const ef_solver *s, ef_pack *b);
+int ef_solver_load(ef_solver *s, ef_pack *b);
 
 /* The i-th kind's name (i = 0, 1, ...; NULL past the end, ef_names.h);
  * 1 if kind is known, with *stochastic and *needs_step telling what it
@@ -111,6 +124,8 @@ typedef struct ef_solver_ops {
     void (*set_max_step)(void *impl, double hmax);
     void (*stats)(const void *impl, ef_solver_stats *st);
     void (*free)(void *impl);
+    void (*save)(const void *impl, ef_pack *b); /* NULL: restarted at checkpoints */
+    void (*load)(void *impl, ef_pack *b);
 } ef_solver_ops;
 
 extern const ef_solver_ops ef_solver_cvode_bdf, ef_solver_cvode_adams, ef_solver_erk;

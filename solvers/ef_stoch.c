@@ -56,6 +56,7 @@ typedef struct stoch {
     gsl_rng **rng;
     ef_solver_noise noise;
     long rhs_evals, force_evals;
+    long erk_evals; /* lie, strang: ERKStep's evaluations before a resume */
 } stoch;
 
 /* The default noise: particle i's own stream. */
@@ -359,13 +360,65 @@ static void st_stats(const void *p, ef_solver_stats *st)
         ERKStepGetNumRhsEvals(s->erk, &nfe);
         st->rhs_evals += nfe;
     }
+    st->rhs_evals += s->erk_evals;
+}
+
+/* The checkpoint: everything the next step reads, in a fixed order. */
+static void st_save(const void *p, ef_pack *b)
+{
+    const stoch *s = p;
+    long erk = s->erk_evals;
+    if (s->erk) {
+        long nfe;
+        ERKStepGetNumRhsEvals(s->erk, &nfe);
+        erk += nfe;
+    }
+    ef_pack_put_size(b, s->n);
+    ef_pack_put(b, &s->h, sizeof s->h);
+    ef_pack_put(b, &s->t, sizeof s->t);
+    ef_pack_put(b, &s->t0, sizeof s->t0);
+    ef_pack_put(b, &s->nstep, sizeof s->nstep);
+    ef_pack_put(b, &s->acc_ok, sizeof s->acc_ok);
+    ef_pack_put(b, &s->rhs_evals, sizeof s->rhs_evals);
+    ef_pack_put(b, &s->force_evals, sizeof s->force_evals);
+    ef_pack_put(b, &erk, sizeof erk);
+    ef_pack_put(b, s->y, EF_NSTATE * s->n * sizeof *s->y);
+    ef_pack_put(b, s->acc, 3 * s->n * sizeof *s->acc);
+    for (size_t i = 0; i < s->n; i++) {
+        ef_pack_put_size(b, gsl_rng_size(s->rng[i]));
+        ef_pack_put(b, gsl_rng_state(s->rng[i]), gsl_rng_size(s->rng[i]));
+    }
+}
+
+static void st_load(void *p, ef_pack *b)
+{
+    stoch *s = p;
+    double h;
+    if (!ef_pack_expect_size(b, s->n)) return;
+    ef_pack_get(b, &h, sizeof h);
+    if (h != s->h) b->bad = 1;
+    ef_pack_get(b, &s->t, sizeof s->t);
+    ef_pack_get(b, &s->t0, sizeof s->t0);
+    ef_pack_get(b, &s->nstep, sizeof s->nstep);
+    ef_pack_get(b, &s->acc_ok, sizeof s->acc_ok);
+    ef_pack_get(b, &s->rhs_evals, sizeof s->rhs_evals);
+    ef_pack_get(b, &s->force_evals, sizeof s->force_evals);
+    ef_pack_get(b, &s->erk_evals, sizeof s->erk_evals);
+    ef_pack_get(b, s->y, EF_NSTATE * s->n * sizeof *s->y);
+    ef_pack_get(b, s->acc, 3 * s->n * sizeof *s->acc);
+    for (size_t i = 0; i < s->n && !b->bad; i++)
+        if (ef_pack_expect_size(b, gsl_rng_size(s->rng[i])))
+            ef_pack_get(b, gsl_rng_state(s->rng[i]), gsl_rng_size(s->rng[i]));
+    /* a fresh ERKStep (lie, strang) counts from 0: what it counted before is
+     * in erk_evals; drift_step resets it to s->t before every drift */
 }
 
 /* lie and strang integrate D with ERKStep's table at one step h */
 const ef_solver_ops ef_solver_lie = { "lie", "table step", 1, 1, lie_create, st_advance, NULL, st_stats,
-                                      st_free };
+                                      st_free, st_save, st_load };
 const ef_solver_ops ef_solver_strang = { "strang", "table step", 1, 1, strang_create, st_advance, NULL,
-                                         st_stats, st_free };
+                                         st_stats, st_free, st_save, st_load };
 const ef_solver_ops ef_solver_baoab = { "baoab", "step", 1, 1, baoab_create, st_advance, NULL, st_stats,
-                                        st_free };
-const ef_solver_ops ef_solver_em = { "em", "step", 1, 1, em_create, st_advance, NULL, st_stats, st_free };
+                                        st_free, st_save, st_load };
+const ef_solver_ops ef_solver_em = { "em", "step", 1, 1, em_create, st_advance, NULL, st_stats, st_free,
+                                     st_save, st_load };

@@ -7,6 +7,7 @@
 #include <ini.h>
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -153,6 +154,8 @@ static const param table[] = {
 
     { "output", "vtk", T_BOOL, F(vtk), "yes", 0, 0, 0, NULL, "",
       "write a ParaView series particles.pvd (one .vtp per frame)" },
+    { "output", "checkpoint_every", T_INT, F(checkpoint_every), "0", 0, 2e9, 0, NULL, "frames",
+      "write DIR/checkpoint.bin every K frames (0: never); 'ellipflow resume DIR' continues from it" },
 
     { "fit", "gammabar", T_LIST, F(fit_gammabar), "0.2, 0.24, 0.28, 0.32, 0.36", 0, INF, 0, NULL,
       "1/s", "fit grid of gammabar (comma-separated, at most 32)" },
@@ -431,11 +434,26 @@ static void split_path(ef_case *c, const char *path)
     set_name(c, path);
 }
 
+static int read_stream(ef_case *c, FILE *fp, const char *path, ef_err *err);
+
 int ef_case_read(ef_case *c, const char *path, ef_err *err)
 {
-    reader r = { fopen(path, "r"), path, 0, 0, c, err, 0 };
-    if (!r.fp)
-        return ef_err_set(err, EF_EIO, "%s: cannot open case file: %s", path, strerror(errno));
+    FILE *fp = fopen(path, "r");
+    if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot open case file: %s", path, strerror(errno));
+    return read_stream(c, fp, path, err);
+}
+
+int ef_case_read_text(ef_case *c, const char *text, size_t len, const char *path, ef_err *err)
+{
+    FILE *fp = fmemopen((void *)(uintptr_t)text, len, "r");
+    if (!fp) return ef_err_set(err, EF_ENOMEM, "%s: cannot read the case text: %s", path, strerror(errno));
+    return read_stream(c, fp, path, err);
+}
+
+/* fp (closed here) as the case file at path */
+static int read_stream(ef_case *c, FILE *fp, const char *path, ef_err *err)
+{
+    reader r = { fp, path, 0, 0, c, err, 0 };
     split_path(c, path);
     int rc = ini_parse_stream(read_line, &r, handler, &r);
     fclose(r.fp);

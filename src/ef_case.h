@@ -57,6 +57,7 @@ typedef struct ef_case {
     int max_steps;
     /* [output] */
     int vtk;
+    int checkpoint_every; /* frames between checkpoints; 0: none */
     /* [fit] */
     ef_case_list fit_gammabar, fit_B, fit_gamma, fit_A, fit_eps0; /* n = 0: the [model] value */
     ef_case_list fit_truth; /* n = 0: unset; else one value per fitted axis */
@@ -95,6 +96,9 @@ void ef_case_fini(ef_case *c);
 
 /* Read a case file over the current values. */
 int ef_case_read(ef_case *c, const char *path, ef_err *err);
+/* The same for a case held in memory (a checkpoint's), read as if it were
+ * the file at path: its directory, its name, its messages. */
+int ef_case_read_text(ef_case *c, const char *text, size_t len, const char *path, ef_err *err);
 
 /* Apply one "section.key=value" override (the k-th --set). */
 int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err);

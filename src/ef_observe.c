@@ -315,3 +315,64 @@ int ef_observe_write(const ef_observe *o, FILE *(*open)(void *, const char *, ef
             o->detected / fr, o->pair_contacts / fr, o->wall_contacts / fr);
     return 0;
 }
+
+/* ---- checkpoints ------------------------------------------------------- */
+
+/* gsl_rstat's public fields and its median's (a plain struct) */
+static void put_rstat(ef_pack *b, const gsl_rstat_workspace *w)
+{
+    const double m[6] = { w->min, w->max, w->mean, w->M2, w->M3, w->M4 };
+    ef_pack_put(b, m, sizeof m);
+    ef_pack_put(b, &w->n, sizeof w->n);
+    ef_pack_put(b, w->median_workspace_p, sizeof *w->median_workspace_p);
+}
+
+static void get_rstat(ef_pack *b, gsl_rstat_workspace *w)
+{
+    double m[6];
+    ef_pack_get(b, m, sizeof m);
+    w->min = m[0], w->max = m[1], w->mean = m[2], w->M2 = m[3], w->M3 = m[4], w->M4 = m[5];
+    ef_pack_get(b, &w->n, sizeof w->n);
+    ef_pack_get(b, w->median_workspace_p, sizeof *w->median_workspace_p);
+}
+
+/* the regions' and bands' accumulators, in one order for both ways */
+static void each_rstat(const ef_observe *o, ef_pack *b, int load)
+{
+    gsl_rstat_workspace *all[3 * NREG + 1];
+    size_t k = 0;
+    all[k++] = o->theta;
+    for (int r = 0; r < NREG; r++) all[k++] = o->speed[r], all[k++] = o->th[r], all[k++] = o->order[r];
+    for (size_t i = 0; i < k; i++) load ? get_rstat(b, all[i]) : put_rstat(b, all[i]);
+    for (size_t i = 0; i < o->nband; i++) {
+        gsl_rstat_workspace *w[3] = { o->bands[i].speed, o->bands[i].order, o->bands[i].th };
+        for (int j = 0; j < 3; j++) load ? get_rstat(b, w[j]) : put_rstat(b, w[j]);
+    }
+}
+
+void ef_observe_save(const ef_observe *o, ef_pack *b)
+{
+    ef_pack_put(b, &o->frames, sizeof o->frames);
+    const double c[3] = { o->pair_contacts, o->wall_contacts, o->detected };
+    ef_pack_put(b, c, sizeof c);
+    ef_pack_put_size(b, o->hist->n);
+    ef_pack_put(b, o->hist->bin, o->hist->n * sizeof *o->hist->bin);
+    const size_t nres = o->res ? o->res->nx * o->res->ny : 0;
+    ef_pack_put_size(b, nres);
+    if (nres) ef_pack_put(b, o->res->bin, nres * sizeof *o->res->bin);
+    ef_pack_put_size(b, o->nband);
+    each_rstat(o, b, 0);
+}
+
+int ef_observe_load(ef_observe *o, ef_pack *b, ef_err *err)
+{
+    double c[3];
+    ef_pack_get(b, &o->frames, sizeof o->frames);
+    ef_pack_get(b, c, sizeof c);
+    o->pair_contacts = c[0], o->wall_contacts = c[1], o->detected = c[2];
+    const size_t nres = o->res ? o->res->nx * o->res->ny : 0;
+    if (ef_pack_expect_size(b, o->hist->n)) ef_pack_get(b, o->hist->bin, o->hist->n * sizeof *o->hist->bin);
+    if (ef_pack_expect_size(b, nres) && nres) ef_pack_get(b, o->res->bin, nres * sizeof *o->res->bin);
+    if (ef_pack_expect_size(b, o->nband)) each_rstat(o, b, 1);
+    return b->bad ? ef_err_set(err, EF_EINPUT, "the checkpoint's observations do not fit this case") : 0;
+}

@@ -17,6 +17,7 @@
 #include <stdio.h>
 
 #include "ef_err.h"
+#include "ef_pack.h"
 #include "ef_system.h"
 
 enum { EF_NBINS = 18 };
@@ -38,6 +39,12 @@ double ef_observe_sigma(const ef_observe *o);
  * pooled over runs (ef_fit). */
 double ef_observe_theta_mean(const ef_observe *o);
 long ef_observe_frames(const ef_observe *o);
+
+/* Checkpoints: every accumulator (histograms, running moments and
+ * medians, counts) appended to a pack, and read back into an observer made
+ * for the same case; 0, or an error for a pack that is not its. */
+void ef_observe_save(const ef_observe *o, ef_pack *b);
+int ef_observe_load(ef_observe *o, ef_pack *b, ef_err *err);
 
 /* The bin of an angle: theta (rad) mod pi, 10-degree bins, [0, 18); an
  * angle within 1e-8 degrees of an edge counts in the bin above it. */

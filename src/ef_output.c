@@ -39,6 +39,7 @@ static const char *const stale[] = {
     "frames.csv", "walls.csv", "walls.vtp", "run.ini", "particles.pvd",
     "frames.partial.csv", "particles.partial.pvd", "run.failed.ini",
     "histogram.csv", "residence.csv", "regions.csv", "profile.csv", "observables.ini",
+    "checkpoint.bin", "checkpoint.bin.part",
 };
 
 static void path_of(const ef_output *o, const char *name, const char *suffix, char *buf,
@@ -96,7 +97,7 @@ FILE *ef_output_file(ef_output *o, const char *name, ef_err *err)
         return NULL;
     }
     path_of(o, name, ".part", p, sizeof p);
-    FILE *fp = fopen(p, "w");
+    FILE *fp = fopen(p, "w+"); /* w+: a checkpoint reads frames.csv back */
     if (!fp) {
         ef_err_set(err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
         return NULL;
@@ -239,6 +240,83 @@ int ef_output_frame(ef_output *o, double t, const double *y, const double *omega
     }
     o->nframes++;
     return 0;
+}
+
+/* ---- checkpoints -------------------------------------------------------- */
+
+enum { TAIL = 4096 }; /* bytes of frames.csv hashed at a checkpoint */
+
+/* the hash of bytes [len - TAIL, len) of fp (or all of them) */
+static int tail_hash(FILE *fp, long len, unsigned long long *h)
+{
+    unsigned char buf[TAIL];
+    long from = len > TAIL ? len - TAIL : 0;
+    if (fseek(fp, from, SEEK_SET) != 0) return -1;
+    size_t n = (size_t)(len - from);
+    if (fread(buf, 1, n, fp) != n) return -1;
+    *h = ef_pack_hash(buf, n, EF_PACK_HASH0);
+    return 0;
+}
+
+int ef_output_save(ef_output *o, ef_pack *b, ef_err *err)
+{
+    unsigned long long h;
+    long len;
+    if (fflush(o->frames) != 0 || fsync(fileno(o->frames)) != 0 || (len = ftell(o->frames)) < 0
+        || tail_hash(o->frames, len, &h) != 0 || fseek(o->frames, 0, SEEK_END) != 0)
+        return ef_err_set(err, EF_EIO, "%s/frames.csv.part: cannot flush it for a checkpoint: %s", o->dir,
+                          strerror(errno));
+    ef_pack_put(b, &len, sizeof len);
+    ef_pack_put(b, &h, sizeof h);
+    ef_pack_put(b, &o->nframes, sizeof o->nframes);
+    ef_pack_put_size(b, o->vtk ? (size_t)o->nframes : 0);
+    if (o->vtk) ef_pack_put(b, o->times, (size_t)o->nframes * sizeof *o->times);
+    return 0;
+}
+
+ef_output *ef_output_resume(const char *dir, int vtk, const ef_domain *dom, ef_pack *b, ef_err *err)
+{
+    long len, nframes;
+    unsigned long long h, got;
+    size_t ntimes;
+    ef_pack_get(b, &len, sizeof len);
+    ef_pack_get(b, &h, sizeof h);
+    ef_pack_get(b, &nframes, sizeof nframes);
+    ef_pack_get(b, &ntimes, sizeof ntimes);
+    if (b->bad || len < 0 || nframes < 0 || ntimes != (vtk ? (size_t)nframes : 0)) {
+        ef_err_set(err, EF_EINPUT, "%s/checkpoint.bin: the output state does not fit this case", dir);
+        return NULL;
+    }
+    ef_output *o = calloc(1, sizeof *o);
+    if (!o || (ntimes && !(o->times = malloc(ntimes * sizeof *o->times)))) {
+        if (o) free(o);
+        ef_err_set(err, EF_ENOMEM, "out of memory");
+        return NULL;
+    }
+    ef_pack_get(b, o->times, ntimes * sizeof *o->times);
+    snprintf(o->dir, sizeof o->dir, "%s", dir);
+    o->vtk = vtk, o->dom = dom, o->periodic = dom && ef_domain_periods(dom, NULL);
+    o->nframes = nframes, o->times_cap = ntimes;
+    char p[1200];
+    path_of(o, "frames.csv", ".part", p, sizeof p);
+    FILE *fp = fopen(p, "r+");
+    const char *why = NULL;
+    if (!fp) why = strerror(errno);
+    else if (fseek(fp, 0, SEEK_END) != 0 || ftell(fp) < len) why = "it is shorter than at the checkpoint";
+    else if (tail_hash(fp, len, &got) != 0 || got != h) why = "its bytes are not those the checkpoint saw";
+    else if (fflush(fp) != 0 || ftruncate(fileno(fp), len) != 0 || fseek(fp, len, SEEK_SET) != 0)
+        why = strerror(errno);
+    if (why) {
+        ef_err_set(err, EF_EINPUT, "%s: cannot resume from it: %s", p, why);
+        if (fp) fclose(fp);
+        free(o->times);
+        free(o);
+        return NULL;
+    }
+    o->files[0] = strdup("frames.csv");
+    o->fps[0] = o->frames = fp;
+    o->nfiles = 1;
+    return o;
 }
 
 static int write_pvd(ef_output *o, const char *name, ef_err *err)

@@ -14,6 +14,7 @@
 #include <stdio.h>
 
 #include "ef_err.h"
+#include "ef_pack.h"
 #include "ef_system.h"
 
 typedef struct ef_output ef_output;
@@ -32,6 +33,15 @@ int ef_output_walls(ef_output *out, const double *ghosts, size_t n, double l,
  * replaces the state's omega when not NULL. */
 int ef_output_frame(ef_output *out, double t, const double *y, const double *omega,
                     size_t n, double l, double d, ef_err *err);
+
+/* Checkpoints.  ef_output_save flushes frames.csv.part to the disk and
+ * appends where the outputs stand: its length, a hash of its last bytes,
+ * the frames given and their times.  ef_output_resume reopens dir's
+ * outputs at that point: frames.csv.part cut back to that length (a killed
+ * run may have written past its last checkpoint), refused with a message
+ * if it is shorter or its bytes are not the ones saved. */
+int ef_output_save(ef_output *out, ef_pack *b, ef_err *err);
+ef_output *ef_output_resume(const char *dir, int vtk, const ef_domain *dom, ef_pack *b, ef_err *err);
 
 /* A further result file NAME (written as NAME.part until commit). */
 FILE *ef_output_file(ef_output *out, const char *name, ef_err *err);

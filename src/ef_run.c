@@ -1,5 +1,14 @@
 /* ef_run — see ef_run.h: the simulation of ef_sim, written to files by
- * ef_output as it goes. */
+ * ef_output as it goes.
+ *
+ * Checkpoints ([output] checkpoint_every = K): after every K-th frame but
+ * the last, the solver is restarted if it cannot save its state
+ * (ef_sim_restart), then the simulation, the observations and the outputs'
+ * position are packed, in that order, into DIR/checkpoint.bin with the
+ * case's text.  A resume reads the case from there, builds the run as the
+ * original did, loads the three states and goes on: every step after the
+ * checkpoint is the one the uninterrupted run took, so every output is the
+ * same bytes (run.ini's timings and work counters aside). */
 #include "ef_run.h"
 
 #include <stdio.h>
@@ -7,6 +16,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "ef_checkpoint.h"
 #include "ef_clock.h"
 #include "ef_observe.h"
 #include "ef_output.h"
@@ -20,6 +30,7 @@ typedef struct run_state {
     ef_sim *sim;
     size_t nghost;
     double wall_s;
+    long resumed_at; /* the checkpoint's frame, or -1 */
 } run_state;
 
 /* The run record: every parameter, then [run] (ignored on input). */
@@ -47,6 +58,7 @@ static void record(FILE *fp, void *ctx)
             st.steps, st.attempts, st.rhs_evals, st.failed_steps, st.nonlin_fails, r->wall_s);
     fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\nneighbour_list_builds = %ld\n", nforce, tforce, nbuild);
     if (r->sim) fprintf(fp, "threads = %d\n", ef_system_threads(ef_sim_system(r->sim)));
+    if (r->resumed_at >= 0) fprintf(fp, "resumed_at_frame = %ld\n", r->resumed_at);
     if (r->c->contact && r->c->contact[0])
         fprintf(fp, "; the stochastic step: the stiffest contact's stability limit, and the step taken\n"
                     "contact = %s\ncontact_omega = %.6g\nstep_limit = %.6g\nstep_used = %.17g\n",
@@ -58,11 +70,40 @@ static FILE *open_output(void *out, const char *name, ef_err *err)
     return ef_output_file(out, name, err);
 }
 
-int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
+/* The case as run.ini echoes it, into *text (malloc'd). */
+static int case_text(const ef_case *c, char **text, size_t *len, ef_err *err)
+{
+    FILE *fp = open_memstream(text, len);
+    if (!fp) return ef_err_set(err, EF_ENOMEM, "out of memory for the checkpoint's case");
+    ef_case_write(c, fp);
+    return fclose(fp) == 0 ? 0 : ef_err_set(err, EF_ENOMEM, "out of memory for the checkpoint's case");
+}
+
+/* A checkpoint after frame k of the run. */
+static int checkpoint(const ef_case *c, const char *dir, const char *text, size_t len, ef_sim *sim,
+                      const ef_observe *obs, ef_output *out, ef_err *err)
+{
+    ef_pack body = { 0 };
+    int rc = ef_sim_restart(sim, err);
+    if (!rc) {
+        ef_sim_save(sim, &body);
+        ef_observe_save(obs, &body);
+        rc = ef_output_save(out, &body, err);
+    }
+    if (!rc) rc = ef_checkpoint_write(dir, c->path, text, len, &body, err);
+    ef_pack_free(&body);
+    return rc;
+}
+
+/* A run of c into outdir; with ck, continued from that checkpoint. */
+static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_err *err)
+
 {
     double t0 = ef_clock_s();
     char outdir[EF_PATH_MAX + 8];
-    run_state r = { c, NULL, 0, 0.0 };
+    run_state r = { c, NULL, 0, 0.0, -1 };
+    char *text = NULL;
+    size_t text_len = 0;
     ef_output *out = NULL;
     ef_observe *obs = NULL;
     int rc = 0;
@@ -75,13 +116,16 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
         def.threads = opts->threads > 0 ? opts->threads : ef_pool_cores();
         r.sim = ef_sim_create(&def, err);
     }
+    if (r.sim && ck && ef_sim_load(r.sim, &ck->body, err)) ef_sim_free(r.sim), r.sim = NULL;
+    if (r.sim && c->checkpoint_every > 0 && case_text(c, &text, &text_len, err)) ef_sim_free(r.sim), r.sim = NULL;
     if (!r.sim) {
         ef_flow_free(flow);
-        ef_output_clear(outdir);
+        if (!ck) ef_output_clear(outdir); /* a refused resume keeps what it found */
         return err->code;
     }
-    if (c->step_warning[0] && !opts->quiet) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
-    if (strcmp(c->initial, "random") && !opts->quiet) {
+    if (ck) r.resumed_at = ef_sim_frame_index(r.sim);
+    if (c->step_warning[0] && !opts->quiet && !ck) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
+    if (strcmp(c->initial, "random") && !opts->quiet && !ck) {
         size_t walls, pairs = ef_system_contacts(ef_sim_system(r.sim), ef_sim_state(r.sim), &walls);
         if (pairs || walls)
             fprintf(stderr, "ellipflow: note: the initial state has %zu overlapping particle pairs and "
@@ -89,11 +133,14 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
                     pairs, walls);
     }
     obs = ef_observe_create(ef_sim_system(r.sim), err);
-    out = obs ? ef_output_open(outdir, c->vtk, ef_system_domain(ef_sim_system(r.sim)), err) : NULL;
+    if (obs && ck && ef_observe_load(obs, &ck->body, err)) ef_observe_free(obs), obs = NULL;
+    const ef_domain *dom = ef_system_domain(ef_sim_system(r.sim));
+    if (obs) out = ck ? ef_output_resume(outdir, c->vtk, dom, &ck->body, err) : ef_output_open(outdir, c->vtk, dom, err);
     if (!out) {
         ef_observe_free(obs);
         ef_sim_free(r.sim);
         ef_flow_free(flow);
+        free(text);
         return err->code;
     }
     const double *ghosts;
@@ -109,6 +156,8 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
         rc = ef_output_frame(out, t, y, omega, n, c->length, c->width, err);
         ef_observe_frame(obs, y);
         long k = ef_sim_frame_index(r.sim);
+        if (!rc && c->checkpoint_every > 0 && k % c->checkpoint_every == 0 && k < nframes)
+            rc = checkpoint(c, outdir, text, text_len, r.sim, obs, out, err);
         if (tty && (k % 25 == 1 || k == nframes))
             fprintf(stderr, "\r%s: t = %.3f s, frame %ld of %ld", c->name, t, k, nframes);
     }
@@ -120,11 +169,47 @@ int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err)
     int crc = ef_output_close(out, rc == 0, rc ? err->msg : NULL, record, &r, &cerr);
     if (rc) ef_err_prefix(err, "run failed, frames so far in %s/frames.partial.csv", outdir);
     else if (crc) rc = ef_err_set(err, cerr.code, "%s", cerr.msg);
-    else if (!opts->quiet)
-        printf("%s: %ld frames to t = %g s in %.2f s; wrote %s/\n", c->name, ef_sim_frame_index(r.sim),
-               ef_sim_time(r.sim), r.wall_s, outdir);
+    else {
+        char ckp[EF_PATH_MAX + 32]; /* complete: the checkpoint has nothing left to resume */
+        ef_checkpoint_file(outdir, ckp, sizeof ckp);
+        unlink(ckp);
+        if (!opts->quiet)
+            printf("%s: %ld frames to t = %g s in %.2f s; wrote %s/\n", c->name, ef_sim_frame_index(r.sim),
+                   ef_sim_time(r.sim), r.wall_s, outdir);
+    }
     ef_observe_free(obs);
     ef_sim_free(r.sim);
     ef_flow_free(flow);
+    free(text);
+    return rc;
+}
+
+int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err) { return run_case(c, opts, NULL, err); }
+
+int ef_run_resume(const char *dir, const ef_run_opts *opts, ef_err *err)
+{
+    char p[EF_PATH_MAX + 32];
+    snprintf(p, sizeof p, "%s/run.ini", dir);
+    if (access(p, F_OK) == 0)
+        return ef_err_set(err, EF_EINPUT, "%s: the run completed (run.ini is there): nothing to resume", dir);
+    snprintf(p, sizeof p, "%s/run.failed.ini", dir);
+    if (access(p, F_OK) == 0)
+        return ef_err_set(err, EF_EINPUT, "%s: the run failed (run.failed.ini says why); resuming would "
+                          "repeat the failure: fix the case and run it again", dir);
+    ef_checkpoint ck;
+    int rc = ef_checkpoint_read(dir, &ck, err);
+    if (rc) return rc;
+    ef_case c;
+    char where[EF_PATH_MAX + 64];
+    ef_checkpoint_file(dir, where, sizeof where);
+    if (!(rc = ef_case_init(&c, err))) {
+        rc = ef_case_read_text(&c, ck.text, ck.text_len, ck.path, err);
+        if (rc) ef_err_prefix(err, "%s: its case", where);
+        ef_run_opts o = *opts;
+        o.outdir = dir;
+        if (!rc) rc = run_case(&c, &o, &ck, err);
+        ef_case_fini(&c);
+    }
+    ef_checkpoint_free(&ck);
     return rc;
 }

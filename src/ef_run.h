@@ -16,4 +16,11 @@ typedef struct ef_run_opts {
  * under partial names. */
 int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err);
 
+/* Continue the run in dir from its checkpoint ([output] checkpoint_every),
+ * to the same outputs an uninterrupted run writes (opts->outdir is
+ * ignored: dir is the run's own).  Refused with a message if dir holds a
+ * completed or a failed run, no checkpoint, or one this program cannot
+ * take (ef_checkpoint.h). */
+int ef_run_resume(const char *dir, const ef_run_opts *opts, ef_err *err);
+
 #endif

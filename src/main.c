@@ -28,7 +28,8 @@ static void usage(FILE *fp)
     fprintf(fp,
             "ellipflow %s: ellipsoidal particles carried by a fluid flow\n\n"
             "usage:\n"
-            "  ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n"
+            "  ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--threads N] [--quiet]\n"
+            "  ellipflow resume DIR [--threads N] [--quiet]   (a run from its checkpoint)\n"
             "  ellipflow params CASE.ini [--set section.key=value]... [--quiet]\n"
             "  ellipflow analyze DIR [--reference FILE] [--quiet]   (observables from DIR/frames.csv)\n"
             "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N] [--quiet]\n"
@@ -183,6 +184,45 @@ static int cmd_run(int argc, char **argv)
     ef_case_fini(&c);
     if (rc) return fail(&err);
     return 0;
+}
+
+static int cmd_resume(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow resume DIR [--threads N] [--quiet]\n\n"
+               "Continues the run whose output folder is DIR from its last checkpoint,\n"
+               "DIR/checkpoint.bin (written every [output] checkpoint_every frames), and finishes\n"
+               "it with the outputs an uninterrupted run writes, byte for byte (run.ini aside: its\n"
+               "timings, work counters and resumed_at_frame are this process's).  The case comes\n"
+               "from the checkpoint.  Refused: a folder whose run completed or failed, or without a\n"
+               "checkpoint, a checkpoint from another program version or machine, or a corrupt one.\n");
+        return 0;
+    }
+    ef_err err = { 0 };
+    ef_run_opts opts = { NULL, 0, 0 };
+    const char *dir = NULL;
+    for (int i = 2; i < argc; i++) {
+        if (!strcmp(argv[i], "--quiet")) opts.quiet = 1;
+        else if (!strcmp(argv[i], "--threads")) {
+            if (i + 1 >= argc || (opts.threads = atoi(argv[i + 1])) < 1) {
+                ef_err_set(&err, EF_EINPUT, "--threads '%s': expected a whole number >= 1",
+                           i + 1 < argc ? argv[i + 1] : "");
+                return fail(&err);
+            }
+            i++;
+        } else if (argv[i][0] == '-') {
+            ef_err_set(&err, EF_EINPUT, "unknown option '%s' (see 'ellipflow resume --help')", argv[i]);
+            return fail(&err);
+        } else if (dir) {
+            ef_err_set(&err, EF_EINPUT, "only one folder, got '%s' and '%s'", dir, argv[i]);
+            return fail(&err);
+        } else dir = argv[i];
+    }
+    if (!dir) {
+        ef_err_set(&err, EF_EINPUT, "'resume' needs the run's output folder");
+        return fail(&err);
+    }
+    return ef_run_resume(dir, &opts, &err) ? fail(&err) : 0;
 }
 
 static int cmd_params(int argc, char **argv)
@@ -458,6 +498,7 @@ int main(int argc, char **argv)
         return 0;
     }
     if (!strcmp(cmd, "run")) return cmd_run(argc, argv);
+    if (!strcmp(cmd, "resume")) return cmd_resume(argc, argv);
     if (!strcmp(cmd, "params")) return cmd_params(argc, argv);
     if (!strcmp(cmd, "verify")) return cmd_verify(argc, argv);
     if (!strcmp(cmd, "analyze")) return cmd_analyze(argc, argv);
