@@ -6,7 +6,8 @@
 #   make test     the same set-up, then the whole test suite, normal and ASan+UBSan builds
 #   make test-long  the long calibration tests (CI runs them after make test)
 #   make mutate   apply each deliberate break of tests/mutations.txt: the suite must fail on all
-#   make bench    benchmarks, written to bench/results.md, bench/camera.md and bench/fit.md
+#   make bench    benchmarks, written to bench/results.md, bench/camera.md, bench/fit.md and
+#                 bench/scale.md
 #   make verify   the verification tables (ellipflow verify)
 #   make flow     rerun the channel CFD (OpenFOAM) and re-export cases/channel/flow.vtk
 #   make plot-flow  the channel's flow field as out/channel/flow.png
@@ -123,6 +124,7 @@ bench: deps
 	@sh bench/run.sh
 	@sh bench/camera.sh
 	@sh bench/fit.sh
+	@sh bench/scale.sh
 
 flow:
 	sh cases/channel/cfd/run.sh

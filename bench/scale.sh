@@ -14,12 +14,16 @@
 # The workload: the lattice of bench/run.sh (area fraction 0.3, l = 0.49,
 # d = 0.25) in a walled box 8 times wider than high under shear 1.3 1/s,
 # baoab at 2^-10 s, rotational noise B = 0.5, pairwise coupling with
-# eps0 = 40 g cm^2/s^2: the pair strength of the paper's channel case
-# (1000 / 25 particles), which keeps the stiffest contact (about 430 rad/s)
-# where the channel's is, so the step is as stable as there.  Each size runs
-# at 1 and at 2 threads, one process at a time, in turn (1, 2, 1, 2: the
-# faster of each pair is kept), so the ratio of the two is measured within
-# one stretch of the machine's load.
+# eps0 = 0.1 g cm^2/s^2: the pair strength the mean-field benchmark of
+# bench/run.sh has at N = 10,000 (1000 / N), here the same at every N, so
+# that the dynamics, and the work per particle, do not change with N.
+# Each size runs at 1 and at 2 threads, one process at a time, in turn
+# (1, 2, 1, 2: the faster of each pair is kept), so the ratio of the two is
+# measured within one stretch of the machine's load.
+#
+# The walls table: a square box, 60 s, mean-field at the paper's
+# eps0 = 1000 against pairwise at eps0 = 40 (the channel case's 1000 / 25 a
+# pair), both cores.
 set -eu
 
 cd "$(dirname "$0")/.."
@@ -50,7 +54,7 @@ width = $D
 seed = $SEED
 [model]
 B = 0.5
-eps0 = 40
+eps0 = 0.1
 coupling = pairwise
 [flow]
 kind = shear
@@ -133,7 +137,8 @@ done
   echo
   echo "## Threads and the cost per particle-step"
   echo
-  echo "baoab, B = 0.5, pairwise coupling (eps0 = 40), the lattice at area fraction 0.3 in a walled box"
+  echo "baoab, B = 0.5, pairwise coupling (eps0 = 0.1 a pair, as the mean-field benchmark at N = 10,000),"
+  echo "the lattice at area fraction 0.3 in a walled box"
   echo "8 times wider than high, shear 1.3 1/s, step 2^-10 s. Wall is the run's own wall_time_s (set-up"
   echo "and two frames included); the faster of two runs at each thread count, the runs taken in turn."
   echo
