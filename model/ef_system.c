@@ -17,15 +17,15 @@
 #include <string.h>
 
 #include "ef_clock.h"
+#include "ef_par.h"
 #include "ef_potential.h"
 #include "ef_shape.h"
 #include "ef_verlet.h"
 
-/* Loops over the particles run on nt = team(s) threads: s->threads, or one
- * below PAR_MIN particles, where a parallel region costs more than it
- * saves.  Each iteration writes only its own particle's numbers. */
+/* Loops over the particles run as ranges (ef_par.h) on team(s) threads:
+ * s->threads, or one below PAR_MIN particles, where a parallel region
+ * costs more than it saves. */
 enum { PAR_MIN = 512 };
-#define PARALLEL_FOR _Pragma("omp parallel for schedule(static) num_threads(nt) if (nt > 1)")
 
 struct ef_system {
     ef_model model;
@@ -169,15 +169,19 @@ size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
 }
 
 /* s->cs = (cos theta_i, sin theta_i), used by the pair loop and the drift */
-static void orientations(ef_system *s, const double *y)
+static void orientations_range(ef_system *s, const double *y, int k, size_t i0, size_t i1)
 {
-    const int nt = team(s);
-    PARALLEL_FOR
-    for (size_t i = 0; i < s->model.n; i++) {
+    (void)k;
+    for (size_t i = i0; i < i1; i++) {
         const double th = y[EF_NSTATE * i + 4]; /* read once: one sincos, not a cos and a sin */
         s->cs[2 * i] = cos(th);
         s->cs[2 * i + 1] = sin(th);
     }
+}
+
+static void orientations(ef_system *s, const double *y)
+{
+    EF_PAR_RANGES(team(s), s->model.n, orientations_range, s, y);
 }
 
 /* the flow at particle p's position, wrapped into the periodic cell */
@@ -188,34 +192,18 @@ static void flow_at(const ef_system *s, const double *p, ef_flow_sample *f)
     ef_flow_eval(s->flow, x, y, f);
 }
 
-/* Raw forces and torques (not yet divided by m Nc, I Nc) into acc; returns
- * sum_{i<j} U_ij + sum U_ig, or NAN if the lists could not grow.  Needs
- * s->cs current for y. */
-static double pair_sums(ef_system *s, const double *y, double *acc)
+/* Pass 1 of the force loop over particles [i0, i1): each one's own pairs
+ * (j > i) and ghosts, its side summed, the partner's side stored. */
+static void own_pairs(ef_system *s, const double *y, double *acc, int part, size_t i0, size_t i1)
 {
-    const size_t n = s->model.n;
+    (void)part;
+    const ef_verlet *v = s->verlet;
     const double eps = s->model.eps0, epsw = s->model.eps0 * s->model.wall_factor;
     const double Lx = s->period[0], Ly = s->period[1];
-    ef_verlet *v = s->verlet;
-    if (ef_verlet_update(v, y, EF_NSTATE, s->threads) < 0) return NAN;
-    const size_t np = ef_verlet_pairs(v);
-    if (np > s->cap_side) {
-        size_t cap = np + np / 4 + 16;
-        double *side = realloc(s->side, 3 * cap * sizeof *side);
-        if (side) s->side = side;
-        unsigned char *hit = realloc(s->hit, cap);
-        if (hit) s->hit = hit;
-        if (!side || !hit) return NAN;
-        s->cap_side = cap;
-    }
     const double *cs = s->cs;
     double *side = s->side;
     unsigned char *hit = s->hit;
-    const int nt = team(s);
-
-    /* pass 1: each particle's own pairs (j > i) and its ghosts */
-    PARALLEL_FOR
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         const double xi = y[EF_NSTATE * i], yi = y[EF_NSTATE * i + 1], ci = cs[2 * i], si = cs[2 * i + 1];
         double ax = 0, ay = 0, at = 0, U = 0;
         size_t pairs = 0, walls = 0;
@@ -243,14 +231,41 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
         s->energy[i] = U;
         s->nhit[2 * i] = pairs, s->nhit[2 * i + 1] = walls;
     }
-    /* pass 2: the partner's side of every pair (i', i), i' < i */
-    PARALLEL_FOR
-    for (size_t i = 0; i < n; i++)
+}
+
+/* Pass 2: the partner's side of every pair (i', i), i' < i. */
+static void partner_sides(ef_system *s, double *acc, int part, size_t i0, size_t i1)
+{
+    (void)part;
+    const ef_verlet *v = s->verlet;
+    for (size_t i = i0; i < i1; i++)
         for (size_t r = v->rstart[i]; r < v->rstart[i + 1]; r++) {
             const size_t k = v->rk[r];
-            if (!hit[k]) continue;
-            acc[3 * i] += side[3 * k], acc[3 * i + 1] += side[3 * k + 1], acc[3 * i + 2] += side[3 * k + 2];
+            if (!s->hit[k]) continue;
+            acc[3 * i] += s->side[3 * k], acc[3 * i + 1] += s->side[3 * k + 1], acc[3 * i + 2] += s->side[3 * k + 2];
         }
+}
+
+/* Raw forces and torques (not yet divided by m Nc, I Nc) into acc; returns
+ * sum_{i<j} U_ij + sum U_ig, or NAN if the lists could not grow.  Needs
+ * s->cs current for y. */
+static double pair_sums(ef_system *s, const double *y, double *acc)
+{
+    const size_t n = s->model.n;
+    ef_verlet *v = s->verlet;
+    if (ef_verlet_update(v, y, EF_NSTATE, team(s)) < 0) return NAN;
+    const size_t np = ef_verlet_pairs(v);
+    if (np > s->cap_side) {
+        size_t cap = np + np / 4 + 16;
+        double *side = realloc(s->side, 3 * cap * sizeof *side);
+        if (side) s->side = side;
+        unsigned char *hit = realloc(s->hit, cap);
+        if (hit) s->hit = hit;
+        if (!side || !hit) return NAN;
+        s->cap_side = cap;
+    }
+    EF_PAR_RANGES(team(s), n, own_pairs, s, y, acc);
+    EF_PAR_RANGES(team(s), n, partner_sides, s, acc);
     /* in index order, whatever the threads */
     double U = 0;
     size_t contacts = 0, wall_contacts = 0;
@@ -285,22 +300,13 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
     return U / nc;
 }
 
-int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
+/* the drift of particles [i0, i1); acc: the potential accelerations or NULL */
+static void drift_range(const ef_system *s, const double *y, double *ydot, const double *acc, double dA,
+                        double dB, int part, size_t i0, size_t i1)
 {
+    (void)part;
     const ef_model *m = &s->model;
-    const size_t n = m->n;
-    double dA = 0.0, dB = 0.0;
-    if (flags & EF_DRIFT_OU_DAMPING) ef_system_damping(s, &dA, &dB);
-    const double *acc = NULL;
-    if (!(flags & EF_DRIFT_NO_FORCES)) {
-        ef_system_forces(s, y, s->acc); /* also fills s->cs */
-        acc = s->acc;
-    } else {
-        orientations(s, y);
-    }
-    const int nt = team(s);
-    PARALLEL_FOR
-    for (size_t i = 0; i < n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         const double *p = y + EF_NSTATE * i;
         double *dp = ydot + EF_NSTATE * i;
         ef_flow_sample f;
@@ -323,6 +329,20 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
             if (m->rotation != EF_ROT_JEFFERY) dp[5] += acc[3 * i + 2];
         }
     }
+}
+
+int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
+{
+    double dA = 0.0, dB = 0.0;
+    if (flags & EF_DRIFT_OU_DAMPING) ef_system_damping(s, &dA, &dB);
+    const double *acc = NULL;
+    if (!(flags & EF_DRIFT_NO_FORCES)) {
+        ef_system_forces(s, y, s->acc); /* also fills s->cs */
+        acc = s->acc;
+    } else {
+        orientations(s, y);
+    }
+    EF_PAR_RANGES(team(s), s->model.n, drift_range, s, y, ydot, acc, dA, dB);
     return 0;
 }
 
@@ -340,14 +360,12 @@ void ef_system_relaxation(const ef_system *s, double *kappa, double *kappa_r)
     *kappa_r = s->model.gammabar + kB;
 }
 
-void ef_system_targets(const ef_system *s, const double *y, double *target)
+static void targets_range(const ef_system *s, const double *y, double *target, double kap, double kr, int part,
+                          size_t i0, size_t i1)
 {
+    (void)part;
     const ef_model *m = &s->model;
-    double kap, kr;
-    ef_system_relaxation(s, &kap, &kr);
-    const int nt = team(s);
-    PARALLEL_FOR
-    for (size_t i = 0; i < m->n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         const double *p = y + EF_NSTATE * i;
         double *q = target + 3 * i;
         ef_flow_sample f;
@@ -356,6 +374,13 @@ void ef_system_targets(const ef_system *s, const double *y, double *target)
         q[1] = kap > 0 ? m->gamma * f.u[1] / kap : 0;
         q[2] = kr > 0 ? m->gammabar * ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4])) / kr : 0;
     }
+}
+
+void ef_system_targets(const ef_system *s, const double *y, double *target)
+{
+    double kap, kr;
+    ef_system_relaxation(s, &kap, &kr);
+    EF_PAR_RANGES(team(s), s->model.n, targets_range, s, y, target, kap, kr);
 }
 
 double ef_system_energy(ef_system *s, const double *y)
@@ -383,11 +408,10 @@ void ef_system_momentum(const ef_system *s, const double *y, double p[2], double
     *L = l;
 }
 
-void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
+static void jeffery_range(const ef_system *s, const double *y, double *omega, int part, size_t i0, size_t i1)
 {
-    const int nt = team(s);
-    PARALLEL_FOR
-    for (size_t i = 0; i < s->model.n; i++) {
+    (void)part;
+    for (size_t i = i0; i < i1; i++) {
         const double *p = y + EF_NSTATE * i;
         ef_flow_sample f;
         flow_at(s, p, &f);
@@ -395,13 +419,16 @@ void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
     }
 }
 
-double ef_system_speed_scale(const ef_system *s, const double *y)
+void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
 {
-    double vmax = 0.0;
-    const int nt = team(s);
-    /* a maximum is exact in any order */
-#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1) reduction(max : vmax)
-    for (size_t i = 0; i < s->model.n; i++) {
+    EF_PAR_RANGES(team(s), s->model.n, jeffery_range, s, y, omega);
+}
+
+/* the largest speed of particles [i0, i1) into vmax[part] */
+static void speed_range(const ef_system *s, const double *y, double *vmax, int part, size_t i0, size_t i1)
+{
+    double best = 0.0;
+    for (size_t i = i0; i < i1; i++) {
         const double *p = y + EF_NSTATE * i;
         ef_flow_sample f;
         flow_at(s, p, &f);
@@ -409,21 +436,38 @@ double ef_system_speed_scale(const ef_system *s, const double *y)
                         ? ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]))
                         : p[5];
         double v = hypot(p[2], p[3]) + hypot(f.u[0], f.u[1]) + fabs(om) * 0.5 * s->model.l;
-        if (v > vmax) vmax = v;
+        if (v > best) best = v;
     }
+    vmax[part] = best;
+}
+
+double ef_system_speed_scale(const ef_system *s, const double *y)
+{
+    double part[EF_PAR_MAX] = { 0 }, vmax = 0.0;
+    EF_PAR_RANGES(team(s), s->model.n, speed_range, s, y, part);
+    for (int k = 0; k < EF_PAR_MAX; k++) vmax = fmax(vmax, part[k]); /* a maximum: exact in any order */
     return vmax;
+}
+
+/* the first particle of [i0, i1) outside the domain, or -1, into first[part] */
+static void outside_range(const ef_system *s, const double *y, long *first, int part, size_t i0, size_t i1)
+{
+    first[part] = -1;
+    for (size_t i = i0; i < i1; i++)
+        if (!ef_domain_contains(s->dom, y[EF_NSTATE * i], y[EF_NSTATE * i + 1])) {
+            first[part] = (long)i;
+            return;
+        }
 }
 
 long ef_system_first_outside(const ef_system *s, const double *y)
 {
-    const long n = (long)s->model.n;
-    long first = n;
+    long first[EF_PAR_MAX];
     const int nt = team(s);
-    /* the smallest index outside: a minimum, exact in any order */
-#pragma omp parallel for schedule(static) num_threads(nt) if (nt > 1) reduction(min : first)
-    for (long i = 0; i < n; i++)
-        if (i < first && !ef_domain_contains(s->dom, y[EF_NSTATE * i], y[EF_NSTATE * i + 1])) first = i;
-    return first < n ? first : -1;
+    EF_PAR_RANGES(nt, s->model.n, outside_range, s, y, first);
+    for (int k = 0; k < (nt > 1 ? nt : 1) && k < EF_PAR_MAX; k++) /* ranges in order: the smallest index */
+        if (first[k] >= 0) return first[k];
+    return -1;
 }
 
 int ef_system_check_inside(const ef_system *s, const double *y, double t, const char *when, ef_err *err)

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "ef_domain.h"
+#include "ef_par.h"
 
 enum { PAR_MIN = 2048 }; /* fewer particles: one thread (the set-up would cost more) */
 
@@ -74,20 +75,28 @@ void ef_verlet_free(ef_verlet *v)
     free(v);
 }
 
+/* the largest squared displacement since the last build over [i0, i1)
+ * (INFINITY for a NaN) into worst[part] */
+static void moved_range(const ef_verlet *v, const double *y, size_t stride, double *worst, int part, size_t i0,
+                        size_t i1)
+{
+    double w = 0;
+    for (size_t i = i0; i < i1; i++) {
+        double dx = y[stride * i] - v->ref[2 * i], dy = y[stride * i + 1] - v->ref[2 * i + 1];
+        double d2 = dx * dx + dy * dy;
+        if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
+    }
+    worst[part] = w;
+}
+
 /* 1 if some particle moved more than skin/2 since the last build.  The
  * maximum is exact in any order, so the answer does not depend on threads. */
 static int moved(const ef_verlet *v, const double *y, size_t stride, int threads)
 {
-    const double lim = 0.25 * v->skin * v->skin;
-    double worst = 0;
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && v->n >= PAR_MIN) \
-    reduction(max : worst)
-    for (size_t i = 0; i < v->n; i++) {
-        double dx = y[stride * i] - v->ref[2 * i], dy = y[stride * i + 1] - v->ref[2 * i + 1];
-        double d2 = dx * dx + dy * dy;
-        if (!(d2 <= worst)) worst = isnan(d2) ? INFINITY : d2;
-    }
-    return !(worst <= lim);
+    double worst[EF_PAR_MAX] = { 0 }, w = 0;
+    EF_PAR_RANGES(threads, v->n, moved_range, v, y, stride, worst);
+    for (int k = 0; k < EF_PAR_MAX; k++) w = fmax(w, worst[k]);
+    return !(w <= 0.25 * v->skin * v->skin);
 }
 
 /* neighbour cell coordinate o of n cells: wrapped if periodic, else -1 off the grid */
@@ -165,26 +174,35 @@ static int grow(void **p, void **q, size_t size, size_t qsize, size_t *cap, size
     return 0;
 }
 
+/* counts (out = NULL) or fills the lists of particles [i0, i1) */
+static void scan_range(ef_verlet *v, const double *y, size_t stride, int ghosts, uint32_t *out, const size_t *start,
+                       int part, size_t i0, size_t i1)
+{
+    (void)part;
+    for (size_t i = i0; i < i1; i++) {
+        if (out) scan(v, y, stride, i, ghosts, out + start[i]);
+        else v->count[i] = scan(v, y, stride, i, ghosts, NULL);
+    }
+}
+
 /* one list (ghosts = 0: pairs, 1: ghosts) into start[], out[] */
 static int build(ef_verlet *v, const double *y, size_t stride, int threads, int ghosts)
 {
     const size_t n = v->n;
+    const int nt = n >= PAR_MIN ? threads : 1;
     size_t *start = ghosts ? v->gstart : v->start;
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && n >= PAR_MIN)
-    for (size_t i = 0; i < n; i++) v->count[i] = scan(v, y, stride, i, ghosts, NULL);
+    EF_PAR_RANGES(nt, n, scan_range, v, y, stride, ghosts, NULL, start);
     size_t total = prefix(v->count, n, start);
     int rc = ghosts ? grow((void **)&v->gk, NULL, sizeof *v->gk, 0, &v->cap_ghosts, total)
                     : grow((void **)&v->pj, (void **)&v->rk, sizeof *v->pj, sizeof *v->rk, &v->cap_pairs, total);
     if (rc) return rc;
-    uint32_t *out = ghosts ? v->gk : v->pj;
-#pragma omp parallel for schedule(static) num_threads(threads) if (threads > 1 && n >= PAR_MIN)
-    for (size_t i = 0; i < n; i++) scan(v, y, stride, i, ghosts, out + start[i]);
+    EF_PAR_RANGES(nt, n, scan_range, v, y, stride, ghosts, ghosts ? v->gk : v->pj, start);
     return 0;
 }
 
 int ef_verlet_update(ef_verlet *v, const double *y, size_t stride, int threads)
 {
-    if (v->built && !moved(v, y, stride, threads)) return 0;
+    if (v->built && !moved(v, y, stride, v->n >= PAR_MIN ? threads : 1)) return 0;
     const size_t n = v->n;
     v->built = 0;
     ef_cells_bin(v->cells, y, stride);

@@ -32,6 +32,7 @@
 #include <arkode/arkode_erkstep.h>
 #include <gsl/gsl_randist.h>
 
+#include "ef_par.h"
 #include "ef_rng.h"
 #include "ef_solver.h"
 #include "ef_sun.h"
@@ -39,7 +40,6 @@
 typedef enum { S_LIE, S_STRANG, S_BAOAB, S_EM } scheme;
 
 enum { PAR_MIN = 512 }; /* fewer particles: one thread */
-#define PARALLEL_FOR _Pragma("omp parallel for schedule(static) num_threads(nt) if (nt > 1)")
 
 typedef struct stoch {
     scheme kind;
@@ -87,16 +87,12 @@ static double ou_scale(double k, double h)
     return k > 0 ? sqrt(-expm1(-2.0 * k * h) / (2.0 * k)) : sqrt(h);
 }
 
-/* O(tau) from time t: the exact OU step of every v and omega. */
-static void ou_step(stoch *s, double t, double tau)
+/* O(tau) from time t over particles [i0, i1): v e^{-k tau} + scale xi */
+static void ou_range(stoch *s, double t, double tau, double eA, double eB, double sA, double sB, int part,
+                     size_t i0, size_t i1)
 {
-    double kA, kB;
-    ef_system_damping(s->sys, &kA, &kB);
-    const double eA = exp(-kA * tau), eB = exp(-kB * tau);
-    const double sA = s->m->A * ou_scale(kA, tau), sB = s->m->B * ou_scale(kB, tau);
-    const int nt = team(s, 1);
-    PARALLEL_FOR
-    for (size_t i = 0; i < s->n; i++) {
+    (void)part;
+    for (size_t i = i0; i < i1; i++) {
         double *p = s->y + EF_NSTATE * i;
         if (s->m->A > 0) {
             p[2] = p[2] * eA + sA * xi(s, i, 0, t, tau);
@@ -104,6 +100,16 @@ static void ou_step(stoch *s, double t, double tau)
         }
         if (s->m->B > 0) p[5] = p[5] * eB + sB * xi(s, i, 2, t, tau);
     }
+}
+
+/* O(tau) from time t: the exact OU step of every v and omega. */
+static void ou_step(stoch *s, double t, double tau)
+{
+    double kA, kB;
+    ef_system_damping(s->sys, &kA, &kB);
+    const double eA = exp(-kA * tau), eB = exp(-kB * tau);
+    const double sA = s->m->A * ou_scale(kA, tau), sB = s->m->B * ou_scale(kB, tau);
+    EF_PAR_RANGES(team(s, 1), s->n, ou_range, s, t, tau, eA, eB, sA, sB);
 }
 
 /* D(h) with ERKStep from s->t; leaves the result in s->y. */
@@ -121,15 +127,12 @@ static int drift_step(stoch *s, double tout, ef_err *err)
     return 0;
 }
 
-static void em_step(stoch *s)
+/* Euler-Maruyama's noise over particles [i0, i1) */
+static void em_noise_range(stoch *s, int part, size_t i0, size_t i1)
 {
+    (void)part;
     const ef_model *m = s->m;
-    ef_system_drift(s->sys, s->y, s->f, EF_DRIFT_OU_DAMPING);
-    s->rhs_evals++;
-    for (size_t k = 0; k < EF_NSTATE * s->n; k++) s->y[k] += s->h * s->f[k];
-    const int nt = team(s, 1);
-    PARALLEL_FOR
-    for (size_t i = 0; i < s->n; i++) {
+    for (size_t i = i0; i < i1; i++) {
         double *p = s->y + EF_NSTATE * i;
         if (m->A > 0) {
             p[2] += m->A * s->noise.dW(s->noise.ctx, i, 0, s->t, s->h);
@@ -139,14 +142,20 @@ static void em_step(stoch *s)
     }
 }
 
-/* A(tau): r += tau v; theta += tau omega (jeffery: tau g(theta, r)). */
-static void baoab_drift(stoch *s, double tau)
+static void em_step(stoch *s)
 {
-    const int jeffery = s->m->rotation == EF_ROT_JEFFERY;
-    if (jeffery) ef_system_omega_jeffery(s->sys, s->y, s->f);
-    const int nt = team(s, 0);
-    PARALLEL_FOR
-    for (size_t i = 0; i < s->n; i++) {
+    ef_system_drift(s->sys, s->y, s->f, EF_DRIFT_OU_DAMPING);
+    s->rhs_evals++;
+    for (size_t k = 0; k < EF_NSTATE * s->n; k++) s->y[k] += s->h * s->f[k];
+    EF_PAR_RANGES(team(s, 1), s->n, em_noise_range, s);
+}
+
+/* A(tau) over particles [i0, i1): r += tau v; theta += tau omega (jeffery:
+ * tau g, in s->f) */
+static void drift_range(stoch *s, double tau, int jeffery, int part, size_t i0, size_t i1)
+{
+    (void)part;
+    for (size_t i = i0; i < i1; i++) {
         double *p = s->y + EF_NSTATE * i;
         p[0] += tau * p[2];
         p[1] += tau * p[3];
@@ -154,15 +163,49 @@ static void baoab_drift(stoch *s, double tau)
     }
 }
 
-static void baoab_kick(stoch *s, double tau)
+/* A(tau): r += tau v; theta += tau omega (jeffery: tau g(theta, r)). */
+static void baoab_drift(stoch *s, double tau)
 {
-    const int nt = team(s, 0);
-    PARALLEL_FOR
-    for (size_t i = 0; i < s->n; i++) {
+    const int jeffery = s->m->rotation == EF_ROT_JEFFERY;
+    if (jeffery) ef_system_omega_jeffery(s->sys, s->y, s->f);
+    EF_PAR_RANGES(team(s, 0), s->n, drift_range, s, tau, jeffery);
+}
+
+/* B(tau) over particles [i0, i1): the potential kick */
+static void kick_range(stoch *s, double tau, int part, size_t i0, size_t i1)
+{
+    (void)part;
+    for (size_t i = i0; i < i1; i++) {
         double *p = s->y + EF_NSTATE * i;
         p[2] += tau * s->acc[3 * i];
         p[3] += tau * s->acc[3 * i + 1];
         if (s->m->rotation != EF_ROT_JEFFERY) p[5] += tau * s->acc[3 * i + 2];
+    }
+}
+
+static void baoab_kick(stoch *s, double tau)
+{
+    EF_PAR_RANGES(team(s, 0), s->n, kick_range, s, tau);
+}
+
+/* baoab's O over particles [i0, i1): toward the targets in s->f */
+static void baoab_ou_range(stoch *s, double e, double er, double sA, double sB, int part, size_t i0, size_t i1)
+{
+    (void)part;
+    const ef_model *m = s->m;
+    const int jeffery = m->rotation == EF_ROT_JEFFERY;
+    for (size_t i = i0; i < i1; i++) {
+        double *p = s->y + EF_NSTATE * i;
+        const double *q = s->f + 3 * i;
+        p[2] = q[0] + (p[2] - q[0]) * e;
+        p[3] = q[1] + (p[3] - q[1]) * e;
+        if (m->A > 0) {
+            p[2] += sA * xi(s, i, 0, s->t, s->h);
+            p[3] += sA * xi(s, i, 1, s->t, s->h);
+        }
+        if (jeffery) continue;
+        p[5] = q[2] + (p[5] - q[2]) * er;
+        if (m->B > 0) p[5] += sB * xi(s, i, 2, s->t, s->h);
     }
 }
 
@@ -176,23 +219,8 @@ static void baoab_ou(stoch *s)
     ef_system_relaxation(s->sys, &kap, &kr);
     const double e = exp(-kap * s->h), er = exp(-kr * s->h);
     const double sA = m->A * ou_scale(kap, s->h), sB = m->B * ou_scale(kr, s->h);
-    const int jeffery = m->rotation == EF_ROT_JEFFERY;
     ef_system_targets(s->sys, s->y, s->f);
-    const int nt = team(s, 1);
-    PARALLEL_FOR
-    for (size_t i = 0; i < s->n; i++) {
-        double *p = s->y + EF_NSTATE * i;
-        const double *q = s->f + 3 * i;
-        p[2] = q[0] + (p[2] - q[0]) * e;
-        p[3] = q[1] + (p[3] - q[1]) * e;
-        if (m->A > 0) {
-            p[2] += sA * xi(s, i, 0, s->t, s->h);
-            p[3] += sA * xi(s, i, 1, s->t, s->h);
-        }
-        if (jeffery) continue;
-        p[5] = q[2] + (p[5] - q[2]) * er;
-        if (m->B > 0) p[5] += sB * xi(s, i, 2, s->t, s->h);
-    }
+    EF_PAR_RANGES(team(s, 1), s->n, baoab_ou_range, s, e, er, sA, sB);
 }
 
 static void baoab_step(stoch *s)
