@@ -49,10 +49,12 @@ typedef struct spec {
     double x0, y0, h;
     int (*solid)(double x, double y); /* NULL: no mask */
     int single;                       /* VECTORS as float */
+    double hy;                        /* y spacing; 0: h */
 } spec;
 
+static inline double spacing_y(const spec *s) { return s->hy > 0 ? s->hy : s->h; }
 static inline double node_x(const spec *s, size_t i) { return s->x0 + (double)i * s->h; }
-static inline double node_y(const spec *s, size_t j) { return s->y0 + (double)j * s->h; }
+static inline double node_y(const spec *s, size_t j) { return s->y0 + (double)j * spacing_y(s); }
 
 /* The file's velocity at node (i, j): the exact field, 0 on solid nodes. */
 static inline void node_u(const spec *s, size_t i, size_t j, double u[2], int *solid)
@@ -86,7 +88,7 @@ static inline void write_vtk(const char *path, const spec *s, int binary)
     fprintf(fp, "# vtk DataFile Version 3.0\nellipflow test grid\n%s\n"
                 "DATASET STRUCTURED_POINTS\nDIMENSIONS %zu %zu 1\nORIGIN %.17g %.17g 0\n"
                 "SPACING %.17g %.17g 1\nPOINT_DATA %zu\nVECTORS velocity %s\n",
-            binary ? "BINARY" : "ASCII", s->nx, s->ny, s->x0, s->y0, s->h, s->h, n,
+            binary ? "BINARY" : "ASCII", s->nx, s->ny, s->x0, s->y0, s->h, spacing_y(s), n,
             s->single ? "float" : "double");
     for (size_t j = 0; j < s->ny; j++)
         for (size_t i = 0; i < s->nx; i++) {

@@ -85,7 +85,7 @@ static void vtk_reader_finds_the_first_vectors_and_the_solid_mask_among_other_ar
         ef_flow *flow = open_grid(path, 1.0, 1.0);
         unlink(path);
         /* the same grid written plainly: the extra arrays change nothing */
-        spec plain = { SHEAR, nx, ny, 0.1, 0.2, 0.07, corner_solid, 0 };
+        spec plain = { SHEAR, nx, ny, 0.1, 0.2, 0.07, corner_solid, 0, 0 };
         ef_flow *ref = grid_of(&plain, VTK_ASCII);
         for (int a = 0; a < 25; a++) {
             double x = 0.1 + 0.28 * a / 24.0, y = 0.2 + 0.21 * (a % 7) / 6.0;

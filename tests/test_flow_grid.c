@@ -38,7 +38,7 @@ static void linear_shear_and_rotation_are_reproduced_to_rounding_by_every_reader
     (void)state;
     for (int f = 0; f < 3; f++)
         for (kind k = SHEAR; k <= ROTATION; k++) {
-            spec s = { k, 23, 17, -0.83, -0.61, 0.07, NULL, 0 };
+            spec s = { k, 23, 17, -0.83, -0.61, 0.07, NULL, 0, 0 };
             ef_flow *flow = grid_of(&s, (format)f);
             assert_string_equal(ef_flow_kind(flow), "grid");
             double eu, eJ;
@@ -56,12 +56,13 @@ static void linear_shear_and_rotation_are_reproduced_to_rounding_by_every_reader
 /* The fused evaluation (one cell lookup, all six values from shared
  * Hermite weights) against GSL's own gsl_spline2d bicubic built on the same
  * samples: value and both derivatives of both components at 20,000 random
- * points of a non-square vortex grid, every cell, its edges and its last
- * nodes included, agree to 1e-12 of the field's scale. */
+ * points of a vortex grid of 31 x 19 nodes and unequal spacings (0.083 and
+ * 0.061), every cell, its edges and its last nodes included, agree to
+ * 1e-12 of the field's scale. */
 static void fused_evaluation_equals_gsl_spline2d_value_and_derivatives_to_1e12(void **state)
 {
     (void)state;
-    spec s = { VORTEX, 31, 19, -0.61, -0.47, 0.083, NULL, 0 };
+    spec s = { VORTEX, 31, 19, -0.61, -0.47, 0.083, NULL, 0, 0.061 };
     ef_flow *flow = grid_of(&s, VTK_BINARY);
     double xa[31], ya[19], za[2][31 * 19];
     for (size_t i = 0; i < s.nx; i++) xa[i] = node_x(&s, i);
@@ -114,7 +115,7 @@ static void bicubic_error_falls_at_order_4_for_u_and_3_for_grad_u(void **state)
         ef_conv cu = { .n = 5 }, cJ = { .n = 5 };
         for (int k = 0; k < 5; k++) {
             size_t n = (size_t)ceil((1.67 + 0.61) / h[k]) + 1;
-            spec s = { VORTEX, n, n, -0.61, -0.61, h[k], NULL, 0 };
+            spec s = { VORTEX, n, n, -0.61, -0.61, h[k], NULL, 0, 0 };
             ef_flow *flow = grid_of(&s, (format)f);
             cu.h[k] = cJ.h[k] = h[k];
             max_errors(flow, VORTEX, 0.13, 0.91, 0.13, 0.91, &cu.err[k], &cJ.err[k]);
@@ -136,7 +137,7 @@ static int block_solid(double x, double y) { return x > 0.45 && x < 0.8 && y > 0
 static void ascii_binary_and_text_readers_give_the_same_field(void **state)
 {
     (void)state;
-    spec s = { VORTEX, 19, 15, -0.17, -0.23, 0.07, block_solid, 0 };
+    spec s = { VORTEX, 19, 15, -0.17, -0.23, 0.07, block_solid, 0, 0 };
     ef_flow *flow[3];
     for (int f = 0; f < 3; f++) flow[f] = grid_of(&s, (format)f);
     double diff = 0.0;
@@ -162,7 +163,7 @@ static void ascii_binary_and_text_readers_give_the_same_field(void **state)
 static void float_vectors_match_the_double_field_to_single_precision(void **state)
 {
     (void)state;
-    spec sd = { VORTEX, 19, 15, -0.17, -0.23, 0.07, NULL, 0 }, sf = sd;
+    spec sd = { VORTEX, 19, 15, -0.17, -0.23, 0.07, NULL, 0, 0 }, sf = sd;
     sf.single = 1;
     ef_flow *d = grid_of(&sd, VTK_ASCII);
     for (int f = 0; f < 2; f++) {
@@ -184,7 +185,7 @@ static void float_vectors_match_the_double_field_to_single_precision(void **stat
 static void velocity_and_gradient_vanish_inside_solids_and_outside_the_grid(void **state)
 {
     (void)state;
-    spec s = { VORTEX, 19, 15, -0.17, -0.23, 0.07, block_solid, 0 };
+    spec s = { VORTEX, 19, 15, -0.17, -0.23, 0.07, block_solid, 0, 0 };
     for (int f = 0; f < 3; f++) {
         ef_flow *flow = grid_of(&s, (format)f);
         ef_flow_sample e;
@@ -221,7 +222,7 @@ static int one_solid(double x, double y) { return fabs(x - 0.46) < 0.01 && fabs(
 static void a_point_is_solid_exactly_when_its_nearest_node_is(void **state)
 {
     (void)state;
-    spec s = { SHEAR, 19, 15, -0.17, -0.23, 0.07, one_solid, 0 };
+    spec s = { SHEAR, 19, 15, -0.17, -0.23, 0.07, one_solid, 0, 0 };
     ef_flow *flow = grid_of(&s, VTK_ASCII);
     const double xs = node_x(&s, 9), ys = node_y(&s, 7), h = s.h;
     assert_true(one_solid(xs, ys));
@@ -242,7 +243,7 @@ static void length_and_velocity_scales_give_cm_and_cm_per_s(void **state)
 {
     (void)state;
     /* the file in mm and m/s: u_file = G y_file, so u = 100 G (10 y) cm/s */
-    spec s = { SHEAR, 23, 17, -0.83, -0.61, 0.07, NULL, 0 };
+    spec s = { SHEAR, 23, 17, -0.83, -0.61, 0.07, NULL, 0, 0 };
     char path[512];
     path_of(path, sizeof path, "scaled.vtk");
     write_grid(path, &s, VTK_BINARY);
@@ -267,7 +268,7 @@ static void length_and_velocity_scales_give_cm_and_cm_per_s(void **state)
 /* Shear G sampled on x in [-1.03, 4.223], y in [-0.83, 0.99] at 0.07. */
 static ef_flow *shear_grid(void)
 {
-    spec s = { SHEAR, 76, 27, -1.03, -0.83, 0.07, NULL, 0 };
+    spec s = { SHEAR, 76, 27, -1.03, -0.83, 0.07, NULL, 0, 0 };
     return grid_of(&s, VTK_BINARY);
 }
 
