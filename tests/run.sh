@@ -18,6 +18,9 @@
 # what has not started once something failed (for make mutate).  The last line is "N passed, N failed" over
 # everything; the exit status is 0 only when nothing failed.
 set -u
+# two test binaries share the two cores: OpenMP threads that spin while they
+# wait would take a core from the other one, so they sleep instead
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 self=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
 cd "$(dirname "$0")/.." || exit 1
 prefix=test_ clis="tests/cli.sh tests/cli_camera.sh tests/cli_motion.sh tests/cli_checkpoint.sh"
