@@ -90,12 +90,14 @@ if why=$(same "$ref" "$tmp/nock"); then ok "checkpoints change no byte of a baoa
 else nok "checkpoints changed a baoab run" "$why"; fi
 skip='^$'
 
-# killed after the first checkpoint (frame 4), between two, and late
-for frame in 6 15 27; do
+# killed after the first checkpoint (frame 4), between two, and late;
+# resumed on 1, 2 and 3 threads (the run itself had the default, all cores)
+for at in 6:1 15:2 27:3; do
+  frame=${at%:*} threads=${at#*:}
   k=$(kill_at "$case_ini" "$tmp/k$frame" $frame)
   if [ "$k" != killed ]; then nok "killed at frame $frame: the run finished first" "$k"; continue; fi
-  if "$bin" resume "$tmp/k$frame" --quiet 2>"$tmp/err" && why=$(same "$ref" "$tmp/k$frame"); then
-    ok "SIGKILL near frame $frame, resume: every output the uninterrupted bytes (from frame $(sed -n 's/^resumed_at_frame = //p' "$tmp/k$frame/run.ini"))"
+  if "$bin" resume "$tmp/k$frame" --quiet --threads $threads 2>"$tmp/err" && why=$(same "$ref" "$tmp/k$frame"); then
+    ok "SIGKILL near frame $frame, resume on $threads threads: every output the uninterrupted bytes (from frame $(sed -n 's/^resumed_at_frame = //p' "$tmp/k$frame/run.ini"))"
   else
     nok "resume after a kill near frame $frame" "$(cat "$tmp/err") ${why:-}"
   fi
