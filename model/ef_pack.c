@@ -32,6 +32,12 @@ void ef_pack_get(ef_pack *b, void *dst, size_t n)
     b->pos += n;
 }
 
+void ef_pack_io(ef_pack *b, int load, void *p, size_t n)
+{
+    if (load) ef_pack_get(b, p, n);
+    else ef_pack_put(b, p, n);
+}
+
 void ef_pack_put_size(ef_pack *b, size_t n) { ef_pack_put(b, &n, sizeof n); }
 
 int ef_pack_expect_size(ef_pack *b, size_t n)

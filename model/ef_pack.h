@@ -20,6 +20,9 @@ typedef struct ef_pack {
 void ef_pack_put(ef_pack *b, const void *src, size_t n);
 /* Read n bytes into dst (zeros and bad = 1 past the end). */
 void ef_pack_get(ef_pack *b, void *dst, size_t n);
+/* Put (load = 0) or get (load = 1) n bytes at p: one list of fields then
+ * serves a state's save and its load, which cannot drift apart. */
+void ef_pack_io(ef_pack *b, int load, void *p, size_t n);
 /* A size_t written with its expected value: 1 and bad = 1 if they differ
  * (a state of another size: another case or another program). */
 void ef_pack_put_size(ef_pack *b, size_t n);

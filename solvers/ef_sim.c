@@ -171,43 +171,41 @@ int ef_sim_restart(ef_sim *s, ef_err *err)
     return ef_solver_saves(s->solver) ? 0 : new_solver(s, err);
 }
 
-/* The checkpoint: the frame reached, the state, the work counters, and the
- * solver's own state if it has one. */
-void ef_sim_save(const ef_sim *s, ef_pack *b)
+/* The checkpoint's own fields, in one order for both ways (load = 0: save):
+ * the frame reached, the state, the work of earlier solvers and the
+ * system's work counters. */
+static void sim_fields(ef_sim *s, ef_pack *b, int load, long *evals, double *secs, long *builds)
 {
     const size_t n = s->def.model.n;
+    if (!load) ef_pack_put_size(b, n);
+    else if (!ef_pack_expect_size(b, n)) return;
+    ef_pack_io(b, load, &s->next, sizeof s->next);
+    ef_pack_io(b, load, &s->warmed, sizeof s->warmed);
+    ef_pack_io(b, load, &s->t, sizeof s->t);
+    ef_pack_io(b, load, s->y, EF_NSTATE * n * sizeof *s->y);
+    ef_pack_io(b, load, &s->base, sizeof s->base);
+    ef_pack_io(b, load, evals, sizeof *evals);
+    ef_pack_io(b, load, secs, sizeof *secs);
+    ef_pack_io(b, load, builds, sizeof *builds);
+}
+
+void ef_sim_save(ef_sim *s, ef_pack *b)
+{
     long evals, builds;
     double secs;
     ef_system_work(s->sys, &evals, &secs, &builds);
-    ef_pack_put_size(b, n);
-    ef_pack_put(b, &s->next, sizeof s->next);
-    ef_pack_put(b, &s->warmed, sizeof s->warmed);
-    ef_pack_put(b, &s->t, sizeof s->t);
-    ef_pack_put(b, s->y, EF_NSTATE * n * sizeof *s->y);
-    ef_pack_put(b, &s->base, sizeof s->base);
-    ef_pack_put(b, &evals, sizeof evals);
-    ef_pack_put(b, &secs, sizeof secs);
-    ef_pack_put(b, &builds, sizeof builds);
+    sim_fields(s, b, 0, &evals, &secs, &builds);
     ef_solver_save(s->solver, b);
 }
 
 int ef_sim_load(ef_sim *s, ef_pack *b, ef_err *err)
 {
-    const size_t n = s->def.model.n;
-    long evals, builds;
-    double secs;
-    if (!ef_pack_expect_size(b, n))
-        return ef_err_set(err, EF_EINPUT, "the checkpoint holds another number of particles");
-    ef_pack_get(b, &s->next, sizeof s->next);
-    ef_pack_get(b, &s->warmed, sizeof s->warmed);
-    ef_pack_get(b, &s->t, sizeof s->t);
-    ef_pack_get(b, s->y, EF_NSTATE * n * sizeof *s->y);
-    ef_pack_get(b, &s->base, sizeof s->base);
-    ef_pack_get(b, &evals, sizeof evals);
-    ef_pack_get(b, &secs, sizeof secs);
-    ef_pack_get(b, &builds, sizeof builds);
+    long evals = 0, builds = 0;
+    double secs = 0;
+    sim_fields(s, b, 1, &evals, &secs, &builds);
     if (b->bad || s->next < 0 || s->next > s->nframes)
-        return ef_err_set(err, EF_EINPUT, "the checkpoint's run state does not fit this case");
+        return ef_err_set(err, EF_EINPUT, "the checkpoint's run state does not fit this case (%zu particles, "
+                          "%ld frames)", s->def.model.n, s->nframes);
     ef_system_set_work(s->sys, evals, secs, builds);
     /* the solver: its own state, or (a kind restarted at checkpoints) a new
      * one at (t, y), as the uninterrupted run made at this frame */

@@ -75,7 +75,7 @@ void ef_sim_stats(const ef_sim *s, ef_solver_stats *st);
  * freshly made from the same definition.  0, or an error (a pack that is
  * not this simulation's). */
 int ef_sim_restart(ef_sim *s, ef_err *err);
-void ef_sim_save(const ef_sim *s, ef_pack *b);
+void ef_sim_save(ef_sim *s, ef_pack *b);
 int ef_sim_load(ef_sim *s, ef_pack *b, ef_err *err);
 
 #endif

@@ -124,7 +124,7 @@ typedef struct ef_solver_ops {
     void (*set_max_step)(void *impl, double hmax);
     void (*stats)(const void *impl, ef_solver_stats *st);
     void (*free)(void *impl);
-    void (*save)(const void *impl, ef_pack *b); /* NULL: restarted at checkpoints */
+    void (*save)(void *impl, ef_pack *b); /* NULL: restarted at checkpoints */
     void (*load)(void *impl, ef_pack *b);
 } ef_solver_ops;
 

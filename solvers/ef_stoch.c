@@ -391,55 +391,49 @@ static void st_stats(const void *p, ef_solver_stats *st)
     st->rhs_evals += s->erk_evals;
 }
 
-/* The checkpoint: everything the next step reads, in a fixed order. */
-static void st_save(const void *p, ef_pack *b)
+/* The checkpoint: everything the next step reads, in one order for both
+ * ways (load = 0: save). */
+static void st_fields(stoch *s, ef_pack *b, int load)
 {
-    const stoch *s = p;
-    long erk = s->erk_evals;
-    if (s->erk) {
-        long nfe;
-        ERKStepGetNumRhsEvals(s->erk, &nfe);
-        erk += nfe;
-    }
-    ef_pack_put_size(b, s->n);
-    ef_pack_put(b, &s->h, sizeof s->h);
-    ef_pack_put(b, &s->t, sizeof s->t);
-    ef_pack_put(b, &s->t0, sizeof s->t0);
-    ef_pack_put(b, &s->nstep, sizeof s->nstep);
-    ef_pack_put(b, &s->acc_ok, sizeof s->acc_ok);
-    ef_pack_put(b, &s->rhs_evals, sizeof s->rhs_evals);
-    ef_pack_put(b, &s->force_evals, sizeof s->force_evals);
-    ef_pack_put(b, &erk, sizeof erk);
-    ef_pack_put(b, s->y, EF_NSTATE * s->n * sizeof *s->y);
-    ef_pack_put(b, s->acc, 3 * s->n * sizeof *s->acc);
-    for (size_t i = 0; i < s->n; i++) {
-        ef_pack_put_size(b, gsl_rng_size(s->rng[i]));
-        ef_pack_put(b, gsl_rng_state(s->rng[i]), gsl_rng_size(s->rng[i]));
+    double h = s->h;
+    if (!load) ef_pack_put_size(b, s->n);
+    else if (!ef_pack_expect_size(b, s->n)) return;
+    ef_pack_io(b, load, &h, sizeof h);
+    if (h != s->h) b->bad = 1;
+    ef_pack_io(b, load, &s->t, sizeof s->t);
+    ef_pack_io(b, load, &s->t0, sizeof s->t0);
+    ef_pack_io(b, load, &s->nstep, sizeof s->nstep);
+    ef_pack_io(b, load, &s->acc_ok, sizeof s->acc_ok);
+    ef_pack_io(b, load, &s->rhs_evals, sizeof s->rhs_evals);
+    ef_pack_io(b, load, &s->force_evals, sizeof s->force_evals);
+    ef_pack_io(b, load, &s->erk_evals, sizeof s->erk_evals);
+    ef_pack_io(b, load, s->y, EF_NSTATE * s->n * sizeof *s->y);
+    ef_pack_io(b, load, s->acc, 3 * s->n * sizeof *s->acc);
+    for (size_t i = 0; i < s->n && !b->bad; i++) {
+        const size_t size = gsl_rng_size(s->rng[i]);
+        if (!load) ef_pack_put_size(b, size);
+        else if (!ef_pack_expect_size(b, size)) return;
+        ef_pack_io(b, load, gsl_rng_state(s->rng[i]), size);
     }
 }
 
-static void st_load(void *p, ef_pack *b)
+static void st_save(void *p, ef_pack *b)
 {
     stoch *s = p;
-    double h;
-    if (!ef_pack_expect_size(b, s->n)) return;
-    ef_pack_get(b, &h, sizeof h);
-    if (h != s->h) b->bad = 1;
-    ef_pack_get(b, &s->t, sizeof s->t);
-    ef_pack_get(b, &s->t0, sizeof s->t0);
-    ef_pack_get(b, &s->nstep, sizeof s->nstep);
-    ef_pack_get(b, &s->acc_ok, sizeof s->acc_ok);
-    ef_pack_get(b, &s->rhs_evals, sizeof s->rhs_evals);
-    ef_pack_get(b, &s->force_evals, sizeof s->force_evals);
-    ef_pack_get(b, &s->erk_evals, sizeof s->erk_evals);
-    ef_pack_get(b, s->y, EF_NSTATE * s->n * sizeof *s->y);
-    ef_pack_get(b, s->acc, 3 * s->n * sizeof *s->acc);
-    for (size_t i = 0; i < s->n && !b->bad; i++)
-        if (ef_pack_expect_size(b, gsl_rng_size(s->rng[i])))
-            ef_pack_get(b, gsl_rng_state(s->rng[i]), gsl_rng_size(s->rng[i]));
-    /* a fresh ERKStep (lie, strang) counts from 0: what it counted before is
-     * in erk_evals; drift_step resets it to s->t before every drift */
+    /* lie, strang: what ERKStep counted goes with what earlier ones did */
+    const long before = s->erk_evals;
+    if (s->erk) {
+        long nfe;
+        ERKStepGetNumRhsEvals(s->erk, &nfe);
+        s->erk_evals += nfe;
+    }
+    st_fields(s, b, 0);
+    s->erk_evals = before;
 }
+
+/* A fresh ERKStep (lie, strang) counts from 0: what it counted before is in
+ * erk_evals; drift_step resets it to s->t before every drift. */
+static void st_load(void *p, ef_pack *b) { st_fields(p, b, 1); }
 
 /* lie and strang integrate D with ERKStep's table at one step h */
 const ef_solver_ops ef_solver_lie = { "lie", "table step", 1, 1, lie_create, st_advance, NULL, st_stats,

@@ -350,29 +350,27 @@ static void each_rstat(const ef_observe *o, ef_pack *b, int load)
     }
 }
 
-void ef_observe_save(const ef_observe *o, ef_pack *b)
+/* every accumulator, in one order for both ways (load = 0: save) */
+static void observe_fields(ef_observe *o, ef_pack *b, int load)
 {
-    ef_pack_put(b, &o->frames, sizeof o->frames);
-    const double c[3] = { o->pair_contacts, o->wall_contacts, o->detected };
-    ef_pack_put(b, c, sizeof c);
-    ef_pack_put_size(b, o->hist->n);
-    ef_pack_put(b, o->hist->bin, o->hist->n * sizeof *o->hist->bin);
+    double c[3] = { o->pair_contacts, o->wall_contacts, o->detected };
+    ef_pack_io(b, load, &o->frames, sizeof o->frames);
+    ef_pack_io(b, load, c, sizeof c);
+    o->pair_contacts = c[0], o->wall_contacts = c[1], o->detected = c[2];
     const size_t nres = o->res ? o->res->nx * o->res->ny : 0;
-    ef_pack_put_size(b, nres);
-    if (nres) ef_pack_put(b, o->res->bin, nres * sizeof *o->res->bin);
-    ef_pack_put_size(b, o->nband);
-    each_rstat(o, b, 0);
+    const size_t sizes[3] = { o->hist->n, nres, o->nband };
+    for (int k = 0; k < 3; k++)
+        if (!load) ef_pack_put_size(b, sizes[k]);
+        else if (!ef_pack_expect_size(b, sizes[k])) return;
+    ef_pack_io(b, load, o->hist->bin, o->hist->n * sizeof *o->hist->bin);
+    if (nres) ef_pack_io(b, load, o->res->bin, nres * sizeof *o->res->bin);
+    each_rstat(o, b, load);
 }
+
+void ef_observe_save(ef_observe *o, ef_pack *b) { observe_fields(o, b, 0); }
 
 int ef_observe_load(ef_observe *o, ef_pack *b, ef_err *err)
 {
-    double c[3];
-    ef_pack_get(b, &o->frames, sizeof o->frames);
-    ef_pack_get(b, c, sizeof c);
-    o->pair_contacts = c[0], o->wall_contacts = c[1], o->detected = c[2];
-    const size_t nres = o->res ? o->res->nx * o->res->ny : 0;
-    if (ef_pack_expect_size(b, o->hist->n)) ef_pack_get(b, o->hist->bin, o->hist->n * sizeof *o->hist->bin);
-    if (ef_pack_expect_size(b, nres) && nres) ef_pack_get(b, o->res->bin, nres * sizeof *o->res->bin);
-    if (ef_pack_expect_size(b, o->nband)) each_rstat(o, b, 1);
+    observe_fields(o, b, 1);
     return b->bad ? ef_err_set(err, EF_EINPUT, "the checkpoint's observations do not fit this case") : 0;
 }

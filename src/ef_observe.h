@@ -43,7 +43,7 @@ long ef_observe_frames(const ef_observe *o);
 /* Checkpoints: every accumulator (histograms, running moments and
  * medians, counts) appended to a pack, and read back into an observer made
  * for the same case; 0, or an error for a pack that is not its. */
-void ef_observe_save(const ef_observe *o, ef_pack *b);
+void ef_observe_save(ef_observe *o, ef_pack *b);
 int ef_observe_load(ef_observe *o, ef_pack *b, ef_err *err);
 
 /* The bin of an angle: theta (rad) mod pi, 10-degree bins, [0, 18); an

@@ -81,7 +81,7 @@ static int case_text(const ef_case *c, char **text, size_t *len, ef_err *err)
 
 /* A checkpoint after frame k of the run. */
 static int checkpoint(const ef_case *c, const char *dir, const char *text, size_t len, ef_sim *sim,
-                      const ef_observe *obs, ef_output *out, ef_err *err)
+                      ef_observe *obs, ef_output *out, ef_err *err)
 {
     ef_pack body = { 0 };
     int rc = ef_sim_restart(sim, err);
