@@ -8,6 +8,8 @@
 # Settings (environment):
 #   SCALE_PLAN    "N:steps ..." of the throughput table (default below)
 #   SCALE_WALLS   "N ..." boxes run 60 s for the walls table (default 10000)
+#   SCALE_CHANNEL seconds of the channel runs (default 300: long enough that
+#                 reading and preparing the grid is a small part)
 #   SCALE_BIN     the program (default bin/ellipflow)
 #   SCALE_OUT     the results file (default bench/scale.md)
 #
@@ -29,8 +31,9 @@ set -eu
 cd "$(dirname "$0")/.."
 bin=${SCALE_BIN:-bin/ellipflow}
 out=${SCALE_OUT:-bench/scale.md}
-plan=${SCALE_PLAN:-"1000:2048 10000:1024 100000:128"}
+plan=${SCALE_PLAN:-"1000:8192 10000:2048 100000:256"}
 walls=${SCALE_WALLS:-"10000"}
+chan=${SCALE_CHANNEL:-300}
 L=0.49 D=0.25 PHI=0.3 STEP=0.0009765625 SEED=20261215
 
 [ -x "$bin" ] || { echo "bench/scale.sh: $bin not found; run 'make' first" >&2; exit 1; }
@@ -115,17 +118,24 @@ for n in $walls; do
   done
 done
 
-echo "bench/scale: the channel, gridded and analytic flow, 60 s each, in turn" >&2
+echo "bench/scale: the channel, gridded and analytic flow, $chan s each, in turn" >&2
+# Plane Poiseuille across the channel's height (umax 3 cm/s, y in [0, 5]),
+# analytic and sampled on the CFD grid's 581 x 101 nodes (0.05 cm): the
+# same flow, so the same paths (to the interpolation's error) and the same
+# pair work; the difference is the cost of the gridded flow alone.  The
+# channel's own CFD grid runs beside them for its absolute time.
+awk 'BEGIN { print "# x y ux uy: plane Poiseuille, umax 3 cm/s across y in [0, 5]"
+             for (j = 0; j <= 100; j++) for (i = 0; i <= 580; i++) { x = 0.05 * i; y = 0.05 * j
+               printf "%.10g %.10g %.17g 0\n", x, y, 4 * 3 * y * (5 - y) / 25 } }' >"$tmp/poiseuille.txt"
 : >"$tmp/flow"
 for rep in 1 2 3; do
-  "$bin" run cases/channel/channel.ini --quiet --threads 1 --out "$tmp/fg" --set time.duration=60 \
-    --set output.vtk=no 2>/dev/null && g=$(key "$tmp/fg/run.ini" wall_time_s) || g=-
-  # plane Poiseuille across the channel's full height: an analytic flow of
-  # the same size, on the same domain, walls and particles
-  "$bin" run cases/channel/channel.ini --quiet --threads 1 --out "$tmp/fa" --set time.duration=60 \
-    --set output.vtk=no --set flow.kind=poiseuille --set flow.umax=3 --set flow.y0=0 --set flow.height=5 \
-    2>/dev/null && a=$(key "$tmp/fa/run.ini" wall_time_s) || a=-
-  echo "$g $a" >>"$tmp/flow"
+  set -- cases/channel/channel.ini --quiet --threads 1 --set time.duration=$chan --set output.vtk=no
+  "$bin" run "$@" --out "$tmp/fa" --set flow.kind=poiseuille --set flow.umax=3 --set flow.y0=0 \
+    --set flow.height=5 2>/dev/null && a=$(key "$tmp/fa/run.ini" wall_time_s) || a=-
+  "$bin" run "$@" --out "$tmp/fg" --set flow.kind=grid --set "flow.file=$tmp/poiseuille.txt" 2>/dev/null \
+    && g=$(key "$tmp/fg/run.ini" wall_time_s) || g=-
+  "$bin" run "$@" --out "$tmp/fc" 2>/dev/null && c=$(key "$tmp/fc/run.ini" wall_time_s) || c=-
+  echo "$g $a $c" >>"$tmp/flow"
 done
 
 {
@@ -169,16 +179,19 @@ done
   echo
   echo "## The gridded flow"
   echo
-  echo "cases/channel/channel.ini for 60 s on one thread with its CFD grid, and with an analytic plane"
-  echo "Poiseuille flow over the same domain (umax 3 cm/s, height 5 cm), in turn, three times. The ratio is"
-  echo "of the medians of wall_time_s. The particles' paths differ with the flow, so the pair work differs"
-  echo "a little too."
+  echo "cases/channel/channel.ini for $chan s on one thread: plane Poiseuille (umax 3 cm/s across y in [0, 5])"
+  echo "as the analytic kind and sampled on a grid of the CFD grid's size (581 x 101 nodes, 0.05 cm), the"
+  echo "same flow, so the same paths and pair work; and the case's own CFD grid. In turn, three times;"
+  echo "medians of wall_time_s."
   echo
-  awk '{ g[NR] = $1; a[NR] = $2 } END {
-         for (i = 1; i <= NR; i++) for (j = i + 1; j <= NR; j++) { if (g[j] < g[i]) { t = g[i]; g[i] = g[j]; g[j] = t }
-                                                                 if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t } }
+  awk '{ g[NR] = $1; a[NR] = $2; c[NR] = $3 } END {
+         for (i = 1; i <= NR; i++) for (j = i + 1; j <= NR; j++) {
+           if (g[j] < g[i]) { t = g[i]; g[i] = g[j]; g[j] = t }
+           if (a[j] < a[i]) { t = a[i]; a[i] = a[j]; a[j] = t }
+           if (c[j] < c[i]) { t = c[i]; c[i] = c[j]; c[j] = t } }
          m = int((NR + 1) / 2)
-         printf "grid: %.3f s, analytic: %.3f s (medians of %d), grid / analytic = %.2f\n", g[m], a[m], NR, g[m] / a[m] }' "$tmp/flow"
+         printf "Poiseuille on the grid: %.3f s, analytic: %.3f s, grid / analytic = %.2f; the CFD grid: %.3f s\n",
+                g[m], a[m], g[m] / a[m], c[m] }' "$tmp/flow"
 } >"$out.tmp"
 mv "$out.tmp" "$out"
 echo "bench/scale: wrote $out" >&2
