@@ -16,7 +16,8 @@
  * three cells (ef_cells' condition): 0 at a period of exactly 3 cutoffs,
  * which rebuilds at every call that moves anything.
  *
- * Memory: about 4 + 8 + 4 bytes per listed pair and 40 per particle. */
+ * Memory: 4 + 8 bytes per listed pair (pj, rk), 4 per listed ghost, 48
+ * per particle, and the cells' (ef_cells.h). */
 #ifndef EF_VERLET_H
 #define EF_VERLET_H
 
