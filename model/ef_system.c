@@ -25,7 +25,7 @@
 /* Loops over the particles run as ranges (ef_par.h) on team(s) threads:
  * s->threads, or one below PAR_MIN particles, where a parallel region
  * costs more than it saves. */
-enum { PAR_MIN = 512 };
+enum { PAR_MIN = 2048 };
 
 struct ef_system {
     ef_model model;

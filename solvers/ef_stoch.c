@@ -39,7 +39,7 @@
 
 typedef enum { S_LIE, S_STRANG, S_BAOAB, S_EM } scheme;
 
-enum { PAR_MIN = 512 }; /* fewer particles: one thread */
+enum { PAR_MIN = 2048 }; /* fewer particles: one thread (bench/scale.md: at 1000, two were slower) */
 
 typedef struct stoch {
     scheme kind;

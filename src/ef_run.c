@@ -11,6 +11,7 @@
  * same bytes (run.ini's timings and work counters aside). */
 #include "ef_run.h"
 
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -57,7 +58,9 @@ static void record(FILE *fp, void *ctx)
                 "failed_steps = %ld\nnonlinear_failures = %ld\nwall_time_s = %.3f\n",
             st.steps, st.attempts, st.rhs_evals, st.failed_steps, st.nonlin_fails, r->wall_s);
     fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\nneighbour_list_builds = %ld\n", nforce, tforce, nbuild);
-    if (r->sim) fprintf(fp, "threads = %d\n", ef_system_threads(ef_sim_system(r->sim)));
+    if (r->sim)
+        fprintf(fp, "threads = %d%s\n", ef_system_threads(ef_sim_system(r->sim)),
+                omp_get_dynamic() ? " ; at most: fewer while the machine is busy" : "");
     if (r->resumed_at >= 0) fprintf(fp, "resumed_at_frame = %ld\n", r->resumed_at);
     if (r->c->contact && r->c->contact[0])
         fprintf(fp, "; the stochastic step: the stiffest contact's stability limit, and the step taken\n"
@@ -114,6 +117,10 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     if (!ef_case_resolve(c, err) && (flow = ef_case_flow(c, err))) {
         ef_case_sim_def(c, flow, &def);
         def.threads = opts->threads > 0 ? opts->threads : ef_pool_cores();
+        /* the default: up to every core, fewer while the machine is busy
+         * (libgomp reads the load average), since a thread that waits for
+         * a core stalls the others at every loop; the bytes are the same */
+        omp_set_dynamic(opts->threads <= 0);
         r.sim = ef_sim_create(&def, err);
     }
     if (r.sim && ck && ef_sim_load(r.sim, &ck->body, err)) ef_sim_free(r.sim), r.sim = NULL;

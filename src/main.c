@@ -163,8 +163,8 @@ static int cmd_run(int argc, char **argv)
                "Runs the case; writes frames.csv, walls.csv, run.ini, histogram.csv, residence.csv,\n"
                "regions.csv, profile.csv (with walls), observables.ini and (vtk = yes) particles.pvd with vtk/ into DIR\n"
                "(default out/<case name>; see README.md).  --threads N: OpenMP threads inside the run\n"
-               "(default: one per online core); every output but run.ini's timings is the same bytes\n"
-               "for any N.  Case file keys:\n");
+               "(default: one per online core, fewer while the machine is busy); every output but\n"
+               "run.ini's timings is the same bytes whatever the count.  Case file keys:\n");
         ef_case_help(stdout);
         return 0;
     }
