@@ -246,14 +246,22 @@ static void partner_sides(ef_system *s, double *acc, int part, size_t i0, size_t
         }
 }
 
+/* Out of memory for the lists: NaN forces and energy, never stale or
+ * partial ones, so the next check of the state fails the run. */
+static double no_forces(const ef_system *s, double *acc)
+{
+    for (size_t k = 0; k < 3 * s->model.n; k++) acc[k] = NAN;
+    return NAN;
+}
+
 /* Raw forces and torques (not yet divided by m Nc, I Nc) into acc; returns
- * sum_{i<j} U_ij + sum U_ig, or NAN if the lists could not grow.  Needs
- * s->cs current for y. */
+ * sum_{i<j} U_ij + sum U_ig (NaN, and NaN forces, if the lists could not
+ * grow).  Needs s->cs current for y. */
 static double pair_sums(ef_system *s, const double *y, double *acc)
 {
     const size_t n = s->model.n;
     ef_verlet *v = s->verlet;
-    if (ef_verlet_update(v, y, EF_NSTATE, team(s)) < 0) return NAN;
+    if (ef_verlet_update(v, y, EF_NSTATE, team(s)) < 0) return no_forces(s, acc);
     const size_t np = ef_verlet_pairs(v);
     if (np > s->cap_side) {
         size_t cap = np + np / 4 + 16;
@@ -261,7 +269,7 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
         if (side) s->side = side;
         unsigned char *hit = realloc(s->hit, cap);
         if (hit) s->hit = hit;
-        if (!side || !hit) return NAN;
+        if (!side || !hit) return no_forces(s, acc);
         s->cap_side = cap;
     }
     EF_PAR_RANGES(team(s), n, own_pairs, s, y, acc);

@@ -107,10 +107,11 @@ int ef_checkpoint_read(const char *dir, ef_checkpoint *ck, ef_err *err)
     else if (memcmp(f.p, want.p, fixed) != 0)
         why = "written in another checkpoint format, byte order or word size";
     else if (memcmp(f.p, want.p, want.len) != 0) {
-        static char msg[128];
-        snprintf(msg, sizeof msg, "written by ellipflow %.*s; this is ellipflow %s", VERSION_LEN,
-                 (const char *)f.p + fixed, EF_VERSION);
-        why = msg;
+        ef_err_set(err, EF_EINPUT, "%s: refused: written by ellipflow %.*s; this is ellipflow %s", path,
+                   VERSION_LEN, (const char *)f.p + fixed, EF_VERSION);
+        ef_pack_free(&want);
+        ef_pack_free(&f);
+        return EF_EINPUT;
     } else {
         unsigned long long h;
         if (f.len < want.len + sizeof h) why = "cut short";

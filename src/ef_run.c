@@ -100,7 +100,6 @@ static int checkpoint(const ef_case *c, const char *dir, const char *text, size_
 
 /* A run of c into outdir; with ck, continued from that checkpoint. */
 static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_err *err)
-
 {
     double t0 = ef_clock_s();
     char outdir[EF_PATH_MAX + 8];
