@@ -28,14 +28,17 @@ SUNDIALS_LIBS = -lsundials_cvode -lsundials_arkode -lsundials_nvecserial \
 # Camera films: libpng, libtiff and FFmpeg's libraries (all with pkg-config files).
 CAMERA_PKGS = libpng libtiff-4 libavformat libavcodec libavutil libswscale
 CAMERA_LIBS = $(shell pkg-config --libs $(CAMERA_PKGS) 2>/dev/null || echo -lpng16 -ltiff -lavformat -lavcodec -lavutil -lswscale)
+# Frames in HDF5 (format = hdf5): Debian's serial HDF5 (hdf5.pc may name the MPI one).
+HDF5_CFLAGS = $(shell pkg-config --cflags hdf5-serial 2>/dev/null || echo -I/usr/include/hdf5/serial)
+HDF5_LIBS   = $(shell pkg-config --libs hdf5-serial 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 # Threads inside a run: OpenMP (gcc's libgomp, part of Debian's gcc).
 OPENMP    = -fopenmp
-LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) -linih -lm -pthread
+LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) $(HDF5_LIBS) -linih -lm -pthread
 SANITIZE  = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 BUILD    ?= build
 CFLAGS   ?= $(OPT)
-ALL_CFLAGS = $(CFLAGS) $(OPENMP) $(WARN) $(GSL_CFLAGS) -MMD -MP
+ALL_CFLAGS = $(CFLAGS) $(OPENMP) $(WARN) $(GSL_CFLAGS) $(HDF5_CFLAGS) -MMD -MP
 
 # Layers, lowest first: model/ (the model, GSL only), solvers/ (the only
 # place that includes SUNDIALS), camera/ (frames, detection, tracking, the
@@ -154,7 +157,7 @@ fuzz:
 	@FUZZ_SECONDS=$(FUZZ_SECONDS) sh scripts/fuzz.sh $(FUZZ_TARGETS)
 
 build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h build-fuzz/libellipflow.a
-	clang $(FUZZ_SAN) $(OPENMP) -fsanitize=fuzzer $(CPPFLAGS) -Itests/fuzz $(WARN) $(GSL_CFLAGS) $< build-fuzz/libellipflow.a \
+	clang $(FUZZ_SAN) $(OPENMP) -fsanitize=fuzzer $(CPPFLAGS) -Itests/fuzz $(WARN) $(GSL_CFLAGS) $(HDF5_CFLAGS) $< build-fuzz/libellipflow.a \
 	    $(LIBS) -o $@
 
 clean:

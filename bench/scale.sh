@@ -10,6 +10,7 @@
 #   SCALE_WALLS   "N ..." boxes run 60 s for the walls table (default 10000)
 #   SCALE_CHANNEL seconds of the channel runs (default 300: long enough that
 #                 reading and preparing the grid is a small part)
+#   SCALE_FORMATS N of the output table (default 100000)
 #   SCALE_BIN     the program (default bin/ellipflow)
 #   SCALE_OUT     the results file (default bench/scale.md)
 #
@@ -23,6 +24,11 @@
 # (1, 2, 1, 2: the faster of each pair is kept), so the ratio of the two is
 # measured within one stretch of the machine's load.
 #
+# The output table: the N = 1e5 lattice, 64 steps, a frame every 8 (9
+# frames), with frames.csv, frames.h5 uncompressed and at deflate level 1,
+# one thread, twice each in turn, the faster kept; the bytes a particle
+# takes in a frame, and the wall time.
+#
 # The walls table: a square box, 60 s, mean-field at the paper's
 # eps0 = 1000 against pairwise at eps0 = 40 (the channel case's 1000 / 25 a
 # pair), both cores.
@@ -34,6 +40,7 @@ out=${SCALE_OUT:-bench/scale.md}
 plan=${SCALE_PLAN:-"1000:8192 10000:2048 100000:256"}
 walls=${SCALE_WALLS:-"10000"}
 chan=${SCALE_CHANNEL:-300}
+formats_n=${SCALE_FORMATS:-100000}
 L=0.49 D=0.25 PHI=0.3 STEP=0.0009765625 SEED=20261215
 
 [ -x "$bin" ] || { echo "bench/scale.sh: $bin not found; run 'make' first" >&2; exit 1; }
@@ -101,6 +108,24 @@ for item in $plan; do
   done
 done
 
+: >"$tmp/fmt"
+echo "bench/scale: output formats, N = $formats_n, 9 frames" >&2
+mkcase "$formats_n" 64 8 "$tmp/f.ini"
+sed -i 's/^fps = .*/fps = 128/' "$tmp/f.ini"
+for rep in 1 2; do
+  for f in csv:0 hdf5:0 hdf5:1; do
+    fmt=${f%:*} lv=${f#*:}
+    d="$tmp/f$fmt$lv.$rep"
+    if "$bin" run "$tmp/f.ini" --threads 1 --quiet --out "$d" --set output.format=$fmt \
+         --set output.compression=$lv 2>"$d.err"; then
+      file=$d/frames.csv; [ "$fmt" = hdf5 ] && file=$d/frames.h5
+      echo "$fmt $lv $(key "$d/run.ini" wall_time_s) $(wc -c <"$file") $(key "$d/run.ini" frames)" >>"$tmp/fmt"
+    else
+      echo "$fmt $lv failed" >>"$tmp/fmt"
+    fi
+  done
+done
+
 : >"$tmp/walls"
 for n in $walls; do
   mkcase "$n" 61440 1 "$tmp/w$n.ini"
@@ -164,6 +189,21 @@ done
                c = a / (n * steps[n]); if (i == 1) c0 = c
                printf "| %d | %d | %.2f | %.3g | %.2f | %.3g | %.2f | %.2f | %.0f |\n", n, steps[n], a,
                       n * steps[n] / a, b, n * steps[n] / b, a / b, c / c0, rss[n] * 1024 / n } }' "$tmp/thr"
+  echo
+  echo "## Frames on the disk"
+  echo
+  echo "The lattice at N = $formats_n, 64 steps, a frame every 8 (9 frames), one thread; the faster of two"
+  echo "runs of each. Bytes a particle takes in a frame (t, id, x, y, vx, vy, theta, omega), and what 250"
+  echo "frames of 10^6 particles would take."
+  echo
+  echo "| frames file | wall (s) | bytes per particle-frame | 250 frames of 1e6 particles (GB) |"
+  echo "| --- | ---: | ---: | ---: |"
+  awk -v n="$formats_n" '$3 == "failed" { bad[$1 " " $2] = 1; next }
+       { k = $1 " " $2; if (!(k in w) || $3 < w[k]) w[k] = $3; b[k] = $4; fr[k] = $5; if (!(k in s)) { s[k] = 1; o[++m] = k } }
+       END { for (i = 1; i <= m; i++) { k = o[i]; split(k, p, " ")
+               name = p[1] == "csv" ? "frames.csv (12 digits)" : sprintf("frames.h5, deflate %d (doubles)", p[2])
+               bpf = b[k] / (n * fr[k])
+               printf "| %s | %.2f | %.1f | %.1f |\n", name, w[k], bpf, bpf * 2.5e8 / 1e9 } }' "$tmp/fmt"
   echo
   echo "## Walls at large N"
   echo

@@ -15,6 +15,7 @@
 #include "ef_motion.h"
 #include "ef_tracks.h"
 #include "ef_observe.h"
+#include "ef_output.h"
 #include "ef_reference.h"
 #include "ef_system.h"
 
@@ -68,7 +69,7 @@ static int observe(void *ctx, double t, const double *y, size_t n, ef_err *err)
 static int motion_of(ef_case *c, const char *dir, double l, double d, const ef_domain *dom, double *s, ef_err *err)
 {
     char path[EF_PATH_MAX + 32];
-    snprintf(path, sizeof path, "%s/frames.csv", dir);
+    ef_output_frames_path(dir, c->format, path, sizeof path);
     ef_tracks tr;
     int rc = ef_tracks_read(path, &tr, err);
     if (rc) return rc;
@@ -113,7 +114,7 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
     ef_observe *o = sys ? ef_observe_create(sys, err) : NULL;
     if (!rc && !o) rc = err->code ? err->code : EF_ENOMEM;
     if (!rc) {
-        snprintf(path, sizeof path, "%s/frames.csv", dir);
+        ef_output_frames_path(dir, c.format, path, sizeof path);
         rc = ef_frames_read(path, m.n, observe, o, NULL, err);
         /* frames at t = warmup + k / fps, k = 0 .. duration * fps */
         long want = lround(c.duration * c.fps) + 1;

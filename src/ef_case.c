@@ -13,6 +13,7 @@
 
 #include "ef_domain.h"
 #include "ef_names.h"
+#include "ef_output.h"
 #include "ef_solver.h"
 
 typedef enum { T_DOUBLE, T_INT, T_SEED, T_STRING, T_CHOICE, T_BOOL, T_LIST, T_STEP } ptype;
@@ -154,6 +155,11 @@ static const param table[] = {
 
     { "output", "vtk", T_BOOL, F(vtk), "yes", 0, 0, 0, NULL, "",
       "write a ParaView series particles.pvd (one .vtp per frame)" },
+    { "output", "format", T_CHOICE, F(format), "csv", 0, 0, 0, ef_output_format_name, "",
+      "the frames: csv (frames.csv, text) or hdf5 (frames.h5 and particles.xmf, for large runs)" },
+    { "output", "compression", T_INT, F(compression), "0", 0, 9, 0, NULL, "",
+      "format = hdf5: deflate level of the frames, 0 (none) to 9; a run's doubles compress poorly (level 1: "
+      "8 to 35 % smaller, 1.6 to 1.8 x the run's time; bench/scale.md)" },
     { "output", "checkpoint_every", T_INT, F(checkpoint_every), "0", 0, 2e9, 0, NULL, "frames",
       "write DIR/checkpoint.bin every K frames (0: never); 'ellipflow resume DIR' continues from it" },
 

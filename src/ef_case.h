@@ -57,6 +57,8 @@ typedef struct ef_case {
     int max_steps;
     /* [output] */
     int vtk;
+    char format[EF_NAME_MAX]; /* "csv" or "hdf5" */
+    int compression;          /* HDF5 deflate level */
     int checkpoint_every; /* frames between checkpoints; 0: none */
     /* [fit] */
     ef_case_list fit_gammabar, fit_B, fit_gamma, fit_A, fit_eps0; /* n = 0: the [model] value */

@@ -224,7 +224,7 @@ int ef_film_render(const char *rundir, const char *campath, const char *outdir, 
                 mask.px[(size_t)j * r.w + i] = out ? 255 : 0;
             }
         char p[PATH];
-        snprintf(p, sizeof p, "%s/frames.csv", rundir);
+        ef_output_frames_path(rundir, c.format, p, sizeof p);
         rc = ef_frames_read(p, (size_t)c.count, render_frame, &r, NULL, err);
         if (!rc && !r.frames)
             rc = ef_err_set(err, EF_EINPUT, "%s: no frame falls on the camera's times t0 + k / fps (t0 = %g s, fps = "
@@ -851,7 +851,7 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
     det_set s = { 0 };
     int rc = load_run(rundir, &c, &dom, err);
     char p[PATH];
-    snprintf(p, sizeof p, "%s/frames.csv", rundir);
+    if (!rc) ef_output_frames_path(rundir, c.format, p, sizeof p);
     if (!rc) tr.n = (size_t)c.count, rc = ef_frames_read(p, tr.n, keep_truth, &tr, NULL, err);
     if (!rc) rc = read_detections(detpath, &s, 1, err);
     double period[2] = { 0, 0 };

@@ -7,10 +7,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ef_h5frames.h"
+
 enum { NSTATE = 6 };
 
 int ef_frames_read(const char *path, size_t n, ef_frames_fn fn, void *ctx, long *frames, ef_err *err)
 {
+    if (ef_h5frames_is_hdf5(path)) return ef_h5frames_read(path, n, fn, ctx, frames, NULL, err);
     FILE *fp = fopen(path, "r");
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot open: %s", path, strerror(errno));
     double *y = calloc(NSTATE * (n ? n : 1), sizeof *y);

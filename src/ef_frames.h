@@ -13,7 +13,8 @@
 /* Called once a frame: y holds 6 n numbers (x, y, vx, vy, theta, omega). */
 typedef int (*ef_frames_fn)(void *ctx, double t, const double *y, size_t n, ef_err *err);
 
-/* Read path for n particles; *frames (if not NULL) gets the frame count. */
+/* Read path for n particles; *frames (if not NULL) gets the frame count.
+ * An HDF5 file (format = hdf5, by its signature) is read as frames.h5. */
 int ef_frames_read(const char *path, size_t n, ef_frames_fn fn, void *ctx, long *frames, ef_err *err);
 
 #endif

@@ -73,13 +73,13 @@ static FILE *open_output(void *out, const char *name, ef_err *err)
     return ef_output_file(out, name, err);
 }
 
-/* The case as run.ini echoes it, into *text (malloc'd). */
+/* The case as run.ini echoes it, into *text (malloc'd): for checkpoints and the HDF5 attributes. */
 static int case_text(const ef_case *c, char **text, size_t *len, ef_err *err)
 {
     FILE *fp = open_memstream(text, len);
-    if (!fp) return ef_err_set(err, EF_ENOMEM, "out of memory for the checkpoint's case");
+    if (!fp) return ef_err_set(err, EF_ENOMEM, "out of memory for the case text");
     ef_case_write(c, fp);
-    return fclose(fp) == 0 ? 0 : ef_err_set(err, EF_ENOMEM, "out of memory for the checkpoint's case");
+    return fclose(fp) == 0 ? 0 : ef_err_set(err, EF_ENOMEM, "out of memory for the case text");
 }
 
 /* A checkpoint after frame k of the run. */
@@ -123,7 +123,7 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
         r.sim = ef_sim_create(&def, err);
     }
     if (r.sim && ck && ef_sim_load(r.sim, &ck->body, err)) ef_sim_free(r.sim), r.sim = NULL;
-    if (r.sim && c->checkpoint_every > 0 && case_text(c, &text, &text_len, err)) ef_sim_free(r.sim), r.sim = NULL;
+    if (r.sim && case_text(c, &text, &text_len, err)) ef_sim_free(r.sim), r.sim = NULL;
     if (!r.sim) {
         ef_flow_free(flow);
         if (!ck) ef_output_clear(outdir); /* a refused resume keeps what it found */
@@ -141,7 +141,8 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     obs = ef_observe_create(ef_sim_system(r.sim), err);
     if (obs && ck && ef_observe_load(obs, &ck->body, err)) ef_observe_free(obs), obs = NULL;
     const ef_domain *dom = ef_system_domain(ef_sim_system(r.sim));
-    if (obs) out = ck ? ef_output_resume(outdir, c->vtk, dom, &ck->body, err) : ef_output_open(outdir, c->vtk, dom, err);
+    const ef_output_def od = { c->vtk, !strcmp(c->format, "hdf5"), c->compression, (size_t)c->count, dom, text };
+    if (obs) out = ck ? ef_output_resume(outdir, &od, &ck->body, err) : ef_output_open(outdir, &od, err);
     if (!out) {
         ef_observe_free(obs);
         ef_sim_free(r.sim);
@@ -173,7 +174,7 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     r.wall_s = ef_clock_s() - t0;
     ef_err cerr = { 0 };
     int crc = ef_output_close(out, rc == 0, rc ? err->msg : NULL, record, &r, &cerr);
-    if (rc) ef_err_prefix(err, "run failed, frames so far in %s/frames.partial.csv", outdir);
+    if (rc) ef_err_prefix(err, "run failed, frames so far in %s/frames.partial.%s", outdir, od.hdf5 ? "h5" : "csv");
     else if (crc) rc = ef_err_set(err, cerr.code, "%s", cerr.msg);
     else {
         char ckp[EF_PATH_MAX + 32]; /* complete: the checkpoint has nothing left to resume */

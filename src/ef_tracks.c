@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "ef_csv.h"
+#include "ef_h5frames.h"
 
 typedef struct row {
     int film;
@@ -102,9 +103,55 @@ static int layout(row *r, size_t n, const char *path, ef_tracks *tr, ef_err *err
     return 0;
 }
 
+/* A run's frames.h5 as rows: track = particle id, one film; a row's
+ * "line" (in messages) is its frame number. */
+typedef struct h5rows {
+    row *r;
+    size_t n;
+    long frame;
+} h5rows;
+
+static int h5_row(void *ctx, double t, const double *y, size_t n, ef_err *err)
+{
+    h5rows *h = ctx;
+    row *more = realloc(h->r, (h->n + n) * sizeof *more);
+    if (!more) return ef_err_set(err, EF_ENOMEM, "out of memory for the tracks");
+    h->r = more;
+    h->frame++;
+    for (size_t i = 0; i < n; i++)
+        h->r[h->n++] = (row){ 0, (double)i, t, y[6 * i], y[6 * i + 1], y[6 * i + 4], h->frame, 0 };
+    return 0;
+}
+
+static int read_rows(const char *path, ef_tracks *tr, row **rows, size_t *nrows, ef_err *err);
+
 int ef_tracks_read(const char *path, ef_tracks *tr, ef_err *err)
 {
     memset(tr, 0, sizeof *tr);
+    row *r = NULL;
+    size_t n = 0;
+    int rc;
+    if (ef_h5frames_is_hdf5(path)) {
+        h5rows h = { 0 };
+        rc = ef_h5frames_read(path, 0, h5_row, &h, NULL, NULL, err);
+        r = h.r, n = h.n, tr->films = 1;
+    } else {
+        rc = read_rows(path, tr, &r, &n, err);
+    }
+    if (!rc && n < 2) rc = ef_err_set(err, EF_EINPUT, "%s: fewer than two track points", path);
+    if (!rc) rc = frame_grid(r, n, path, tr, err);
+    if (!rc) {
+        qsort(r, n, sizeof *r, by_track);
+        rc = layout(r, n, path, tr, err);
+    }
+    free(r);
+    if (rc) ef_tracks_free(tr);
+    return rc;
+}
+
+/* tracks.csv or frames.csv as rows (tr->films counts the films). */
+static int read_rows(const char *path, ef_tracks *tr, row **rows, size_t *nrows, ef_err *err)
+{
     FILE *fp = fopen(path, "r");
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot open the tracks: %s", path, strerror(errno));
     char buf[1024];
@@ -156,13 +203,6 @@ int ef_tracks_read(const char *path, ef_tracks *tr, ef_err *err)
     fclose(fp);
     if (!rc && !newline)
         rc = ef_err_set(err, EF_EINPUT, "%s:%ld: the last line has no newline: the file may be cut off", path, line);
-    if (!rc && n < 2) rc = ef_err_set(err, EF_EINPUT, "%s: fewer than two track points", path);
-    if (!rc) rc = frame_grid(r, n, path, tr, err);
-    if (!rc) {
-        qsort(r, n, sizeof *r, by_track);
-        rc = layout(r, n, path, tr, err);
-    }
-    free(r);
-    if (rc) ef_tracks_free(tr);
+    *rows = r, *nrows = n;
     return rc;
 }

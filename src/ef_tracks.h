@@ -5,7 +5,8 @@
  * Read from
  *   - tracks.csv (`ellipflow track`): columns t, track, x, y, theta, and
  *     optionally film (many films pooled); or
- *   - a run's frames.csv: t, id, x, y, ..., theta (id is the track);
+ *   - a run's frames.csv: t, id, x, y, ..., theta (id is the track), or
+ *     its frames.h5 ([output] format = hdf5, by its signature);
  * the columns are found by name.  Times lie on a frame grid: the frame
  * interval dt is the least gap between two times of a film, and every
  * time of the film is t0 + k dt (to 1e-3 dt).  A track holds one point a

@@ -19,6 +19,6 @@ expect_error() {
   rc=$?
   if [ $rc -eq 0 ]; then nok "$name: exit 0" "$msg"; return; fi
   case $msg in *"$want"*) ;; *) nok "$name: message" "got: $msg"; return ;; esac
-  if [ -e "$out/frames.csv" ] || [ -e "$out/run.ini" ]; then nok "$name: left complete-looking output"; return; fi
+  if [ -e "$out/frames.csv" ] || [ -e "$out/frames.h5" ] || [ -e "$out/run.ini" ]; then nok "$name: left complete-looking output"; return; fi
   ok "$name"
 }
