@@ -6,6 +6,8 @@
 
 #include <arkode/arkode_butcher_erk.h>
 
+#include "ef_nvec.h"
+
 int ef_sun_init(ef_sun *s, ef_system *sys, const double *y0, ef_err *err)
 {
     memset(s, 0, sizeof *s);
@@ -14,7 +16,7 @@ int ef_sun_init(ef_sun *s, ef_system *sys, const double *y0, ef_err *err)
     if (SUNContext_Create(NULL, &s->ctx) != 0)
         return ef_err_set(err, EF_ESOLVER, "SUNDIALS context creation failed");
     sunindextype n = (sunindextype)ef_system_size(sys);
-    s->y = N_VNew_Serial(n, s->ctx);
+    s->y = ef_nvec_new(n, ef_system_threads(sys), s->ctx);
     if (!s->y) {
         ef_sun_fini(s);
         return ef_err_set(err, EF_ENOMEM, "out of memory for the state vector");

@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=71 # the number of tests below: add a test, raise it
+plan=72 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -468,27 +468,34 @@ step = 0.002
 [output]
 vtk = no
 INI
-trc=""
-for t in 1 2 3; do
-  "$bin" run "$thr" --quiet --threads $t --out "$tmp/thr$t" >/dev/null 2>"$tmp/thr$t.err"; trc="$trc$?"
-done
-same=yes
-for t in 2 3; do
-  for f in "$tmp"/thr1/*; do
-    b=$(basename "$f")
-    if [ "$b" = run.ini ]; then
-      grep -Ev '^(wall_time_s|force_time_s|threads) = ' "$f" >"$tmp/a.ini"
-      grep -Ev '^(wall_time_s|force_time_s|threads) = ' "$tmp/thr$t/$b" >"$tmp/b.ini"
-      cmp -s "$tmp/a.ini" "$tmp/b.ini" || same="no ($b, $t threads)"
-    else
-      cmp -s "$f" "$tmp/thr$t/$b" || same="no ($b, $t threads)"
-    fi
+# and the adaptive erk kind (its vector operations on the threads too:
+# the norms that choose its steps added in fixed blocks)
+sed -e 's/^kind = baoab/kind = erk/' -e 's/^step = 0.002/step = 0/' -e 's/^A = 0.3/A = 0/' -e 's/^B = 0.5/B = 0/' \
+    "$thr" >"$tmp/threads_erk.ini"
+for kind in baoab erk; do
+  ini=$thr; [ $kind = erk ] && ini=$tmp/threads_erk.ini
+  trc=""
+  for t in 1 2 3; do
+    "$bin" run "$ini" --quiet --threads $t --out "$tmp/thr$t" >/dev/null 2>"$tmp/thr$t.err"; trc="$trc$?"
   done
+  same=yes
+  for t in 2 3; do
+    for f in "$tmp"/thr1/*; do
+      b=$(basename "$f")
+      if [ "$b" = run.ini ]; then
+        grep -Ev '^(wall_time_s|force_time_s|threads) = ' "$f" >"$tmp/a.ini"
+        grep -Ev '^(wall_time_s|force_time_s|threads) = ' "$tmp/thr$t/$b" >"$tmp/b.ini"
+        cmp -s "$tmp/a.ini" "$tmp/b.ini" || same="no ($b, $t threads)"
+      else
+        cmp -s "$f" "$tmp/thr$t/$b" || same="no ($b, $t threads)"
+      fi
+    done
+  done
+  if [ "$trc" = 000 ] && [ "$same" = yes ] && grep -q '^threads = 3$' "$tmp/thr3/run.ini" \
+     && [ "$(wc -l <"$tmp/thr1/frames.csv")" -gt 7000 ]; then
+    ok "2500 particles, $kind, on 1, 2 and 3 threads: every output the same bytes"
+  else
+    nok "threads change $kind outputs" "rc $trc, same: $same; $(cat "$tmp"/thr*.err)"
+  fi
 done
-if [ "$trc" = 000 ] && [ "$same" = yes ] && grep -q '^threads = 3$' "$tmp/thr3/run.ini" \
-   && [ "$(wc -l <"$tmp/thr1/frames.csv")" -gt 7000 ]; then
-  ok "2500 particles on 1, 2 and 3 threads: every output the same bytes"
-else
-  nok "threads change outputs" "rc $trc, same: $same; $(cat "$tmp"/thr*.err)"
-fi
 expect_error "--threads 0 refused" "--threads '0': expected a whole number >= 1" run "$base" --threads 0
