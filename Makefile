@@ -75,6 +75,11 @@ $(BUILD)/libefmodel.a: $(MODEL_OBJ)
 $(BUILD)/libellipflow.a: $(LIB_OBJ)
 	ar rcs $@ $^
 
+# bench/scale.sh's vector operations: ef_nvec against SUNDIALS's own vectors
+$(BUILD)/bench/nvec: bench/nvec.c $(BUILD)/libellipflow.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(OPENMP) $(WARN) $< $(BUILD)/libellipflow.a -lsundials_nvecopenmp $(LIBS) -o $@
+
 $(BUILD)/ellipflow: $(BUILD)/src/main.o $(BUILD)/libellipflow.a
 	$(CC) $(CFLAGS) $(OPENMP) $^ $(LIBS) -o $@
 
@@ -123,7 +128,7 @@ verify: build
 	bin/ellipflow verify
 
 bench: deps
-	@$(MAKE) --no-print-directory build
+	@$(MAKE) --no-print-directory build $(BUILD)/bench/nvec
 	@sh bench/run.sh
 	@sh bench/camera.sh
 	@sh bench/fit.sh

@@ -11,6 +11,7 @@
 #   SCALE_CHANNEL seconds of the channel runs (default 300: long enough that
 #                 reading and preparing the grid is a small part)
 #   SCALE_FORMATS N of the output table (default 100000)
+#   SCALE_ERK     "N:steps ..." of the ERK table (default 10000:512 100000:64)
 #   SCALE_BIN     the program (default bin/ellipflow)
 #   SCALE_OUT     the results file (default bench/scale.md)
 #
@@ -29,6 +30,11 @@
 # one thread, twice each in turn, the faster kept; the bytes a particle
 # takes in a frame, and the wall time.
 #
+# The ERK table: the lattice at N = 1e4 and 1e5, the default ERK table
+# (Dormand-Prince, 7 stages) at the fixed step 2^-10 s, no noise, 1 and 2
+# threads in turn, twice, the faster kept; with build/bench/nvec's timings
+# of the vector operations an ERK step spends its time in.
+#
 # The walls table: a square box, 60 s, mean-field at the paper's
 # eps0 = 1000 against pairwise at eps0 = 40 (the channel case's 1000 / 25 a
 # pair), both cores.
@@ -41,6 +47,8 @@ plan=${SCALE_PLAN:-"1000:8192 10000:2048 100000:256"}
 walls=${SCALE_WALLS:-"10000"}
 chan=${SCALE_CHANNEL:-300}
 formats_n=${SCALE_FORMATS:-100000}
+erkplan=${SCALE_ERK:-"10000:512 100000:64"}
+nvec=${SCALE_NVEC:-build/bench/nvec}
 L=0.49 D=0.25 PHI=0.3 STEP=0.0009765625 SEED=20261215
 
 [ -x "$bin" ] || { echo "bench/scale.sh: $bin not found; run 'make' first" >&2; exit 1; }
@@ -126,6 +134,22 @@ for rep in 1 2; do
   done
 done
 
+: >"$tmp/erk"
+for item in $erkplan; do
+  n=${item%%:*} steps=${item#*:}
+  echo "bench/scale: erk, N = $n, $steps steps, 1 and 2 threads" >&2
+  mkcase "$n" "$steps" 8 "$tmp/e$n.ini"
+  sed -i -e 's/^kind = baoab/kind = erk/' -e 's/^B = 0.5/B = 0/' "$tmp/e$n.ini"
+  for rep in 1 2; do
+    for t in 1 2; do
+      set -- $(runone "$tmp/e$n.ini" $t "$tmp/e$n.$t.$rep")
+      echo "$n $steps $t $rep $1 $2 $3 $4" >>"$tmp/erk"
+    done
+  done
+done
+if [ -x "$nvec" ]; then "$nvec" >"$tmp/nvec" 2>&1 || echo "FAILED: $(tail -n 1 "$tmp/nvec")" >"$tmp/nvec"
+else echo "($nvec not built: make bench builds it)" >"$tmp/nvec"; fi
+
 : >"$tmp/walls"
 for n in $walls; do
   mkcase "$n" 61440 1 "$tmp/w$n.ini"
@@ -204,6 +228,28 @@ done
                name = p[1] == "csv" ? "frames.csv (12 digits)" : sprintf("frames.h5, deflate %d (doubles)", p[2])
                bpf = b[k] / (n * fr[k])
                printf "| %s | %.2f | %.1f | %.1f |\n", name, w[k], bpf, bpf * 2.5e8 / 1e9 } }' "$tmp/fmt"
+  echo
+  echo "## The ERK path"
+  echo
+  echo "The lattice (no noise) integrated by erk, Dormand-Prince 7(4)5 at the fixed step 2^-10 s; the faster of"
+  echo "two runs at each thread count, in turn. The adaptive and BDF kinds run on the same vector."
+  echo
+  echo "| N | steps | wall, 1 thread (s) | wall, 2 threads (s) | speed-up | force share of the wall, 1 thread |"
+  echo "| ---: | ---: | ---: | ---: | ---: | ---: |"
+  awk '$8 != "ok" { bad[$1] = 1; next }
+       { k = $1 " " $3; if (!(k in w) || $5 < w[k]) { w[k] = $5; f[k] = $6 } st[$1] = $2; if (!($1 in s)) { s[$1] = 1; o[++m] = $1 } }
+       END { for (i = 1; i <= m; i++) { n = o[i]; a = w[n " 1"]; b = w[n " 2"]
+               if (a == "" || b == "") { printf "| %d | %d | FAILED | | | |\n", n, st[n]; continue }
+               printf "| %d | %d | %.2f | %.2f | %.2f | %.2f |\n", n, st[n], a, b, a / b, f[n " 1"] / a } }' "$tmp/erk"
+  echo
+  echo "The vector operations of an ERK step (build/bench/nvec; least of 5 repetitions). SUNDIALS's OpenMP"
+  echo "vector adds its norms with an OpenMP reduction whose grouping follows the thread count, so an"
+  echo "adaptive run's steps, and its bytes, would change with it; ef_nvec adds in fixed blocks of 4096."
+  echo "Debian's libsundials 6.4.1 is built without optimisation: perf annotate of N_VWSqrSumLocal_Serial"
+  echo "shows each product stored to the stack and loaded back, about 7 ns an entry; ef_nvec, built -O2 here,"
+  echo "is what makes its one-thread rows faster."
+  echo
+  cat "$tmp/nvec"
   echo
   echo "## Walls at large N"
   echo
