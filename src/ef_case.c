@@ -55,6 +55,9 @@ static const family families[] = {
 };
 
 static const char *outside_name(int i) { return i == 0 ? "error" : i == 1 ? "zero" : NULL; }
+/* the kinetic model's spaces and interactions built so far */
+static const char *kin_space_name(int i) { return i == 0 ? "none" : NULL; }
+static const char *kin_interactions_name(int i) { return i == 0 ? "no" : NULL; }
 
 /* 1 if some kind of family f reads key */
 static int kind_specific(const family *f, const char *key)
@@ -188,6 +191,24 @@ static const param table[] = {
       "the point a synthetic reference was made at, one value per fitted axis (gammabar, B, gamma, A, eps0 in this order, those with 2 or more values); fit.ini and fit.png set the fit against it" },
     { "fit", "reference_runs", T_DOUBLE, F(reference_runs), "0", 0, INF, 0, NULL, "",
       "the reference's data volume in runs of this case (films of [time] duration); 0 = its '# runs' line, else estimate" },
+
+    { "kinetic", "space", T_CHOICE, F(kin_space), "none", 0, 0, 0, kin_space_name, "",
+      "'ellipflow kinetic': none = the orientation density alone, in the case's linear flow (its gradient "
+      "the same everywhere); the x, y solver is not built yet" },
+    { "kinetic", "interactions", T_CHOICE, F(kin_interactions), "no", 0, 0, 0, kin_interactions_name, "",
+      "the mean-field interaction term (no: free particles; yes is not built yet)" },
+    { "kinetic", "modes", T_INT, F(kin_modes), "64", 2, 4096, 0, NULL, "",
+      "Fourier modes e^{2ik theta}, k = 1 .. modes, of the orientation density" },
+    { "kinetic", "t_end", T_DOUBLE, F(kin_t_end), "0", 0, INF, 0, NULL, "s",
+      "integrate from the uniform density to t_end; 0 = to the steady state" },
+    { "kinetic", "t_max", T_DOUBLE, F(kin_t_max), "1e5", 0, INF, LO_OPEN, NULL, "s",
+      "t_end = 0: give up the steady state here (an error)" },
+    { "kinetic", "steady_tol", T_DOUBLE, F(kin_steady_tol), "1e-11", 0, 1, LO_OPEN, NULL, "",
+      "t_end = 0: the steady state is reached when no mode has more than this left to change" },
+    { "kinetic", "rtol", T_DOUBLE, F(kin_rtol), "1e-10", 0, 1, LO_OPEN | HI_OPEN, NULL, "",
+      "CVODE's relative tolerance" },
+    { "kinetic", "atol", T_DOUBLE, F(kin_atol), "1e-14", 0, INF, LO_OPEN, NULL, "",
+      "CVODE's absolute tolerance (on the Fourier coefficients)" },
 };
 enum { NPARAMS = sizeof table / sizeof table[0] };
 

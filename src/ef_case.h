@@ -69,6 +69,10 @@ typedef struct ef_case {
     int replicas;
     char reference[EF_PATH_MAX];
     double reference_runs; /* 0: estimated by the fit */
+    /* [kinetic] */
+    char kin_space[EF_NAME_MAX], kin_interactions[EF_NAME_MAX];
+    int kin_modes;
+    double kin_t_end, kin_t_max, kin_steady_tol, kin_rtol, kin_atol;
 
     /* where the case came from */
     char path[EF_PATH_MAX]; /* case file as given */

@@ -17,6 +17,7 @@
 #include "ef_flowinfo.h"
 #include "ef_output.h"
 #include "ef_params.h"
+#include "ef_kinetic.h"
 #include "ef_run.h"
 #include "ef_verify.h"
 #include "ef_version.h"
@@ -31,6 +32,7 @@ static void usage(FILE *fp)
             "  ellipflow run CASE.ini [--set section.key=value]... [--out DIR] [--threads N] [--quiet]\n"
             "  ellipflow resume DIR [--threads N] [--quiet]   (a run from its checkpoint)\n"
             "  ellipflow params CASE.ini [--set section.key=value]... [--quiet]\n"
+            "  ellipflow kinetic CASE.ini [--set ...] [--out DIR] [--quiet]   (the many-particle limit)\n"
             "  ellipflow analyze DIR [--reference FILE] [--quiet]   (observables from DIR/frames.csv)\n"
             "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N] [--quiet]\n"
             "  ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...] [--quiet]\n"
@@ -223,6 +225,33 @@ static int cmd_resume(int argc, char **argv)
         return fail(&err);
     }
     return ef_run_resume(dir, &opts, &err) ? fail(&err) : 0;
+}
+
+static int cmd_kinetic(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow kinetic CASE.ini [--set section.key=value]... [--out DIR] [--quiet]\n\n"
+               "The case's many-particle limit: the orientation density f(theta, t) of the reduced model\n"
+               "(fast relaxation: drift (gammabar / Gamma) g(theta, grad u), diffusion B^2 / (2 Gamma^2),\n"
+               "Gamma = gammabar + B^2 / 2; docs/kinetic.md), as a Fourier series in theta integrated by\n"
+               "CVODE's BDF with GMRES, from the uniform density to [kinetic] t_end or to the steady\n"
+               "state.  Built so far: [kinetic] space = none (the case's flow must be linear: uniform,\n"
+               "shear, extension, rotation) without interactions.  Writes kinetic_histogram.csv (the 18\n"
+               "bins of histogram.csv), kinetic_orientation.csv (theta_deg,density) and kinetic.ini\n"
+               "(the case, the reduced model, the solver's statistics, and exact_l1: the L1 distance\n"
+               "from the exact steady density) into DIR (default out/<case name>).  The [kinetic] keys\n"
+               "are listed by 'ellipflow run --help'.\n");
+        return 0;
+    }
+    ef_case c;
+    ef_err err = { 0 };
+    const char *outdir = NULL;
+    int quiet = 0;
+    if (ef_case_init(&c, &err)) return fail(&err);
+    int rc = read_case_args(argc, argv, &c, &outdir, &quiet, &err);
+    if (!rc) rc = ef_kinetic(&c, outdir, quiet, &err);
+    ef_case_fini(&c);
+    return rc ? fail(&err) : 0;
 }
 
 static int cmd_params(int argc, char **argv)
@@ -500,6 +529,7 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "run")) return cmd_run(argc, argv);
     if (!strcmp(cmd, "resume")) return cmd_resume(argc, argv);
     if (!strcmp(cmd, "params")) return cmd_params(argc, argv);
+    if (!strcmp(cmd, "kinetic")) return cmd_kinetic(argc, argv);
     if (!strcmp(cmd, "verify")) return cmd_verify(argc, argv);
     if (!strcmp(cmd, "analyze")) return cmd_analyze(argc, argv);
     if (!strcmp(cmd, "fit")) return cmd_fit(argc, argv);
