@@ -56,7 +56,7 @@ TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 MODEL_TEST_BIN = $(patsubst tests/%.c,$(BUILD)/tests/%,$(MODEL_TESTS))
 
 .PHONY: all build deps run reference plot-flow test test-long check test-asan check-asan bench verify flow \
-        valgrind mutate fuzz clean help
+        valgrind mutate fuzz mpi clean help
 
 all: build
 
@@ -101,7 +101,7 @@ reference: build
 	sh scripts/make_reference.sh
 
 test: deps
-	@$(MAKE) --no-print-directory build
+	@$(MAKE) --no-print-directory build mpi
 	@$(MAKE) --no-print-directory BUILD=build-asan CFLAGS="$(SANITIZE)" build
 	@sh tests/run.sh build build-asan
 
@@ -110,7 +110,7 @@ test-long: deps
 	@$(MAKE) --no-print-directory build
 	@sh tests/run.sh --long build
 
-check: build
+check: build mpi
 	@sh tests/run.sh build
 
 # Every break of tests/mutations.txt must fail the suite (slow: a minute a break).
@@ -121,11 +121,19 @@ test-asan check-asan:
 	@$(MAKE) --no-print-directory BUILD=build-asan CFLAGS="$(SANITIZE)" build
 	@sh tests/run.sh build-asan
 
-valgrind: build
+valgrind: build mpi
 	@VALGRIND=1 sh tests/run.sh build
 
 verify: build
 	bin/ellipflow verify
+
+# The MPI build (issue 12): bin/ellipflow-mpi, compiled by Open MPI's mpicc
+# with EF_MPI; `mpirun -np K bin/ellipflow-mpi fit ...` shares a fit's runs.
+MPICC ?= mpicc
+mpi: deps
+	@command -v $(MPICC) >/dev/null || { echo "make mpi: $(MPICC) not found (Debian: libopenmpi-dev)" >&2; exit 1; }
+	@$(MAKE) --no-print-directory BUILD=build-mpi CC=$(MPICC) CFLAGS="$(OPT) -DEF_MPI" build-mpi/ellipflow
+	@mkdir -p bin && cp build-mpi/ellipflow bin/.ellipflow-mpi.tmp && mv -f bin/.ellipflow-mpi.tmp bin/ellipflow-mpi
 
 bench: deps
 	@$(MAKE) --no-print-directory build $(BUILD)/bench/nvec
@@ -166,7 +174,7 @@ build-fuzz/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_common.h build-fuzz/libel
 	    $(LIBS) -o $@
 
 clean:
-	rm -rf build build-asan build-fuzz bin
+	rm -rf build build-asan build-fuzz build-mpi bin
 
 help:
 	@sed -n '2,15p' Makefile

@@ -25,7 +25,7 @@ pristine="$work/pristine"
 rm -rf "$pristine"
 mkdir -p "$pristine"
 git ls-files -z | xargs -0 tar cf - | (cd "$pristine" && tar xf -)
-if ! make -C "$pristine" -j2 build >"$log.pristine" 2>&1; then
+if ! make -C "$pristine" -j2 build mpi >"$log.pristine" 2>&1; then
   echo "mutate: the unbroken tree does not build (see $log.pristine)"; exit 2
 fi
 if ! (cd "$pristine" && sh tests/run.sh build >"$log.pristine.test" 2>&1); then
@@ -60,7 +60,7 @@ run_one() { # NAME FILE NTH FIND REPL
     return
   fi
   touch "$m/$2"
-  if ! make -C "$m" -j2 build >"$log.$total.build" 2>&1; then
+  if ! make -C "$m" -j2 build mpi >"$log.$total.build" 2>&1; then
     killed=$((killed + 1)); echo "killed    $name: by the build"; return
   fi
   if (cd "$m" && TEST_FAIL_FAST=1 sh tests/run.sh build >"$log.$total.test" 2>&1 \

@@ -32,6 +32,7 @@
 #include "ef_flow.h"
 #include "ef_motion.h"
 #include "ef_observe.h"
+#include "ef_mpi.h"
 #include "ef_output.h"
 #include "ef_pool.h"
 #include "ef_reference.h"
@@ -131,10 +132,40 @@ static void run_task(void *ctx, int t)
     ef_sim_free(sim);
 }
 
-/* Every task of j on `threads` threads (0: one per online core). */
+/* task t's results as bytes, for the ranks that did not run it */
+static size_t result_size(const job *j) { return sizeof *j->out + (j->md ? EF_MOTION_NSTATS * sizeof *j->mot + sizeof *j->mok : 0); }
+
+static void put_result(void *ctx, int t, void *bytes)
+{
+    const job *j = ctx;
+    unsigned char *b = bytes;
+    memcpy(b, &j->out[t], sizeof *j->out);
+    if (!j->md) return;
+    memcpy(b + sizeof *j->out, j->mot + (size_t)t * EF_MOTION_NSTATS, EF_MOTION_NSTATS * sizeof *j->mot);
+    memcpy(b + sizeof *j->out + EF_MOTION_NSTATS * sizeof *j->mot, &j->mok[t], sizeof *j->mok);
+}
+
+static void get_result(void *ctx, int t, const void *bytes)
+{
+    job *j = ctx;
+    const unsigned char *b = bytes;
+    memcpy(&j->out[t], b, sizeof *j->out);
+    if (!j->md) return;
+    memcpy(j->mot + (size_t)t * EF_MOTION_NSTATS, b + sizeof *j->out, EF_MOTION_NSTATS * sizeof *j->mot);
+    memcpy(&j->mok[t], b + sizeof *j->out + EF_MOTION_NSTATS * sizeof *j->mot, sizeof *j->mok);
+}
+
+/* Every task of j on `threads` threads (0: one per online core), and over
+ * the MPI ranks if there are several (ef_mpi): every rank ends with every
+ * task's result.  A rank that cannot share them fails every task it did
+ * not run, loudly. */
 static void run_job(job *j, int threads, int tty)
 {
-    ef_pool_run(j->ntasks, threads, run_task, j, tty ? "fit" : NULL);
+    const ef_mpi_job mj = { j->ntasks, threads, run_task, result_size(j), put_result, get_result, j,
+                            tty ? "fit" : NULL };
+    char why[256] = "";
+    if (ef_mpi_tasks(&mj, why, sizeof why) != 0)
+        for (int t = 0; t < j->ntasks; t++) j->out[t].ok = 0, snprintf(j->out[t].msg, sizeof j->out[t].msg, "%.190s", why);
 }
 
 /* The reference's motion statistics: its tracks read, every film checked
@@ -363,7 +394,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
         ef_domain_free(dom);
         return rc;
     }
-    if (c->step_warning[0] && !o->quiet) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
+    if (c->step_warning[0] && !o->quiet && ef_mpi_rank() == 0) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
     ef_sim_def base;
     ef_case_sim_def(c, flow, &base);
     for (int a = 0; a < NAXES; a++) /* a single value fixes its parameter */
@@ -401,7 +432,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     const double kref = c->reference_runs > 0 ? c->reference_runs
                       : ref.runs > 0 ? ref.runs
                       : seconds > 0 ? seconds / c->duration : 0;
-    const int tty = !o->quiet && isatty(fileno(stderr));
+    const int tty = !o->quiet && isatty(fileno(stderr)) && ef_mpi_size() == 1;
     if (!rc) {
         run_job(&j, o->threads, tty);
         res->best = -1;
@@ -419,6 +450,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     if (!histogram && !res->motion)
         return ef_err_set(err, EF_EINPUT, "%s: the motion fit found no estimate: %s", refpath, res->motion_note);
 
+    if (ef_mpi_rank() != 0) return 0; /* every rank fitted the same; rank 0 writes it */
     ef_case_outdir(c, o->outdir, outdir, sizeof outdir);
     if (ef_output_mkdirs(outdir) != 0)
         return ef_err_set(err, EF_EIO, "%s: cannot create the output directory: %s", outdir, strerror(errno));

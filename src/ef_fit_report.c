@@ -9,6 +9,7 @@
 
 #include "ef_fit_motion.h"
 #include "ef_fit_refine.h"
+#include "ef_mpi.h"
 
 /* key = value, or a comment saying why there is none (never "nan") */
 static void put(FILE *fp, const char *key, double v, const char *why_none)
@@ -26,8 +27,9 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
         FILE *fp = fopen(b, "w");
         if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", b, strerror(errno));
         fprintf(fp, "; ellipflow fit summary\n[fit_result]\ncase = %s\nreference = %s\nreplicas = %d\nseed = %llu\n"
+                    "mpi_ranks = %d\n"
                     "histogram_fit = no (it fits gammabar and B only; this grid varies other parameters)\n"
-                    "failed_runs = %d\n", c->path, refpath, c->replicas, c->seed, res->failed);
+                    "failed_runs = %d\n", c->path, refpath, c->replicas, c->seed, ef_mpi_size(), res->failed);
         ef_fit_motion_ini(fp, res, c);
         int bad = ferror(fp);
         if (fclose(fp) || bad) return ef_err_set(err, EF_EIO, "%s: write error", b);
@@ -52,9 +54,11 @@ int ef_fit_write(const char *dir, const ef_case *c, const ef_fit_result *res, co
     const ef_fit_point *bp = &res->p[res->best];
     fprintf(fp, "; ellipflow fit summary (fit.csv holds every grid point)\n[fit_result]\n"
                 "case = %s\nreference = %s\nreplicas = %d\nseed = %llu\n"
+                "; the runs were shared by this many MPI ranks (1: one process); the results do not depend on it\n"
+                "mpi_ranks = %d\n"
                 "; replica r runs on ef_rng_derive(seed, r); the bootstraps draw from GSL taus2 streams with\n"
                 "; fixed seeds (1000 + point, 5000 + point, 7000, 12345), so the same runs give the same errors\n",
-            c->path, refpath, c->replicas, c->seed);
+            c->path, refpath, c->replicas, c->seed, ef_mpi_size());
     fprintf(fp, "; points are ranked by e_pooled, the error of the replicas' pooled histogram\n"
                 "best_gammabar = %.6g\nbest_B = %.6g\n", bp->gammabar, bp->B);
     put(fp, "best_e_pooled", bp->e_pooled, "no successful replica");

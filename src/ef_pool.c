@@ -14,15 +14,26 @@ typedef struct pool {
     void *ctx;
     int ntasks;
     atomic_int next;
+    int (*from)(void *fctx); /* or the next task from here (under lock) */
+    void *fctx;
     pthread_mutex_t lock;
     int done;
     const char *progress;
 } pool;
 
+static int next_task(pool *p)
+{
+    if (!p->from) return atomic_fetch_add(&p->next, 1);
+    pthread_mutex_lock(&p->lock);
+    int t = p->from(p->fctx);
+    pthread_mutex_unlock(&p->lock);
+    return t;
+}
+
 static void *worker(void *arg)
 {
     pool *p = arg;
-    for (int t; (t = atomic_fetch_add(&p->next, 1)) < p->ntasks;) {
+    for (int t; (t = next_task(p)) >= 0 && t < p->ntasks;) {
         p->task(p->ctx, t);
         pthread_mutex_lock(&p->lock);
         p->done++;
@@ -40,7 +51,13 @@ int ef_pool_cores(void)
 
 void ef_pool_run(int ntasks, int threads, void (*task)(void *ctx, int t), void *ctx, const char *progress)
 {
-    pool p = { .task = task, .ctx = ctx, .ntasks = ntasks, .progress = progress };
+    ef_pool_run_from(ntasks, threads, task, ctx, progress, NULL, NULL);
+}
+
+void ef_pool_run_from(int ntasks, int threads, void (*task)(void *ctx, int t), void *ctx, const char *progress,
+                      int (*from)(void *fctx), void *fctx)
+{
+    pool p = { .task = task, .ctx = ctx, .ntasks = ntasks, .from = from, .fctx = fctx, .progress = progress };
     atomic_init(&p.next, 0);
     pthread_mutex_init(&p.lock, NULL);
     int nt = threads > 0 ? threads : ef_pool_cores();

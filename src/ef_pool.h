@@ -12,4 +12,10 @@ int ef_pool_cores(void);
  * own results.  progress != NULL: "progress: k of n runs" on stderr. */
 void ef_pool_run(int ntasks, int threads, void (*task)(void *ctx, int t), void *ctx, const char *progress);
 
+/* The same with the next task taken from from(fctx) (called by one thread
+ * at a time; a result < 0 or >= ntasks ends the thread): tasks shared with
+ * other processes (ef_mpi).  progress counts this process's tasks. */
+void ef_pool_run_from(int ntasks, int threads, void (*task)(void *ctx, int t), void *ctx, const char *progress,
+                      int (*from)(void *fctx), void *fctx);
+
 #endif

@@ -18,6 +18,7 @@
 #include "ef_output.h"
 #include "ef_params.h"
 #include "ef_kinetic.h"
+#include "ef_mpi.h"
 #include "ef_run.h"
 #include "ef_verify.h"
 #include "ef_version.h"
@@ -509,7 +510,20 @@ static int cmd_film_check(int argc, char **argv)
     return ef_film_check(a.pos[0], a.detections, a.tracks, stdout, &err) ? fail(&err) : 0;
 }
 
+static int dispatch(int argc, char **argv);
+
 int main(int argc, char **argv)
+{
+    if (ef_mpi_init(&argc, &argv) != 0) {
+        fprintf(stderr, "ellipflow: MPI did not start (MPI_Init_thread with MPI_THREAD_SERIALIZED)\n");
+        return EXIT_FAILURE;
+    }
+    int rc = dispatch(argc, argv);
+    ef_mpi_finalize();
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     /* GSL reports through return codes here; its default handler aborts */
     gsl_set_error_handler_off();
@@ -525,6 +539,12 @@ int main(int argc, char **argv)
     if (!strcmp(cmd, "--help") || !strcmp(cmd, "-h") || !strcmp(cmd, "help")) {
         usage(stdout);
         return 0;
+    }
+    if (ef_mpi_size() > 1 && strcmp(cmd, "fit")) {
+        if (ef_mpi_rank() == 0)
+            fprintf(stderr, "ellipflow: '%s' does not run over MPI ranks (%d here; only fit does so far): run it "
+                            "as one process (without mpirun, or mpirun -np 1)\n", cmd, ef_mpi_size());
+        return EXIT_INPUT;
     }
     if (!strcmp(cmd, "run")) return cmd_run(argc, argv);
     if (!strcmp(cmd, "resume")) return cmd_resume(argc, argv);

@@ -1,0 +1,10 @@
+build-mpi/solvers/ef_stability.o: solvers/ef_stability.c \
+ solvers/ef_solver.h model/ef_pack.h model/ef_err.h model/ef_system.h \
+ model/ef_domain.h model/ef_err.h model/ef_flow.h
+solvers/ef_solver.h:
+model/ef_pack.h:
+model/ef_err.h:
+model/ef_system.h:
+model/ef_domain.h:
+model/ef_err.h:
+model/ef_flow.h:

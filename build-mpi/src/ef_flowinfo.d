@@ -1,0 +1,16 @@
+build-mpi/src/ef_flowinfo.o: src/ef_flowinfo.c src/ef_flowinfo.h \
+ src/ef_case.h model/ef_err.h model/ef_flow.h model/ef_err.h \
+ solvers/ef_sim.h model/ef_domain.h solvers/ef_solver.h model/ef_pack.h \
+ model/ef_system.h model/ef_domain.h model/ef_flow.h
+src/ef_flowinfo.h:
+src/ef_case.h:
+model/ef_err.h:
+model/ef_flow.h:
+model/ef_err.h:
+solvers/ef_sim.h:
+model/ef_domain.h:
+solvers/ef_solver.h:
+model/ef_pack.h:
+model/ef_system.h:
+model/ef_domain.h:
+model/ef_flow.h:

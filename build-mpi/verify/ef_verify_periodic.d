@@ -1,0 +1,20 @@
+build-mpi/verify/ef_verify_periodic.o: verify/ef_verify_periodic.c \
+ verify/ef_verify_periodic.h model/ef_err.h verify/ef_exact.h \
+ model/ef_potential.h verify/ef_study.h model/ef_domain.h model/ef_err.h \
+ model/ef_flow.h solvers/ef_sim.h solvers/ef_solver.h model/ef_pack.h \
+ model/ef_system.h model/ef_domain.h model/ef_flow.h solvers/ef_solver.h
+verify/ef_verify_periodic.h:
+model/ef_err.h:
+verify/ef_exact.h:
+model/ef_potential.h:
+verify/ef_study.h:
+model/ef_domain.h:
+model/ef_err.h:
+model/ef_flow.h:
+solvers/ef_sim.h:
+solvers/ef_solver.h:
+model/ef_pack.h:
+model/ef_system.h:
+model/ef_domain.h:
+model/ef_flow.h:
+solvers/ef_solver.h:

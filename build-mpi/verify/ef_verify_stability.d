@@ -1,0 +1,20 @@
+build-mpi/verify/ef_verify_stability.o: verify/ef_verify_stability.c \
+ verify/ef_verify_stability.h model/ef_err.h model/ef_clock.h \
+ verify/ef_exact.h solvers/ef_solver.h model/ef_pack.h model/ef_system.h \
+ model/ef_domain.h model/ef_err.h model/ef_flow.h verify/ef_study.h \
+ model/ef_domain.h model/ef_flow.h solvers/ef_sim.h solvers/ef_solver.h
+verify/ef_verify_stability.h:
+model/ef_err.h:
+model/ef_clock.h:
+verify/ef_exact.h:
+solvers/ef_solver.h:
+model/ef_pack.h:
+model/ef_system.h:
+model/ef_domain.h:
+model/ef_err.h:
+model/ef_flow.h:
+verify/ef_study.h:
+model/ef_domain.h:
+model/ef_flow.h:
+solvers/ef_sim.h:
+solvers/ef_solver.h:

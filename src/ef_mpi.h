@@ -1,0 +1,43 @@
+/* ef_mpi — the program over MPI ranks.  Built with EF_MPI (make mpi:
+ * bin/ellipflow-mpi, compiled by mpicc) it uses MPI; without it (the
+ * default build) every function is the one-process case, so callers need
+ * no #ifdef.
+ *
+ * What runs over ranks so far: a fit's runs.  Every rank reads the case
+ * and computes the fit's plan the same way; each batch of runs is shared
+ * by ef_mpi_tasks; after it every rank holds every run's result, so each
+ * goes on identically, and rank 0 alone writes the outputs. */
+#ifndef EF_MPI_H
+#define EF_MPI_H
+
+#include <stddef.h>
+
+/* MPI_Init_thread (threads of a rank call MPI one at a time); 0 or -1. */
+int ef_mpi_init(int *argc, char ***argv);
+void ef_mpi_finalize(void);
+
+int ef_mpi_rank(void); /* 0 without MPI */
+int ef_mpi_size(void); /* 1 without MPI */
+
+/* Independent tasks 0 .. ntasks-1 (run), each rank running them on
+ * `threads` threads (ef_pool), the next task handed out by a counter on
+ * rank 0 to whichever thread of whichever rank is free: runs of different
+ * cost balance themselves.  Then task t's result, size bytes that put(ctx,
+ * t, bytes) writes and get(ctx, t, bytes) reads back, reaches every rank:
+ * each rank's results are a disjoint set of tasks, combined bitwise
+ * (MPI_BOR over zeros), so every rank ends with the bytes of the rank that
+ * ran the task.  Without MPI (or on one rank) it is ef_pool_run. */
+typedef struct ef_mpi_job {
+    int ntasks, threads;
+    void (*run)(void *ctx, int t);
+    size_t size;
+    void (*put)(void *ctx, int t, void *bytes);
+    void (*get)(void *ctx, int t, const void *bytes);
+    void *ctx;
+    const char *progress; /* rank 0's "progress: k of n runs" (NULL: none) */
+} ef_mpi_job;
+
+/* 0, or -1 (out of memory, or MPI refused: the message in why). */
+int ef_mpi_tasks(const ef_mpi_job *job, char *why, size_t why_size);
+
+#endif
