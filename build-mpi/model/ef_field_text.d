@@ -1,5 +1,0 @@
-build-mpi/model/ef_field_text.o: model/ef_field_text.c model/ef_field.h \
- model/ef_err.h model/ef_scan.h
-model/ef_field.h:
-model/ef_err.h:
-model/ef_scan.h:

@@ -1,2 +1,0 @@
-build-mpi/model/ef_shape.o: model/ef_shape.c model/ef_shape.h
-model/ef_shape.h:
