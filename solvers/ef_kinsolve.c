@@ -45,19 +45,25 @@ static int psetup(sunrealtype t, N_Vector y, N_Vector fy, sunbooleantype jok, su
     return 0;
 }
 
+/* z_k = r_k / (a + b J_kk) for every mode: the preconditioner's solve
+ * (a = 1, b = -gamma) and the steady one's (a = 0, b = 1) */
+static void per_mode(const ef_kin_fourier *op, N_Vector r, N_Vector z, double a, double b)
+{
+    const double *rr = N_VGetArrayPointer(r);
+    double *zz = N_VGetArrayPointer(z);
+    for (int m = 1; m <= op->M; m++) {
+        double re, im;
+        ef_kin_diagonal(op, m, &re, &im);
+        const double complex q = (rr[2 * (m - 1)] + I * rr[2 * (m - 1) + 1]) / (a + b * (re + I * im));
+        zz[2 * (m - 1)] = creal(q), zz[2 * (m - 1) + 1] = cimag(q);
+    }
+}
+
 static int psolve(sunrealtype t, N_Vector y, N_Vector fy, N_Vector r, N_Vector z, sunrealtype gamma,
                   sunrealtype delta, int lr, void *user)
 {
     (void)t, (void)y, (void)fy, (void)delta, (void)lr;
-    const kin *k = user;
-    const double *rr = N_VGetArrayPointer(r);
-    double *zz = N_VGetArrayPointer(z);
-    for (int m = 1; m <= k->op->M; m++) {
-        double re, im;
-        ef_kin_diagonal(k->op, m, &re, &im);
-        const double complex q = (rr[2 * (m - 1)] + I * rr[2 * (m - 1) + 1]) / (1.0 - gamma * (re + I * im));
-        zz[2 * (m - 1)] = creal(q), zz[2 * (m - 1) + 1] = cimag(q);
-    }
+    per_mode(((const kin *)user)->op, r, z, 1.0, -gamma);
     return 0;
 }
 
@@ -88,15 +94,7 @@ static int atimes(void *user, N_Vector v, N_Vector z)
 static int pdiag(void *user, N_Vector r, N_Vector z, sunrealtype tol, int lr)
 {
     (void)tol, (void)lr;
-    const kin *k = user;
-    const double *rr = N_VGetArrayPointer(r);
-    double *zz = N_VGetArrayPointer(z);
-    for (int m = 1; m <= k->op->M; m++) {
-        double re, im;
-        ef_kin_diagonal(k->op, m, &re, &im);
-        const double complex q = (rr[2 * (m - 1)] + I * rr[2 * (m - 1) + 1]) / (re + I * im);
-        zz[2 * (m - 1)] = creal(q), zz[2 * (m - 1) + 1] = cimag(q);
-    }
+    per_mode(((const kin *)user)->op, r, z, 0.0, 1.0);
     return 0;
 }
 
