@@ -20,6 +20,7 @@
 #include "ef_kinetic.h"
 #include "ef_mpi.h"
 #include "ef_run.h"
+#include "ef_sweep.h"
 #include "ef_verify.h"
 #include "ef_version.h"
 
@@ -36,6 +37,7 @@ static void usage(FILE *fp)
             "  ellipflow kinetic CASE.ini [--set ...] [--out DIR] [--quiet]   (the many-particle limit)\n"
             "  ellipflow analyze DIR [--reference FILE] [--quiet]   (observables from DIR/frames.csv)\n"
             "  ellipflow fit CASE.ini --reference FILE [--set ...] [--out DIR] [--threads N] [--quiet]\n"
+            "  ellipflow sweep CASE.ini --set-grid section.key=v1,v2,... [--set-grid ...] [--out DIR] [--threads N]\n"
             "  ellipflow flow-info CASE.ini [--sample FILE.csv [--spacing CM]] [--set ...] [--quiet]\n"
             "  ellipflow verify [NAME] [--quiet]   (NAME: one of the studies; none runs them all)\n"
             "  ellipflow render RUNDIR --camera CAMERA.ini [--out DIR] [--quiet]   (film a run)\n"
@@ -253,6 +255,63 @@ static int cmd_kinetic(int argc, char **argv)
     if (!rc) rc = ef_kinetic(&c, outdir, quiet, &err);
     ef_case_fini(&c);
     return rc ? fail(&err) : 0;
+}
+
+static int cmd_sweep(int argc, char **argv)
+{
+    if (has_help(argc, argv)) {
+        printf("usage: ellipflow sweep CASE.ini --set-grid section.key=v1,v2,... [--set-grid ...]\n"
+               "                       [--set section.key=value]... [--out DIR] [--threads N] [--quiet]\n\n"
+               "Runs the case at every combination of the --set-grid values (1 to %d keys; the last\n"
+               "varies fastest), each point a whole run in DIR/point_NNNN (default DIR:\n"
+               "out/<case name>_sweep), N points at a time (each on one thread; 0 or unset: one per\n"
+               "core), over MPI ranks with mpirun -np K bin/ellipflow-mpi sweep.  Writes DIR/sweep.csv\n"
+               "(point, the grid keys, status complete or failed, the point's observables.ini values,\n"
+               "and a failed point's reason) and DIR/sweep.ini.  A failed point is recorded and the\n"
+               "rest go on; run again with the same arguments, a sweep skips the points already done\n"
+               "(a folder with run.ini or run.failed.ini), so a killed sweep resumes.\n", EF_SWEEP_MAXAXES);
+        return 0;
+    }
+    ef_err err = { 0 };
+    char *sets[256], *grids[EF_SWEEP_MAXAXES];
+    ef_sweep_opts o = { .sets = sets, .grids = grids };
+    for (int i = 2; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--set") || !strcmp(a, "--set-grid") || !strcmp(a, "--out") || !strcmp(a, "--threads")) {
+            if (i + 1 >= argc) {
+                ef_err_set(&err, EF_EINPUT, "%s needs a value", a);
+                return fail(&err);
+            }
+            char *v = argv[++i];
+            if (!strcmp(a, "--out")) o.outdir = v;
+            else if (!strcmp(a, "--threads") && (o.threads = atoi(v)) < 1) {
+                ef_err_set(&err, EF_EINPUT, "--threads '%s': expected a whole number >= 1", v);
+                return fail(&err);
+            } else if (!strcmp(a, "--set") && o.nset < 256) sets[o.nset++] = v;
+            else if (!strcmp(a, "--set-grid")) {
+                if (o.naxes == EF_SWEEP_MAXAXES) {
+                    ef_err_set(&err, EF_EINPUT, "more than %d --set-grid keys", EF_SWEEP_MAXAXES);
+                    return fail(&err);
+                }
+                grids[o.naxes++] = v;
+            }
+        } else if (!strcmp(a, "--quiet")) {
+            o.quiet = 1;
+        } else if (a[0] == '-') {
+            ef_err_set(&err, EF_EINPUT, "unknown option '%s' (see 'ellipflow sweep --help')", a);
+            return fail(&err);
+        } else if (o.case_path) {
+            ef_err_set(&err, EF_EINPUT, "only one case file, got '%s' and '%s'", o.case_path, a);
+            return fail(&err);
+        } else {
+            o.case_path = a;
+        }
+    }
+    if (!o.case_path) {
+        ef_err_set(&err, EF_EINPUT, "'sweep' needs a case file");
+        return fail(&err);
+    }
+    return ef_sweep(&o, &err) ? fail(&err) : 0;
 }
 
 static int cmd_params(int argc, char **argv)
@@ -540,9 +599,9 @@ static int dispatch(int argc, char **argv)
         usage(stdout);
         return 0;
     }
-    if (ef_mpi_size() > 1 && strcmp(cmd, "fit")) {
+    if (ef_mpi_size() > 1 && strcmp(cmd, "fit") && strcmp(cmd, "sweep")) {
         if (ef_mpi_rank() == 0)
-            fprintf(stderr, "ellipflow: '%s' does not run over MPI ranks (%d here; only fit does so far): run it "
+            fprintf(stderr, "ellipflow: '%s' does not run over MPI ranks (%d here; only fit and sweep do so far): run it "
                             "as one process (without mpirun, or mpirun -np 1)\n", cmd, ef_mpi_size());
         return EXIT_INPUT;
     }
@@ -553,6 +612,7 @@ static int dispatch(int argc, char **argv)
     if (!strcmp(cmd, "verify")) return cmd_verify(argc, argv);
     if (!strcmp(cmd, "analyze")) return cmd_analyze(argc, argv);
     if (!strcmp(cmd, "fit")) return cmd_fit(argc, argv);
+    if (!strcmp(cmd, "sweep")) return cmd_sweep(argc, argv);
     if (!strcmp(cmd, "flow-info")) return cmd_flowinfo(argc, argv);
     if (!strcmp(cmd, "render")) return cmd_render(argc, argv);
     if (!strcmp(cmd, "detect")) return cmd_detect(argc, argv);

@@ -1,12 +1,13 @@
 #!/bin/sh
-# Fits over MPI ranks (bin/ellipflow-mpi, `make mpi`): `mpirun -np K` with
-# K = 1, 2, 3 writes the fit.csv of a one-process fit of the serial build,
-# byte for byte, and its fit.ini but for mpi_ranks = K; a command that does
-# not run over ranks is refused with a message.  TAP, like tests/cli.sh.
+# Fits and sweeps over MPI ranks (bin/ellipflow-mpi, `make mpi`): `mpirun
+# -np K` with K = 1, 2, 3 writes the fit.csv of a one-process fit of the
+# serial build, byte for byte, and its fit.ini but for mpi_ranks = K; the
+# motion fit's files likewise; a sweep's sweep.csv and points likewise; a
+# command that does not run over ranks is refused with a message.  TAP, like tests/cli.sh.
 # The ranks share this machine's cores (--oversubscribe); as root Open MPI
 # needs OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM).
 set -u
-plan=6 # the number of tests below: add a test, raise it
+plan=7 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 mpibin=${EF_MPI_BIN:-bin/ellipflow-mpi}
@@ -56,11 +57,25 @@ if [ -s "$tmp/m0/fit_motion.csv" ] && cmp -s "$tmp/a.ini" "$tmp/b.ini" && cmp -s
 else
   nok "motion fit over 2 ranks" "$(cat "$tmp/errm0" "$tmp/errm2" | head -5) $(diff "$tmp/a.ini" "$tmp/b.ini" | head -4)"
 fi
+# a sweep over 3 ranks: the one-process sweep.csv and points
+grid="--set time.duration=20 --set-grid model.eps0=1000,0 --set-grid model.B=0.25,0.5,1"
+# shellcheck disable=SC2086
+"$bin" sweep "$fitcase" $grid --threads 1 --quiet --out "$tmp/s0" 2>"$tmp/errs0"
+# shellcheck disable=SC2086
+$mpirun -np 3 "$mpibin" sweep "$fitcase" $grid --threads 1 --quiet --out "$tmp/s3" 2>"$tmp/errs3"
+same=yes
+cmp -s "$tmp/s0/sweep.csv" "$tmp/s3/sweep.csv" || same=no
+for p in 0 1 2; do cmp -s "$tmp/s0/point_000$p/frames.csv" "$tmp/s3/point_000$p/frames.csv" || same=no; done
+if [ -s "$tmp/s0/sweep.csv" ] && [ $same = yes ] && grep -q '^mpi_ranks = 3$' "$tmp/s3/sweep.ini"; then
+  ok "a sweep of 6 points (3 failing) over 3 ranks: sweep.csv and the points' frames the one-process bytes"
+else
+  nok "sweep over 3 ranks" "$(cat "$tmp/errs0" "$tmp/errs3" | head -4) $(diff "$tmp/s0/sweep.csv" "$tmp/s3/sweep.csv" | head -4)"
+fi
 if grep -q '^mpi_ranks = 1$' "$tmp/f0/fit.ini" 2>/dev/null; then ok "the serial build's fit.ini says mpi_ranks = 1"
 else nok "serial mpi_ranks" "$(cat "$tmp/err0")"; fi
 msg=$($mpirun -np 2 "$mpibin" run "$fitcase" --quiet --out "$tmp/run2" 2>&1 >/dev/null)
-if [ ! -e "$tmp/run2/run.ini" ] && case $msg in *"'run' does not run over MPI ranks (2 here"*) true ;; *) false ;; esac; then
-  ok "run over 2 ranks is refused with a message (only fit runs over ranks so far)"
+if [ ! -e "$tmp/run2/run.ini" ] && case $msg in *"'run' does not run over MPI ranks (2 here; only fit and sweep"*) true ;; *) false ;; esac; then
+  ok "run over 2 ranks is refused with a message (only fit and sweep run over ranks so far)"
 else
   nok "run over ranks refused" "$msg"
 fi

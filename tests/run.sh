@@ -9,7 +9,7 @@
 #   - a cmocka binary prints its TAP plan (1..N): fewer results than that
 #     (a crash, an abort) fails, and so does a non-zero exit;
 #   - the command-line scripts (tests/cli.sh, cli_camera.sh, cli_motion.sh,
-#     cli_checkpoint.sh, cli_hdf5.sh, cli_kinetic.sh, cli_mpi.sh; with
+#     cli_checkpoint.sh, cli_hdf5.sh, cli_kinetic.sh, cli_mpi.sh, cli_sweep.sh; with
 #     --long, tests/cli_long.sh)
 #     declare their plan the same way (1..N on their first line), and a
 #     script that stops early or exits non-zero fails.
@@ -23,7 +23,7 @@ set -u
 export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 self=$(cd "$(dirname "$0")" && pwd)/$(basename "$0")
 cd "$(dirname "$0")/.." || exit 1
-prefix=test_ clis="tests/cli.sh tests/cli_camera.sh tests/cli_motion.sh tests/cli_checkpoint.sh tests/cli_hdf5.sh tests/cli_kinetic.sh tests/cli_mpi.sh"
+prefix=test_ clis="tests/cli.sh tests/cli_camera.sh tests/cli_motion.sh tests/cli_checkpoint.sh tests/cli_hdf5.sh tests/cli_kinetic.sh tests/cli_mpi.sh tests/cli_sweep.sh"
 if [ "${1:-}" = --long ]; then prefix=long_ clis=tests/cli_long.sh; shift; fi
 if [ "${VALGRIND:-0}" = 1 ]; then runner="valgrind -q --error-exitcode=99 --leak-check=full"; else runner=""; fi
 
