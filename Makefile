@@ -6,8 +6,9 @@
 #   make test     the same set-up, then the whole test suite, normal and ASan+UBSan builds
 #   make test-long  the long calibration tests (CI runs them after make test)
 #   make mutate   apply each deliberate break of tests/mutations.txt: the suite must fail on all
-#   make bench    benchmarks, written to bench/results.md, bench/camera.md, bench/fit.md and
-#                 bench/scale.md
+#   make bench    benchmarks, written to bench/results.md, bench/camera.md, bench/fit.md,
+#                 bench/scale.md and bench/mpi.md
+#   make mpi      bin/ellipflow-mpi: fits and sweeps over MPI ranks (mpirun -np K)
 #   make verify   the verification tables (ellipflow verify)
 #   make flow     rerun the channel CFD (OpenFOAM) and re-export cases/channel/flow.vtk
 #   make plot-flow  the channel's flow field as out/channel/flow.png
@@ -136,11 +137,12 @@ mpi: deps
 	@mkdir -p bin && cp build-mpi/ellipflow bin/.ellipflow-mpi.tmp && mv -f bin/.ellipflow-mpi.tmp bin/ellipflow-mpi
 
 bench: deps
-	@$(MAKE) --no-print-directory build $(BUILD)/bench/nvec
+	@$(MAKE) --no-print-directory build mpi $(BUILD)/bench/nvec
 	@sh bench/run.sh
 	@sh bench/camera.sh
 	@sh bench/fit.sh
 	@sh bench/scale.sh
+	@sh bench/mpi.sh
 
 flow:
 	sh cases/channel/cfd/run.sh

@@ -43,7 +43,7 @@ set -eu
 cd "$(dirname "$0")/.."
 bin=${SCALE_BIN:-bin/ellipflow}
 out=${SCALE_OUT:-bench/scale.md}
-plan=${SCALE_PLAN:-"1000:8192 10000:2048 100000:256"}
+plan=${SCALE_PLAN:-"1000:8192 10000:2048 100000:256 1000000:32"}
 walls=${SCALE_WALLS:-"10000"}
 chan=${SCALE_CHANNEL:-300}
 formats_n=${SCALE_FORMATS:-100000}
