@@ -68,6 +68,60 @@ static int point_case(const sweep *s, long p, ef_case *c, ef_err *err)
     return rc;
 }
 
+/* point p's case as text (ef_case_write): what its folder's point.ini
+ * holds, so that a later sweep knows which parameters the folder ran */
+static char *point_text(const sweep *s, long p, ef_err *err)
+{
+    ef_case c;
+    char *text = NULL;
+    size_t len = 0;
+    int rc = point_case(s, p, &c, err);
+    FILE *fp = rc ? NULL : open_memstream(&text, &len);
+    if (fp) {
+        ef_case_write(&c, fp);
+        if (fclose(fp) != 0) free(text), text = NULL;
+    }
+    if (!rc && !text) ef_err_set(err, EF_ENOMEM, "out of memory");
+    ef_case_fini(&c);
+    return text;
+}
+
+/* 1 if path holds exactly text */
+static int holds(const char *path, const char *text)
+{
+    FILE *fp = fopen(path, "r");
+    if (!fp) return 0;
+    size_t n = strlen(text), got = 0;
+    char buf[4096];
+    int same = 1;
+    for (size_t k; same && (k = fread(buf, 1, sizeof buf, fp)) > 0; got += k)
+        same = got + k <= n && !memcmp(buf, text + got, k);
+    fclose(fp);
+    return same && got == n;
+}
+
+/* Is point p done by an earlier sweep (a finished run)?  0: no; 1: yes,
+ * with these parameters; -1 (an error): a run of other parameters. */
+static int done_before(const sweep *s, long p, ef_err *err)
+{
+    char d[EF_PATH_MAX + 32], f[EF_PATH_MAX + 64];
+    point_dir(s, p, d, sizeof d);
+    snprintf(f, sizeof f, "%s/run.ini", d);
+    int finished = access(f, F_OK) == 0;
+    snprintf(f, sizeof f, "%s/run.failed.ini", d);
+    finished |= access(f, F_OK) == 0;
+    if (!finished) return 0;
+    char *text = point_text(s, p, err);
+    if (!text) return -1;
+    snprintf(f, sizeof f, "%s/point.ini", d);
+    int same = holds(f, text);
+    free(text);
+    if (same) return 1;
+    ef_err_set(err, EF_EINPUT, "%s holds a finished run of other parameters than this sweep's point %ld (its point.ini "
+               "differs or is missing): sweep into another --out, or remove the folder", d, p);
+    return -1;
+}
+
 /* "reason = ..." of a failed run's record */
 static void failed_reason(const char *path, char *reason)
 {
@@ -96,21 +150,26 @@ static void run_point(void *ctx, int t)
     result *r = &s->res[t];
     char d[EF_PATH_MAX + 32], f[EF_PATH_MAX + 64];
     point_dir(s, t, d, sizeof d);
-    snprintf(f, sizeof f, "%s/run.ini", d);
-    if (access(f, F_OK) == 0) { /* done by an earlier sweep */
-        r->status = COMPLETE;
+    ef_err err = { 0 };
+    if (done_before(s, t, &err) == 1) { /* (a mismatch was refused before any point ran) */
+        snprintf(f, sizeof f, "%s/run.ini", d);
+        r->status = access(f, F_OK) == 0 ? COMPLETE : FAILED;
+        snprintf(f, sizeof f, "%s/run.failed.ini", d);
+        if (r->status == FAILED) failed_reason(f, r->reason), relative(s, r->reason);
         return;
     }
     snprintf(f, sizeof f, "%s/run.failed.ini", d);
-    if (access(f, F_OK) == 0) {
-        r->status = FAILED;
-        failed_reason(f, r->reason);
-        relative(s, r->reason);
-        return;
-    }
+    /* the parameters first, so that a later sweep can tell this folder's */
+    char *text = point_text(s, t, &err), p[EF_PATH_MAX + 64];
+    snprintf(p, sizeof p, "%s/point.ini", d);
+    FILE *fp = text && ef_output_mkdirs(d) == 0 ? fopen(p, "w") : NULL;
+    int rc = !fp || fputs(text, fp) < 0;
+    if (fp && fclose(fp) != 0) rc = 1;
+    free(text);
+    if (rc && !err.msg[0]) ef_err_set(&err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
     ef_case c;
-    ef_err err = { 0 };
-    int rc = point_case(s, t, &c, &err);
+    if (!rc) rc = point_case(s, t, &c, &err);
+    else ef_case_init(&c, &(ef_err){ 0 });
     if (!rc) {
         const ef_run_opts ro = { d, 1, 1 };
         rc = ef_run(&c, &ro, &err);
@@ -268,6 +327,15 @@ int ef_sweep(const ef_sweep_opts *o, ef_err *err)
     if (!rc && ef_output_mkdirs(s.dir) != 0)
         rc = ef_err_set(err, EF_EIO, "%s: cannot create the sweep's directory: %s", s.dir, strerror(errno));
     if (!rc && !(s.res = calloc((size_t)s.npoints, sizeof *s.res))) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
+    /* an earlier summary must not pass for this sweep's; an earlier point
+     * is reused only if it ran these parameters */
+    for (long p = 0; p < s.npoints && !rc; p++)
+        if (done_before(&s, p, err) < 0) rc = err->code;
+    char old[EF_PATH_MAX + 64];
+    for (int k = 0; k < 2 && !rc; k++) {
+        snprintf(old, sizeof old, "%s/sweep.%s", s.dir, k ? "ini" : "csv");
+        unlink(old);
+    }
     if (!rc) {
         const ef_mpi_job job = { (int)s.npoints, threads, run_point, sizeof(result), put_result, get_result, &s, NULL };
         char why[256] = "";

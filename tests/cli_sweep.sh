@@ -7,7 +7,7 @@
 # sweep.csv; bad grids are refused before anything runs.  TAP, like
 # tests/cli.sh.
 set -u
-plan=6 # the number of tests below: add a test, raise it
+plan=7 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 case_ini=tests/data/fit_box.ini
@@ -52,6 +52,19 @@ if cmp -s "$tmp/s1/sweep.csv" "$tmp/s3/sweep.csv" && [ -f "$tmp/s3/point_0001/ru
 else
   nok "sweep resume" "$(diff "$tmp/s1/sweep.csv" "$tmp/s3/sweep.csv" | head -4)"
 fi
+
+# the same folder with other values: refused, the earlier results kept
+before=$(cat "$tmp/s3/sweep.csv")
+msg=$("$bin" sweep "$case_ini" --set time.duration=20 --set-grid model.eps0=1000,0 --set-grid model.B=2,3,4 --quiet \
+      --out "$tmp/s3" 2>&1 >/dev/null)
+rc=$?
+case $msg in
+  *"point_0000 holds a finished run of other parameters"*)
+    if [ $rc -ne 0 ] && [ "$(cat "$tmp/s3/sweep.csv")" = "$before" ] && grep -q '^B = 0.25$' "$tmp/s3/point_0000/run.ini"; then
+      ok "a sweep into a folder of other parameters is refused before it runs, the folder as it was"
+    else nok "sweep of other parameters" "rc $rc; $(ls "$tmp/s3")"; fi ;;
+  *) nok "sweep of other parameters: message" "rc $rc: $msg" ;;
+esac
 
 expect_error "an unknown --set-grid key is refused before anything runs" "--set-grid model.Bogus (value 1 of 2)" \
   sweep "$case_ini" --set-grid model.Bogus=1,2
