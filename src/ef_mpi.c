@@ -1,7 +1,8 @@
 /* ef_mpi — see ef_mpi.h.  The task counter is an int in an MPI window on
- * rank 0, taken with MPI_Fetch_and_op (passive target: rank 0 need not
- * take part while it runs tasks itself); the results meet in one
- * MPI_Allreduce. */
+ * rank 0, taken with MPI_Fetch_and_op (passive target: rank 0 runs tasks
+ * too, and a thread of it keeps MPI progressing where Open MPI emulates
+ * the window over messages); the results meet in one
+ * MPI_Allreduce, with a check that each task ran exactly once. */
 #include "ef_mpi.h"
 
 #include <stdio.h>
@@ -12,6 +13,9 @@
 
 #ifdef EF_MPI
 #include <mpi.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <time.h>
 
 int ef_mpi_init(int *argc, char ***argv)
 {
@@ -21,6 +25,15 @@ int ef_mpi_init(int *argc, char ***argv)
 }
 
 void ef_mpi_finalize(void) { MPI_Finalize(); }
+
+void ef_mpi_abort(int code)
+{
+    if (ef_mpi_size() > 1) {
+        fprintf(stderr, "ellipflow: rank %d of %d stopped with an error: stopping every rank\n", ef_mpi_rank(),
+                ef_mpi_size());
+        MPI_Abort(MPI_COMM_WORLD, code ? code : 1);
+    }
+}
 
 int ef_mpi_rank(void)
 {
@@ -49,13 +62,44 @@ static void run_marked(void *ctx, int t)
     m->j->run(m->j->ctx, t);
 }
 
-static int from_counter(void *win)
+/* The counter's window, and the lock that keeps this rank's MPI calls one
+ * at a time (MPI_THREAD_SERIALIZED): the pool's threads and, on rank 0,
+ * the progress thread. */
+typedef struct share {
+    MPI_Win win;
+    pthread_mutex_t lock;
+    atomic_int done;
+} share;
+
+static int from_counter(void *ctx)
 {
+    share *sh = ctx;
     const int one = 1;
     int t = -1;
-    MPI_Fetch_and_op(&one, &t, MPI_INT, 0, 0, MPI_SUM, *(MPI_Win *)win);
-    MPI_Win_flush(0, *(MPI_Win *)win);
+    pthread_mutex_lock(&sh->lock);
+    MPI_Fetch_and_op(&one, &t, MPI_INT, 0, 0, MPI_SUM, sh->win);
+    MPI_Win_flush(0, sh->win);
+    pthread_mutex_unlock(&sh->lock);
     return t;
+}
+
+/* Rank 0 holds the counter.  Where the window is one-sided in hardware or
+ * shared memory (osc sm, rdma) nothing is needed; where Open MPI emulates
+ * it over messages (osc pt2pt: between nodes over TCP) another rank's
+ * fetch completes only when rank 0 enters MPI, which its runs do not do:
+ * this thread enters it every millisecond. */
+static void *progress(void *ctx)
+{
+    share *sh = ctx;
+    const struct timespec ms = { 0, 1000000 };
+    while (!atomic_load(&sh->done)) {
+        int flag;
+        pthread_mutex_lock(&sh->lock);
+        MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+        pthread_mutex_unlock(&sh->lock);
+        nanosleep(&ms, NULL);
+    }
+    return NULL;
 }
 
 int ef_mpi_tasks(const ef_mpi_job *j, char *why, size_t why_size)
@@ -72,16 +116,24 @@ int ef_mpi_tasks(const ef_mpi_job *j, char *why, size_t why_size)
         return -1;
     }
     int *counter = NULL;
-    MPI_Win win;
-    int rc = MPI_Win_allocate(sizeof *counter, sizeof *counter, MPI_INFO_NULL, MPI_COMM_WORLD, &counter, &win);
+    share sh;
+    pthread_mutex_init(&sh.lock, NULL);
+    atomic_init(&sh.done, 0);
+    int rc = MPI_Win_allocate(sizeof *counter, sizeof *counter, MPI_INFO_NULL, MPI_COMM_WORLD, &counter, &sh.win);
+    int dup = 0;
     if (rc == MPI_SUCCESS) {
+        MPI_Win_lock_all(0, sh.win);
         *counter = 0;
+        MPI_Win_sync(sh.win);        /* the store visible to the window (separate memory models too) */
         MPI_Barrier(MPI_COMM_WORLD); /* every counter set before anyone takes from rank 0's */
-        MPI_Win_lock_all(0, win);
+        pthread_t pt;
+        const int helper = ef_mpi_rank() == 0 && pthread_create(&pt, NULL, progress, &sh) == 0;
         marked m = { j, mine };
-        ef_pool_run_from(j->ntasks, j->threads, run_marked, &m, NULL, from_counter, &win);
-        MPI_Win_unlock_all(win);
-        MPI_Win_free(&win);
+        ef_pool_run_from(j->ntasks, j->threads, run_marked, &m, NULL, from_counter, &sh);
+        atomic_store(&sh.done, 1);
+        if (helper) pthread_join(pt, NULL);
+        MPI_Win_unlock_all(sh.win);
+        MPI_Win_free(&sh.win);
         for (int t = 0; t < j->ntasks; t++)
             if (mine[t]) j->put(j->ctx, t, all + (size_t)t * j->size);
         /* every task ran on exactly one rank, zeros elsewhere: OR is the owner's bytes */
@@ -89,12 +141,17 @@ int ef_mpi_tasks(const ef_mpi_job *j, char *why, size_t why_size)
             const size_t n = total - off < (size_t)1 << 30 ? total - off : (size_t)1 << 30;
             rc = MPI_Allreduce(MPI_IN_PLACE, all + off, (int)n, MPI_BYTE, MPI_BOR, MPI_COMM_WORLD);
         }
-        for (int t = 0; t < j->ntasks && rc == MPI_SUCCESS; t++)
-            if (!mine[t]) j->get(j->ctx, t, all + (size_t)t * j->size);
+        /* ... which holds only if each ran exactly once: the ranks' marks add to 1 */
+        if (rc == MPI_SUCCESS) rc = MPI_Allreduce(MPI_IN_PLACE, mine, j->ntasks, MPI_UNSIGNED_CHAR, MPI_SUM, MPI_COMM_WORLD);
+        for (int t = 0; t < j->ntasks && rc == MPI_SUCCESS && !dup; t++) dup = mine[t] != 1;
+        for (int t = 0; t < j->ntasks && rc == MPI_SUCCESS && !dup; t++) /* (its own put back: the same bytes) */
+            j->get(j->ctx, t, all + (size_t)t * j->size);
     }
+    pthread_mutex_destroy(&sh.lock);
     free(all), free(mine);
     if (rc != MPI_SUCCESS) snprintf(why, why_size, "MPI refused the task counter (error %d)", rc);
-    return rc == MPI_SUCCESS ? 0 : -1;
+    else if (dup) snprintf(why, why_size, "the ranks did not run each task exactly once (a broken task counter)");
+    return rc == MPI_SUCCESS && !dup ? 0 : -1;
 }
 
 #else /* the one-process build */
@@ -106,6 +163,8 @@ int ef_mpi_init(int *argc, char ***argv)
 }
 
 void ef_mpi_finalize(void) {}
+
+void ef_mpi_abort(int code) { (void)code; }
 
 int ef_mpi_rank(void) { return 0; }
 

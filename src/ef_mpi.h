@@ -16,6 +16,11 @@
 int ef_mpi_init(int *argc, char ***argv);
 void ef_mpi_finalize(void);
 
+/* A rank that failed stops the whole job (MPI_Abort), after a message
+ * naming it, so that no other rank waits for it forever; nothing on one
+ * rank or without MPI. */
+void ef_mpi_abort(int code);
+
 int ef_mpi_rank(void); /* 0 without MPI */
 int ef_mpi_size(void); /* 1 without MPI */
 

@@ -578,6 +578,7 @@ int main(int argc, char **argv)
         return EXIT_FAILURE;
     }
     int rc = dispatch(argc, argv);
+    if (rc) ef_mpi_abort(rc); /* a rank that fails alone would leave the others waiting */
     ef_mpi_finalize();
     return rc;
 }
