@@ -77,7 +77,8 @@ static double distance(const ef_kin_fourier *op, const double *c, double *dc)
     for (int m = 1; m <= op->M; m++) {
         double re, im;
         ef_kin_diagonal(op, m, &re, &im);
-        worst = fmax(worst, hypot(dc[2 * (m - 1)], dc[2 * (m - 1) + 1]) / hypot(re, im));
+        const double r = hypot(dc[2 * (m - 1)], dc[2 * (m - 1) + 1]) / hypot(re, im);
+        if (!(r <= worst)) worst = r; /* a NaN is the worst: never "steady" */
     }
     return worst;
 }

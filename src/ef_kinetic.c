@@ -90,6 +90,13 @@ int ef_kinetic(ef_case *c, const char *given, int quiet, ef_err *err)
     if (!rc && c->kin_t_end == 0 && !st.steady)
         rc = ef_err_set(err, EF_ESOLVER, "no steady state by [kinetic] t_max = %g s (still %.3g from it; steady_tol "
                         "= %g): raise t_max", c->kin_t_max, st.residual, c->kin_steady_tol);
+    /* a Fourier series is not bound to stay positive: a density that dips
+     * below zero has more structure than the modes resolve */
+    const double least = rc ? 0 : ef_kin_min_density(M, coef, NEXACT);
+    if (!rc && !(least > -1e-6 / M_PI))
+        rc = ef_err_set(err, EF_ESOLVER, "the density goes negative (%.3g at its least, 1/pi = 0.318 is uniform): "
+                        "[kinetic] modes = %d do not resolve it%s", least, M,
+                        D > 0 ? "; raise modes" : " ([model] B = 0: no diffusion smooths it; raise modes or B)");
     /* the exact steady density, for the record */
     double exact_l1 = NAN;
     if (!rc && st.steady && D > 0) {
@@ -123,7 +130,7 @@ int ef_kinetic(ef_case *c, const char *given, int quiet, ef_err *err)
                 Gam, factor, D, lambda, def.op.v.a0, def.op.v.ac, def.op.v.as);
         fprintf(o, "t = %.17g\nsteady = %s\ndistance_to_steady = %.3g\n", st.t, st.steady ? "yes" : "no", st.residual);
         fprintf(o, "; mode 0 (the mass) is not an unknown: conserved exactly, by construction\nmass_error = 0\n"
-                   "min_density = %.6g\n", ef_kin_min_density(M, coef, NEXACT));
+                   "min_density = %.6g\n", least);
         if (isfinite(exact_l1)) fprintf(o, "; the L1 distance from the exact steady density (quadrature of its flux)\nexact_l1 = %.3g\n", exact_l1);
         fprintf(o, "; CVODE BDF, SPGMR with the per-mode preconditioner\nsteps = %ld\nrhs_evals = %ld\nlin_iters = %ld\n"
                    "prec_evals = %ld\nprec_solves = %ld\nerr_test_fails = %ld\nconv_fails = %ld\n"

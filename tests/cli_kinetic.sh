@@ -7,7 +7,7 @@
 # case without rotational noise are refused with a message.  TAP, like
 # tests/cli.sh.
 set -u
-plan=6 # the number of tests below: add a test, raise it
+plan=7 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 awk 'BEGIN { srand(5); print "x,y,vx,vy,theta,omega"
@@ -69,3 +69,5 @@ expect_error "[kinetic] space = channel (not built) is refused with the spaces t
   kinetic "$tmp/kin.ini" --set kinetic.space=channel
 expect_error "no rotational noise: no steady density, refused" "there is no steady density" \
   kinetic "$tmp/kin.ini" --set model.B=0
+expect_error "a density the modes cannot resolve (no diffusion, 32 modes) is refused, not written" "the density goes negative" \
+  kinetic "$tmp/kin.ini" --set flow.kind=extension --set flow.rate=1 --set model.B=0 --set kinetic.t_end=5 --set kinetic.modes=32
