@@ -58,6 +58,7 @@ static const char *const stale[] = {
     "histogram.csv", "residence.csv", "regions.csv", "profile.csv", "observables.ini",
     "checkpoint.bin", "checkpoint.bin.part",
     "frames.h5", "frames.partial.h5", "frames.h5.part", "frames.h5.resume", "particles.xmf",
+    "particles.xmf.part", "particles.pvd.part",
 };
 
 static void path_of(const ef_output *o, const char *name, const char *suffix, char *buf,
@@ -436,10 +437,10 @@ ef_output *ef_output_resume(const char *dir, const ef_output_def *def, ef_pack *
 /* particles.xmf: each frame a Polyvertex grid on hyperslabs of frames.h5,
  * in an XDMF temporal collection (ParaView's Xdmf readers).  Positions are
  * the unwrapped x, y of the frames; z = 0 from a function of x. */
-static int write_xmf(ef_output *o, ef_err *err)
+static int write_xmf(ef_output *o, const char *name, ef_err *err)
 {
     char p[1200];
-    path_of(o, "particles.xmf", "", p, sizeof p);
+    path_of(o, name, "", p, sizeof p);
     FILE *fp = fopen(p, "w");
     if (!fp) return ef_err_set(err, EF_EIO, "%s: cannot write: %s", p, strerror(errno));
     const size_t n = o->def.n;
@@ -506,6 +507,16 @@ static char *record_text(int ok, const char *reason, void (*record)(FILE *, void
     return NULL;
 }
 
+/* from -> to in o's directory (names), rc kept if set */
+static int rename_in(ef_output *o, const char *from_name, const char *to_name, int rc, ef_err *err)
+{
+    char from[1200], to[1200];
+    path_of(o, from_name, "", from, sizeof from);
+    path_of(o, to_name, "", to, sizeof to);
+    if (rename(from, to) != 0 && !rc) rc = ef_err_set(err, EF_EIO, "%s: cannot rename: %s", from, strerror(errno));
+    return rc;
+}
+
 int ef_output_close(ef_output *o, int ok, const char *reason, void (*record)(FILE *, void *),
                     void *ctx, ef_err *err)
 {
@@ -514,25 +525,41 @@ int ef_output_close(ef_output *o, int ok, const char *reason, void (*record)(FIL
     for (size_t k = 0; k < o->nfiles; k++)
         if (fclose(o->fps[k]) != 0 && !rc)
             rc = ef_err_set(err, EF_EIO, "%s/%s.part: write error", o->dir, o->files[k]);
-    if (ok && rc) ok = 0, reason = err->msg;
     if (o->h5) {
         ef_err herr = { 0 };
         if (ef_h5frames_close(o->h5, &herr) && !rc) rc = ef_err_set(err, herr.code, "%s", herr.msg);
-        if (ok && rc) ok = 0, reason = err->msg;
-        h5_paths(o, from, to, sizeof from);
-        path_of(o, ok ? "frames.h5" : "frames.partial.h5", "", to, sizeof to);
-        if (rename(from, to) != 0 && !rc) rc = ef_err_set(err, EF_EIO, "%s: cannot rename: %s", from, strerror(errno));
     }
-    char *text = record_text(ok, reason, record, ctx);
+    /* the series' indexes, still under .part: whether the run is complete
+     * is decided only when everything it leaves is written */
+    if (ok && !rc && o->def.vtk) rc = write_pvd(o, "particles.pvd.part", err);
+    if (ok && !rc && o->def.hdf5) rc = write_xmf(o, "particles.xmf.part", err);
+    if (ok && rc) ok = 0, reason = err->msg;
+    /* every other file first, the frames last: a rename that fails leaves
+     * the frames under their partial name */
     for (size_t k = 0; k < o->nfiles; k++) {
-        path_of(o, o->files[k], ".part", from, sizeof from);
-        if (!ok && !strcmp(o->files[k], "frames.csv")) path_of(o, "frames.partial.csv", "", to, sizeof to);
-        else path_of(o, o->files[k], "", to, sizeof to);
-        if (rename(from, to) != 0 && !rc)
-            rc = ef_err_set(err, EF_EIO, "%s: cannot rename: %s", from, strerror(errno));
+        if (!strcmp(o->files[k], "frames.csv")) continue;
+        snprintf(from, sizeof from, "%s.part", o->files[k]);
+        rc = rename_in(o, from, o->files[k], rc, err);
     }
-    if (o->def.vtk && !rc) rc = write_pvd(o, ok ? "particles.pvd" : "particles.partial.pvd", err);
-    if (o->def.hdf5 && ok && !rc) rc = write_xmf(o, err);
+    if (ok && o->def.vtk) rc = rename_in(o, "particles.pvd.part", "particles.pvd", rc, err);
+    if (ok && o->def.hdf5) rc = rename_in(o, "particles.xmf.part", "particles.xmf", rc, err);
+    if (ok && rc) ok = 0, reason = err->msg;
+    if (!ok && o->def.vtk) { /* (a final one is this run's: open cleared earlier ones) */
+        path_of(o, "particles.pvd", ".part", from, sizeof from);
+        unlink(from);
+        path_of(o, "particles.pvd", "", from, sizeof from);
+        unlink(from);
+        int prc = write_pvd(o, "particles.partial.pvd", err);
+        if (!rc) rc = prc;
+    }
+    if (!ok) { /* an index of a run that did not complete must not stand */
+        path_of(o, "particles.xmf", ".part", from, sizeof from);
+        unlink(from);
+    }
+    if (o->frames) rc = rename_in(o, "frames.csv.part", ok ? "frames.csv" : "frames.partial.csv", rc, err);
+    if (o->h5) rc = rename_in(o, "frames.h5.part", ok ? "frames.h5" : "frames.partial.h5", rc, err);
+    if (ok && rc) ok = 0, reason = err->msg; /* (the frames' own rename failed: they are still .part) */
+    char *text = record_text(ok, reason, record, ctx);
     path_of(o, ok ? "run.ini" : "run.failed.ini", ".part", from, sizeof from);
     path_of(o, ok ? "run.ini" : "run.failed.ini", "", to, sizeof to);
     int recorded = 0;

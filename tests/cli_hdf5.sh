@@ -8,7 +8,7 @@
 # a cut file and an unknown format are refused with a message.  TAP, like
 # tests/cli.sh.
 set -u
-plan=12 # the number of tests below: add a test, raise it
+plan=13 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 # 2500 particles: above the size where the loops run on threads
@@ -162,6 +162,18 @@ if [ $rc -ne 0 ] && [ -f "$tmp/f/frames.partial.h5" ] && [ ! -e "$tmp/f/frames.h
   ok "a failed run leaves frames.partial.h5 and run.failed.ini, never frames.h5"
 else
   nok "failed hdf5 run" "rc $rc: $(cat "$tmp/err"; ls "$tmp/f")"
+fi
+
+# a failure while closing (particles.xmf cannot be written: a folder of
+# that name): the run is failed, never complete-looking
+mkdir -p "$tmp/late/particles.xmf"
+"$bin" run "$tmp/h5.ini" --quiet --out "$tmp/late" >/dev/null 2>"$tmp/err"
+rc=$?
+if [ $rc -ne 0 ] && [ ! -e "$tmp/late/run.ini" ] && [ ! -e "$tmp/late/frames.h5" ] && [ -f "$tmp/late/frames.partial.h5" ] \
+   && grep -q '^status = failed' "$tmp/late/run.failed.ini" && grep -q 'particles.xmf' "$tmp/err"; then
+  ok "a failure while closing the outputs leaves frames.partial.h5 and run.failed.ini, never run.ini"
+else
+  nok "late failure" "rc $rc: $(cat "$tmp/err"; ls "$tmp/late")"
 fi
 
 # a cut file: analyze names it
