@@ -512,6 +512,12 @@ int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err)
     return assign(c, section, key, eq + 1, -k, where, err);
 }
 
+int ef_case_key_whole(const char *section, const char *key)
+{
+    int k = find(section, key);
+    return k >= 0 && (table[k].type == T_INT || table[k].type == T_SEED);
+}
+
 int ef_case_is_set(const ef_case *c, const char *section, const char *key)
 {
     int k = find(section, key);

@@ -109,6 +109,9 @@ int ef_case_read_text(ef_case *c, const char *text, size_t len, const char *path
 /* Apply one "section.key=value" override (the k-th --set). */
 int ef_case_set(ef_case *c, const char *assignment, int k, ef_err *err);
 
+/* 1 if [section] key holds a whole number (an int or a seed), 0 otherwise. */
+int ef_case_key_whole(const char *section, const char *key);
+
 /* 1 if [section] key was set by the case file or a --set (not a default). */
 int ef_case_is_set(const ef_case *c, const char *section, const char *key);
 

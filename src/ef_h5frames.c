@@ -28,9 +28,8 @@ struct ef_h5frames {
 
 static herr_t innermost(unsigned k, const H5E_error2_t *e, void *out)
 {
-    (void)k; /* walked downward: the first entry is where it failed */
-    char *msg = out;
-    if (!msg[0]) snprintf(msg, 256, "%s", e->desc ? e->desc : "");
+    (void)k; /* walked downward, from the API call inward: the last entry is where it failed */
+    if (e->desc && e->desc[0]) snprintf(out, 256, "%s", e->desc);
     return 0;
 }
 
@@ -200,7 +199,8 @@ static int ini_pair(char *line, char **key, char **val)
     return *k != 0;
 }
 
-int ef_h5frames_attrs(ef_h5frames *h, const char *ini, ef_err *err)
+int ef_h5frames_attrs(ef_h5frames *h, const char *ini, int (*whole)(const char *section, const char *key),
+                      ef_err *err)
 {
     int bad = string_attr(h->file, "case", ini);
     char section[128] = "", line[4096], name[300];
@@ -220,6 +220,14 @@ int ef_h5frames_attrs(ef_h5frames *h, const char *ini, ef_err *err)
         snprintf(name, sizeof name, "%.127s%s%.160s", section, section[0] ? "." : "", key);
         if (H5Aexists(h->file, name) > 0) H5Adelete(h->file, name); /* a key given twice: the last */
         char *end;
+        errno = 0;
+        if (whole && whole(section, key) && *val && strspn(val, "0123456789") == strlen(val)) {
+            unsigned long long u = strtoull(val, &end, 10);
+            if (!errno) {
+                bad = scalar_attr(h->file, name, H5T_STD_U64LE, &u);
+                continue;
+            }
+        }
         double x = strtod(val, &end);
         bad = (*val && !*end) ? scalar_attr(h->file, name, H5T_IEEE_F64LE, &x) : string_attr(h->file, name, val);
     }
@@ -240,6 +248,12 @@ int ef_h5frames_close(ef_h5frames *h, ef_err *err)
 }
 
 /* ---- reading ------------------------------------------------------------ */
+
+int ef_h5frames_threadsafe(void)
+{
+    hbool_t ts = 0;
+    return H5is_library_threadsafe(&ts) >= 0 && ts;
+}
 
 int ef_h5frames_is_hdf5(const char *path)
 {
@@ -363,8 +377,8 @@ int ef_h5frames_read(const char *path, size_t n, ef_frames_fn fn, void *ctx, lon
     return rc;
 }
 
-int ef_h5frames_copy(ef_h5frames *h, const char *from, long nframes, const long *flushed, size_t nflushed,
-                     ef_err *err)
+int ef_h5frames_copy(ef_h5frames *h, const char *from, long nframes, const double *times, const long *flushed,
+                     size_t nflushed, ef_err *err)
 {
     reader r;
     int rc = reader_open(&r, from, err);
@@ -392,6 +406,11 @@ int ef_h5frames_copy(ef_h5frames *h, const char *from, long nframes, const long 
         }
         if (bad) {
             rc = h5_fail(err, from, "cannot read the frames before the checkpoint back");
+            break;
+        }
+        if (memcmp(&t, &times[k], sizeof t)) {
+            rc = ef_err_set(err, EF_EINPUT, "%s: frame %ld is at t = %.17g s, the checkpoint's at %.17g s: these are "
+                            "not the frames the checkpoint saw", from, k, t, times[k]);
             break;
         }
         rc = ef_h5frames_append(h, t, y, NULL, image, err);

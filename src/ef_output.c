@@ -180,7 +180,7 @@ ef_output *ef_output_open(const char *dir, const ef_output_def *def, ef_err *err
         char part[1200], old[1200];
         h5_paths(o, part, old, sizeof part);
         o->h5 = ef_h5frames_create(part, def->n, o->periodic, def->level, err);
-        if (o->h5 && def->params && ef_h5frames_attrs(o->h5, def->params, err))
+        if (o->h5 && def->params && ef_h5frames_attrs(o->h5, def->params, def->whole, err))
             ef_h5frames_close(o->h5, &(ef_err){ 0 }), o->h5 = NULL;
     } else if ((o->frames = ef_output_file(o, "frames.csv", err))) {
         fputs(o->periodic ? "t,id,x,y,vx,vy,theta,omega,image_x,image_y\n" : "t,id,x,y,vx,vy,theta,omega\n",
@@ -384,8 +384,8 @@ static int h5_resume(ef_output *o, ef_err *err)
         return ef_err_set(err, EF_EINPUT, "%s: cannot resume from it: %s", part, strerror(errno));
     o->h5 = ef_h5frames_create(part, o->def.n, o->periodic, o->def.level, err);
     if (!o->h5) return err->code;
-    int rc = o->def.params ? ef_h5frames_attrs(o->h5, o->def.params, err) : 0;
-    if (!rc) rc = ef_h5frames_copy(o->h5, old, o->nframes, o->flushed, o->nflushed, err);
+    int rc = o->def.params ? ef_h5frames_attrs(o->h5, o->def.params, o->def.whole, err) : 0;
+    if (!rc) rc = ef_h5frames_copy(o->h5, old, o->nframes, o->times, o->flushed, o->nflushed, err);
     if (rc) {
         ef_h5frames_close(o->h5, &(ef_err){ 0 });
         o->h5 = NULL;

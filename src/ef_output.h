@@ -27,6 +27,7 @@ typedef struct ef_output_def {
     size_t n;             /* particles */
     const ef_domain *dom; /* the run's domain (borrowed), or NULL */
     const char *params;   /* the case as ini text (borrowed), or NULL: HDF5 attributes */
+    int (*whole)(const char *section, const char *key); /* which of them are whole numbers */
 } ef_output_def;
 
 /* The [output] format names, for the case's table: "csv", "hdf5". */

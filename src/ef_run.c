@@ -141,7 +141,7 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     obs = ef_observe_create(ef_sim_system(r.sim), err);
     if (obs && ck && ef_observe_load(obs, &ck->body, err)) ef_observe_free(obs), obs = NULL;
     const ef_domain *dom = ef_system_domain(ef_sim_system(r.sim));
-    const ef_output_def od = { c->vtk, !strcmp(c->format, "hdf5"), c->compression, (size_t)c->count, dom, text };
+    const ef_output_def od = { c->vtk, !strcmp(c->format, "hdf5"), c->compression, (size_t)c->count, dom, text, ef_case_key_whole };
     if (obs) out = ck ? ef_output_resume(outdir, &od, &ck->body, err) : ef_output_open(outdir, &od, err);
     if (!out) {
         ef_observe_free(obs);

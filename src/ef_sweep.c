@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "ef_case.h"
+#include "ef_h5frames.h"
 #include "ef_mpi.h"
 #include "ef_output.h"
 #include "ef_run.h"
@@ -316,8 +317,12 @@ int ef_sweep(const ef_sweep_opts *o, ef_err *err)
                 snprintf(asg, sizeof asg, "%s=%s", s.ax[a].key, s.ax[a].v[k]);
                 if ((rc = ef_case_set(&c, asg, o->nset + 1, err)))
                     ef_err_prefix(err, "--set-grid %s (value %d of %d)", s.ax[a].key, k + 1, s.ax[a].n);
-                /* HDF5 (Debian's serial build) is not thread-safe: such points one at a time */
-                if (!strcmp(c.format, "hdf5")) threads = 1;
+                /* an HDF5 library that is not thread-safe: such points one at a time */
+                if (!strcmp(c.format, "hdf5") && !ef_h5frames_threadsafe() && threads != 1) {
+                    if (!o->quiet) fprintf(stderr, "ellipflow: note: this HDF5 library is not thread-safe: the "
+                                                   "points of format = hdf5 run one at a time\n");
+                    threads = 1;
+                }
                 if (a == 0 && k == 0) ef_case_outdir(&c, NULL, s.dir, sizeof s.dir);
             }
             ef_case_fini(&c);

@@ -287,8 +287,13 @@ static int cmd_sweep(int argc, char **argv)
             else if (!strcmp(a, "--threads") && (o.threads = atoi(v)) < 1) {
                 ef_err_set(&err, EF_EINPUT, "--threads '%s': expected a whole number >= 1", v);
                 return fail(&err);
-            } else if (!strcmp(a, "--set") && o.nset < 256) sets[o.nset++] = v;
-            else if (!strcmp(a, "--set-grid")) {
+            } else if (!strcmp(a, "--set")) {
+                if (o.nset == 256) {
+                    ef_err_set(&err, EF_EINPUT, "more than 256 --set options");
+                    return fail(&err);
+                }
+                sets[o.nset++] = v;
+            } else if (!strcmp(a, "--set-grid")) {
                 if (o.naxes == EF_SWEEP_MAXAXES) {
                     ef_err_set(&err, EF_EINPUT, "more than %d --set-grid keys", EF_SWEEP_MAXAXES);
                     return fail(&err);
