@@ -96,6 +96,8 @@ typedef struct args {
     }
 
 ELEMENTWISE(linearsum, a * x[i] + b * y[i])
+ELEMENTWISE(scalesum, a * (x[i] + y[i]))
+ELEMENTWISE(scalediff, a * (x[i] - y[i]))
 ELEMENTWISE(constant, a)
 ELEMENTWISE(prod, x[i] * y[i])
 ELEMENTWISE(quot, x[i] / y[i])
@@ -110,9 +112,13 @@ ELEMENTWISE(addconst, x[i] + b)
         EF_PAR_RANGES(threads(zv), LEN(zv), name##_range, &p_);                                   \
     } while (0)
 
+/* as the serial vector computes it: its other special cases (a or b = +-1)
+ * give a x + b y's bits anyway, these two do not */
 static void op_linearsum(double a, N_Vector x, double b, N_Vector y, N_Vector z)
 {
-    RUN(linearsum, z, .a = a, .b = b, .x = x, .y = y, .z = z);
+    if (a == b) RUN(scalesum, z, .a = a, .x = x, .y = y, .z = z);
+    else if (a == -b) RUN(scalediff, z, .a = a, .x = x, .y = y, .z = z);
+    else RUN(linearsum, z, .a = a, .b = b, .x = x, .y = y, .z = z);
 }
 static void op_const(double c, N_Vector z) { RUN(constant, z, .a = c, .z = z); }
 static void op_prod(N_Vector x, N_Vector y, N_Vector z) { RUN(prod, z, .x = x, .y = y, .z = z); }

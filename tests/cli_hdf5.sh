@@ -91,10 +91,18 @@ else nok "analyze of frames.h5" "$(cat "$tmp/err") differ:$why"; fi
 
 grids=$(grep -c '<Grid Name="frame_' "$tmp/a/particles.xmf")
 slabs=$(grep -c 'frames.h5:/theta' "$tmp/a/particles.xmf")
-if [ "$grids" = 21 ] && [ "$slabs" = 21 ] && grep -q 'CollectionType="Temporal"' "$tmp/a/particles.xmf"; then
-  ok "particles.xmf: a temporal collection of the 21 frames on frames.h5's arrays"
+# frame k reads row k of every array (x, y, z from x, vx, vy, theta, omega) of the 21 x 2500 arrays
+rows=yes
+k=0
+while [ $k -lt 21 ]; do
+  [ "$(grep -c "Format=\"XML\">$k 0 1 1 1 2500<" "$tmp/a/particles.xmf")" = 7 ] || rows="no (frame $k)"
+  k=$((k + 1))
+done
+[ "$(grep -c 'Dimensions="21 2500" NumberType="Float" Precision="8" Format="HDF"' "$tmp/a/particles.xmf")" = 147 ] || rows="no (Dimensions)"
+if [ "$grids" = 21 ] && [ "$slabs" = 21 ] && [ "$rows" = yes ] && grep -q 'CollectionType="Temporal"' "$tmp/a/particles.xmf"; then
+  ok "particles.xmf: a temporal collection of the 21 frames, frame k on row k of frames.h5's 21 x 2500 arrays"
 else
-  nok "particles.xmf" "grids $grids, theta slabs $slabs"
+  nok "particles.xmf" "grids $grids, theta slabs $slabs, rows $rows"
 fi
 
 # SIGKILL after the first checkpoint, resume: the uninterrupted bytes

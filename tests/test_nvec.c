@@ -53,6 +53,9 @@ static void run_ops(N_Vector (*make)(sunindextype, int, SUNContext), size_t n, i
     double *zd = N_VGetArrayPointer(z), *out = res->out;
 #define KEEP(vec) (memcpy(out, N_VGetArrayPointer(vec), n * sizeof *out), out += n)
     N_VLinearSum(0.3, v[0], -1.7, v[2], z), KEEP(z);
+    N_VLinearSum(0.3, v[0], 0.3, v[2], z), KEEP(z);  /* the serial vector: 0.3 (x + y) */
+    N_VLinearSum(0.3, v[0], -0.3, v[2], z), KEEP(z); /* 0.3 (x - y) */
+    N_VLinearSum(1.0, v[0], -2.5, v[2], z), KEEP(z);
     N_VConst(2.5, z), KEEP(z);
     N_VProd(v[0], v[1], z), KEEP(z);
     N_VDiv(v[0], v[1], z), KEEP(z);
@@ -82,7 +85,7 @@ static void run_ops(N_Vector (*make)(sunindextype, int, SUNContext), size_t n, i
     N_VDestroy(z);
 }
 
-enum { NOUT = 13 }; /* element-wise results per run */
+enum { NOUT = 16 }; /* element-wise results per run */
 
 static N_Vector serial(sunindextype n, int nt, SUNContext ctx)
 {
