@@ -105,22 +105,30 @@ else
   nok "particles.xmf" "grids $grids, theta slabs $slabs, rows $rows"
 fi
 
-# SIGKILL after the first checkpoint, resume: the uninterrupted bytes
+# SIGKILL just after the 1st and the 12th checkpoint, resume: the
+# uninterrupted bytes.  The kills follow the run's progress, not a clock:
+# checkpoint.bin holds the frame times and the flushed frames so far, so it
+# grows by 3 x 8 + 8 bytes a checkpoint (every 3 frames)
 sed 's/^format = hdf5/format = hdf5\ncheckpoint_every = 3/' "$tmp/h5.ini" >"$tmp/ck.ini"
-sed -i 's/^duration = 2/duration = 6/' "$tmp/ck.ini"
+sed -i 's/^duration = 2/duration = 12/' "$tmp/ck.ini"
 "$bin" run "$tmp/ck.ini" --quiet --threads 1 --out "$tmp/ref" >/dev/null 2>&1
-for wait in 0.2 1.2; do
+for at in 1 12; do
   rm -rf "$tmp/k"
   "$bin" run "$tmp/ck.ini" --quiet --threads 1 --out "$tmp/k" >/dev/null 2>&1 &
   pid=$!
-  while kill -0 $pid 2>/dev/null && [ ! -e "$tmp/k/checkpoint.bin" ]; do sleep 0.02; done
-  sleep $wait
-  if ! kill -9 $pid 2>/dev/null; then wait $pid; nok "kill $wait s after the first checkpoint: the run finished first"; continue; fi
+  first=""
+  while kill -0 $pid 2>/dev/null; do
+    size=$( (wc -c <"$tmp/k/checkpoint.bin") 2>/dev/null || echo 0)
+    [ -z "$first" ] && [ "$size" -gt 0 ] && first=$size
+    [ -n "$first" ] && [ "$size" -ge $((first + (at - 1) * 32)) ] && break
+    sleep 0.01
+  done
+  if ! kill -9 $pid 2>/dev/null; then wait $pid; nok "kill after checkpoint $at: the run finished first"; continue; fi
   wait $pid 2>/dev/null
   if "$bin" resume "$tmp/k" --quiet --threads 2 2>"$tmp/err" && cmp -s "$tmp/ref/frames.h5" "$tmp/k/frames.h5"; then
-    ok "SIGKILL $wait s after the first checkpoint, resume on 2 threads: frames.h5 has the uninterrupted bytes (from frame $(sed -n 's/^resumed_at_frame = //p' "$tmp/k/run.ini"))"
+    ok "SIGKILL after checkpoint $at, resume on 2 threads: frames.h5 has the uninterrupted bytes (from frame $(sed -n 's/^resumed_at_frame = //p' "$tmp/k/run.ini"))"
   else
-    nok "hdf5 resume" "$(cat "$tmp/err"; ls "$tmp/k")"
+    nok "hdf5 resume after checkpoint $at" "$(cat "$tmp/err"; ls "$tmp/k")"
   fi
 done
 
