@@ -16,6 +16,8 @@ case=cases/channel/channel.ini
 [ -x "$bin" ] && [ -x "$mpibin" ] || { echo "bench/mpi.sh: $bin or $mpibin not found; run 'make build mpi'" >&2; exit 1; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
+cores=$(getconf _NPROCESSORS_ONLN) # (nproc would read OMP_NUM_THREADS, set below)
+load0=$(cut -d' ' -f1-3 /proc/loadavg)
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1
 mpirun="mpirun --oversubscribe --bind-to none -np 2"
 ref=$(sed -n 's/^reference *= *//p' "$case" | head -n 1)
@@ -38,7 +40,10 @@ grep -v '^mpi_ranks = ' "$tmp/f1/fit.ini" >"$tmp/a"; grep -v '^mpi_ranks = ' "$t
 fsame=no; cmp -s "$tmp/f1/fit.csv" "$tmp/f2/fit.csv" && cmp -s "$tmp/a" "$tmp/b" && fsame=yes
 ssame=no; cmp -s "$tmp/s1/sweep.csv" "$tmp/s2/sweep.csv" && ssame=yes
 {
-  echo "# Fits and sweeps over MPI ranks ($(date -u +%Y-%m-%d), $(nproc) cores, \`sh bench/mpi.sh\`)"
+  echo "# Fits and sweeps over MPI ranks ($(date -u +%Y-%m-%d), $cores cores, \`sh bench/mpi.sh\`)"
+  echo
+  echo "Load average (1, 5, 15 min) before: $load0; after: $(cut -d' ' -f1-3 /proc/loadavg). Other work on the"
+  echo "machine slows the 2 ranks more than the one process (it takes a core from them)."
   echo
   echo "cases/channel/channel.ini against its reference ($ref): the fit of the paper's 5 x 7 grid with 8"
   echo "replicas; a sweep of 12 points (B x velocity_scale, 60 s runs). One process on one thread against"
