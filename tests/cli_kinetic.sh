@@ -42,9 +42,14 @@ key() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
 "$bin" kinetic "$tmp/kin.ini" --quiet --out "$tmp/k" 2>"$tmp/err"
 l1=$(key "$tmp/k/kinetic.ini" exact_l1)
 sum=$(awk -F, 'NR > 1 { s += $3 } END { printf "%.15f", s }' "$tmp/k/kinetic_histogram.csv" 2>/dev/null)
+# the reduced model of gammabar = 50, B = 10: Gamma = 100, drift factor 1/2,
+# D_r = B^2 / (2 Gamma^2) = 0.005 (in shear the histogram barely depends on
+# the drift's magnitude: a tumbling particle's density goes as 1/|v|)
 if [ "$(key "$tmp/k/kinetic.ini" steady)" = yes ] && awk -v e="${l1:-1}" -v s="${sum:-0}" \
-     'BEGIN { exit !(e < 1e-10 && s > 1 - 1e-12 && s < 1 + 1e-12) }'; then
-  ok "simple shear: the steady density is the exact one (exact_l1 $l1), its 18 shares add to 1"
+     -v g="$(key "$tmp/k/kinetic.ini" Gamma)" -v f="$(key "$tmp/k/kinetic.ini" drift_factor)" \
+     -v d="$(key "$tmp/k/kinetic.ini" D_r)" \
+     'BEGIN { exit !(e < 1e-10 && s > 1 - 1e-12 && s < 1 + 1e-12 && g == 100 && f == 0.5 && d > 0.005 - 1e-15 && d < 0.005 + 1e-15) }'; then
+  ok "simple shear: Gamma 100, drift factor 1/2, D_r 0.005; the steady density is the exact one (exact_l1 $l1), its 18 shares add to 1"
 else
   nok "kinetic steady state" "$(cat "$tmp/err") exact_l1 $l1, sum $sum"
 fi
