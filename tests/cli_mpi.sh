@@ -14,7 +14,8 @@ mpibin=${EF_MPI_BIN:-bin/ellipflow-mpi}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 # one thread a rank (the ranks are the parallelism here), no OpenMP spinning
 export OMP_NUM_THREADS=1
-mpirun="mpirun --oversubscribe --bind-to none"
+# a rank that waits forever (ranks that disagree) is a failure, not a hang
+mpirun="timeout 300 mpirun --oversubscribe --bind-to none"
 
 fitcase=tests/data/fit_box.ini
 small="--set fit.gammabar=0.6 --set fit.B=0.25,0.5,0.75 --set fit.replicas=4"
