@@ -133,19 +133,25 @@ ef_h5frames *ef_h5frames_create(const char *path, size_t n, int periodic, int le
     return h;
 }
 
-/* Write buf (n numbers of type mtype) as frame k of dataset d. */
-static int put_row(hid_t d, int rank, hsize_t n, long k, hid_t mtype, const void *buf)
+/* Frame k of dataset d (rank 1: one number; rank 2: a row of n) written
+ * from in, or read into out when in is NULL; mtype the numbers' type. */
+static int row_io(hid_t d, int rank, hsize_t n, hsize_t k, hid_t mtype, const void *in, void *out)
 {
-    const hsize_t ext[2] = { (hsize_t)k + 1, n }, start[2] = { (hsize_t)k, 0 }, count[2] = { 1, n };
-    if (H5Dset_extent(d, ext) < 0) return -1;
-    hid_t fs = H5Dget_space(d);
-    hid_t ms = H5Screate_simple(1, rank == 1 ? count : count + 1, NULL);
-    herr_t w = fs < 0 || ms < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0
-                   ? -1
-                   : H5Dwrite(d, mtype, ms, fs, H5P_DEFAULT, buf);
+    const hsize_t start[2] = { k, 0 }, count[2] = { 1, n };
+    hid_t fs = H5Dget_space(d), ms = H5Screate_simple(1, rank == 1 ? count : count + 1, NULL);
+    herr_t r = fs < 0 || ms < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0 ? -1
+               : in ? H5Dwrite(d, mtype, ms, fs, H5P_DEFAULT, in)
+                    : H5Dread(d, mtype, ms, fs, H5P_DEFAULT, out);
     if (ms >= 0) H5Sclose(ms);
     if (fs >= 0) H5Sclose(fs);
-    return w < 0 ? -1 : 0;
+    return r < 0 ? -1 : 0;
+}
+
+/* Write buf as frame k of d, extending d to k + 1 frames. */
+static int put_row(hid_t d, int rank, hsize_t n, long k, hid_t mtype, const void *buf)
+{
+    const hsize_t ext[2] = { (hsize_t)k + 1, n };
+    return H5Dset_extent(d, ext) < 0 ? -1 : row_io(d, rank, n, (hsize_t)k, mtype, buf, NULL);
 }
 
 int ef_h5frames_append(ef_h5frames *h, double t, const double *y, const double *omega, const long *image,
@@ -307,30 +313,12 @@ static int reader_open(reader *r, const char *path, ef_err *err)
     return 0;
 }
 
-/* Frame k of column c into buf (n numbers of type mtype). */
 static int get_row(hid_t d, hsize_t n, hsize_t k, hid_t mtype, void *buf)
 {
-    const hsize_t start[2] = { k, 0 }, count[2] = { 1, n };
-    hid_t fs = H5Dget_space(d), ms = H5Screate_simple(1, count + 1, NULL);
-    herr_t r = fs < 0 || ms < 0 || H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL) < 0
-                   ? -1
-                   : H5Dread(d, mtype, ms, fs, H5P_DEFAULT, buf);
-    if (ms >= 0) H5Sclose(ms);
-    if (fs >= 0) H5Sclose(fs);
-    return r < 0 ? -1 : 0;
+    return row_io(d, 2, n, k, mtype, NULL, buf);
 }
 
-static int get_time(hid_t t, hsize_t k, double *v)
-{
-    hid_t fs = H5Dget_space(t), ms = H5Screate(H5S_SCALAR);
-    const hsize_t one = 1;
-    herr_t r = H5Sselect_hyperslab(fs, H5S_SELECT_SET, &k, NULL, &one, NULL) < 0
-                   ? -1
-                   : H5Dread(t, H5T_NATIVE_DOUBLE, ms, fs, H5P_DEFAULT, v);
-    H5Sclose(ms);
-    H5Sclose(fs);
-    return r < 0 ? -1 : 0;
-}
+static int get_time(hid_t t, hsize_t k, double *v) { return row_io(t, 1, 1, k, H5T_NATIVE_DOUBLE, NULL, v); }
 
 int ef_h5frames_read(const char *path, size_t n, ef_frames_fn fn, void *ctx, long *frames, size_t *np,
                      ef_err *err)
