@@ -50,10 +50,15 @@ else
   nok "hdf5 run" "$(cat "$tmp/err"; ls "$tmp/a")"
 fi
 
+# h5values FILE NAME: the values of FILE's /NAME as h5dump reads them, one a
+# line (row-major; floating point to 17 digits)
+h5values() {
+  h5dump -y -w 0 -m %.17g -d "/$2" -o "$tmp/h5values.txt" "$1" >/dev/null 2>&1 || return 1
+  tr ',' '\n' <"$tmp/h5values.txt" | tr -d ' ' | grep -v '^$'
+}
 # column COL of frames.csv against h5dump's /NAME (row-major: frame, id)
 col_matches() { # NAME COL
-  h5dump -y -w 0 -m %.17g -d "/$1" -o "$tmp/$1.txt" "$tmp/a/frames.h5" >/dev/null 2>&1 || { echo "h5dump /$1 failed"; return 1; }
-  tr ',' '\n' <"$tmp/$1.txt" | tr -d ' ' | grep -v '^$' >"$tmp/$1.col"
+  h5values "$tmp/a/frames.h5" "$1" >"$tmp/$1.col" || { echo "h5dump /$1 failed"; return 1; }
   tail -n +2 "$tmp/c/frames.csv" | cut -d, -f"$2" | paste -d' ' - "$tmp/$1.col" |
     awk -v name="$1" '{ d = $1 - $2; if (d < 0) d = -d; s = $2 < 0 ? -$2 : $2;
                         if (NF != 2 || d > 1e-11 * (s > 1 ? s : 1)) { print name, NR, $0; bad = 1; exit } }
@@ -62,8 +67,7 @@ col_matches() { # NAME COL
 why=""
 for nc in t:1 x:3 y:4 vx:5 vy:6 theta:7 omega:8; do
   if [ "${nc%:*}" = t ]; then # one time a frame in frames.h5, one a row in frames.csv
-    h5dump -y -w 0 -m %.17g -d /t -o "$tmp/t.txt" "$tmp/a/frames.h5" >/dev/null 2>&1
-    tr ',' '\n' <"$tmp/t.txt" | tr -d ' ' | grep -v '^$' >"$tmp/t.col"
+    h5values "$tmp/a/frames.h5" t >"$tmp/t.col"
     [ "$(cut -d, -f1 "$tmp/c/frames.csv" | tail -n +2 | uniq | awk '{ printf "%.9f\n", $1 }')" = \
       "$(awk '{ printf "%.9f\n", $1 }' "$tmp/t.col")" ] || { why="/t"; break; }
   else
@@ -162,8 +166,7 @@ format = hdf5
 INI
 "$bin" run "$tmp/per.ini" --quiet --out "$tmp/p" >/dev/null 2>"$tmp/err"
 "$bin" run "$tmp/per.ini" --quiet --set output.format=csv --out "$tmp/pc" >/dev/null 2>>"$tmp/err"
-h5dump -y -w 0 -d /image_x -o "$tmp/ix.txt" "$tmp/p/frames.h5" >/dev/null 2>&1
-got=$(tr ',' '\n' <"$tmp/ix.txt" | tr -d ' ' | grep -v '^$' | tr '\n' ' ')
+got=$(h5values "$tmp/p/frames.h5" image_x | tr '\n' ' ')
 want=$(tail -n +2 "$tmp/pc/frames.csv" | cut -d, -f9 | tr '\n' ' ')
 max=$(echo "$want" | tr ' ' '\n' | sort -n | tail -1)
 if [ -n "$got" ] && [ "$got" = "$want" ] && [ "$max" -ge 2 ]; then ok "periodic domain: /image_x is frames.csv's image_x (up to $max images)"
