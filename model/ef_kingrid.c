@@ -23,6 +23,7 @@
 #include <gsl/gsl_linalg.h>
 
 #include "ef_par.h"
+#include "ef_potential.h"
 
 /* the banded x, y factor's storage limit, doubles (1 GiB) */
 #define BAND_MAX ((size_t)1 << 27)
@@ -32,25 +33,32 @@ typedef struct lines {
     size_t *start;    /* n + 1 offsets into cell, al, be */
     unsigned char *cyclic;
     size_t *cell;     /* the fluid cells of each line, in order */
-    double *al, *be;  /* face m of a line (cyclic: also the closing face) */
+    double *al, *be;  /* face m of a line (cyclic: also the closing face); with a
+                       * potential one set per angle, angle k's at k fa */
+    double *vel;      /* the flow's drift a_t u across each face, cm/s */
+    size_t fa;        /* 0: one set for every angle; else the faces' count */
     double h;         /* cm */
 } lines;
 
 struct ef_kingrid {
     int nx, ny, nth, threads;
-    double box[4], dx, dy, dth;
+    double box[4], dx, dy, dth, period[2];
+    double D_t, D_r, mu_t, mu_r; /* diffusions; mobilities (drift per force, per torque) */
+    int potential;     /* 1 once ef_kingrid_set_potential gave one */
     size_t ncell, maxlen;
     double *cx, *cy;   /* fluid cell centres */
     lines dir[2];      /* x, y */
     double *tal, *tbe; /* angle faces: [c nth + k] between angle cells k and k + 1 (mod nth) */
+    double *tvel;      /* the angle faces' drift a_r g, rad/s */
     double *work;      /* per thread: 4 maxlen, the line solves' factors */
     /* the preconditioner's x, y factor I - s (A_x + A_y) over the whole
      * grid (solid cells as identity rows), y fastest: bandwidth ny; GSL's
      * banded LU.  NULL where it would not fit BAND_MAX: then line solves */
     size_t nband, bw;
     size_t *gidx;         /* fluid cell -> band index: i ny + j (y fastest), or j nx + i */
-    gsl_matrix *AB;
-    gsl_vector_uint *piv;
+    int nlu;              /* factors: 1, or one per angle once a potential makes x, y transport depend on it */
+    gsl_matrix **AB;
+    gsl_vector_uint **piv;
     double band_s;        /* the s factored, NAN: none */
     double *bwork;        /* nband x nth: the banded solve's right-hand sides */
 };
@@ -70,13 +78,13 @@ static void sg(double a, double D, double h, double *al, double *be)
 
 static void lines_free(lines *l)
 {
-    free(l->start), free(l->cyclic), free(l->cell), free(l->al), free(l->be);
+    free(l->start), free(l->cyclic), free(l->cell), free(l->al), free(l->be), free(l->vel);
 }
 
 /* The lines of direction d (0: x, 1: y) over the fluid map (grid index ->
- * cell, SIZE_MAX for solid), and their faces' coefficients. */
+ * cell, SIZE_MAX for solid), and their faces' flow drifts. */
 static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, const ef_flow *flow, double a_t,
-                       double D_t, ef_err *err)
+                       ef_err *err)
 {
     lines *l = &g->dir[d];
     const int along = d ? g->ny : g->nx, across = d ? g->nx : g->ny;
@@ -87,7 +95,8 @@ static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, co
     l->cell = malloc((g->ncell + 1) * sizeof *l->cell);
     l->al = malloc((g->ncell + 1) * sizeof *l->al);
     l->be = malloc((g->ncell + 1) * sizeof *l->be);
-    if (!l->start || !l->cyclic || !l->cell || !l->al || !l->be) return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid");
+    l->vel = malloc((g->ncell + 1) * sizeof *l->vel);
+    if (!l->start || !l->cyclic || !l->cell || !l->al || !l->be || !l->vel) return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid");
 #define AT(p, q) (d ? map[(size_t)(p) * g->nx + (q)] : map[(size_t)(q) * g->nx + (p)])
     size_t nl = 0, nc = 0;
     for (int q = 0; q < across; q++) {
@@ -121,7 +130,7 @@ static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, co
         const size_t o = l->start[r], n = l->start[r + 1] - o;
         if (n > g->maxlen) g->maxlen = n;
         for (size_t m = 0; m < n; m++) {
-            l->al[o + m] = l->be[o + m] = 0;
+            l->al[o + m] = l->be[o + m] = l->vel[o + m] = 0;
             if (m == n - 1 && !l->cyclic[r]) continue;
             const size_t c = l->cell[o + m];
             double x = g->cx[c], y = g->cy[c];
@@ -131,8 +140,70 @@ static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, co
             if (y > g->box[3] - 0.25 * g->dy) y = g->box[2];
             ef_flow_sample s;
             ef_flow_eval(flow, x, y, &s);
-            sg(a_t * s.u[d], D_t, l->h, &l->al[o + m], &l->be[o + m]);
+            l->vel[o + m] = a_t * s.u[d];
         }
+    }
+    return 0;
+}
+
+/* Every face's Scharfetter-Gummel coefficients: its flow drift, plus, with
+ * a potential phi (energy per particle at each cell and angle centre), the
+ * drift of its force or torque, -mu dphi / h across the face.  With only
+ * a potential the faces carry no flux exactly where f_b / f_a =
+ * exp(-(phi_b - phi_a) mu / D): the discrete Boltzmann density, when
+ * D_t / mu_t = D_r / mu_r = kT. */
+static void coefficients(ef_kingrid *g, const double *phi)
+{
+    const size_t nt = (size_t)g->nth;
+    for (int d = 0; d < 2; d++) {
+        lines *l = &g->dir[d];
+        const size_t sets = l->fa ? nt : 1;
+        for (size_t r = 0; r < l->n; r++) {
+            const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
+            for (size_t m = 0; m < nf; m++) {
+                const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
+                for (size_t k = 0; k < sets; k++) {
+                    const double v = l->vel[o + m] - (phi ? g->mu_t * (phi[b + k] - phi[a + k]) / l->h : 0.0);
+                    sg(v, g->D_t, l->h, &l->al[k * l->fa + o + m], &l->be[k * l->fa + o + m]);
+                }
+            }
+            if (!l->cyclic[r]) /* an open line's last slot: no face */
+                for (size_t k = 0; k < sets; k++) l->al[k * l->fa + o + n - 1] = l->be[k * l->fa + o + n - 1] = 0;
+        }
+    }
+    for (size_t c = 0; c < g->ncell; c++)
+        for (size_t k = 0; k < nt; k++) {
+            const size_t i = c * nt + k, j = c * nt + (k + 1) % nt;
+            const double v = g->tvel[i] - (phi ? g->mu_r * (phi[j] - phi[i]) / g->dth : 0.0);
+            sg(v, g->D_r, g->dth, &g->tal[i], &g->tbe[i]);
+        }
+}
+
+static void band_free(ef_kingrid *g)
+{
+    for (int k = 0; k < g->nlu; k++) {
+        if (g->AB && g->AB[k]) gsl_matrix_free(g->AB[k]);
+        if (g->piv && g->piv[k]) gsl_vector_uint_free(g->piv[k]);
+    }
+    free(g->AB), free(g->piv);
+    g->AB = NULL, g->piv = NULL, g->nlu = 0, g->band_s = NAN;
+}
+
+/* nlu banded factors, or none (and 0) where they would pass BAND_MAX */
+static int band_alloc(ef_kingrid *g, int nlu)
+{
+    band_free(g);
+    if (!(g->nband > g->bw && g->nband * (3 * g->bw + 1) * (size_t)nlu <= BAND_MAX)) return 0;
+    g->AB = calloc((size_t)nlu, sizeof *g->AB), g->piv = calloc((size_t)nlu, sizeof *g->piv);
+    if (!g->AB || !g->piv) return -1;
+    g->nlu = nlu;
+    for (int k = 0; k < nlu; k++) {
+        /* GSL's allocators call the error handler on failure: ours is off around them */
+        gsl_error_handler_t *old = gsl_set_error_handler_off();
+        g->AB[k] = gsl_matrix_alloc(g->nband, 3 * g->bw + 1);
+        g->piv[k] = gsl_vector_uint_alloc(g->nband);
+        gsl_set_error_handler(old);
+        if (!g->AB[k] || !g->piv[k]) return -1;
     }
     return 0;
 }
@@ -141,10 +212,9 @@ void ef_kingrid_free(ef_kingrid *g)
 {
     if (!g) return;
     lines_free(&g->dir[0]), lines_free(&g->dir[1]);
-    if (g->AB) gsl_matrix_free(g->AB);
-    if (g->piv) gsl_vector_uint_free(g->piv);
+    band_free(g);
     free(g->gidx), free(g->bwork);
-    free(g->cx), free(g->cy), free(g->tal), free(g->tbe), free(g->work), free(g);
+    free(g->cx), free(g->cy), free(g->tal), free(g->tbe), free(g->tvel), free(g->work), free(g);
 }
 
 ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
@@ -170,6 +240,8 @@ ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
     memcpy(g->box, def->box, sizeof g->box);
     g->dx = (def->box[1] - def->box[0]) / def->nx, g->dy = (def->box[3] - def->box[2]) / def->ny;
     g->dth = M_PI / def->nth;
+    g->period[0] = (per & EF_PERIODIC_X) ? period[0] : 0, g->period[1] = (per & EF_PERIODIC_Y) ? period[1] : 0;
+    g->D_t = def->D_t, g->D_r = def->D_r, g->mu_t = def->mu_t, g->mu_r = def->mu_r;
     for (size_t q = 0; q < ngrid; q++) {
         const double x = def->box[0] + (q % def->nx + 0.5) * g->dx, y = def->box[2] + (q / def->nx + 0.5) * g->dy;
         map[q] = ef_domain_contains(def->dom, x, y) ? g->ncell++ : SIZE_MAX;
@@ -181,23 +253,23 @@ ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
     }
     const size_t n = g->ncell * (size_t)g->nth;
     g->cx = malloc(g->ncell * sizeof *g->cx), g->cy = malloc(g->ncell * sizeof *g->cy);
-    g->tal = malloc(n * sizeof *g->tal), g->tbe = malloc(n * sizeof *g->tbe);
-    if (!g->cx || !g->cy || !g->tal || !g->tbe) goto nomem;
+    g->tal = malloc(n * sizeof *g->tal), g->tbe = malloc(n * sizeof *g->tbe), g->tvel = malloc(n * sizeof *g->tvel);
+    if (!g->cx || !g->cy || !g->tal || !g->tbe || !g->tvel) goto nomem;
     for (size_t q = 0; q < ngrid; q++)
         if (map[q] != SIZE_MAX)
             g->cx[map[q]] = def->box[0] + (q % def->nx + 0.5) * g->dx, g->cy[map[q]] = def->box[2] + (q / def->nx + 0.5) * g->dy;
     for (int d = 0; d < 2; d++)
-        if (lines_build(g, d, map, per & (d ? EF_PERIODIC_Y : EF_PERIODIC_X), def->flow, def->a_t, def->D_t, err)) goto fail;
+        if (lines_build(g, d, map, per & (d ? EF_PERIODIC_Y : EF_PERIODIC_X), def->flow, def->a_t, err)) goto fail;
     /* the angle faces at (k + 1) dth, with the cell centre's gradient */
     for (size_t c = 0; c < g->ncell; c++) {
         ef_flow_sample s;
         ef_flow_eval(def->flow, g->cx[c], g->cy[c], &s);
         for (int k = 0; k < g->nth; k++) {
             const double th = (k + 1) * g->dth;
-            sg(def->a_r * ef_flow_jeffery_rate(&s, def->lambda, cos(th), sin(th)), def->D_r, g->dth,
-               &g->tal[c * g->nth + k], &g->tbe[c * g->nth + k]);
+            g->tvel[c * g->nth + k] = def->a_r * ef_flow_jeffery_rate(&s, def->lambda, cos(th), sin(th));
         }
     }
+    coefficients(g, NULL);
     if ((size_t)g->nth > g->maxlen) g->maxlen = g->nth;
     const size_t nthr = (size_t)(g->threads < EF_PAR_MAX ? g->threads : EF_PAR_MAX);
     if (!(g->work = malloc(nthr * 4 * g->maxlen * sizeof *g->work))) goto nomem;
@@ -205,12 +277,11 @@ ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
      * so that the seam's faces (nx - 1 apart) stay inside the band */
     const int xfast = (per & EF_PERIODIC_X) && !(per & EF_PERIODIC_Y);
     g->nband = ngrid, g->bw = (size_t)(xfast ? def->nx : def->ny), g->band_s = NAN;
-    if (g->nband > g->bw && g->nband * (3 * g->bw + 1) <= BAND_MAX) {
-        g->AB = gsl_matrix_alloc(g->nband, 3 * g->bw + 1);
-        g->piv = gsl_vector_uint_alloc(g->nband);
+    if (band_alloc(g, 1)) goto nomem;
+    if (g->AB) {
         g->gidx = malloc(g->ncell * sizeof *g->gidx);
         g->bwork = malloc(g->nband * (size_t)(g->nth > 1 ? g->nth : 1) * sizeof *g->bwork);
-        if (!g->AB || !g->piv || !g->gidx || !g->bwork) goto nomem;
+        if (!g->gidx || !g->bwork) goto nomem;
         for (size_t q = 0; q < ngrid; q++)
             if (map[q] != SIZE_MAX) g->gidx[map[q]] = xfast ? q : (q % def->nx) * g->bw + q / def->nx;
     }
@@ -281,9 +352,18 @@ static void line_range(const ef_kingrid *g, int d, const double *f, double *df, 
         const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
         for (size_t m = 0; m < nf; m++) {
             const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
-            const double al = l->al[o + m] * ih, be = l->be[o + m] * ih;
+            if (!l->fa) {
+                const double al = l->al[o + m] * ih, be = l->be[o + m] * ih;
+                for (int k = 0; k < nt; k++) {
+                    const double F = al * f[a + k] - be * f[b + k];
+                    df[a + k] -= F;
+                    df[b + k] += F;
+                }
+                continue;
+            }
+            const double *al = l->al + o + m, *be = l->be + o + m;
             for (int k = 0; k < nt; k++) {
-                const double F = al * f[a + k] - be * f[b + k];
+                const double F = al[k * l->fa] * ih * f[a + k] - be[k * l->fa] * ih * f[b + k];
                 df[a + k] -= F;
                 df[b + k] += F;
             }
@@ -297,6 +377,55 @@ void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df
     else memset(df, 0, ef_kingrid_size(g) * sizeof *df);
     for (int d = 0; d < 2; d++)
         if (part == EF_KG_ALL || part == d) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range, g, d, f, df);
+}
+
+/* ---- the potential ---------------------------------------------------------- */
+
+int ef_kingrid_set_potential(ef_kingrid *g, const double *phi, ef_err *err)
+{
+    const size_t nt = (size_t)g->nth;
+    const int want = phi != NULL;
+    if (want != g->potential) {
+        for (int d = 0; d < 2; d++) {
+            lines *l = &g->dir[d];
+            const size_t nf = l->start[l->n], sets = want ? nt : 1;
+            double *al = realloc(l->al, (nf + 1) * sets * sizeof *al);
+            if (al) l->al = al;
+            double *be = realloc(l->be, (nf + 1) * sets * sizeof *be);
+            if (be) l->be = be;
+            if (!al || !be) return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid's potential");
+            l->fa = want ? nf : 0;
+        }
+        /* a grid with a band (gidx) gets one factor per angle, or none past
+         * the limit (then line solves), and its one back without the potential */
+        if (g->gidx && band_alloc(g, want ? g->nth : 1) < 0)
+            return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic preconditioner");
+        g->potential = want;
+    }
+    coefficients(g, phi);
+    g->band_s = NAN;
+    return 0;
+}
+
+void ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, const double *ghosts, size_t nghost,
+                           double *phi)
+{
+    const ef_bp_shape sh = ef_bp_shape_make(l, d);
+    const double cut = ef_bp_cutoff(l);
+    const int nt = g->nth;
+    for (size_t c = 0; c < g->ncell; c++)
+        for (size_t j = 0; j < nghost; j++) {
+            const double *q = ghosts + 3 * j;
+            const double dx = ef_domain_min_image(q[0] - g->cx[c], g->period[0]);
+            const double dy = ef_domain_min_image(q[1] - g->cy[c], g->period[1]);
+            if (fabs(dx) >= cut || fabs(dy) >= cut) continue;
+            const double cj = cos(q[2]), sj = sin(q[2]);
+            for (int k = 0; k < nt; k++) {
+                const double th = (k + 0.5) * g->dth;
+                ef_pair p;
+                if (ef_bp_pair(&sh, eps, dx, dy, cos(th), sin(th), cj, sj, &p)) phi[c * nt + k] += p.U;
+            }
+        }
 }
 
 /* ---- the preconditioner ---------------------------------------------------- */
@@ -356,9 +485,46 @@ static void theta_solve(const ef_kingrid *g, double s, double *z, int k_, size_t
     }
 }
 
-/* every angle of a line at once: one factorisation serves them (a
- * direction's coefficients do not depend on the angle); a cyclic line's
- * sums per angle go through sum[] (the line's last cell, overwritten) */
+/* Angles [k0, k1) of one line, factored as cp, inv, sub, q, den: the
+ * forward and back sweeps; a cyclic line's sums per angle go through its
+ * last cell (overwritten), as factor() explains. */
+static void sweep(double *z, const size_t *cell, size_t n, size_t rows, int cyc, size_t nt, size_t k0, size_t k1,
+                  const double *cp, const double *inv, const double *sub, const double *q, double den)
+{
+    double *last = z + cell[n - 1] * nt;
+    if (cyc) /* the last cell holds the line's sum of r, per angle */
+        for (size_t m = 0; m < rows; m++) {
+            const double *x = z + cell[m] * nt;
+            for (size_t k = k0; k < k1; k++) last[k] += x[k];
+        }
+    double *x0 = z + cell[0] * nt;
+    for (size_t k = k0; k < k1; k++) x0[k] *= inv[0];
+    for (size_t m = 1; m < rows; m++) {
+        double *x = z + cell[m] * nt;
+        const double *xp = z + cell[m - 1] * nt;
+        for (size_t k = k0; k < k1; k++) x[k] = (x[k] - sub[m] * xp[k]) * inv[m];
+    }
+    for (size_t m = rows - 1; m-- > 0;) {
+        double *x = z + cell[m] * nt;
+        const double *xn = z + cell[m + 1] * nt;
+        for (size_t k = k0; k < k1; k++) x[k] -= cp[m] * xn[k];
+    }
+    if (!cyc) return;
+    /* zeta = (sum r - sum T^-1 r) / den, into the last cell */
+    for (size_t m = 0; m < rows; m++) {
+        const double *x = z + cell[m] * nt;
+        for (size_t k = k0; k < k1; k++) last[k] -= x[k];
+    }
+    for (size_t k = k0; k < k1; k++) last[k] /= den;
+    for (size_t m = 0; m < rows; m++) {
+        double *x = z + cell[m] * nt;
+        for (size_t k = k0; k < k1; k++) x[k] += last[k] * q[m];
+    }
+}
+
+/* Lines [r0, r1) of direction d: without a potential every angle of a line
+ * at once, one factorisation serving them all (the coefficients do not
+ * depend on the angle); with one, a factorisation per angle. */
 static void line_solve(const ef_kingrid *g, int d, double s, double *z, int k_, size_t r0, size_t r1)
 {
     const lines *l = &g->dir[d];
@@ -366,38 +532,11 @@ static void line_solve(const ef_kingrid *g, int d, double s, double *z, int k_, 
     double *cp = g->work + 4 * L * (size_t)k_, *inv = cp + L, *sub = inv + L, *q = sub + L;
     for (size_t r = r0; r < r1; r++) {
         const size_t o = l->start[r], n = l->start[r + 1] - o;
-        const size_t *cell = l->cell + o;
         const int cyc = l->cyclic[r];
-        double den = 1;
-        const size_t rows = factor(n, l->al + o, l->be + o, s / l->h, cyc, cp, inv, sub, q, &den);
-        double *last = z + cell[n - 1] * nt;
-        if (cyc) /* the last cell holds the line's sum of r, per angle */
-            for (size_t m = 0; m < rows; m++) {
-                const double *x = z + cell[m] * nt;
-                for (size_t k = 0; k < nt; k++) last[k] += x[k];
-            }
-        double *x0 = z + cell[0] * nt;
-        for (size_t k = 0; k < nt; k++) x0[k] *= inv[0];
-        for (size_t m = 1; m < rows; m++) {
-            double *x = z + cell[m] * nt;
-            const double *xp = z + cell[m - 1] * nt;
-            for (size_t k = 0; k < nt; k++) x[k] = (x[k] - sub[m] * xp[k]) * inv[m];
-        }
-        for (size_t m = rows - 1; m-- > 0;) {
-            double *x = z + cell[m] * nt;
-            const double *xn = z + cell[m + 1] * nt;
-            for (size_t k = 0; k < nt; k++) x[k] -= cp[m] * xn[k];
-        }
-        if (!cyc) continue;
-        /* zeta = (sum r - sum T^-1 r) / den, into the last cell */
-        for (size_t m = 0; m < rows; m++) {
-            const double *x = z + cell[m] * nt;
-            for (size_t k = 0; k < nt; k++) last[k] -= x[k];
-        }
-        for (size_t k = 0; k < nt; k++) last[k] /= den;
-        for (size_t m = 0; m < rows; m++) {
-            double *x = z + cell[m] * nt;
-            for (size_t k = 0; k < nt; k++) x[k] += last[k] * q[m];
+        for (size_t k = 0; k < (l->fa ? nt : 1); k++) {
+            double den = 1;
+            const size_t rows = factor(n, l->al + k * l->fa + o, l->be + k * l->fa + o, s / l->h, cyc, cp, inv, sub, q, &den);
+            sweep(z, l->cell + o, n, rows, cyc, nt, l->fa ? k : 0, l->fa ? k + 1 : nt, cp, inv, sub, q, den);
         }
     }
 }
@@ -408,32 +547,35 @@ int ef_kingrid_factor(ef_kingrid *g, double s, ef_err *err)
 {
     if (!g->AB || s == g->band_s) return 0;
     const size_t lb = g->bw, ub = g->bw, diag = lb + ub;
-    gsl_matrix_set_zero(g->AB);
-    /* GSL's band storage: row col holds column col of M, M(row, col) at
-     * AB(col, lb + ub + row - col) */
-#define M_ADD(row, col, v) (*gsl_matrix_ptr(g->AB, (col), diag + (row) - (col)) += (v))
-    for (size_t q = 0; q < g->nband; q++) M_ADD(q, q, 1.0);
-    for (int d = 0; d < 2; d++) {
-        const lines *l = &g->dir[d];
-        const double r = s / l->h;
-        for (size_t k = 0; k < l->n; k++) {
-            const size_t o = l->start[k], n = l->start[k + 1] - o, nf = l->cyclic[k] ? n : n - 1;
-            for (size_t m = 0; m < nf; m++) {
-                const size_t a = g->gidx[l->cell[o + m]], b = g->gidx[l->cell[o + (m + 1) % n]];
-                if ((a > b ? a - b : b - a) > g->bw) continue; /* a seam outside the band: left to GMRES */
-                const double al = r * l->al[o + m], be = r * l->be[o + m];
-                M_ADD(a, a, al), M_ADD(b, a, -al), M_ADD(a, b, -be), M_ADD(b, b, be);
+    for (int lu = 0; lu < g->nlu; lu++) {
+        gsl_matrix *AB = g->AB[lu];
+        gsl_matrix_set_zero(AB);
+        /* GSL's band storage: row col holds column col of M, M(row, col) at
+         * AB(col, lb + ub + row - col) */
+#define M_ADD(row, col, v) (*gsl_matrix_ptr(AB, (col), diag + (row) - (col)) += (v))
+        for (size_t q = 0; q < g->nband; q++) M_ADD(q, q, 1.0);
+        for (int d = 0; d < 2; d++) {
+            const lines *l = &g->dir[d];
+            const double r = s / l->h, *al_ = l->al + (size_t)lu * l->fa, *be_ = l->be + (size_t)lu * l->fa;
+            for (size_t k = 0; k < l->n; k++) {
+                const size_t o = l->start[k], n = l->start[k + 1] - o, nf = l->cyclic[k] ? n : n - 1;
+                for (size_t m = 0; m < nf; m++) {
+                    const size_t a = g->gidx[l->cell[o + m]], b = g->gidx[l->cell[o + (m + 1) % n]];
+                    if ((a > b ? a - b : b - a) > g->bw) continue; /* a seam outside the band: left to GMRES */
+                    const double al = r * al_[o + m], be = r * be_[o + m];
+                    M_ADD(a, a, al), M_ADD(b, a, -al), M_ADD(a, b, -be), M_ADD(b, b, be);
+                }
             }
         }
-    }
 #undef M_ADD
-    gsl_error_handler_t *old = gsl_set_error_handler_off();
-    const int st = gsl_linalg_LU_band_decomp(g->nband, lb, ub, g->AB, g->piv);
-    gsl_set_error_handler(old);
-    if (st) {
-        g->band_s = NAN;
-        return ef_err_set(err, EF_ESOLVER, "the kinetic preconditioner's banded LU failed (GSL error %d: %s)", st,
-                          gsl_strerror(st));
+        gsl_error_handler_t *old = gsl_set_error_handler_off();
+        const int st = gsl_linalg_LU_band_decomp(g->nband, lb, ub, AB, g->piv[lu]);
+        gsl_set_error_handler(old);
+        if (st) {
+            g->band_s = NAN;
+            return ef_err_set(err, EF_ESOLVER, "the kinetic preconditioner's banded LU failed (GSL error %d: %s)", st,
+                              gsl_strerror(st));
+        }
     }
     g->band_s = s;
     return 0;
@@ -445,13 +587,13 @@ int ef_kingrid_factor(ef_kingrid *g, double s, ef_err *err)
  * to every angle in one pass over the factor.  One angle at a time read
  * the 17.5 MB factor 36 times per solve on the channel's 0.1 cm grid, and
  * GSL has no banded solve for many right-hand sides. */
-static void band_solve(const ef_kingrid *g, double *X, int k_, size_t a0, size_t a1)
+static void band_svx(const ef_kingrid *g, const gsl_matrix *AB, const gsl_vector_uint *piv, double *X, size_t a0,
+                     size_t a1)
 {
-    (void)k_;
-    const size_t N = g->nband, nt = (size_t)g->nth, lb = g->bw, K = 2 * g->bw, tda = g->AB->tda;
-    const double *ab = g->AB->data;
+    const size_t N = g->nband, nt = (size_t)g->nth, lb = g->bw, K = 2 * g->bw, tda = AB->tda;
+    const double *ab = AB->data;
     for (size_t j = 0; j + 1 < N; j++) {
-        const size_t pj = g->piv->data[j], lm = lb < N - j - 1 ? lb : N - j - 1;
+        const size_t pj = piv->data[j], lm = lb < N - j - 1 ? lb : N - j - 1;
         double *xj = X + j * nt;
         if (pj != j) {
             double *xp = X + pj * nt;
@@ -482,10 +624,19 @@ static void band_solve(const ef_kingrid *g, double *X, int k_, size_t a0, size_t
     }
 }
 
+/* angles [a0, a1): through the one factor together, or each through its own */
+static void band_solve(const ef_kingrid *g, double *X, int k_, size_t a0, size_t a1)
+{
+    (void)k_;
+    if (g->nlu == 1) band_svx(g, g->AB[0], g->piv[0], X, a0, a1);
+    else
+        for (size_t k = a0; k < a1; k++) band_svx(g, g->AB[k], g->piv[k], X, k, k + 1);
+}
+
 int ef_kingrid_steady_density(ef_kingrid *g, double *f, double *change, ef_err *err)
 {
     *change = INFINITY;
-    if (!g->AB) return 0;
+    if (!g->AB || g->potential) return 0; /* a potential couples rho to the angles */
     /* inverse iteration on M = I - s A_xy: the steady density is M's
      * eigenvector of eigenvalue 1, every other is 1 - s lambda, |.| >= 1 + s
      * |Re lambda|; with s = 1e9 / (the fastest rate) one solve takes the
@@ -502,7 +653,7 @@ int ef_kingrid_steady_density(ef_kingrid *g, double *f, double *change, ef_err *
     if (!prev) return ef_err_set(err, EF_ENOMEM, "out of memory");
     for (int it = 0; it < 4; it++) {
         for (size_t c = 0; c < g->ncell; c++) prev[c] = w[g->gidx[c]];
-        gsl_linalg_LU_band_svx(g->bw, g->bw, g->AB, g->piv, &v.vector);
+        gsl_linalg_LU_band_svx(g->bw, g->bw, g->AB[0], g->piv[0], &v.vector);
         double m = 0, d = 0;
         for (size_t c = 0; c < g->ncell; c++) m += w[g->gidx[c]];
         for (size_t c = 0; c < g->ncell; c++) w[g->gidx[c]] *= (double)g->ncell / m, d += fabs(w[g->gidx[c]] - prev[c]);
@@ -535,12 +686,15 @@ double ef_kingrid_rate(const ef_kingrid *g, int part)
         return most;
     }
     const lines *l = &g->dir[part];
-    for (size_t r = 0; r < l->n; r++) {
-        const size_t o = l->start[r], n = l->start[r + 1] - o;
-        for (size_t m = 0; m < n; m++) {
-            const double out = m < n - 1 || l->cyclic[r] ? l->al[o + m] : 0;
-            const double back = m > 0 ? l->be[o + m - 1] : l->cyclic[r] ? l->be[o + n - 1] : 0;
-            most = fmax(most, (out + back) / l->h);
+    for (size_t k = 0; k < (l->fa ? (size_t)g->nth : 1); k++) {
+        const double *al = l->al + k * l->fa, *be = l->be + k * l->fa;
+        for (size_t r = 0; r < l->n; r++) {
+            const size_t o = l->start[r], n = l->start[r + 1] - o;
+            for (size_t m = 0; m < n; m++) {
+                const double out = m < n - 1 || l->cyclic[r] ? al[o + m] : 0;
+                const double back = m > 0 ? be[o + m - 1] : l->cyclic[r] ? be[o + n - 1] : 0;
+                most = fmax(most, (out + back) / l->h);
+            }
         }
     }
     return most;

@@ -1,7 +1,8 @@
 /* ef_kingrid — the kinetic model in space: the density f(x, y, theta, t) of
- * non-interacting particles of the reduced model (docs/kinetic.md),
+ * the reduced model's particles (docs/kinetic.md) in a potential phi,
  *
- *   df/dt + div_x(a_t u f) + d_theta(a_r g(theta, grad u) f) = D_t lap_x f + D_r f_theta_theta,
+ *   df/dt + div_x((a_t u - mu_t grad_x phi) f) + d_theta((a_r g(theta, grad u) - mu_r phi_theta) f)
+ *         = D_t lap_x f + D_r f_theta_theta,
  *
  * a_t = gamma / Gamma_t and a_r = gammabar / Gamma the drift factors, by
  * finite volumes: cells of dx x dy over the domain's bounding box, a cell
@@ -38,6 +39,7 @@ typedef struct ef_kingrid_def {
     double a_r, D_r;      /* rotation: drift factor, diffusion rad^2/s */
     double lambda;        /* Jeffery's shape factor */
     int threads;          /* the most threads an operation may use */
+    double mu_t, mu_r;    /* mobilities: a force's drift (cm/s per g cm/s^2), a torque's (rad/s per g cm^2/s^2) */
 } ef_kingrid_def;
 
 typedef struct ef_kingrid ef_kingrid;
@@ -74,6 +76,23 @@ double ef_kingrid_rate(const ef_kingrid *g, int part);
  * EF_KG_THETA): (cyclic) tridiagonal solves along the part's lines, every
  * angle of a line sharing one factorisation, each solve backward stable. */
 void ef_kingrid_solve(const ef_kingrid *g, int part, double s, double *z);
+
+/* A potential phi[c nth + k] (energy, g cm^2/s^2, at cell c's centre and
+ * angle cell k's centre angle) adds its force's and torque's drifts to
+ * every face's: -mu_t dphi/dx across an x face, -mu_r dphi/dtheta across
+ * an angle face (differences of phi between the face's two cells).  x, y
+ * transport then depends on the angle: a factorisation per angle (the
+ * banded one per angle while they fit its limit), and no shortcut for the
+ * steady spatial density.  NULL takes the potential away.  The operator
+ * stays linear, conservative and positive.  0, or an error (memory). */
+int ef_kingrid_set_potential(ef_kingrid *g, const double *phi, ef_err *err);
+
+/* phi += the ghosts' potential (MODEL.md, "Walls"): at every cell and
+ * angle centre, the sum over ghosts (x, y, theta triples) of the pair
+ * potential of a particle of length l, width d with the ghost, strength
+ * eps; across a periodic seam the nearest image. */
+void ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, const double *ghosts, size_t nghost,
+                           double *phi);
 
 /* The preconditioner's x, y factor for s: M_xy = I - s (A_x + A_y), the
  * same for every angle, over the whole grid ordered y fastest (bandwidth

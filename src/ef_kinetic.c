@@ -312,6 +312,47 @@ static void frames_add(void *ctx, int j, const double *f)
     for (size_t i = 0; i < a->n; i++) a->sum[i] += f[i] / a->nframes;
 }
 
+/* interactions = walls: the ghosts' potential, what the particle model's
+ * walls are (MODEL.md, "Walls"), with the case's coupling: eps0
+ * wall_factor / N per ghost for the mean field, eps0 wall_factor pairwise */
+typedef struct walls {
+    size_t nghost;
+    double eps, most; /* a ghost's strength; the potential's largest value */
+    double *phi;      /* the potential at every unknown */
+} walls;
+
+static int wall_potential(const ef_case *c, const ef_domain *dom, ef_kingrid *g, walls *w, ef_err *err)
+{
+    const size_t n = ef_kingrid_size(g);
+    w->nghost = ef_domain_ghosts(dom, ef_domain_ghost_spacing(c->length), NULL);
+    const double nc = ef_system_coupling(c->coupling) == EF_COUPLING_PAIRWISE ? 1.0 : (double)c->count;
+    w->eps = c->eps0 * c->wall_factor / nc;
+    double *gh = malloc((3 * w->nghost + 1) * sizeof *gh), *phi = w->phi = calloc(n, sizeof *phi);
+    int rc = 0;
+    if (!gh || !phi) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the walls' potential");
+    if (!rc) {
+        ef_domain_ghosts(dom, ef_domain_ghost_spacing(c->length), gh);
+        ef_kingrid_add_ghosts(g, c->length, c->width, w->eps, gh, w->nghost, phi);
+        for (size_t i = 0; i < n; i++) w->most = fmax(w->most, phi[i]);
+        rc = ef_kingrid_set_potential(g, phi, err);
+    }
+    free(gh);
+    return rc;
+}
+
+/* The particle model's start (ef_init_random): uniform over the positions
+ * and angles where a particle overlaps no ghost, phi = 0; unit mass. */
+static void start_clear_of_walls(const ef_kingrid *g, const double *phi, double *f)
+{
+    const size_t n = ef_kingrid_size(g);
+    for (size_t i = 0; i < n; i++) f[i] = phi[i] > 0 ? 0.0 : 1.0;
+    const double m = ef_kingrid_mass(g, f);
+    if (m > 0)
+        for (size_t i = 0; i < n; i++) f[i] /= m;
+    else /* nowhere clear of the walls: the uniform start */
+        ef_kingrid_uniform(g, f);
+}
+
 static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threads, int quiet, double t0, ef_err *err)
 {
     ef_domain *dom = ef_case_domain(c, err);
@@ -326,11 +367,16 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     ef_flow *flow = rc ? NULL : ef_case_flow(c, err);
     if (!rc && !flow) rc = err->code;
     ef_kingrid *g = NULL;
+    /* the forces' drifts: velocity relaxes at Gamma_t, so a force F drifts
+     * at F / (m Gamma_t); a torque at T / (I Gamma) */
+    const double mu_t = 1.0 / (c->mass * r->Gam_t), mu_r = 1.0 / (c->inertia * r->Gam);
     if (!rc) {
         ef_kingrid_def gd = { dom, flow, { box[0], box[1], box[2], box[3] }, nx, ny, c->kin_angles,
-                              r->a_t, r->D_t, r->a_r, r->D_r, r->lambda, threads };
+                              r->a_t, r->D_t, r->a_r, r->D_r, r->lambda, threads, mu_t, mu_r };
         if (!(g = ef_kingrid_create(&gd, err))) rc = err->code;
     }
+    walls wl = { 0 };
+    if (!rc && strcmp(c->kin_interactions, "no")) rc = wall_potential(c, dom, g, &wl, err);
     const size_t n = g ? ef_kingrid_size(g) : 0, nc = g ? ef_kingrid_cells(g) : 0;
     const int nth = c->kin_angles;
     const double h = EF_RESIDENCE_CELL;
@@ -356,7 +402,8 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         for (int j = 0; j < nframes && !rc; j++) frame_t[j] = c->warmup + j / c->fps;
     }
     if (!rc) {
-        ef_kingrid_uniform(g, f);
+        if (wl.phi) start_clear_of_walls(g, wl.phi, f);
+        else ef_kingrid_uniform(g, f);
         /* to the steady state: the spatial density's own is exact first */
         if (steady) rc = ef_kingrid_steady_density(g, f, &rho_change, err);
         m0 = ef_kingrid_mass(g, f);
@@ -419,6 +466,11 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         ini_head(ini, c, r);
         fprintf(ini, "; and x' = (gamma / Gamma_t) u + sqrt(2 D_t) dW, Gamma_t = gamma + A^2 / 2\n"
                      "Gamma_t = %.17g\ndrift_factor_t = %.17g\nD_t = %.17g\n", r->Gam_t, r->a_t, r->D_t);
+        if (wl.nghost)
+            fprintf(ini, "; interactions = walls: the ghosts' potential, a force drifting at F / (m Gamma_t), a torque at T / (I Gamma)\n"
+                         "ghosts = %zu\nghost_eps = %.17g\nwall_potential_max = %.6g\nmobility_t = %.17g\nmobility_r = %.17g\n"
+                         "; the temperatures D / mobility the diffusions balance the potential at (g cm^2/s^2)\n"
+                         "kT_t = %.6g\nkT_r = %.6g\n", wl.nghost, wl.eps, wl.most, mu_t, mu_r, r->D_t / mu_t, r->D_r / mu_r);
         fprintf(ini, "; the grid: cells of dx x dy over the domain's box, a cell in the fluid when its centre is\n"
                      "nx = %d\nny = %d\nangles = %d\nfluid_cells = %zu\nunknowns = %zu\n", nx, ny, nth, nc, n);
         if (nframes > 0)
@@ -441,7 +493,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         printf("%s: kinetic, %d x %d cells x %d angles (%zu unknowns), %s at t = %.4g s (%ld steps), mass error "
                "%.2g; wrote %s/\n", c->name, nx, ny, nth, n, st.steady ? "steady" : "stopped", st.t, st.steps,
                fabs(m1 - m0) / m0, dir);
-    free(f), free(rho), free(c2), free(s2), free(inH), free(res), free(gc), free(frame_t), free(avg.sum);
+    free(f), free(rho), free(c2), free(s2), free(inH), free(res), free(gc), free(frame_t), free(avg.sum), free(wl.phi);
     ef_kingrid_free(g);
     ef_flow_free(flow);
     ef_domain_free(dom);

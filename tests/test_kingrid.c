@@ -23,6 +23,7 @@
 #include "ef_kin.h"
 #include "ef_kingrid.h"
 #include "ef_kinsolve.h"
+#include "ef_system.h"
 
 static const double LAMBDA = (1.96 * 1.96 - 1) / (1.96 * 1.96 + 1);
 
@@ -37,8 +38,8 @@ static void fixture_free(fixture *x)
     ef_kingrid_free(x->g), ef_flow_free(x->flow), ef_domain_free(x->dom);
 }
 
-static fixture make(const char *domain, const double box[4], const ef_flow_def *flow, int nx, int ny, int nth,
-                    double a_t, double D_t, double a_r, double D_r, int threads)
+static fixture make_mu(const char *domain, const double box[4], const ef_flow_def *flow, int nx, int ny, int nth,
+                       double a_t, double D_t, double a_r, double D_r, int threads, double mu_t, double mu_r)
 {
     fixture x = { 0 };
     ef_err err = { 0 };
@@ -49,11 +50,35 @@ static fixture make(const char *domain, const double box[4], const ef_flow_def *
     assert_non_null(x.flow);
     double b[4];
     if (!ef_domain_bounds(x.dom, b)) memcpy(b, box, sizeof b);
-    ef_kingrid_def def = { x.dom, x.flow, { b[0], b[1], b[2], b[3] }, nx, ny, nth, a_t, D_t, a_r, D_r, LAMBDA, threads };
+    ef_kingrid_def def = { x.dom, x.flow, { b[0], b[1], b[2], b[3] }, nx, ny, nth, a_t, D_t, a_r, D_r, LAMBDA, threads,
+                           mu_t, mu_r };
     x.g = ef_kingrid_create(&def, &err);
     if (!x.g) print_message("%s\n", err.msg);
     assert_non_null(x.g);
     return x;
+}
+
+static fixture make(const char *domain, const double box[4], const ef_flow_def *flow, int nx, int ny, int nth,
+                    double a_t, double D_t, double a_r, double D_r, int threads)
+{
+    return make_mu(domain, box, flow, nx, ny, nth, a_t, D_t, a_r, D_r, threads, 0, 0);
+}
+
+/* the paper's particles (l = 0.49, d = 0.25 cm) and their ghosts */
+static const double L_P = 0.49, D_P = 0.25;
+
+/* the ghosts' potential of strength eps on x's grid, set as its potential;
+ * returns it (the caller frees it) */
+static double *add_walls(fixture *x, double eps)
+{
+    const size_t n = ef_kingrid_size(x->g), ng = ef_domain_ghosts(x->dom, ef_domain_ghost_spacing(L_P), NULL);
+    double *gh = malloc(3 * ng * sizeof *gh), *phi = calloc(n, sizeof *phi);
+    ef_domain_ghosts(x->dom, ef_domain_ghost_spacing(L_P), gh);
+    ef_kingrid_add_ghosts(x->g, L_P, D_P, eps, gh, ng, phi);
+    ef_err err = { 0 };
+    assert_int_equal(ef_kingrid_set_potential(x->g, phi, &err), 0);
+    free(gh);
+    return phi;
 }
 
 static void fill_random(double *f, size_t n, unsigned long seed)
@@ -170,6 +195,97 @@ static void the_preconditioner_is_the_exact_inverse_of_its_line_factors_on_open_
     fixture c = make("channel", CHANNEL, &jet, 29, 10, 8, 0.7, 0.02, 0.5, 0.01, 2);
     for (double s = 0.01; s < 2e4; s *= 10) inverts(&a, s), inverts(&b, s), inverts(&c, s);
     fixture_free(&a), fixture_free(&b), fixture_free(&c);
+}
+
+/* With the walls' potential x, y transport depends on the angle: a factor
+ * per angle, each still the exact inverse; the same on the periodic
+ * channel's cyclic lines (the potential wraps with the seam). */
+static void with_a_potential_every_angle_s_factor_is_the_exact_inverse(void **state)
+{
+    (void)state;
+    ef_flow_def pois = { .kind = "poiseuille", .umax = 2.0, .y0 = 0, .height = 2 };
+    const double box[4] = { 0, 4, 0, 2 };
+    fixture a = make_mu("periodic-channel", box, &pois, 20, 8, 12, 0.9, 0.05, 0.5, 0.01, 1, 0.01, 0.04);
+    ef_flow_def jet = { .kind = "uniform", .ux = 4.0, .uy = 1.0 };
+    fixture c = make_mu("channel", CHANNEL, &jet, 29, 10, 8, 0.7, 0.02, 0.5, 0.01, 2, 0.01, 0.04);
+    double *pa = add_walls(&a, 400), *pc = add_walls(&c, 400);
+    for (double s = 0.01; s < 2e4; s *= 10) inverts(&a, s), inverts(&c, s);
+    free(pa), free(pc);
+    fixture_free(&a), fixture_free(&c);
+}
+
+/* The potential is the particle model's: at every cell centre and angle,
+ * the ghosts' energy ef_system gives one particle there (its own ghosts,
+ * pair loops and lists), to rounding. */
+static void the_walls_potential_is_the_particle_models_ghost_energy(void **state)
+{
+    (void)state;
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    fixture x = make_mu("channel", CHANNEL, &still, 58, 10, 6, 0.5, 0.01, 0.5, 0.01, 1, 0.01, 0.04);
+    const double eps0 = 1000, wf = 10;
+    double *phi = add_walls(&x, eps0 * wf);
+    ef_model m = { .n = 1, .l = L_P, .d = D_P, .m = 0.97, .I = 0.25, .gamma = 1, .gammabar = 1, .eps0 = eps0,
+                   .wall_factor = wf, .rotation = EF_ROT_INERTIAL, .coupling = EF_COUPLING_MEAN_FIELD };
+    ef_err err = { 0 };
+    ef_system *sys = ef_system_create(&m, x.flow, x.dom, &err);
+    assert_non_null(sys);
+    const int nt = ef_kingrid_angles(x.g);
+    double e = 0, most = 0;
+    size_t touched = 0;
+    for (size_t c = 0; c < ef_kingrid_cells(x.g); c++)
+        for (int k = 0; k < nt; k++) {
+            double y[EF_NSTATE] = { 0 }, acc[3];
+            ef_kingrid_centre(x.g, c, &y[0], &y[1]);
+            y[4] = (k + 0.5) * M_PI / nt;
+            const double U = ef_system_forces(sys, y, acc);
+            e = fmax(e, fabs(U - phi[c * nt + k])), most = fmax(most, U);
+            touched += U > 0;
+        }
+    print_message("%zu of %zu (cell, angle) pairs feel a ghost; max |phi - U| = %.2e of %.4g\n", touched,
+                  ef_kingrid_size(x.g), e, most);
+    assert_true(touched > ef_kingrid_size(x.g) / 10);
+    assert_true(e <= 1e-12 * most);
+    ef_system_free(sys);
+    free(phi);
+    fixture_free(&x);
+}
+
+/* No flow, the walls' potential only, D_t / mu_t = D_r / mu_r = kT: the
+ * steady state is the Boltzmann density exp(-phi / kT) / Z, exactly for
+ * the discrete scheme (every face's Scharfetter-Gummel flux vanishes on
+ * it), to the solver's tolerance; the mass kept, f >= 0. */
+static void with_walls_alone_the_steady_state_is_the_boltzmann_density(void **state)
+{
+    (void)state;
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    const double box[4] = { 0, 2, 0, 1 }, kT = 1.0, D_t = 0.02, D_r = 0.05;
+    fixture x = make_mu("box", box, &still, 20, 10, 12, 0.5, D_t, 0.5, D_r, 2, D_t / kT, D_r / kT);
+    double *phi = add_walls(&x, 3.0);
+    const size_t n = ef_kingrid_size(x.g);
+    double *f = malloc(n * sizeof *f), *w = malloc(n * sizeof *w), most = 0;
+    for (size_t i = 0; i < n; i++) w[i] = exp(-phi[i] / kT), most = fmax(most, phi[i]);
+    const double Z = ef_kingrid_mass(x.g, w);
+    for (size_t i = 0; i < n; i++) w[i] /= Z;
+    ef_kingrid_uniform(x.g, f);
+    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL };
+    ef_kinsolve_stats st;
+    ef_err err = { 0 };
+    const int rc = ef_kinsolve_grid(&def, f, &st, &err);
+    if (rc) print_message("%s\n", err.msg);
+    assert_int_equal(rc, 0);
+    assert_true(st.steady);
+    double l1 = 0, least = 0;
+    for (size_t i = 0; i < n; i++) l1 += fabs(f[i] - w[i]), least = fmin(least, f[i]);
+    l1 *= ef_kingrid_volume(x.g);
+    const double dm = fabs(ef_kingrid_mass(x.g, f) - 1);
+    print_message("phi up to %.1f kT; L1 from exp(-phi/kT)/Z = %.2e (%ld steps, %ld Newton), mass change %.1e, "
+                  "least f %.1e\n", most / kT, l1, st.steps, st.newton_steps, dm, least);
+    assert_true(most > 5 * kT);
+    assert_true(l1 < 1e-8);
+    assert_true(dm < 1e-12);
+    assert_true(least >= -1e-14);
+    free(phi), free(f), free(w);
+    fixture_free(&x);
 }
 
 /* The steady density of a spatially uniform suspension in a linear flow,
@@ -314,6 +430,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(a_wall_leaks_nothing_and_the_mass_is_kept_to_1e12_with_the_flow_driving_into_it),
         cmocka_unit_test(the_preconditioner_is_the_exact_inverse_of_its_line_factors_on_open_broken_and_cyclic_lines),
+        cmocka_unit_test(with_a_potential_every_angle_s_factor_is_the_exact_inverse),
+        cmocka_unit_test(the_walls_potential_is_the_particle_models_ghost_energy),
+        cmocka_unit_test(with_walls_alone_the_steady_state_is_the_boltzmann_density),
         cmocka_unit_test(homogeneous_steady_density_converges_at_second_order_in_theta_in_shear_and_extension),
         cmocka_unit_test(taylor_aris_dispersion_in_plane_poiseuille_flow_at_second_order),
         cmocka_unit_test(a_nan_in_the_operator_stops_cvode_with_its_flag),
