@@ -36,7 +36,9 @@ HDF5_CFLAGS = $(shell pkg-config --cflags hdf5-serial 2>/dev/null || echo -I/usr
 HDF5_LIBS   = $(shell pkg-config --libs hdf5-serial 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)
 # Threads inside a run: OpenMP (gcc's libgomp, part of Debian's gcc).
 OPENMP    = -fopenmp
-LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) $(HDF5_LIBS) -linih -lm -pthread
+# The kinetic model's interaction convolution: FFTW.
+FFTW_LIBS = $(shell pkg-config --libs fftw3 2>/dev/null || echo -lfftw3)
+LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) $(HDF5_LIBS) $(FFTW_LIBS) -linih -lm -pthread
 SANITIZE  = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 BUILD    ?= build

@@ -47,6 +47,7 @@ struct ef_kingrid {
     int potential;     /* 1 once ef_kingrid_set_potential gave one */
     size_t ncell, maxlen;
     double *cx, *cy;   /* fluid cell centres */
+    size_t *place;     /* fluid cell -> i + j nx */
     lines dir[2];      /* x, y */
     double *tal, *tbe; /* angle faces: [c nth + k] between angle cells k and k + 1 (mod nth) */
     double *tvel;      /* the angle faces' drift a_r g, rad/s */
@@ -214,7 +215,7 @@ void ef_kingrid_free(ef_kingrid *g)
     lines_free(&g->dir[0]), lines_free(&g->dir[1]);
     band_free(g);
     free(g->gidx), free(g->bwork);
-    free(g->cx), free(g->cy), free(g->tal), free(g->tbe), free(g->tvel), free(g->work), free(g);
+    free(g->cx), free(g->cy), free(g->place), free(g->tal), free(g->tbe), free(g->tvel), free(g->work), free(g);
 }
 
 ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
@@ -254,10 +255,11 @@ ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
     const size_t n = g->ncell * (size_t)g->nth;
     g->cx = malloc(g->ncell * sizeof *g->cx), g->cy = malloc(g->ncell * sizeof *g->cy);
     g->tal = malloc(n * sizeof *g->tal), g->tbe = malloc(n * sizeof *g->tbe), g->tvel = malloc(n * sizeof *g->tvel);
-    if (!g->cx || !g->cy || !g->tal || !g->tbe || !g->tvel) goto nomem;
+    g->place = malloc(g->ncell * sizeof *g->place);
+    if (!g->cx || !g->cy || !g->tal || !g->tbe || !g->tvel || !g->place) goto nomem;
     for (size_t q = 0; q < ngrid; q++)
         if (map[q] != SIZE_MAX)
-            g->cx[map[q]] = def->box[0] + (q % def->nx + 0.5) * g->dx, g->cy[map[q]] = def->box[2] + (q / def->nx + 0.5) * g->dy;
+            g->place[map[q]] = q, g->cx[map[q]] = def->box[0] + (q % def->nx + 0.5) * g->dx, g->cy[map[q]] = def->box[2] + (q / def->nx + 0.5) * g->dy;
     for (int d = 0; d < 2; d++)
         if (lines_build(g, d, map, per & (d ? EF_PERIODIC_Y : EF_PERIODIC_X), def->flow, def->a_t, err)) goto fail;
     /* the angle faces at (k + 1) dth, with the cell centre's gradient */
@@ -301,6 +303,13 @@ double ef_kingrid_volume(const ef_kingrid *g) { return g->dx * g->dy * g->dth; }
 int ef_kingrid_angles(const ef_kingrid *g) { return g->nth; }
 
 void ef_kingrid_centre(const ef_kingrid *g, size_t c, double *x, double *y) { *x = g->cx[c], *y = g->cy[c]; }
+
+void ef_kingrid_layout(const ef_kingrid *g, int *nx, int *ny, double *dx, double *dy, double period[2])
+{
+    *nx = g->nx, *ny = g->ny, *dx = g->dx, *dy = g->dy, period[0] = g->period[0], period[1] = g->period[1];
+}
+
+size_t ef_kingrid_place(const ef_kingrid *g, size_t c) { return g->place[c]; }
 
 void ef_kingrid_uniform(const ef_kingrid *g, double *f)
 {
@@ -369,6 +378,57 @@ static void line_range(const ef_kingrid *g, int d, const double *f, double *df, 
             }
         }
     }
+}
+
+/* the angle part of cells [c0, c1) in the potential phi: written */
+static void theta_range_phi(const ef_kingrid *g, const double *phi, const double *f, double *df, int k_, size_t c0,
+                            size_t c1)
+{
+    (void)k_;
+    const int nt = g->nth;
+    const double ih = 1.0 / g->dth;
+    for (size_t c = c0; c < c1; c++) {
+        const double *fc = f + c * nt, *pc = phi + c * nt, *vc = g->tvel + c * nt;
+        double *dc = df + c * nt, al, be;
+        sg(vc[nt - 1] - g->mu_r * (pc[0] - pc[nt - 1]) / g->dth, g->D_r, g->dth, &al, &be);
+        double in = al * fc[nt - 1] - be * fc[0]; /* the flux into angle cell 0 */
+        for (int k = 0; k < nt; k++) {
+            const int k1 = (k + 1) % nt;
+            sg(vc[k] - g->mu_r * (pc[k1] - pc[k]) / g->dth, g->D_r, g->dth, &al, &be);
+            const double out = al * fc[k] - be * fc[k1];
+            dc[k] = (in - out) * ih;
+            in = out;
+        }
+    }
+}
+
+/* direction d's part of lines [r0, r1) in the potential phi: added */
+static void line_range_phi(const ef_kingrid *g, int d, const double *phi, const double *f, double *df, int k_,
+                           size_t r0, size_t r1)
+{
+    (void)k_;
+    const lines *l = &g->dir[d];
+    const int nt = g->nth;
+    const double ih = 1.0 / l->h;
+    for (size_t r = r0; r < r1; r++) {
+        const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
+        for (size_t m = 0; m < nf; m++) {
+            const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
+            for (int k = 0; k < nt; k++) {
+                double al, be;
+                sg(l->vel[o + m] - g->mu_t * (phi[b + k] - phi[a + k]) / l->h, g->D_t, l->h, &al, &be);
+                const double F = al * ih * f[a + k] - be * ih * f[b + k];
+                df[a + k] -= F;
+                df[b + k] += F;
+            }
+        }
+    }
+}
+
+void ef_kingrid_apply_in(const ef_kingrid *g, const double *phi, const double *f, double *df)
+{
+    EF_PAR_RANGES(g->threads, g->ncell, theta_range_phi, g, phi, f, df);
+    for (int d = 0; d < 2; d++) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range_phi, g, d, phi, f, df);
 }
 
 void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df)

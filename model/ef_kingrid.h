@@ -56,6 +56,11 @@ int ef_kingrid_angles(const ef_kingrid *g);
 /* The centre of fluid cell c, cm. */
 void ef_kingrid_centre(const ef_kingrid *g, size_t c, double *x, double *y);
 
+/* The box's cells (nx, ny, of dx x dy cm), the periods (0 where a
+ * direction is not periodic), and fluid cell c's place i + j nx in it. */
+void ef_kingrid_layout(const ef_kingrid *g, int *nx, int *ny, double *dx, double *dy, double period[2]);
+size_t ef_kingrid_place(const ef_kingrid *g, size_t c);
+
 /* The uniform density of unit mass over the fluid and every angle. */
 void ef_kingrid_uniform(const ef_kingrid *g, double *f);
 
@@ -67,6 +72,12 @@ double ef_kingrid_mass(const ef_kingrid *g, const double *f);
  * part alone (EF_KG_X, EF_KG_Y, EF_KG_THETA).  df is written, not added to. */
 enum { EF_KG_X, EF_KG_Y, EF_KG_THETA, EF_KG_ALL };
 void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df);
+
+/* df = A(phi) f, the whole operator in the potential phi (as
+ * ef_kingrid_set_potential would make it, to the bit), its coefficients
+ * computed on the way and the grid's own left as they are: the
+ * right-hand side of a potential that depends on f. */
+void ef_kingrid_apply_in(const ef_kingrid *g, const double *phi, const double *f, double *df);
 
 /* The largest rate at which a part moves density out of a cell, max |A_ii|
  * (1/s): the part's stiffness. */

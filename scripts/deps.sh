@@ -10,6 +10,8 @@ build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev 
 build="$build libpng-dev libtiff-dev libavformat-dev libavcodec-dev libavutil-dev libswscale-dev ffmpeg"
 # large runs: frames in HDF5 (format = hdf5); h5dump lets the tests read them independently
 build="$build libhdf5-dev hdf5-tools"
+# the kinetic model's interaction term: FFTs over x, y (FFTW)
+build="$build libfftw3-dev"
 # fits over MPI ranks (make mpi: bin/ellipflow-mpi) and their tests
 build="$build libopenmpi-dev openmpi-bin"
 plot="gnuplot-nox"

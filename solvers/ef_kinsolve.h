@@ -45,7 +45,8 @@ int ef_kinsolve(const ef_kinsolve_def *def, double *c, ef_kinsolve_stats *st, ef
  * until the density moves by less than 1 % of its mass over the time run
  * so far, then Newton steps on A f = 0 (SPGMR, the same preconditioner at
  * a pseudo-time of 3 of CVODE's last steps) until a step changes less than
- * steady_tol of the mass (L1).  st->residual: the last Newton step's
+ * steady_tol of the mass (L1), the potential phi (below) refreshed
+ * before each.  st->residual: the last Newton step's
  * change (steady), else st->moving.  f gets the final state. */
 typedef struct ef_kinsolve_grid_def {
     ef_kingrid *op;   /* its preconditioner factor is set up along the way */
@@ -56,6 +57,14 @@ typedef struct ef_kinsolve_grid_def {
     const double *frame_t;
     void (*frame)(void *ctx, int j, const double *f);
     void *frame_ctx;
+    /* a potential that depends on the density (the mean-field
+     * interaction): phi(ctx, f, out) writes the whole potential at f, and
+     * the rate is A(phi(f)) f, no longer linear: CVODE's Jacobian times a
+     * vector and the steady Newton's are then difference quotients, and
+     * each preconditioner set-up freezes the potential at its state.
+     * NULL: the grid's own potential, fixed (linear). */
+    void (*phi)(void *ctx, const double *f, double *out);
+    void *phi_ctx;
 } ef_kinsolve_grid_def;
 
 int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_stats *st, ef_err *err);

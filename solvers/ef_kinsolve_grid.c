@@ -12,6 +12,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <cvode/cvode.h>
@@ -24,8 +25,26 @@ typedef struct kg {
     ef_kingrid *op;
     double gamma; /* the preconditioner's, from CVODE's set-up; the steady solve's pseudo-time */
     double mass;  /* of the initial state */
+    void (*phi)(void *ctx, const double *f, double *out); /* NULL: linear */
+    void *phi_ctx;
+    double *pbuf;     /* the potential at the last rate's state */
+    N_Vector yn, fn;  /* the steady Newton's state and rate there (its difference quotients) */
     char msg[512];
 } kg;
+
+/* the potential at f into the grid's coefficients: the preconditioner's
+ * (frozen until the next set-up) */
+static int freeze(kg *k, const double *f)
+{
+    if (!k->phi) return 0;
+    k->phi(k->phi_ctx, f, k->pbuf);
+    ef_err err = { 0 };
+    if (ef_kingrid_set_potential(k->op, k->pbuf, &err)) {
+        snprintf(k->msg, sizeof k->msg, "%.500s", err.msg);
+        return -1;
+    }
+    return 0;
+}
 
 /* a non-finite rate is an unrecoverable failure (CV_RHSFUNC_FAIL): the
  * run stops with CVODE's flag instead of carrying a NaN to the outputs */
@@ -34,18 +53,42 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
     (void)t;
     const kg *k = user;
     double *d = N_VGetArrayPointer(ydot);
-    ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(y), d);
+    const double *f = N_VGetArrayPointer(y);
+    if (k->phi) {
+        k->phi(k->phi_ctx, f, k->pbuf);
+        ef_kingrid_apply_in(k->op, k->pbuf, f, d);
+    } else {
+        ef_kingrid_apply(k->op, EF_KG_ALL, f, d);
+    }
     double s = 0; /* d * 0 is 0 for a finite d, NaN for an infinite or NaN one */
     for (size_t i = 0, n = ef_kingrid_size(k->op); i < n; i++) s += d[i] * 0.0;
     return s == 0 ? 0 : -1;
 }
 
-/* A v: the operator is linear, so CVODE's Jacobian times v (jtimes) and
- * the steady solve's GMRES product (atimes) are the operator itself */
+/* J v.  Linear: the operator itself, for CVODE's Jacobian times v (jtimes)
+ * and the steady solve's GMRES product (atimes).  With a potential of f:
+ * the forward difference (F(y + sigma v) - F(y)) / sigma at the Newton
+ * state yn, sigma = sqrt(machine epsilon) |y| / |v| */
 static int atimes(void *user, N_Vector v, N_Vector z)
 {
-    ef_kingrid_apply(((const kg *)user)->op, EF_KG_ALL, N_VGetArrayPointer(v), N_VGetArrayPointer(z));
-    return 0;
+    kg *k = user;
+    if (!k->phi) {
+        ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(v), N_VGetArrayPointer(z));
+        return 0;
+    }
+    const double nv = sqrt(N_VDotProd(v, v)), ny = sqrt(N_VDotProd(k->yn, k->yn));
+    if (!(nv > 0)) {
+        N_VConst(0.0, z);
+        return 0;
+    }
+    const double sigma = 1.4901161193847656e-08 * (ny > 0 ? ny : 1.0) / nv;
+    N_VLinearSum(1.0, k->yn, sigma, v, z); /* z holds y + sigma v, then its rate */
+    N_Vector w = N_VClone(z);
+    if (!w) return -1;
+    const int r = rhs(0, z, w, k);
+    N_VLinearSum(1.0 / sigma, w, -1.0 / sigma, k->fn, z);
+    N_VDestroy(w);
+    return r;
 }
 
 static int jtimes(N_Vector v, N_Vector Jv, sunrealtype t, N_Vector y, N_Vector fy, void *user, N_Vector tmp)
@@ -57,10 +100,11 @@ static int jtimes(N_Vector v, N_Vector Jv, sunrealtype t, N_Vector y, N_Vector f
 static int psetup(sunrealtype t, N_Vector y, N_Vector fy, sunbooleantype jok, sunbooleantype *jcur,
                   sunrealtype gamma, void *user)
 {
-    (void)t, (void)y, (void)fy, (void)jok;
+    (void)t, (void)fy;
     kg *k = user;
     k->gamma = gamma;
     *jcur = SUNTRUE;
+    if (!jok && freeze(k, N_VGetArrayPointer(y))) return -1;
     ef_err err = { 0 };
     if (ef_kingrid_factor(k->op, gamma, &err)) {
         snprintf(k->msg, sizeof k->msg, "%.500s", err.msg);
@@ -93,10 +137,10 @@ static int psolve(sunrealtype t, N_Vector y, N_Vector fy, N_Vector r, N_Vector z
 }
 
 /* the share of the mass that moves per second: ||A f||_1 dV / mass */
-static double rate(const kg *k, N_Vector y, N_Vector work)
+static double rate(kg *k, N_Vector y, N_Vector work)
 {
     double *d = N_VGetArrayPointer(work);
-    ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(y), d);
+    rhs(0, y, work, k);
     double s = 0;
     for (size_t i = 0, n = ef_kingrid_size(k->op); i < n; i++) s += fabs(d[i]);
     return s * ef_kingrid_volume(k->op) / k->mass;
@@ -126,7 +170,8 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     const size_t n = ef_kingrid_size(k->op);
     const double scale = k->mass / ef_kingrid_volume(k->op); /* the L1 norm of the unit mass */
     N_Vector b = N_VClone(y), d = N_VClone(y), y0 = N_VClone(y);
-    SUNLinearSolver gm = b && d && y0 ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
+    k->yn = N_VClone(y), k->fn = N_VClone(y);
+    SUNLinearSolver gm = b && d && y0 && k->yn && k->fn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
     int rc = 0, flag = 0;
     if (!gm) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve's GMRES");
     else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
@@ -135,7 +180,14 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
         rc = ef_err_set(err, EF_ESOLVER, "the steady solve's GMRES set-up failed (SUNLinSol flag %d)", flag);
     if (!rc) N_VScale(1.0, y, y0);
     for (int it = 0; it < 6 && !rc; it++) {
-        ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(y), N_VGetArrayPointer(b));
+        rhs(0, y, b, k);
+        if (k->phi) { /* the difference quotients' base point */
+            N_VScale(1.0, y, k->yn), N_VScale(1.0, b, k->fn);
+            if (freeze(k, N_VGetArrayPointer(y)) || ef_kingrid_factor(k->op, k->gamma, err)) {
+                rc = rc ? rc : ef_err_set(err, EF_ESOLVER, "the steady solve's preconditioner failed: %s", k->msg);
+                break;
+            }
+        }
         N_VScale(-1.0, b, b);
         N_VConst(0.0, d);
         flag = SUNLinSolSolve(gm, NULL, d, b, 0.1 * tol * scale / sqrt((double)n));
@@ -161,6 +213,9 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     if (b) N_VDestroy(b);
     if (d) N_VDestroy(d);
     if (y0) N_VDestroy(y0);
+    if (k->yn) N_VDestroy(k->yn);
+    if (k->fn) N_VDestroy(k->fn);
+    k->yn = k->fn = NULL;
     return rc;
 }
 
@@ -174,7 +229,7 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
 {
     const size_t n = ef_kingrid_size(def->op);
     memset(st, 0, sizeof *st);
-    kg k = { def->op, 0.0, ef_kingrid_mass(def->op, f), "" };
+    kg k = { def->op, 0.0, ef_kingrid_mass(def->op, f), def->phi, def->phi_ctx, NULL, NULL, NULL, "" };
     if (!(k.mass > 0) || !isfinite(k.mass))
         return ef_err_set(err, EF_EINPUT, "the kinetic grid's initial density has mass %g (needs > 0)", k.mass);
     SUNContext ctx = NULL;
@@ -191,6 +246,11 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
         goto done;
     }
     memcpy(N_VGetArrayPointer(y), f, n * sizeof *f);
+    if (k.phi && (!(k.pbuf = malloc(n * sizeof *k.pbuf)) || freeze(&k, f))) {
+        rc = k.pbuf ? ef_err_set(err, EF_ESOLVER, "the kinetic solver's potential failed: %s", k.msg)
+                    : ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic potential");
+        goto done;
+    }
     /* 30 Krylov vectors and a linear tolerance of 1e-5 of the nonlinear
      * one (CVODE's defaults: 5 and 0.05): with the defaults the Krylov
      * error became the local error CVODE saw, and held the step at 0.055 s
@@ -199,7 +259,8 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
     CVodeSetErrHandlerFn(cv, handler, &k);
     if ((flag = CVodeInit(cv, rhs, 0.0, y)) || (flag = CVodeSetUserData(cv, &k))
         || (flag = CVodeSStolerances(cv, def->rtol, def->atol)) || (flag = CVodeSetMaxNumSteps(cv, 1000000))
-        || !ls || (flag = CVodeSetLinearSolver(cv, ls, NULL)) || (flag = CVodeSetJacTimes(cv, NULL, jtimes))
+        || !ls || (flag = CVodeSetLinearSolver(cv, ls, NULL))
+        || (flag = CVodeSetJacTimes(cv, NULL, k.phi ? NULL : jtimes)) /* NULL: CVODE's difference quotient */
         || (flag = CVodeSetPreconditioner(cv, psetup, psolve)) || (flag = CVodeSetEpsLin(cv, 1e-5))) {
         rc = ef_err_set(err, EF_ESOLVER, "the kinetic solver's set-up failed (CVODE flag %d): %s", flag,
                         k.msg[0] ? k.msg : "no message");
@@ -231,7 +292,8 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
                 double h = 0;
                 CVodeGetLastStep(cv, &h);
                 k.gamma = 3 * h;
-                int p = ef_kingrid_factor(k.op, k.gamma, err);
+                int p = freeze(&k, N_VGetArrayPointer(y)) ? ef_err_set(err, EF_ESOLVER, "%s", k.msg) : 0;
+                if (!p) p = ef_kingrid_factor(k.op, k.gamma, err);
                 if (!p) p = polish(&k, ctx, y, def->steady_tol, st, err);
                 if (p < 0) {
                     rc = p;
@@ -262,5 +324,6 @@ done:
     if (y) N_VDestroy(y);
     if (work) N_VDestroy(work);
     SUNContext_Free(&ctx);
+    free(k.pbuf);
     return rc;
 }

@@ -57,7 +57,7 @@ static const family families[] = {
 static const char *outside_name(int i) { return i == 0 ? "error" : i == 1 ? "zero" : NULL; }
 /* the kinetic model's spaces and interactions built so far */
 static const char *kin_space_name(int i) { return i == 0 ? "none" : i == 1 ? "grid" : NULL; }
-static const char *kin_interactions_name(int i) { return i == 0 ? "no" : i == 1 ? "walls" : NULL; }
+static const char *kin_interactions_name(int i) { return i == 0 ? "no" : i == 1 ? "walls" : i == 2 ? "yes" : NULL; }
 
 /* 1 if some kind of family f reads key */
 static int kind_specific(const family *f, const char *key)
@@ -199,7 +199,8 @@ static const param table[] = {
     { "kinetic", "interactions", T_CHOICE, F(kin_interactions), "no", 0, 0, 0, kin_interactions_name, "",
       "space = grid: the interaction terms; no = free particles between no-flux walls; walls = also the ghosts' "
       "potential, the particle model's walls ([model] eps0, wall_factor, coupling), its force drifting at "
-      "F / (m Gamma_t), its torque at T / (I Gamma)" },
+      "F / (m Gamma_t), its torque at T / (I Gamma); yes = the walls and the pairs' mean field, (N - 1) / N "
+      "(pairwise: N - 1) times the density's convolution with U (FFTs over x, y)" },
     { "kinetic", "modes", T_INT, F(kin_modes), "64", 2, 4096, 0, NULL, "",
       "space = none: Fourier modes e^{2ik theta}, k = 1 .. modes, of the orientation density" },
     { "kinetic", "dx", T_DOUBLE, F(kin_dx), "0.1", 0, INF, LO_OPEN, NULL, "cm",

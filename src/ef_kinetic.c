@@ -16,6 +16,7 @@
 #include "ef_domain.h"
 #include "ef_flow.h"
 #include "ef_kin.h"
+#include "ef_kinconv.h"
 #include "ef_kingrid.h"
 #include "ef_kinsolve.h"
 #include "ef_observe.h"
@@ -102,6 +103,9 @@ static int reduce(ef_case *c, reduced *r, ef_err *err)
     if (!strcmp(c->kin_space, "grid") && !(r->Gam_t > 0))
         return ef_err_set(err, EF_EINPUT, "[model] gamma = A = 0: the translation does not relax, and space = grid "
                           "has no drift or diffusion in x, y");
+    if (strcmp(c->kin_interactions, "no") && strcmp(c->kin_space, "grid"))
+        return ef_err_set(err, EF_EINPUT, "[kinetic] interactions = %s needs space = grid: the walls and the pairs' "
+                          "mean field act in x, y (space = %s)", c->kin_interactions, c->kin_space);
     if (c->kin_frames && strcmp(c->kin_space, "grid"))
         return ef_err_set(err, EF_EINPUT, "[kinetic] frames = yes averages over the case's frames in space: it needs "
                           "space = grid (space = %s)", c->kin_space);
@@ -340,6 +344,21 @@ static int wall_potential(const ef_case *c, const ef_domain *dom, ef_kingrid *g,
     return rc;
 }
 
+/* the potential of interactions = yes at f: the walls' plus the pairs' */
+typedef struct mean_field {
+    const double *walls;
+    ef_kinconv *cv;
+    double scale; /* (N - 1) / Nc */
+    size_t n;
+} mean_field;
+
+static void mean_field_phi(void *ctx, const double *f, double *phi)
+{
+    const mean_field *m = ctx;
+    ef_kinconv_apply(m->cv, f, phi);
+    for (size_t i = 0; i < m->n; i++) phi[i] = m->walls[i] + m->scale * phi[i];
+}
+
 /* The particle model's start (ef_init_random): uniform over the positions
  * and angles where a particle overlaps no ghost, phi = 0; unit mass. */
 static void start_clear_of_walls(const ef_kingrid *g, const double *phi, double *f)
@@ -377,6 +396,15 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     }
     walls wl = { 0 };
     if (!rc && strcmp(c->kin_interactions, "no")) rc = wall_potential(c, dom, g, &wl, err);
+    /* interactions = yes: the pairs' mean field too, (N - 1) / Nc of the
+     * potential of the unit mass (each particle feels the other N - 1) */
+    mean_field mf = { wl.phi, NULL, 0, 0 };
+    if (!rc && !strcmp(c->kin_interactions, "yes")) {
+        const double nc = ef_system_coupling(c->coupling) == EF_COUPLING_PAIRWISE ? 1.0 : (double)c->count;
+        ef_kinconv_def cd = { g, c->length, c->width, c->eps0, threads };
+        mf.scale = (c->count - 1) / nc, mf.n = ef_kingrid_size(g);
+        if (!(mf.cv = ef_kinconv_create(&cd, err))) rc = err->code;
+    }
     const size_t n = g ? ef_kingrid_size(g) : 0, nc = g ? ef_kingrid_cells(g) : 0;
     const int nth = c->kin_angles;
     const double h = EF_RESIDENCE_CELL;
@@ -414,7 +442,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(g, p));
         ef_kinsolve_grid_def sd = { g, c->kin_frames ? 0 : c->kin_t_end, c->kin_t_max, fastest > 0 ? 10.0 / fastest : 1.0,
                                     c->kin_steady_tol, c->kin_rtol, c->kin_atol, threads,
-                                    nframes, frame_t, frames_add, &avg };
+                                    nframes, frame_t, frames_add, &avg, mf.cv ? mean_field_phi : NULL, &mf };
         rc = ef_kinsolve_grid(&sd, f, &st, err);
     }
     if (!rc) m1 = ef_kingrid_mass(g, f);
@@ -494,6 +522,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
                "%.2g; wrote %s/\n", c->name, nx, ny, nth, n, st.steady ? "steady" : "stopped", st.t, st.steps,
                fabs(m1 - m0) / m0, dir);
     free(f), free(rho), free(c2), free(s2), free(inH), free(res), free(gc), free(frame_t), free(avg.sum), free(wl.phi);
+    ef_kinconv_free(mf.cv);
     ef_kingrid_free(g);
     ef_flow_free(flow);
     ef_domain_free(dom);

@@ -6,7 +6,11 @@
  * lines) and with its banded x, y factor; the homogeneous steady density in shear and in extension
  * converges to the exact one at the scheme's measured order in theta; the
  * Taylor-Aris dispersion of plane Poiseuille flow comes out of the x, y
- * solver at its known coefficient; a NaN stops CVODE with its flag. */
+ * solver at its known coefficient; a NaN stops CVODE with its flag.  The
+ * interactions: the walls' potential is the particle model's ghost
+ * energy; with it alone the steady state is the Boltzmann density; the
+ * FFT convolution is the direct pair sum; with the mean field the steady
+ * state solves the self-consistent Boltzmann equation. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -21,8 +25,10 @@
 #include "ef_domain.h"
 #include "ef_flow.h"
 #include "ef_kin.h"
+#include "ef_kinconv.h"
 #include "ef_kingrid.h"
 #include "ef_kinsolve.h"
+#include "ef_potential.h"
 #include "ef_system.h"
 
 static const double LAMBDA = (1.96 * 1.96 - 1) / (1.96 * 1.96 + 1);
@@ -110,7 +116,7 @@ static void a_wall_leaks_nothing_and_the_mass_is_kept_to_1e12_with_the_flow_driv
     /* 20 s of the flow: everything ends against the walls, nothing leaves */
     ef_kingrid_uniform(x.g, f);
     const double m0 = ef_kingrid_mass(x.g, f);
-    ef_kinsolve_grid_def def = { x.g, 20.0, 0, 0, 1e-9, 1e-6, 1e-14, 2, 0, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, 20.0, 0, 0, 1e-9, 1e-6, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     assert_int_equal(ef_kinsolve_grid(&def, f, &st, &err), 0);
@@ -250,6 +256,161 @@ static void the_walls_potential_is_the_particle_models_ghost_energy(void **state
     fixture_free(&x);
 }
 
+/* The FFT convolution is the direct sum over every pair of cells and
+ * angles (min image across a periodic seam), to rounding, on a walled
+ * channel with its divider and on a periodic one; thread counts agree to
+ * the bit. */
+static void direct(const fixture *x, double eps, const double *f, double *phi)
+{
+    const ef_kingrid *g = x->g;
+    int nx, ny;
+    double dx, dy, per[2];
+    ef_kingrid_layout(g, &nx, &ny, &dx, &dy, per);
+    const ef_bp_shape sh = ef_bp_shape_make(L_P, D_P);
+    const int nt = ef_kingrid_angles(g);
+    const size_t nc = ef_kingrid_cells(g);
+    for (size_t c = 0; c < nc; c++)
+        for (int k = 0; k < nt; k++) {
+            double xc, yc, sum = 0;
+            ef_kingrid_centre(g, c, &xc, &yc);
+            const double tk = (k + 0.5) * M_PI / nt;
+            for (size_t c2 = 0; c2 < nc; c2++) {
+                double x2, y2;
+                ef_kingrid_centre(g, c2, &x2, &y2);
+                for (int k2 = 0; k2 < nt; k2++) {
+                    const double t2 = (k2 + 0.5) * M_PI / nt;
+                    ef_pair p;
+                    if (ef_bp_pair(&sh, eps, ef_domain_min_image(x2 - xc, per[0]), ef_domain_min_image(y2 - yc, per[1]),
+                                   cos(tk), sin(tk), cos(t2), sin(t2), &p))
+                        sum += p.U * f[c2 * nt + k2];
+                }
+            }
+            phi[c * nt + k] = sum * ef_kingrid_volume(g);
+        }
+}
+
+static void check_convolution(const fixture *x, double eps)
+{
+    const size_t n = ef_kingrid_size(x->g);
+    double *f = malloc(n * sizeof *f), *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *c = malloc(n * sizeof *c);
+    fill_random(f, n, 5);
+    ef_err err = { 0 };
+    ef_kinconv_def d1 = { x->g, L_P, D_P, eps, 1 }, d3 = { x->g, L_P, D_P, eps, 3 };
+    ef_kinconv *k1 = ef_kinconv_create(&d1, &err), *k3 = ef_kinconv_create(&d3, &err);
+    assert_non_null(k1);
+    assert_non_null(k3);
+    ef_kinconv_apply(k1, f, a);
+    ef_kinconv_apply(k3, f, c);
+    direct(x, eps, f, b);
+    double e = 0, most = 0;
+    for (size_t i = 0; i < n; i++) e = fmax(e, fabs(a[i] - b[i])), most = fmax(most, fabs(b[i]));
+    int px, py, rx, ry;
+    ef_kinconv_shape(k1, &px, &py, &rx, &ry);
+    print_message("%d x %d transforms, reach %d x %d cells: max |fft - direct| = %.2e of %.4g\n", px, py, rx, ry, e, most);
+    assert_true(most > 0);
+    assert_true(e < 1e-12 * most);
+    assert_memory_equal(a, c, n * sizeof *a);
+    ef_kinconv_free(k1), ef_kinconv_free(k3);
+    free(f), free(a), free(b), free(c);
+}
+
+static void the_fft_convolution_is_the_direct_pair_sum_walled_and_periodic(void **state)
+{
+    (void)state;
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    const double box[4] = { 0, 3, 0, 2 };
+    fixture a = make("channel", CHANNEL, &still, 58, 10, 6, 0.5, 0.01, 0.5, 0.01, 1);
+    fixture b = make("periodic-channel", box, &still, 15, 10, 5, 0.5, 0.01, 0.5, 0.01, 1);
+    check_convolution(&a, 40), check_convolution(&b, 40);
+    fixture_free(&a), fixture_free(&b);
+}
+
+/* A(phi) f computed on the way (ef_kingrid_apply_in) is the operator
+ * ef_kingrid_set_potential(phi) makes, to the bit, and leaves the grid's
+ * own coefficients alone. */
+static void the_operator_in_a_potential_is_the_same_computed_or_stored(void **state)
+{
+    (void)state;
+    ef_flow_def jet = { .kind = "uniform", .ux = 4.0, .uy = 1.0 };
+    fixture x = make_mu("channel", CHANNEL, &jet, 29, 10, 8, 0.7, 0.02, 0.5, 0.01, 2, 0.01, 0.04);
+    const size_t n = ef_kingrid_size(x.g);
+    double *f = malloc(n * sizeof *f), *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *c = malloc(n * sizeof *c);
+    fill_random(f, n, 3);
+    double *phi = add_walls(&x, 400); /* stored */
+    ef_kingrid_apply(x.g, EF_KG_ALL, f, a);
+    for (size_t i = 0; i < n; i++) phi[i] *= 0.5;
+    ef_kingrid_apply_in(x.g, phi, f, b); /* computed, another potential */
+    ef_kingrid_apply(x.g, EF_KG_ALL, f, c);
+    assert_memory_equal(a, c, n * sizeof *a); /* the stored one untouched */
+    ef_err err = { 0 };
+    assert_int_equal(ef_kingrid_set_potential(x.g, phi, &err), 0);
+    ef_kingrid_apply(x.g, EF_KG_ALL, f, c);
+    assert_memory_equal(b, c, n * sizeof *b);
+    free(f), free(a), free(b), free(c), free(phi);
+    fixture_free(&x);
+}
+
+/* the walls' potential plus scale times the density's own */
+typedef struct selfpot {
+    const double *walls;
+    ef_kinconv *cv;
+    double scale;
+    size_t n;
+} selfpot;
+
+static void selfpot_phi(void *ctx, const double *f, double *phi)
+{
+    const selfpot *p = ctx;
+    ef_kinconv_apply(p->cv, f, phi);
+    for (size_t i = 0; i < p->n; i++) phi[i] = p->walls[i] + p->scale * phi[i];
+}
+
+/* The mean field's own exact answer: no flow, D / mu = kT in x, y and
+ * theta, walls and a repulsive mean field: the steady state solves the
+ * self-consistent Boltzmann equation f = exp(-(phi_w + c U * f) / kT) / Z
+ * (every face's flux vanishes on it), here found by the nonlinear solver
+ * (difference-quotient Jacobian, the potential frozen per set-up); its
+ * residual to 1e-8, and the mean field changes the density by far more. */
+static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_density(void **state)
+{
+    (void)state;
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    const double box[4] = { 0, 2, 0, 1 }, kT = 1.0, D_t = 0.02, D_r = 0.05;
+    fixture x = make_mu("box", box, &still, 20, 10, 12, 0.5, D_t, 0.5, D_r, 2, D_t / kT, D_r / kT);
+    double *phiw = add_walls(&x, 3.0);
+    const size_t n = ef_kingrid_size(x.g);
+    ef_err err = { 0 };
+    ef_kinconv_def cd = { x.g, L_P, D_P, 1.0, 2 };
+    selfpot sp = { phiw, ef_kinconv_create(&cd, &err), 8.0, n };
+    assert_non_null(sp.cv);
+    double *f = malloc(n * sizeof *f), *phi = malloc(n * sizeof *phi), *w = malloc(n * sizeof *w);
+    ef_kingrid_uniform(x.g, f);
+    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL, selfpot_phi, &sp };
+    ef_kinsolve_stats st;
+    const int rc = ef_kinsolve_grid(&def, f, &st, &err);
+    if (rc) print_message("%s\n", err.msg);
+    assert_int_equal(rc, 0);
+    assert_true(st.steady);
+    /* the residual of the fixed point, and the walls-alone density's distance */
+    selfpot_phi(&sp, f, phi);
+    for (size_t i = 0; i < n; i++) w[i] = exp(-phi[i] / kT);
+    double Z = ef_kingrid_mass(x.g, w), l1 = 0, far = 0, mf = 0;
+    for (size_t i = 0; i < n; i++) l1 += fabs(f[i] - w[i] / Z), mf = fmax(mf, phi[i] - phiw[i]);
+    for (size_t i = 0; i < n; i++) w[i] = exp(-phiw[i] / kT);
+    Z = ef_kingrid_mass(x.g, w);
+    for (size_t i = 0; i < n; i++) far += fabs(f[i] - w[i] / Z);
+    l1 *= ef_kingrid_volume(x.g), far *= ef_kingrid_volume(x.g);
+    print_message("mean field up to %.2f kT; L1 from exp(-phi[f]/kT)/Z = %.2e, from the walls-alone density %.3f "
+                  "(%ld steps, %ld Newton, %ld GMRES)\n", mf / kT, l1, far, st.steps, st.newton_steps, st.gmres_iters);
+    assert_true(mf > 0.3 * kT);
+    assert_true(far > 1e-3);
+    assert_true(l1 < 1e-8);
+    assert_true(fabs(ef_kingrid_mass(x.g, f) - 1) < 1e-12);
+    ef_kinconv_free(sp.cv);
+    free(phiw), free(f), free(phi), free(w);
+    fixture_free(&x);
+}
+
 /* No flow, the walls' potential only, D_t / mu_t = D_r / mu_r = kT: the
  * steady state is the Boltzmann density exp(-phi / kT) / Z, exactly for
  * the discrete scheme (every face's Scharfetter-Gummel flux vanishes on
@@ -267,7 +428,7 @@ static void with_walls_alone_the_steady_state_is_the_boltzmann_density(void **st
     const double Z = ef_kingrid_mass(x.g, w);
     for (size_t i = 0; i < n; i++) w[i] /= Z;
     ef_kingrid_uniform(x.g, f);
-    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     const int rc = ef_kinsolve_grid(&def, f, &st, &err);
@@ -305,7 +466,7 @@ static void homogeneous_order(const ef_flow_def *fd, const char *what, double *o
         const size_t n = ef_kingrid_size(x.g);
         double *f = malloc(n * sizeof *f);
         ef_kingrid_uniform(x.g, f);
-        ef_kinsolve_grid_def def = { x.g, 0, 1e5, 0.1, 1e-12, 1e-8, 1e-14, 1, 0, NULL, NULL, NULL };
+        ef_kinsolve_grid_def def = { x.g, 0, 1e5, 0.1, 1e-12, 1e-8, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL };
         ef_kinsolve_stats st;
         ef_err err = { 0 };
         if (ef_kinsolve_grid(&def, f, &st, &err)) print_message("%s\n", err.msg);
@@ -369,7 +530,7 @@ static double taylor_aris_deff(int nx, int ny)
         ef_kingrid_centre(x.g, c, &cx, &cy);
         for (int k = 0; k < 3; k++) f[c * 3 + k] = exp(-0.5 * (cx - x0) * (cx - x0));
     }
-    ef_kinsolve_grid_def def = { x.g, t1, 0, 0, 1e-9, 1e-7, 1e-14, 2, 0, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, t1, 0, 0, 1e-9, 1e-7, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     for (int i = 0; i < 2; i++) {
@@ -416,7 +577,7 @@ static void a_nan_in_the_operator_stops_cvode_with_its_flag(void **state)
     fixture x = make("box", box, &fd, 3, 3, 6, 1.0, 0.1, 0.5, 0.01, 1);
     double f[54];
     ef_kingrid_uniform(x.g, f);
-    ef_kinsolve_grid_def def = { x.g, 1.0, 0, 0, 1e-9, 1e-6, 1e-14, 1, 0, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, 1.0, 0, 0, 1e-9, 1e-6, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     assert_int_not_equal(ef_kinsolve_grid(&def, f, &st, &err), 0);
@@ -433,6 +594,9 @@ int main(void)
         cmocka_unit_test(with_a_potential_every_angle_s_factor_is_the_exact_inverse),
         cmocka_unit_test(the_walls_potential_is_the_particle_models_ghost_energy),
         cmocka_unit_test(with_walls_alone_the_steady_state_is_the_boltzmann_density),
+        cmocka_unit_test(the_fft_convolution_is_the_direct_pair_sum_walled_and_periodic),
+        cmocka_unit_test(the_operator_in_a_potential_is_the_same_computed_or_stored),
+        cmocka_unit_test(with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_density),
         cmocka_unit_test(homogeneous_steady_density_converges_at_second_order_in_theta_in_shear_and_extension),
         cmocka_unit_test(taylor_aris_dispersion_in_plane_poiseuille_flow_at_second_order),
         cmocka_unit_test(a_nan_in_the_operator_stops_cvode_with_its_flag),
