@@ -177,13 +177,15 @@ void ef_flow_periodic_mismatch(const ef_flow *flow, const double box[4], int dir
             }
         }
     }
-    /* the gradient's scale is the cell's: on the ends alone it can vanish
-     * (u_x = 1 + cos(2 pi x / L) has u' = 0 there) */
+    /* the scales are the cell's: on the ends alone either can vanish
+     * (u_x = 1 + cos(2 pi x / L) has u' = 0 there, Kolmogorov's
+     * u_x = sin(2 pi y / L) has u = 0, and rounding would be 100 % of it) */
     for (int i = 0; i <= 40; i++)
         for (int j = 0; j <= 40; j++) {
             ef_flow_sample a;
             ef_flow_eval(flow, box[0] + (box[1] - box[0]) * i / 40.0, box[2] + (box[3] - box[2]) * j / 40.0, &a);
             for (int p = 0; p < 4; p++) Jmax = fmax(Jmax, fabs(a.J[p / 2][p % 2]));
+            umax = fmax(umax, fmax(fabs(a.u[0]), fabs(a.u[1])));
         }
     *du = umax > 0 ? dumax / umax : 0;
     *dJ = Jmax > 0 ? dJmax / Jmax : 0;

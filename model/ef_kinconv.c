@@ -64,7 +64,9 @@ ef_kinconv *ef_kinconv_create(const ef_kinconv_def *def, ef_err *err)
     cv->g = g, cv->nt = ef_kingrid_angles(g), cv->ncell = ef_kingrid_cells(g);
     cv->threads = def->threads > 0 ? def->threads : 1;
     const double cut = ef_bp_cutoff(def->l);
-    cv->rx = (int)ceil(cut / dx), cv->ry = (int)ceil(cut / dy);
+    const int m = def->sub > 0 ? def->sub : 1; /* sub-points per cell side */
+    /* offsets reach one cell further with sub-points: up to (m-1)/m cells */
+    cv->rx = (int)ceil(cut / dx + (m > 1)), cv->ry = (int)ceil(cut / dy + (m > 1));
     /* walled: padded by the reach, so nothing wraps; periodic: the period */
     cv->px = period[0] > 0 ? nx : smooth(nx + cv->rx);
     cv->py = period[1] > 0 ? ny : smooth(ny + cv->ry);
@@ -88,20 +90,34 @@ ef_kinconv *ef_kinconv_create(const ef_kinconv_def *def, ef_err *err)
         ef_kinconv_free(cv);
         return NULL;
     }
-    /* the kernels, with dV and FFTW's 1 / (px py) folded in */
+    /* The kernels, with dV and FFTW's 1 / (px py) folded in.  Cell p's
+     * value is U averaged over the offsets between a point of one cell and
+     * a point of the other, both uniform in their cells (m x m sub-points
+     * each): the offsets u dx / m, |u| < m, weighted by the tent
+     * (m - |u|) / m^2 per direction.  Point values (m = 1) sample U, whose
+     * support across a particle is only sqrt(2) d wide, too coarsely: at
+     * dx = 0.4 cm they made the mean field's effect 7 times too large. */
     const ef_bp_shape sh = ef_bp_shape_make(def->l, def->d);
     const double dth = M_PI / cv->nt, w = dx * dy * dth / ((double)cv->px * cv->py);
     double *h = cv->R;
     for (size_t k = 0; k < nt; k++)
         for (size_t kp = 0; kp < nt; kp++) {
             const double tk = (k + 0.5) * dth, tp = (kp + 0.5) * dth;
+            const double ck = cos(tk), sk = sin(tk), cp = cos(tp), sp = sin(tp);
             memset(h, 0, cv->pr * sizeof *h);
             for (int i = -cv->rx; i <= cv->rx; i++)
                 for (int j = -cv->ry; j <= cv->ry; j++) {
-                    ef_pair p;
-                    if (!ef_bp_pair(&sh, def->eps, -i * dx, -j * dy, cos(tk), sin(tk), cos(tp), sin(tp), &p)) continue;
+                    double sum = 0;
+                    for (int u = 1 - m; u < m; u++)
+                        for (int v = 1 - m; v < m; v++) {
+                            ef_pair p;
+                            if (ef_bp_pair(&sh, def->eps, -(i + (double)u / m) * dx, -(j + (double)v / m) * dy, ck, sk,
+                                           cp, sp, &p))
+                                sum += p.U * (m - abs(u)) * (m - abs(v));
+                        }
+                    if (sum == 0) continue;
                     const int a = ((i % cv->px) + cv->px) % cv->px, b = ((j % cv->py) + cv->py) % cv->py;
-                    h[(size_t)a * cv->py + b] += p.U * w; /* every image, where periodic */
+                    h[(size_t)a * cv->py + b] += sum / ((double)m * m * m * m) * w; /* every image, where periodic */
                 }
             fftw_execute_dft_r2c(cv->fwd, h, cv->H + (k * nt + kp) * cv->pc);
         }

@@ -2,8 +2,8 @@
  *
  *   phi(x_c, theta_k) = sum_{c', k'} U(x_c' - x_c; theta_k, theta_k') f[c' nth + k'] dV,
  *
- * U the Berne-Pechukas pair potential (ef_potential.h) of strength eps,
- * on ef_kingrid's cells and angle-cell centres: what one particle at
+ * U the Berne-Pechukas pair potential (ef_potential.h) of strength eps
+ * averaged over the two cells (sub-points), at the angle-cell centres: what one particle at
  * (x_c, theta_k) feels from a unit mass spread as f, the particle model's
  * (1/N) sum_j U_ij in the limit of many particles.  U has compact support
  * (|x' - x| < sqrt(2) l), so each pair of angle cells has a small kernel;
@@ -25,6 +25,8 @@ typedef struct ef_kinconv_def {
     double l, d;            /* the particles' length and width, cm */
     double eps;             /* U's strength, g cm^2/s^2 */
     int threads;
+    int sub;                /* the kernel's quadrature: U averaged over sub x sub points of each of the two
+                             * cells (1: U at the centres' offset) */
 } ef_kinconv_def;
 
 typedef struct ef_kinconv ef_kinconv;

@@ -65,10 +65,33 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
     return s == 0 ? 0 : -1;
 }
 
+static void keep_sum(const double *r, double *z, size_t n);
+
+/* J v by the forward difference (F(y + sigma v) - F(y)) / sigma, sigma =
+ * sqrt(machine epsilon) |y| / |v|, tmp a work vector.  The exact J v adds
+ * to zero (F's every value does); the difference's rounding, divided by
+ * sigma, does not, and would leak mass through every Krylov vector: its
+ * sum is put back to zero as keep_sum does. */
+static int dq(kg *k, N_Vector v, N_Vector Jv, N_Vector y, N_Vector fy, N_Vector tmp)
+{
+    const double nv = sqrt(N_VDotProd(v, v)), ny = sqrt(N_VDotProd(y, y));
+    if (!(nv > 0)) {
+        N_VConst(0.0, Jv);
+        return 0;
+    }
+    const double sigma = 1.4901161193847656e-08 * (ny > 0 ? ny : 1.0) / nv;
+    N_VLinearSum(1.0, y, sigma, v, tmp);
+    const int r = rhs(0, tmp, Jv, k);
+    N_VLinearSum(1.0 / sigma, Jv, -1.0 / sigma, fy, Jv);
+    const size_t n = ef_kingrid_size(k->op);
+    N_VConst(0.0, tmp);
+    keep_sum(N_VGetArrayPointer(tmp), N_VGetArrayPointer(Jv), n);
+    return r;
+}
+
 /* J v.  Linear: the operator itself, for CVODE's Jacobian times v (jtimes)
  * and the steady solve's GMRES product (atimes).  With a potential of f:
- * the forward difference (F(y + sigma v) - F(y)) / sigma at the Newton
- * state yn, sigma = sqrt(machine epsilon) |y| / |v| */
+ * the difference quotient, at the Newton state yn for atimes */
 static int atimes(void *user, N_Vector v, N_Vector z)
 {
     kg *k = user;
@@ -76,25 +99,18 @@ static int atimes(void *user, N_Vector v, N_Vector z)
         ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(v), N_VGetArrayPointer(z));
         return 0;
     }
-    const double nv = sqrt(N_VDotProd(v, v)), ny = sqrt(N_VDotProd(k->yn, k->yn));
-    if (!(nv > 0)) {
-        N_VConst(0.0, z);
-        return 0;
-    }
-    const double sigma = 1.4901161193847656e-08 * (ny > 0 ? ny : 1.0) / nv;
-    N_VLinearSum(1.0, k->yn, sigma, v, z); /* z holds y + sigma v, then its rate */
     N_Vector w = N_VClone(z);
     if (!w) return -1;
-    const int r = rhs(0, z, w, k);
-    N_VLinearSum(1.0 / sigma, w, -1.0 / sigma, k->fn, z);
+    const int r = dq(k, v, z, k->yn, k->fn, w);
     N_VDestroy(w);
     return r;
 }
 
 static int jtimes(N_Vector v, N_Vector Jv, sunrealtype t, N_Vector y, N_Vector fy, void *user, N_Vector tmp)
 {
-    (void)t, (void)y, (void)fy, (void)tmp;
-    return atimes(user, v, Jv);
+    (void)t;
+    kg *k = user;
+    return k->phi ? dq(k, v, Jv, y, fy, tmp) : atimes(user, v, Jv);
 }
 
 static int psetup(sunrealtype t, N_Vector y, N_Vector fy, sunbooleantype jok, sunbooleantype *jcur,
@@ -260,7 +276,7 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
     if ((flag = CVodeInit(cv, rhs, 0.0, y)) || (flag = CVodeSetUserData(cv, &k))
         || (flag = CVodeSStolerances(cv, def->rtol, def->atol)) || (flag = CVodeSetMaxNumSteps(cv, 1000000))
         || !ls || (flag = CVodeSetLinearSolver(cv, ls, NULL))
-        || (flag = CVodeSetJacTimes(cv, NULL, k.phi ? NULL : jtimes)) /* NULL: CVODE's difference quotient */
+        || (flag = CVodeSetJacTimes(cv, NULL, jtimes))
         || (flag = CVodeSetPreconditioner(cv, psetup, psolve)) || (flag = CVodeSetEpsLin(cv, 1e-5))) {
         rc = ef_err_set(err, EF_ESOLVER, "the kinetic solver's set-up failed (CVODE flag %d): %s", flag,
                         k.msg[0] ? k.msg : "no message");

@@ -301,7 +301,7 @@ static int check_cover(const ef_case *c, const ef_flow *f, ef_err *err)
 
 /* A periodic domain needs a flow that repeats over its period: compare the
  * flow on opposite edges of the cell.  u must agree to 1e-3 of the largest
- * speed there, the gradient to 1 % of its largest in the cell (a grid spanning the
+ * speed in the cell, the gradient to 1 % of its largest in the cell (a grid spanning the
  * period was extended periodically, so its two ends are the same nodes;
  * a larger grid differs there by its interpolation error). */
 static int check_periodic(const ef_case *c, const ef_flow *f, ef_err *err)
@@ -321,7 +321,7 @@ static int check_periodic(const ef_case *c, const ef_flow *f, ef_err *err)
         ef_case_where(c, "flow", "kind", where, sizeof where);
         return ef_err_set(err, EF_EINPUT, "%s = %s does not repeat along %c over the %s domain's period, %c in "
                           "[%g, %g] cm: between the period's two ends u differs by %.3g %% of the largest speed "
-                          "there and the velocity gradient by %.3g %% of its largest in the cell (allowed 0.1 %% and 1 %%); a "
+                          "in the cell and the velocity gradient by %.3g %% of its largest in the cell (allowed 0.1 %% and 1 %%); a "
                           "periodic domain takes a flow that repeats (uniform; shear or poiseuille along x for "
                           "periodic-channel; a grid that is itself periodic)", where, c->flow_kind, "xy"[dir],
                           c->domain_kind, "xy"[dir], b[2 * dir], b[2 * dir + 1], 100 * du, 100 * dJ);

@@ -344,6 +344,11 @@ static int wall_potential(const ef_case *c, const ef_domain *dom, ef_kingrid *g,
     return rc;
 }
 
+/* the mean field's kernel: U averaged over 4 x 4 points of each cell
+ * (docs/kinetic.md: at 0.2 cm the mean field's histogram is then within
+ * ... of 0.1 cm's) */
+enum { KERNEL_SUB = 4 };
+
 /* the potential of interactions = yes at f: the walls' plus the pairs' */
 typedef struct mean_field {
     const double *walls;
@@ -401,7 +406,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     mean_field mf = { wl.phi, NULL, 0, 0 };
     if (!rc && !strcmp(c->kin_interactions, "yes")) {
         const double nc = ef_system_coupling(c->coupling) == EF_COUPLING_PAIRWISE ? 1.0 : (double)c->count;
-        ef_kinconv_def cd = { g, c->length, c->width, c->eps0, threads };
+        ef_kinconv_def cd = { g, c->length, c->width, c->eps0, threads, KERNEL_SUB };
         mf.scale = (c->count - 1) / nc, mf.n = ef_kingrid_size(g);
         if (!(mf.cv = ef_kinconv_create(&cd, err))) rc = err->code;
     }

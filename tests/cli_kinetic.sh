@@ -12,7 +12,7 @@
 # grid's cells), and the frames' average runs; bad grid keys are refused
 # and leave no output.  TAP, like tests/cli.sh.
 set -u
-plan=15 # the number of tests below: add a test, raise it
+plan=19 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 awk 'BEGIN { srand(5); print "x,y,vx,vy,theta,omega"
@@ -193,3 +193,52 @@ else
 fi
 expect_error "frames = yes with space = none is refused" "frames = yes averages over the case's frames in space" \
   kinetic "$tmp/kin.ini" --set kinetic.frames=yes
+
+# ---- interactions ----------------------------------------------------------
+# walls: the particle model's own ghosts (as many as a particle run's
+# walls.csv lists), at eps0 wall_factor / N each, and the temperatures
+# D / mobility equal to the particles' m <v^2> = m A^2 / (2 Gamma_t) and
+# I <omega^2> = I B^2 / (2 Gamma): the force's drift is F / (m Gamma_t)
+# shellcheck disable=SC2086
+"$bin" kinetic "$ch" $fast --set kinetic.interactions=walls --set kinetic.t_end=0.5 --quiet --out "$tmp/w" 2>"$tmp/err"
+"$bin" run "$ch" --set model.gammabar=50 --set model.B=10 --set model.gamma=50 --set model.A=10 --set time.warmup=0 \
+    --set time.duration=0.04 --quiet --out "$tmp/wr" >/dev/null 2>>"$tmp/err"
+wi="$tmp/w/kinetic.ini"
+ng=$(($(wc -l <"$tmp/wr/walls.csv" 2>/dev/null || echo 1) - 1))
+if [ "$(key "$wi" ghosts)" = "$ng" ] && awk -v e="$(key "$wi" ghost_eps)" -v kt="$(key "$wi" kT_t)" -v kr="$(key "$wi" kT_r)" \
+     -v m="$(key "$wi" mass_error)" -v lo="$(key "$wi" min_density)" \
+     'BEGIN { exit !(e == 1000 * 10 / 25 && kt > 0.97 * 100 / 200 * (1 - 1e-6) && kt < 0.97 * 100 / 200 * (1 + 1e-6) \
+                     && kr > 0.25 * 100 / 200 * (1 - 1e-6) && kr < 0.25 * 100 / 200 * (1 + 1e-6) && m < 1e-12 && lo > -1e-12) }'; then
+  ok "interactions = walls: the particle model's $ng ghosts at eps0 wall_factor / N = $(key "$wi" ghost_eps), kT_t = m A^2 / (2 Gamma_t) = $(key "$wi" kT_t), kT_r = I B^2 / (2 Gamma) = $(key "$wi" kT_r); mass error $(key "$wi" mass_error)"
+else
+  nok "interactions = walls" "$(cat "$tmp/err") ghosts $(key "$wi" ghosts) vs walls.csv $ng; $(grep -E 'ghost_eps|kT_|mass_error|min_density' "$wi" 2>/dev/null)"
+fi
+
+# the mean field (FFTs per angle pair, the nonlinear solve) on 1 and 3
+# threads: the same bytes; the mass kept
+mf="$(dirname "$0")/../cases/mean_field/mean_field.ini"
+for t in 1 3; do
+  "$bin" kinetic "$mf" --set kinetic.dx=0.4 --set kinetic.angles=18 --set kinetic.t_end=3 --threads $t --quiet \
+      --out "$tmp/mf$t" 2>>"$tmp/err"
+  grep -v '^wall_time_s' "$tmp/mf$t/kinetic.ini" >"$tmp/mf$t/ini" 2>/dev/null
+done
+why=""
+for f in kinetic_histogram.csv kinetic_density.csv kinetic_density.vtk ini; do
+  cmp -s "$tmp/mf1/$f" "$tmp/mf3/$f" || why="$why $f"
+done
+if [ -z "$why" ] && [ -s "$tmp/mf1/kinetic_density.csv" ] && awk -v m="$(key "$tmp/mf1/kinetic.ini" mass_error)" 'BEGIN { exit !(m < 1e-12) }'; then
+  ok "interactions = yes (Kolmogorov flow, periodic): the same bytes on 1 and 3 threads, mass error $(key "$tmp/mf1/kinetic.ini" mass_error)"
+else
+  nok "interactions = yes" "$(cat "$tmp/err") differ:$why; $(grep mass_error "$tmp/mf1/kinetic.ini" 2>/dev/null)"
+fi
+# and it changes the density: the mean field against none
+"$bin" kinetic "$mf" --set kinetic.dx=0.4 --set kinetic.angles=18 --set kinetic.t_end=3 --set kinetic.interactions=no \
+    --quiet --out "$tmp/mf0" 2>>"$tmp/err"
+dm=$(dist "$tmp/mf1/kinetic_histogram.csv" "$tmp/mf0/kinetic_histogram.csv" 3 6)
+if awk -v d="${dm:-0}" 'BEGIN { exit !(d > 0.01) }'; then
+  ok "the mean field moves the orientation histogram (L1 $dm from interactions = no)"
+else
+  nok "the mean field's effect" "$(cat "$tmp/err") L1 $dm"
+fi
+expect_error "interactions with space = none are refused" "interactions = walls needs space = grid" \
+  kinetic "$tmp/kin.ini" --set kinetic.interactions=walls

@@ -295,7 +295,7 @@ static void check_convolution(const fixture *x, double eps)
     double *f = malloc(n * sizeof *f), *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *c = malloc(n * sizeof *c);
     fill_random(f, n, 5);
     ef_err err = { 0 };
-    ef_kinconv_def d1 = { x->g, L_P, D_P, eps, 1 }, d3 = { x->g, L_P, D_P, eps, 3 };
+    ef_kinconv_def d1 = { x->g, L_P, D_P, eps, 1, 1 }, d3 = { x->g, L_P, D_P, eps, 3, 1 };
     ef_kinconv *k1 = ef_kinconv_create(&d1, &err), *k3 = ef_kinconv_create(&d3, &err);
     assert_non_null(k1);
     assert_non_null(k3);
@@ -323,6 +323,56 @@ static void the_fft_convolution_is_the_direct_pair_sum_walled_and_periodic(void 
     fixture b = make("periodic-channel", box, &still, 15, 10, 5, 0.5, 0.01, 0.5, 0.01, 1);
     check_convolution(&a, 40), check_convolution(&b, 40);
     fixture_free(&a), fixture_free(&b);
+}
+
+/* The kernel's quadrature: on a uniform density the potential is
+ * rho sum_k' dtheta int U(x; theta_k, theta_k') dx, the integral over
+ * the plane.  With 4 x 4 sub-points of each cell it is the integral on a
+ * lattice of dx / 4, within 1e-3 of a fine quadrature (dx / 40) at dx = 0.4
+ * cm, where U's support is 0.35 cm across; the cell centres alone (sub =
+ * 1) are off by 15 %. */
+static void the_mean_field_kernel_integrates_u_over_the_cells(void **state)
+{
+    (void)state;
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    const double box[4] = { 0, 4, 0, 4 }, h = 0.4, eps = 1.0;
+    fixture x = make("periodic", box, &still, 10, 10, 6, 0.5, 0.01, 0.5, 0.01, 1);
+    const size_t n = ef_kingrid_size(x.g);
+    const int nt = ef_kingrid_angles(x.g);
+    double *f = malloc(n * sizeof *f), *phi = malloc(n * sizeof *phi);
+    ef_kingrid_uniform(x.g, f);
+    /* the exact answer for angle k, by a fine midpoint rule over |D| < sqrt(2) l */
+    const ef_bp_shape sh = ef_bp_shape_make(L_P, D_P);
+    const double dth = M_PI / nt, rho = f[0], fine = h / 40, cut = ef_bp_cutoff(L_P);
+    double exact[6] = { 0 };
+    for (int k = 0; k < nt; k++)
+        for (int kp = 0; kp < nt; kp++)
+            for (double a = -cut + fine / 2; a < cut; a += fine)
+                for (double b = -cut + fine / 2; b < cut; b += fine) {
+                    ef_pair p;
+                    if (ef_bp_pair(&sh, eps, a, b, cos((k + 0.5) * dth), sin((k + 0.5) * dth), cos((kp + 0.5) * dth),
+                                   sin((kp + 0.5) * dth), &p))
+                        exact[k] += rho * dth * p.U * fine * fine;
+                }
+    double err[2];
+    const int subs[2] = { 4, 1 };
+    for (int t = 0; t < 2; t++) {
+        ef_err e = { 0 };
+        ef_kinconv_def cd = { x.g, L_P, D_P, eps, 1, subs[t] };
+        ef_kinconv *cv = ef_kinconv_create(&cd, &e);
+        assert_non_null(cv);
+        ef_kinconv_apply(cv, f, phi);
+        err[t] = 0;
+        for (size_t c = 0; c < ef_kingrid_cells(x.g); c++)
+            for (int k = 0; k < nt; k++) err[t] = fmax(err[t], fabs(phi[c * nt + k] / exact[k] - 1));
+        ef_kinconv_free(cv);
+        print_message("sub = %d: potential of the uniform density %.6f (exact %.6f), largest relative error %.2e\n",
+                      subs[t], phi[0], exact[0], err[t]);
+    }
+    assert_true(err[0] < 2e-3);
+    assert_true(err[1] > 0.1);
+    free(f), free(phi);
+    fixture_free(&x);
 }
 
 /* A(phi) f computed on the way (ef_kingrid_apply_in) is the operator
@@ -380,7 +430,7 @@ static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_
     double *phiw = add_walls(&x, 3.0);
     const size_t n = ef_kingrid_size(x.g);
     ef_err err = { 0 };
-    ef_kinconv_def cd = { x.g, L_P, D_P, 1.0, 2 };
+    ef_kinconv_def cd = { x.g, L_P, D_P, 1.0, 2, 4 };
     selfpot sp = { phiw, ef_kinconv_create(&cd, &err), 8.0, n };
     assert_non_null(sp.cv);
     double *f = malloc(n * sizeof *f), *phi = malloc(n * sizeof *phi), *w = malloc(n * sizeof *w);
@@ -595,6 +645,7 @@ int main(void)
         cmocka_unit_test(the_walls_potential_is_the_particle_models_ghost_energy),
         cmocka_unit_test(with_walls_alone_the_steady_state_is_the_boltzmann_density),
         cmocka_unit_test(the_fft_convolution_is_the_direct_pair_sum_walled_and_periodic),
+        cmocka_unit_test(the_mean_field_kernel_integrates_u_over_the_cells),
         cmocka_unit_test(the_operator_in_a_potential_is_the_same_computed_or_stored),
         cmocka_unit_test(with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_density),
         cmocka_unit_test(homogeneous_steady_density_converges_at_second_order_in_theta_in_shear_and_extension),
