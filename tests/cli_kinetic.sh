@@ -217,8 +217,11 @@ fi
 # the mean field (FFTs per angle pair, the nonlinear solve) on 1 and 3
 # threads: the same bytes; the mass kept
 mf="$(dirname "$0")/../cases/mean_field/mean_field.ini"
+# a coarse grid and a strong field (eps0 10 times the case's): 0.2 s a solve
+strong="--set model.eps0=5000 --set kinetic.dx=0.4 --set kinetic.angles=18 --set kinetic.t_end=3"
 for t in 1 3; do
-  "$bin" kinetic "$mf" --set kinetic.dx=0.4 --set kinetic.angles=18 --set kinetic.t_end=3 --threads $t --quiet \
+  # shellcheck disable=SC2086
+  "$bin" kinetic "$mf" $strong --threads $t --quiet \
       --out "$tmp/mf$t" 2>>"$tmp/err"
   grep -v '^wall_time_s' "$tmp/mf$t/kinetic.ini" >"$tmp/mf$t/ini" 2>/dev/null
 done
@@ -232,10 +235,11 @@ else
   nok "interactions = yes" "$(cat "$tmp/err") differ:$why; $(grep mass_error "$tmp/mf1/kinetic.ini" 2>/dev/null)"
 fi
 # and it changes the density: the mean field against none
-"$bin" kinetic "$mf" --set kinetic.dx=0.4 --set kinetic.angles=18 --set kinetic.t_end=3 --set kinetic.interactions=no \
+# shellcheck disable=SC2086
+"$bin" kinetic "$mf" $strong --set kinetic.interactions=no \
     --quiet --out "$tmp/mf0" 2>>"$tmp/err"
 dm=$(dist "$tmp/mf1/kinetic_histogram.csv" "$tmp/mf0/kinetic_histogram.csv" 3 6)
-if awk -v d="${dm:-0}" 'BEGIN { exit !(d > 0.01) }'; then
+if awk -v d="${dm:-0}" 'BEGIN { exit !(d > 0.03) }'; then
   ok "the mean field moves the orientation histogram (L1 $dm from interactions = no)"
 else
   nok "the mean field's effect" "$(cat "$tmp/err") L1 $dm"

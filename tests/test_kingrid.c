@@ -223,11 +223,10 @@ static void with_a_potential_every_angle_s_factor_is_the_exact_inverse(void **st
 /* The potential is the particle model's: at every cell centre and angle,
  * the ghosts' energy ef_system gives one particle there (its own ghosts,
  * pair loops and lists), to rounding. */
-static void the_walls_potential_is_the_particle_models_ghost_energy(void **state)
+static void ghost_energy(const char *domain, const double box[4], int nx, int ny)
 {
-    (void)state;
     ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
-    fixture x = make_mu("channel", CHANNEL, &still, 58, 10, 6, 0.5, 0.01, 0.5, 0.01, 1, 0.01, 0.04);
+    fixture x = make_mu(domain, box, &still, nx, ny, 6, 0.5, 0.01, 0.5, 0.01, 1, 0.01, 0.04);
     const double eps0 = 1000, wf = 10;
     double *phi = add_walls(&x, eps0 * wf);
     ef_model m = { .n = 1, .l = L_P, .d = D_P, .m = 0.97, .I = 0.25, .gamma = 1, .gammabar = 1, .eps0 = eps0,
@@ -247,13 +246,23 @@ static void the_walls_potential_is_the_particle_models_ghost_energy(void **state
             e = fmax(e, fabs(U - phi[c * nt + k])), most = fmax(most, U);
             touched += U > 0;
         }
-    print_message("%zu of %zu (cell, angle) pairs feel a ghost; max |phi - U| = %.2e of %.4g\n", touched,
+    print_message("%s: %zu of %zu (cell, angle) pairs feel a ghost; max |phi - U| = %.2e of %.4g\n", domain, touched,
                   ef_kingrid_size(x.g), e, most);
     assert_true(touched > ef_kingrid_size(x.g) / 10);
     assert_true(e <= 1e-12 * most);
     ef_system_free(sys);
     free(phi);
     fixture_free(&x);
+}
+
+/* (the periodic channel's ghosts are felt across its seam, as ef_system
+ * feels them: the nearest image) */
+static void the_walls_potential_is_the_particle_models_ghost_energy(void **state)
+{
+    (void)state;
+    const double box[4] = { 0, 3, 0, 2 };
+    ghost_energy("channel", CHANNEL, 58, 10);
+    ghost_energy("periodic-channel", box, 15, 10);
 }
 
 /* The FFT convolution is the direct sum over every pair of cells and
