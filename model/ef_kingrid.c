@@ -350,8 +350,10 @@ static void theta_range(const ef_kingrid *g, const double *f, double *df, int k_
     }
 }
 
-/* direction d's part of lines [r0, r1): added */
-static void line_range(const ef_kingrid *g, int d, const double *f, double *df, int k_, size_t r0, size_t r1)
+/* direction d's part of lines [r0, r1): added.  phi NULL: the stored
+ * coefficients; else those of the potential phi, computed face by face */
+static void line_range(const ef_kingrid *g, int d, const double *phi, const double *f, double *df, int k_, size_t r0,
+                       size_t r1)
 {
     (void)k_;
     const lines *l = &g->dir[d];
@@ -361,20 +363,28 @@ static void line_range(const ef_kingrid *g, int d, const double *f, double *df, 
         const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
         for (size_t m = 0; m < nf; m++) {
             const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
-            if (!l->fa) {
+            if (phi) {
+                for (int k = 0; k < nt; k++) {
+                    double al, be;
+                    sg(l->vel[o + m] - g->mu_t * (phi[b + k] - phi[a + k]) / l->h, g->D_t, l->h, &al, &be);
+                    const double F = al * ih * f[a + k] - be * ih * f[b + k];
+                    df[a + k] -= F;
+                    df[b + k] += F;
+                }
+            } else if (!l->fa) {
                 const double al = l->al[o + m] * ih, be = l->be[o + m] * ih;
                 for (int k = 0; k < nt; k++) {
                     const double F = al * f[a + k] - be * f[b + k];
                     df[a + k] -= F;
                     df[b + k] += F;
                 }
-                continue;
-            }
-            const double *al = l->al + o + m, *be = l->be + o + m;
-            for (int k = 0; k < nt; k++) {
-                const double F = al[k * l->fa] * ih * f[a + k] - be[k * l->fa] * ih * f[b + k];
-                df[a + k] -= F;
-                df[b + k] += F;
+            } else {
+                const double *al = l->al + o + m, *be = l->be + o + m;
+                for (int k = 0; k < nt; k++) {
+                    const double F = al[k * l->fa] * ih * f[a + k] - be[k * l->fa] * ih * f[b + k];
+                    df[a + k] -= F;
+                    df[b + k] += F;
+                }
             }
         }
     }
@@ -402,33 +412,10 @@ static void theta_range_phi(const ef_kingrid *g, const double *phi, const double
     }
 }
 
-/* direction d's part of lines [r0, r1) in the potential phi: added */
-static void line_range_phi(const ef_kingrid *g, int d, const double *phi, const double *f, double *df, int k_,
-                           size_t r0, size_t r1)
-{
-    (void)k_;
-    const lines *l = &g->dir[d];
-    const int nt = g->nth;
-    const double ih = 1.0 / l->h;
-    for (size_t r = r0; r < r1; r++) {
-        const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
-        for (size_t m = 0; m < nf; m++) {
-            const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
-            for (int k = 0; k < nt; k++) {
-                double al, be;
-                sg(l->vel[o + m] - g->mu_t * (phi[b + k] - phi[a + k]) / l->h, g->D_t, l->h, &al, &be);
-                const double F = al * ih * f[a + k] - be * ih * f[b + k];
-                df[a + k] -= F;
-                df[b + k] += F;
-            }
-        }
-    }
-}
-
 void ef_kingrid_apply_in(const ef_kingrid *g, const double *phi, const double *f, double *df)
 {
     EF_PAR_RANGES(g->threads, g->ncell, theta_range_phi, g, phi, f, df);
-    for (int d = 0; d < 2; d++) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range_phi, g, d, phi, f, df);
+    for (int d = 0; d < 2; d++) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range, g, d, phi, f, df);
 }
 
 void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df)
@@ -436,7 +423,7 @@ void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df
     if (part == EF_KG_ALL || part == EF_KG_THETA) EF_PAR_RANGES(g->threads, g->ncell, theta_range, g, f, df);
     else memset(df, 0, ef_kingrid_size(g) * sizeof *df);
     for (int d = 0; d < 2; d++)
-        if (part == EF_KG_ALL || part == d) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range, g, d, f, df);
+        if (part == EF_KG_ALL || part == d) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range, g, d, NULL, f, df);
 }
 
 /* ---- the potential ---------------------------------------------------------- */

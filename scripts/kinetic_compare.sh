@@ -15,7 +15,9 @@ D=${2:-out/kinetic_compare}
 [ $# -ge 2 ] && shift 2 || shift $#
 case_ini=cases/channel/channel.ini
 fast="--set model.gammabar=50 --set model.B=10 --set model.gamma=50 --set model.A=10"
-kin="--set kinetic.space=grid --set kinetic.frames=yes --set kinetic.dx=0.25 --set kinetic.angles=18 --set kinetic.rtol=1e-6 --set kinetic.atol=1e-10"
+DX=${DX:-0.25}
+INTERACTIONS=${INTERACTIONS:-"no walls yes"}
+kin="--set kinetic.space=grid --set kinetic.frames=yes --set kinetic.dx=$DX --set kinetic.angles=18 --set kinetic.rtol=1e-6 --set kinetic.atol=1e-10"
 mkdir -p "$D"
 now() { date +%s.%N; }
 
@@ -26,7 +28,7 @@ while [ "$k" -le "$R" ]; do
   k=$((k + 1))
 done
 t1=$(now)
-for w in no walls; do
+for w in $INTERACTIONS; do
   bin/ellipflow kinetic "$case_ini" $fast $kin "$@" --set kinetic.interactions=$w --out "$D/kinetic_$w" >/dev/null
 done
 t2=$(now)
@@ -45,10 +47,10 @@ pool histogram.csv 3 1 "$R" > "$D/hist_all"; pool histogram.csv 3 1 "$h" > "$D/h
 pool residence.csv 5 1 "$R" > "$D/res_all"; pool residence.csv 5 1 "$h" > "$D/res_a"; pool residence.csv 5 $((h + 1)) "$R" > "$D/res_b"
 printf 'what,histogram_L1,residence_L1\n' > "$D/compare.csv"
 printf 'the ensemble halves (%d runs each),%s,%s\n' "$h" "$(l1 "$D/hist_a" "$D/hist_b")" "$(l1 "$D/res_a" "$D/res_b")" >> "$D/compare.csv"
-for w in no walls; do
+for w in $INTERACTIONS; do
   awk -F, 'NR > 1 { print $3 }' "$D/kinetic_$w/kinetic_histogram.csv" > "$D/khist_$w"
   awk -F, 'NR > 1 { print $6 }' "$D/kinetic_$w/kinetic_density.csv" > "$D/kres_$w"
-  printf 'kinetic interactions = %s vs all %d runs,%s,%s\n' "$w" "$R" "$(l1 "$D/khist_$w" "$D/hist_all")" "$(l1 "$D/kres_$w" "$D/res_all")" >> "$D/compare.csv"
+  printf 'kinetic (%s cm) interactions = %s vs all %d runs,%s,%s\n' "$DX" "$w" "$R" "$(l1 "$D/khist_$w" "$D/hist_all")" "$(l1 "$D/kres_$w" "$D/res_all")" >> "$D/compare.csv"
 done
-awk -v a="$t0" -v b="$t1" -v c="$t2" -v r="$R" 'BEGIN { printf "cost: %d particle runs %.1f s, two kinetic solves %.1f s\n", r, b - a, c - b }' | tee "$D/cost.txt"
+awk -v a="$t0" -v b="$t1" -v c="$t2" -v r="$R" -v w="$INTERACTIONS" 'BEGIN { printf "cost: %d particle runs %.1f s, kinetic solves (%s) %.1f s\n", r, b - a, w, c - b }' | tee "$D/cost.txt"
 column -s, -t "$D/compare.csv"

@@ -235,7 +235,7 @@ static int cmd_kinetic(int argc, char **argv)
 {
     if (has_help(argc, argv)) {
         printf("usage: ellipflow kinetic CASE.ini [--set section.key=value]... [--out DIR] [--threads N] [--quiet]\n\n"
-               "The case's many-particle limit: the density of free particles of the reduced model (fast\n"
+               "The case's many-particle limit: the density of particles of the reduced model (fast\n"
                "relaxation: theta drifts at (gammabar / Gamma) g(theta, grad u) and diffuses at\n"
                "B^2 / (2 Gamma^2), Gamma = gammabar + B^2 / 2; x, y drift at (gamma / Gamma_t) u and diffuse\n"
                "at A^2 / (2 Gamma_t^2), Gamma_t = gamma + A^2 / 2; docs/kinetic.md), integrated by CVODE's\n"
@@ -243,7 +243,9 @@ static int cmd_kinetic(int argc, char **argv)
                "[kinetic] space = none: the orientation density alone, a Fourier series, in the case's\n"
                "linear flow (uniform, shear, extension, rotation).  space = grid: the density in x, y and\n"
                "theta on the case's domain and flow (walls carry no flux; periodic domains wrap), finite\n"
-               "volumes of [kinetic] dx and angles.  Interactions are not built.  Writes\n"
+               "volumes of [kinetic] dx and angles; [kinetic] interactions = walls adds the ghosts' potential\n"
+               "(a force drifts at F / (m Gamma_t), a torque at T / (I Gamma)), = yes also the pairs' mean\n"
+               "field (the density's convolution with U, FFTs over x, y).  Writes\n"
                "kinetic_histogram.csv (the 18 bins of histogram.csv; grid: over the detection region),\n"
                "kinetic_orientation.csv (theta_deg,density), for space = grid kinetic_density.csv (on\n"
                "residence.csv's cells, its 6th column the mass share) and kinetic_density.vtk (ParaView:\n"
