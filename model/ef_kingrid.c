@@ -432,47 +432,88 @@ int ef_kingrid_set_potential(ef_kingrid *g, const double *phi, ef_err *err)
 {
     const size_t nt = (size_t)g->nth;
     const int want = phi != NULL;
-    if (want != g->potential) {
-        for (int d = 0; d < 2; d++) {
+    int rc = 0;
+    if (want && !g->potential) {
+        /* room for a set per angle in both directions first (a larger
+         * realloc keeps the old set), then the stride: all or nothing */
+        for (int d = 0; d < 2 && !rc; d++) {
             lines *l = &g->dir[d];
-            const size_t nf = l->start[l->n], sets = want ? nt : 1;
-            double *al = realloc(l->al, (nf + 1) * sets * sizeof *al);
+            const size_t nf = l->start[l->n];
+            double *al = realloc(l->al, (nf + 1) * nt * sizeof *al);
             if (al) l->al = al;
-            double *be = realloc(l->be, (nf + 1) * sets * sizeof *be);
+            double *be = realloc(l->be, (nf + 1) * nt * sizeof *be);
             if (be) l->be = be;
-            if (!al || !be) return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid's potential");
-            l->fa = want ? nf : 0;
+            if (!al || !be) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid's potential");
         }
-        /* a grid with a band (gidx) gets one factor per angle, or none past
-         * the limit (then line solves), and its one back without the potential */
-        if (g->gidx && band_alloc(g, want ? g->nth : 1) < 0)
-            return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic preconditioner");
+        if (rc) return rc; /* the grid as it was: one set, no potential */
+        for (int d = 0; d < 2; d++) g->dir[d].fa = g->dir[d].start[g->dir[d].n];
+    } else if (!want && g->potential) {
+        for (int d = 0; d < 2; d++) g->dir[d].fa = 0; /* the first set serves */
+    }
+    if (want != g->potential) {
         g->potential = want;
+        /* a grid with a band (gidx) gets one factor per angle, or none past
+         * the limit (then line solves), and its one back without the
+         * potential; out of memory: none (line solves) and the error */
+        if (g->gidx && band_alloc(g, want ? g->nth : 1) < 0) {
+            band_free(g);
+            rc = ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic preconditioner");
+        }
     }
     coefficients(g, phi);
     g->band_s = NAN;
-    return 0;
+    return rc;
 }
 
-void ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, const double *ghosts, size_t nghost,
-                           double *phi)
+int ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, const double *ghosts, size_t nghost,
+                          double kT, int sub, double *phi)
 {
     const ef_bp_shape sh = ef_bp_shape_make(l, d);
-    const double cut = ef_bp_cutoff(l);
-    const int nt = g->nth;
-    for (size_t c = 0; c < g->ncell; c++)
+    const int m = sub > 1 && kT > 0 ? (sub < 8 ? sub : 8) : 1, nt = g->nth; /* v[] holds 8^3 */
+    /* a ghost can reach a cell's sub-points from the cutoff plus half a cell */
+    const double cut = ef_bp_cutoff(l) + (m > 1 ? 0.5 * fmax(g->dx, g->dy) : 0.0);
+    size_t *near = malloc((nghost + 1) * sizeof *near);
+    if (!near) return -1;
+    for (size_t c = 0; c < g->ncell; c++) {
+        size_t nn = 0;
         for (size_t j = 0; j < nghost; j++) {
-            const double *q = ghosts + 3 * j;
-            const double dx = ef_domain_min_image(q[0] - g->cx[c], g->period[0]);
-            const double dy = ef_domain_min_image(q[1] - g->cy[c], g->period[1]);
-            if (fabs(dx) >= cut || fabs(dy) >= cut) continue;
-            const double cj = cos(q[2]), sj = sin(q[2]);
-            for (int k = 0; k < nt; k++) {
-                const double th = (k + 0.5) * g->dth;
-                ef_pair p;
-                if (ef_bp_pair(&sh, eps, dx, dy, cos(th), sin(th), cj, sj, &p)) phi[c * nt + k] += p.U;
-            }
+            const double dx = ef_domain_min_image(ghosts[3 * j] - g->cx[c], g->period[0]);
+            const double dy = ef_domain_min_image(ghosts[3 * j + 1] - g->cy[c], g->period[1]);
+            if (fabs(dx) < cut && fabs(dy) < cut) near[nn++] = j;
         }
+        if (!nn) continue;
+        for (int k = 0; k < nt; k++) {
+            /* phi at m x m x m points of the cell and angle cell (m = 1: the
+             * centres); their Boltzmann weights' mean by a shifted sum */
+            double v[512], least = INFINITY;
+            int np = 0;
+            for (int a = 0; a < m; a++)
+                for (int b = 0; b < m; b++)
+                    for (int t = 0; t < m; t++) {
+                        const double x = g->cx[c] + ((a + 0.5) / m - 0.5) * g->dx;
+                        const double y = g->cy[c] + ((b + 0.5) / m - 0.5) * g->dy;
+                        const double th = (k + (t + 0.5) / m) * g->dth, ci = cos(th), si = sin(th);
+                        double u = 0;
+                        for (size_t r = 0; r < nn; r++) {
+                            const double *q = ghosts + 3 * near[r];
+                            ef_pair p;
+                            if (ef_bp_pair(&sh, eps, ef_domain_min_image(q[0] - x, g->period[0]),
+                                           ef_domain_min_image(q[1] - y, g->period[1]), ci, si, cos(q[2]), sin(q[2]), &p))
+                                u += p.U;
+                        }
+                        v[np++] = u, least = fmin(least, u);
+                    }
+            if (m == 1) {
+                phi[c * nt + k] += v[0];
+                continue;
+            }
+            double w = 0;
+            for (int i = 0; i < np; i++) w += exp(-(v[i] - least) / kT);
+            phi[c * nt + k] += least - kT * log(w / np);
+        }
+    }
+    free(near);
+    return 0;
 }
 
 /* ---- the preconditioner ---------------------------------------------------- */

@@ -98,16 +98,22 @@ void ef_kingrid_solve(const ef_kingrid *g, int part, double s, double *z);
  * stays linear, conservative and positive.  0, or an error (memory). */
 int ef_kingrid_set_potential(ef_kingrid *g, const double *phi, ef_err *err);
 
-/* phi += the ghosts' potential (MODEL.md, "Walls"): at every cell and
- * angle centre, the sum over ghosts (x, y, theta triples) of the pair
- * potential of a particle of length l, width d with the ghost, strength
- * eps; across a periodic seam the nearest image. */
-void ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, const double *ghosts, size_t nghost,
-                           double *phi);
+/* phi += the ghosts' potential (MODEL.md, "Walls"): the sum over ghosts
+ * (x, y, theta triples) of the pair potential of a particle of length l,
+ * width d with the ghost, strength eps, across a periodic seam the
+ * nearest image.  sub = 1: at every cell and angle centre.  sub > 1 (and
+ * kT > 0): the cell's free energy -kT log <exp(-phi / kT)> over sub^3
+ * points of the cell and its angle cell (sub above 8 counts as 8), so
+ * that a cell half inside the excluded layer holds the Boltzmann weight it
+ * covers: the layer rises from 0 to 2,700 kT across one 0.25 cm cell, and
+ * centre values make a staircase of it.  0, or -1 out of memory (phi
+ * unchanged). */
+int ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, const double *ghosts, size_t nghost,
+                          double kT, int sub, double *phi);
 
 /* The preconditioner's x, y factor for s: M_xy = I - s (A_x + A_y), the
- * same for every angle, over the whole grid ordered y fastest (bandwidth
- * ny), factored by GSL's banded LU.  The faces across a periodic x seam
+ * same for every angle (with a potential, one per angle), over the whole
+ * grid ordered y fastest (bandwidth ny), factored by GSL's banded LU.  The faces across a periodic x seam
  * lie outside the band and are left out (GMRES makes up for them).  A
  * grid whose band would take more than 1 GiB has none: then the x and y
  * line solves stand in.  0, or an error if the LU fails. */
@@ -118,7 +124,8 @@ int ef_kingrid_factor(ef_kingrid *g, double s, ef_err *err);
  * obeys d rho/dt = A_xy rho alone, and its steady state is A_xy's null
  * vector, found by inverse iteration on the banded factor.  f gets it
  * spread evenly over the angles, with unit mass; *change: the last
- * iteration's mean relative change (INFINITY without a band: f unset).
+ * iteration's mean relative change (INFINITY without a band, or with a
+ * potential, which makes x, y transport depend on theta: f unset).
  * Exact where the band holds every face (a domain periodic in both x and
  * y leaves the x seam out: then a start, not the answer). */
 int ef_kingrid_steady_density(ef_kingrid *g, double *f, double *change, ef_err *err);

@@ -119,8 +119,11 @@ static int psetup(sunrealtype t, N_Vector y, N_Vector fy, sunbooleantype jok, su
     (void)t, (void)fy;
     kg *k = user;
     k->gamma = gamma;
-    *jcur = SUNTRUE;
-    if (!jok && freeze(k, N_VGetArrayPointer(y))) return -1;
+    /* the frozen potential is the Jacobian data: refreshed unless CVODE
+     * says it may be reused, and reported so (a stale one lets CVODE retry
+     * with a fresh set-up when its Newton iteration fails) */
+    *jcur = k->phi ? !jok : SUNTRUE;
+    if (k->phi && !jok && freeze(k, N_VGetArrayPointer(y))) return -1;
     ef_err err = { 0 };
     if (ef_kingrid_factor(k->op, gamma, &err)) {
         snprintf(k->msg, sizeof k->msg, "%.500s", err.msg);
@@ -199,10 +202,11 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
         rhs(0, y, b, k);
         if (k->phi) { /* the difference quotients' base point */
             N_VScale(1.0, y, k->yn), N_VScale(1.0, b, k->fn);
-            if (freeze(k, N_VGetArrayPointer(y)) || ef_kingrid_factor(k->op, k->gamma, err)) {
-                rc = rc ? rc : ef_err_set(err, EF_ESOLVER, "the steady solve's preconditioner failed: %s", k->msg);
+            if (freeze(k, N_VGetArrayPointer(y))) {
+                rc = ef_err_set(err, EF_ENOMEM, "the steady solve's preconditioner: %s", k->msg);
                 break;
             }
+            if ((rc = ef_kingrid_factor(k->op, k->gamma, err))) break;
         }
         N_VScale(-1.0, b, b);
         N_VConst(0.0, d);
@@ -224,7 +228,11 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
             break;
         }
     }
-    if (rc == 0 && y0) N_VScale(1.0, y0, y);
+    if (rc == 0 && y0) {
+        N_VScale(1.0, y0, y);
+        /* CVODE goes on from y: the preconditioner's potential too */
+        if (freeze(k, N_VGetArrayPointer(y))) rc = ef_err_set(err, EF_ENOMEM, "the kinetic solver: %s", k->msg);
+    }
     if (gm) SUNLinSolFree(gm);
     if (b) N_VDestroy(b);
     if (d) N_VDestroy(d);

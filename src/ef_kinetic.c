@@ -21,6 +21,7 @@
 #include "ef_kinsolve.h"
 #include "ef_observe.h"
 #include "ef_output.h"
+#include "ef_potential.h"
 #include "ef_shape.h"
 
 enum { NBINS = EF_NBINS, NORIENT = 360, NEXACT = 4096 };
@@ -319,8 +320,13 @@ static void frames_add(void *ctx, int j, const double *f)
 /* interactions = walls: the ghosts' potential, what the particle model's
  * walls are (MODEL.md, "Walls"), with the case's coupling: eps0
  * wall_factor / N per ghost for the mean field, eps0 wall_factor pairwise */
+/* the walls' potential per cell: the free energy over 4^3 points of the
+ * cell and angle cell at kT_t (ef_kingrid_add_ghosts) */
+enum { WALL_SUB = 4 };
+
 typedef struct walls {
     size_t nghost;
+    double kT;        /* kT_t, the cells' free energy's temperature */
     double eps, most; /* a ghost's strength; the potential's largest value */
     double *phi;      /* the potential at every unknown */
 } walls;
@@ -336,9 +342,10 @@ static int wall_potential(const ef_case *c, const ef_domain *dom, ef_kingrid *g,
     if (!gh || !phi) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the walls' potential");
     if (!rc) {
         ef_domain_ghosts(dom, ef_domain_ghost_spacing(c->length), gh);
-        ef_kingrid_add_ghosts(g, c->length, c->width, w->eps, gh, w->nghost, phi);
-        for (size_t i = 0; i < n; i++) w->most = fmax(w->most, phi[i]);
-        rc = ef_kingrid_set_potential(g, phi, err);
+        if (ef_kingrid_add_ghosts(g, c->length, c->width, w->eps, gh, w->nghost, w->kT, WALL_SUB, phi))
+            rc = ef_err_set(err, EF_ENOMEM, "out of memory for the walls' potential");
+        for (size_t i = 0; i < n && !rc; i++) w->most = fmax(w->most, phi[i]);
+        if (!rc) rc = ef_kingrid_set_potential(g, phi, err);
     }
     free(gh);
     return rc;
@@ -400,6 +407,10 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         if (!(g = ef_kingrid_create(&gd, err))) rc = err->code;
     }
     walls wl = { 0 };
+    wl.kT = r->D_t / mu_t;
+    /* a pair within reach of one image only, as in the particle model */
+    if (!rc && strcmp(c->kin_interactions, "no"))
+        rc = ef_domain_check_periods(dom, ef_bp_cutoff(c->length), c->length, err);
     if (!rc && strcmp(c->kin_interactions, "no")) rc = wall_potential(c, dom, g, &wl, err);
     /* interactions = yes: the pairs' mean field too, (N - 1) / Nc of the
      * potential of the unit mass (each particle feels the other N - 1) */

@@ -80,7 +80,7 @@ static double *add_walls(fixture *x, double eps)
     const size_t n = ef_kingrid_size(x->g), ng = ef_domain_ghosts(x->dom, ef_domain_ghost_spacing(L_P), NULL);
     double *gh = malloc(3 * ng * sizeof *gh), *phi = calloc(n, sizeof *phi);
     ef_domain_ghosts(x->dom, ef_domain_ghost_spacing(L_P), gh);
-    ef_kingrid_add_ghosts(x->g, L_P, D_P, eps, gh, ng, phi);
+    ef_kingrid_add_ghosts(x->g, L_P, D_P, eps, gh, ng, 0, 1, phi);
     ef_err err = { 0 };
     assert_int_equal(ef_kingrid_set_potential(x->g, phi, &err), 0);
     free(gh);
@@ -252,6 +252,55 @@ static void ghost_energy(const char *domain, const double box[4], int nx, int ny
     assert_true(e <= 1e-12 * most);
     ef_system_free(sys);
     free(phi);
+    fixture_free(&x);
+}
+
+/* The walls' free energy per cell (sub > 1): exp(-phi / kT) is the mean
+ * Boltzmann weight over the cell's sub^3 points (centres of the sub-cells
+ * in x, y and theta), recomputed here by brute force over every ghost; to
+ * rounding wherever the weight is representable. */
+static void the_walls_free_energy_is_the_cells_mean_boltzmann_weight(void **state)
+{
+    (void)state;
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    fixture x = make_mu("channel", CHANNEL, &still, 58, 10, 6, 0.5, 0.01, 0.5, 0.01, 1, 0.01, 0.04);
+    const double eps = 400, kT = 40;
+    const int sub = 4, nt = ef_kingrid_angles(x.g);
+    const size_t n = ef_kingrid_size(x.g), ng = ef_domain_ghosts(x.dom, ef_domain_ghost_spacing(L_P), NULL);
+    double *gh = malloc(3 * ng * sizeof *gh), *phi = calloc(n, sizeof *phi);
+    ef_domain_ghosts(x.dom, ef_domain_ghost_spacing(L_P), gh);
+    ef_kingrid_add_ghosts(x.g, L_P, D_P, eps, gh, ng, kT, sub, phi);
+    const ef_bp_shape sh = ef_bp_shape_make(L_P, D_P);
+    const double dx = 0.5, dy = 0.5, dth = M_PI / nt;
+    double e = 0;
+    size_t partial = 0;
+    for (size_t c = 0; c < ef_kingrid_cells(x.g); c++)
+        for (int k = 0; k < nt; k++) {
+            double cx, cy, w = 0;
+            ef_kingrid_centre(x.g, c, &cx, &cy);
+            for (int a = 0; a < sub; a++)
+                for (int b = 0; b < sub; b++)
+                    for (int t = 0; t < sub; t++) {
+                        const double px = cx + ((a + 0.5) / sub - 0.5) * dx, py = cy + ((b + 0.5) / sub - 0.5) * dy;
+                        const double th = (k + (t + 0.5) / sub) * dth;
+                        double u = 0;
+                        for (size_t j = 0; j < ng; j++) {
+                            ef_pair p;
+                            if (ef_bp_pair(&sh, eps, gh[3 * j] - px, gh[3 * j + 1] - py, cos(th), sin(th),
+                                           cos(gh[3 * j + 2]), sin(gh[3 * j + 2]), &p))
+                                u += p.U;
+                        }
+                        w += exp(-u / kT) / (sub * sub * sub);
+                    }
+            const double got = exp(-phi[c * nt + k] / kT);
+            if (w > 1e-280) e = fmax(e, fabs(got / w - 1));
+            partial += w > 1e-3 && w < 0.999;
+        }
+    print_message("%zu (cell, angle) pairs partly excluded; max relative |exp(-phi/kT) - <exp(-U/kT)>| = %.2e\n",
+                  partial, e);
+    assert_true(partial > 100);
+    assert_true(e < 1e-12);
+    free(gh), free(phi);
     fixture_free(&x);
 }
 
@@ -652,6 +701,7 @@ int main(void)
         cmocka_unit_test(the_preconditioner_is_the_exact_inverse_of_its_line_factors_on_open_broken_and_cyclic_lines),
         cmocka_unit_test(with_a_potential_every_angle_s_factor_is_the_exact_inverse),
         cmocka_unit_test(the_walls_potential_is_the_particle_models_ghost_energy),
+        cmocka_unit_test(the_walls_free_energy_is_the_cells_mean_boltzmann_weight),
         cmocka_unit_test(with_walls_alone_the_steady_state_is_the_boltzmann_density),
         cmocka_unit_test(the_fft_convolution_is_the_direct_pair_sum_walled_and_periodic),
         cmocka_unit_test(the_mean_field_kernel_integrates_u_over_the_cells),
