@@ -319,9 +319,9 @@ static void frames_add(void *ctx, int j, const double *f)
 
 /* interactions = walls: the ghosts' potential, what the particle model's
  * walls are (MODEL.md, "Walls"), with the case's coupling: eps0
- * wall_factor / N per ghost for the mean field, eps0 wall_factor pairwise */
-/* the walls' potential per cell: the free energy over 4^3 points of the
- * cell and angle cell at kT_t (ef_kingrid_add_ghosts) */
+ * wall_factor / N per ghost for the mean field, eps0 wall_factor
+ * pairwise; per cell its free energy over 4^3 points of the cell and
+ * angle cell at kT_t (ef_kingrid_add_ghosts) */
 enum { WALL_SUB = 4 };
 
 typedef struct walls {
@@ -351,9 +351,9 @@ static int wall_potential(const ef_case *c, const ef_domain *dom, ef_kingrid *g,
     return rc;
 }
 
-/* the mean field's kernel: U averaged over 4 x 4 points of each cell
- * (docs/kinetic.md: at 0.2 cm the mean field's histogram is then within
- * ... of 0.1 cm's) */
+/* the mean field's kernel: U averaged over 4 x 4 points of each cell (a
+ * uniform density's potential within 1e-3 of the exact one at 0.4 cm,
+ * tests/test_kingrid.c; centre values are 15 % off) */
 enum { KERNEL_SUB = 4 };
 
 /* the potential of interactions = yes at f: the walls' plus the pairs' */
@@ -372,11 +372,13 @@ static void mean_field_phi(void *ctx, const double *f, double *phi)
 }
 
 /* The particle model's start (ef_init_random): uniform over the positions
- * and angles where a particle overlaps no ghost, phi = 0; unit mass. */
-static void start_clear_of_walls(const ef_kingrid *g, const double *phi, double *f)
+ * and angles where a particle overlaps no ghost.  A cell's share of them
+ * is its weight exp(-phi / kT_t), phi its free energy: where a ghost
+ * overlaps, the potential is thousands of kT_t.  Unit mass. */
+static void start_clear_of_walls(const ef_kingrid *g, const double *phi, double kT, double *f)
 {
     const size_t n = ef_kingrid_size(g);
-    for (size_t i = 0; i < n; i++) f[i] = phi[i] > 0 ? 0.0 : 1.0;
+    for (size_t i = 0; i < n; i++) f[i] = exp(-phi[i] / kT);
     const double m = ef_kingrid_mass(g, f);
     if (m > 0)
         for (size_t i = 0; i < n; i++) f[i] /= m;
@@ -446,7 +448,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         for (int j = 0; j < nframes && !rc; j++) frame_t[j] = c->warmup + j / c->fps;
     }
     if (!rc) {
-        if (wl.phi) start_clear_of_walls(g, wl.phi, f);
+        if (wl.phi) start_clear_of_walls(g, wl.phi, wl.kT, f);
         else ef_kingrid_uniform(g, f);
         /* to the steady state: the spatial density's own is exact first */
         if (steady) rc = ef_kingrid_steady_density(g, f, &rho_change, err);
