@@ -147,6 +147,13 @@ static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, co
     return 0;
 }
 
+/* a face's drift: the flow's vel, and with a potential phi its force's
+ * (or torque's) mu (phi_a - phi_b) / h, from cell (or angle) a to b */
+static double drift(double vel, double mu, const double *phi, size_t a, size_t b, double h)
+{
+    return phi ? vel - mu * (phi[b] - phi[a]) / h : vel;
+}
+
 /* Every face's Scharfetter-Gummel coefficients: its flow drift, plus, with
  * a potential phi (energy per particle at each cell and angle centre), the
  * drift of its force or torque, -mu dphi / h across the face.  With only
@@ -163,10 +170,9 @@ static void coefficients(ef_kingrid *g, const double *phi)
             const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
             for (size_t m = 0; m < nf; m++) {
                 const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
-                for (size_t k = 0; k < sets; k++) {
-                    const double v = l->vel[o + m] - (phi ? g->mu_t * (phi[b + k] - phi[a + k]) / l->h : 0.0);
-                    sg(v, g->D_t, l->h, &l->al[k * l->fa + o + m], &l->be[k * l->fa + o + m]);
-                }
+                for (size_t k = 0; k < sets; k++)
+                    sg(drift(l->vel[o + m], g->mu_t, phi, a + k, b + k, l->h), g->D_t, l->h, &l->al[k * l->fa + o + m],
+                       &l->be[k * l->fa + o + m]);
             }
             if (!l->cyclic[r]) /* an open line's last slot: no face */
                 for (size_t k = 0; k < sets; k++) l->al[k * l->fa + o + n - 1] = l->be[k * l->fa + o + n - 1] = 0;
@@ -175,8 +181,7 @@ static void coefficients(ef_kingrid *g, const double *phi)
     for (size_t c = 0; c < g->ncell; c++)
         for (size_t k = 0; k < nt; k++) {
             const size_t i = c * nt + k, j = c * nt + (k + 1) % nt;
-            const double v = g->tvel[i] - (phi ? g->mu_r * (phi[j] - phi[i]) / g->dth : 0.0);
-            sg(v, g->D_r, g->dth, &g->tal[i], &g->tbe[i]);
+            sg(drift(g->tvel[i], g->mu_r, phi, i, j, g->dth), g->D_r, g->dth, &g->tal[i], &g->tbe[i]);
         }
 }
 
@@ -332,18 +337,34 @@ double ef_kingrid_mass(const ef_kingrid *g, const double *f)
 
 /* ---- the operator ---------------------------------------------------------- */
 
-/* the angle part of cells [c0, c1): written */
-static void theta_range(const ef_kingrid *g, const double *f, double *df, int k_, size_t c0, size_t c1)
+/* the coefficients of cell c's angle face k (between angle cells k and
+ * k + 1): the stored ones, or with phi those of the potential phi */
+static void theta_face(const ef_kingrid *g, const double *phi, size_t c, int k, double *al, double *be)
+{
+    const size_t i = c * (size_t)g->nth + (size_t)k;
+    if (!phi) {
+        *al = g->tal[i], *be = g->tbe[i];
+        return;
+    }
+    sg(drift(g->tvel[i], g->mu_r, phi, i, c * (size_t)g->nth + (size_t)((k + 1) % g->nth), g->dth), g->D_r, g->dth,
+       al, be);
+}
+
+/* the angle part of cells [c0, c1): written (phi as theta_face's) */
+static void theta_range(const ef_kingrid *g, const double *phi, const double *f, double *df, int k_, size_t c0,
+                        size_t c1)
 {
     (void)k_;
     const int nt = g->nth;
     const double ih = 1.0 / g->dth;
     for (size_t c = c0; c < c1; c++) {
-        const double *fc = f + c * nt, *al = g->tal + c * nt, *be = g->tbe + c * nt;
-        double *dc = df + c * nt;
-        double in = al[nt - 1] * fc[nt - 1] - be[nt - 1] * fc[0]; /* the flux into angle cell 0 */
+        const double *fc = f + c * nt;
+        double *dc = df + c * nt, al, be;
+        theta_face(g, phi, c, nt - 1, &al, &be);
+        double in = al * fc[nt - 1] - be * fc[0]; /* the flux into angle cell 0 */
         for (int k = 0; k < nt; k++) {
-            const double out = al[k] * fc[k] - be[k] * fc[(k + 1) % nt];
+            theta_face(g, phi, c, k, &al, &be);
+            const double out = al * fc[k] - be * fc[(k + 1) % nt];
             dc[k] = (in - out) * ih;
             in = out;
         }
@@ -366,7 +387,7 @@ static void line_range(const ef_kingrid *g, int d, const double *phi, const doub
             if (phi) {
                 for (int k = 0; k < nt; k++) {
                     double al, be;
-                    sg(l->vel[o + m] - g->mu_t * (phi[b + k] - phi[a + k]) / l->h, g->D_t, l->h, &al, &be);
+                    sg(drift(l->vel[o + m], g->mu_t, phi, a + k, b + k, l->h), g->D_t, l->h, &al, &be);
                     const double F = al * ih * f[a + k] - be * ih * f[b + k];
                     df[a + k] -= F;
                     df[b + k] += F;
@@ -390,37 +411,15 @@ static void line_range(const ef_kingrid *g, int d, const double *phi, const doub
     }
 }
 
-/* the angle part of cells [c0, c1) in the potential phi: written */
-static void theta_range_phi(const ef_kingrid *g, const double *phi, const double *f, double *df, int k_, size_t c0,
-                            size_t c1)
-{
-    (void)k_;
-    const int nt = g->nth;
-    const double ih = 1.0 / g->dth;
-    for (size_t c = c0; c < c1; c++) {
-        const double *fc = f + c * nt, *pc = phi + c * nt, *vc = g->tvel + c * nt;
-        double *dc = df + c * nt, al, be;
-        sg(vc[nt - 1] - g->mu_r * (pc[0] - pc[nt - 1]) / g->dth, g->D_r, g->dth, &al, &be);
-        double in = al * fc[nt - 1] - be * fc[0]; /* the flux into angle cell 0 */
-        for (int k = 0; k < nt; k++) {
-            const int k1 = (k + 1) % nt;
-            sg(vc[k] - g->mu_r * (pc[k1] - pc[k]) / g->dth, g->D_r, g->dth, &al, &be);
-            const double out = al * fc[k] - be * fc[k1];
-            dc[k] = (in - out) * ih;
-            in = out;
-        }
-    }
-}
-
 void ef_kingrid_apply_in(const ef_kingrid *g, const double *phi, const double *f, double *df)
 {
-    EF_PAR_RANGES(g->threads, g->ncell, theta_range_phi, g, phi, f, df);
+    EF_PAR_RANGES(g->threads, g->ncell, theta_range, g, phi, f, df);
     for (int d = 0; d < 2; d++) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range, g, d, phi, f, df);
 }
 
 void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df)
 {
-    if (part == EF_KG_ALL || part == EF_KG_THETA) EF_PAR_RANGES(g->threads, g->ncell, theta_range, g, f, df);
+    if (part == EF_KG_ALL || part == EF_KG_THETA) EF_PAR_RANGES(g->threads, g->ncell, theta_range, g, NULL, f, df);
     else memset(df, 0, ef_kingrid_size(g) * sizeof *df);
     for (int d = 0; d < 2; d++)
         if (part == EF_KG_ALL || part == d) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range, g, d, NULL, f, df);
@@ -473,7 +472,12 @@ int ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, c
     /* a ghost can reach a cell's sub-points from the cutoff plus half a cell */
     const double cut = ef_bp_cutoff(l) + (m > 1 ? 0.5 * fmax(g->dx, g->dy) : 0.0);
     size_t *near = malloc((nghost + 1) * sizeof *near);
-    if (!near) return -1;
+    double *gcs = malloc((2 * nghost + 1) * sizeof *gcs); /* each ghost's cos, sin */
+    if (!near || !gcs) {
+        free(near), free(gcs);
+        return -1;
+    }
+    for (size_t j = 0; j < nghost; j++) gcs[2 * j] = cos(ghosts[3 * j + 2]), gcs[2 * j + 1] = sin(ghosts[3 * j + 2]);
     for (size_t c = 0; c < g->ncell; c++) {
         size_t nn = 0;
         for (size_t j = 0; j < nghost; j++) {
@@ -495,10 +499,10 @@ int ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, c
                         const double th = (k + (t + 0.5) / m) * g->dth, ci = cos(th), si = sin(th);
                         double u = 0;
                         for (size_t r = 0; r < nn; r++) {
-                            const double *q = ghosts + 3 * near[r];
+                            const double *q = ghosts + 3 * near[r], *qcs = gcs + 2 * near[r];
                             ef_pair p;
                             if (ef_bp_pair(&sh, eps, ef_domain_min_image(q[0] - x, g->period[0]),
-                                           ef_domain_min_image(q[1] - y, g->period[1]), ci, si, cos(q[2]), sin(q[2]), &p))
+                                           ef_domain_min_image(q[1] - y, g->period[1]), ci, si, qcs[0], qcs[1], &p))
                                 u += p.U;
                         }
                         v[np++] = u, least = fmin(least, u);
@@ -512,7 +516,7 @@ int ef_kingrid_add_ghosts(const ef_kingrid *g, double l, double d, double eps, c
             phi[c * nt + k] += least - kT * log(w / np);
         }
     }
-    free(near);
+    free(near), free(gcs);
     return 0;
 }
 

@@ -29,21 +29,17 @@ typedef struct kg {
     void *phi_ctx;
     double *pbuf;     /* the potential at the last rate's state */
     N_Vector yn, fn;  /* the steady Newton's state and rate there (its difference quotients) */
+    N_Vector wn;      /* and their work vector */
     char msg[512];
 } kg;
 
 /* the potential at f into the grid's coefficients: the preconditioner's
  * (frozen until the next set-up) */
-static int freeze(kg *k, const double *f)
+static int freeze(kg *k, const double *f, ef_err *err)
 {
     if (!k->phi) return 0;
     k->phi(k->phi_ctx, f, k->pbuf);
-    ef_err err = { 0 };
-    if (ef_kingrid_set_potential(k->op, k->pbuf, &err)) {
-        snprintf(k->msg, sizeof k->msg, "%.500s", err.msg);
-        return -1;
-    }
-    return 0;
+    return ef_kingrid_set_potential(k->op, k->pbuf, err);
 }
 
 /* a non-finite rate is an unrecoverable failure (CV_RHSFUNC_FAIL): the
@@ -65,13 +61,33 @@ static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void *user)
     return s == 0 ? 0 : -1;
 }
 
-static void keep_sum(const double *r, double *z, size_t n);
+/* z's sum made target, the difference shared in proportion to |z| (zeros
+ * stay zero) */
+static void put_sum(double target, double *z, size_t n)
+{
+    double sz = 0, sa = 0;
+    for (size_t i = 0; i < n; i++) sz += z[i], sa += fabs(z[i]);
+    if (!(sa > 0)) return;
+    const double w = (target - sz) / sa;
+    for (size_t i = 0; i < n; i++) z[i] += w * fabs(z[i]);
+}
+
+/* The preconditioner keeps r's sum in exact arithmetic; the banded LU's
+ * rounding (pivoting) does not, and over hundreds of steps on 470,000
+ * unknowns the mass drifted by 9e-12.  The sum's rounding error is put
+ * back. */
+static void keep_sum(const double *r, double *z, size_t n)
+{
+    double sr = 0;
+    for (size_t i = 0; i < n; i++) sr += r[i];
+    put_sum(sr, z, n);
+}
 
 /* J v by the forward difference (F(y + sigma v) - F(y)) / sigma, sigma =
  * sqrt(machine epsilon) |y| / |v|, tmp a work vector.  The exact J v adds
  * to zero (F's every value does); the difference's rounding, divided by
  * sigma, does not, and would leak mass through every Krylov vector: its
- * sum is put back to zero as keep_sum does. */
+ * sum is put back to zero. */
 static int dq(kg *k, N_Vector v, N_Vector Jv, N_Vector y, N_Vector fy, N_Vector tmp)
 {
     const double nv = sqrt(N_VDotProd(v, v)), ny = sqrt(N_VDotProd(y, y));
@@ -83,9 +99,7 @@ static int dq(kg *k, N_Vector v, N_Vector Jv, N_Vector y, N_Vector fy, N_Vector 
     N_VLinearSum(1.0, y, sigma, v, tmp);
     const int r = rhs(0, tmp, Jv, k);
     N_VLinearSum(1.0 / sigma, Jv, -1.0 / sigma, fy, Jv);
-    const size_t n = ef_kingrid_size(k->op);
-    N_VConst(0.0, tmp);
-    keep_sum(N_VGetArrayPointer(tmp), N_VGetArrayPointer(Jv), n);
+    put_sum(0.0, N_VGetArrayPointer(Jv), ef_kingrid_size(k->op));
     return r;
 }
 
@@ -99,11 +113,7 @@ static int atimes(void *user, N_Vector v, N_Vector z)
         ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(v), N_VGetArrayPointer(z));
         return 0;
     }
-    N_Vector w = N_VClone(z);
-    if (!w) return -1;
-    const int r = dq(k, v, z, k->yn, k->fn, w);
-    N_VDestroy(w);
-    return r;
+    return dq(k, v, z, k->yn, k->fn, k->wn);
 }
 
 static int jtimes(N_Vector v, N_Vector Jv, sunrealtype t, N_Vector y, N_Vector fy, void *user, N_Vector tmp)
@@ -123,26 +133,12 @@ static int psetup(sunrealtype t, N_Vector y, N_Vector fy, sunbooleantype jok, su
      * says it may be reused, and reported so (a stale one lets CVODE retry
      * with a fresh set-up when its Newton iteration fails) */
     *jcur = k->phi ? !jok : SUNTRUE;
-    if (k->phi && !jok && freeze(k, N_VGetArrayPointer(y))) return -1;
     ef_err err = { 0 };
-    if (ef_kingrid_factor(k->op, gamma, &err)) {
+    if ((!jok && freeze(k, N_VGetArrayPointer(y), &err)) || ef_kingrid_factor(k->op, gamma, &err)) {
         snprintf(k->msg, sizeof k->msg, "%.500s", err.msg);
         return -1; /* unrecoverable: CVODE stops with CV_LSETUP_FAIL */
     }
     return 0;
-}
-
-/* The preconditioner keeps r's sum in exact arithmetic; the banded LU's
- * rounding (pivoting) does not, and over hundreds of steps on 470,000
- * unknowns the mass drifted by 9e-12.  The sum's rounding error is put
- * back, shared in proportion to |z| (zeros stay zero). */
-static void keep_sum(const double *r, double *z, size_t n)
-{
-    double sr = 0, sz = 0, sa = 0;
-    for (size_t i = 0; i < n; i++) sr += r[i], sz += z[i], sa += fabs(z[i]);
-    if (!(sa > 0)) return;
-    const double w = (sr - sz) / sa;
-    for (size_t i = 0; i < n; i++) z[i] += w * fabs(z[i]);
 }
 
 static int psolve(sunrealtype t, N_Vector y, N_Vector fy, N_Vector r, N_Vector z, sunrealtype gamma,
@@ -180,17 +176,18 @@ static int pnewton(void *user, N_Vector r, N_Vector z, sunrealtype tol, int lr)
     return 0;
 }
 
-/* Newton steps from y: A d = -A y, y += d, until a step changes less than
- * tol of the mass (L1).  The operator is linear, so one step is exact up
- * to GMRES's tolerance.  Returns 1 if steady (y updated), 0 if GMRES did
+/* Newton steps from y: J d = -F(y), y += d, until a step changes less than
+ * tol of the mass (L1).  Linear (no potential of f), J = A and one step is
+ * exact up to GMRES's tolerance; with one, J v is the difference quotient
+ * and the preconditioner is refrozen at each step's y.  Returns 1 if steady (y updated), 0 if GMRES did
  * not get there (y as it was), or an error. */
 static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_stats *st, ef_err *err)
 {
     const size_t n = ef_kingrid_size(k->op);
     const double scale = k->mass / ef_kingrid_volume(k->op); /* the L1 norm of the unit mass */
     N_Vector b = N_VClone(y), d = N_VClone(y), y0 = N_VClone(y);
-    k->yn = N_VClone(y), k->fn = N_VClone(y);
-    SUNLinearSolver gm = b && d && y0 && k->yn && k->fn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
+    k->yn = N_VClone(y), k->fn = N_VClone(y), k->wn = N_VClone(y);
+    SUNLinearSolver gm = b && d && y0 && k->yn && k->fn && k->wn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
     int rc = 0, flag = 0;
     if (!gm) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve's GMRES");
     else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
@@ -202,11 +199,7 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
         rhs(0, y, b, k);
         if (k->phi) { /* the difference quotients' base point */
             N_VScale(1.0, y, k->yn), N_VScale(1.0, b, k->fn);
-            if (freeze(k, N_VGetArrayPointer(y))) {
-                rc = ef_err_set(err, EF_ENOMEM, "the steady solve's preconditioner: %s", k->msg);
-                break;
-            }
-            if ((rc = ef_kingrid_factor(k->op, k->gamma, err))) break;
+            if ((rc = freeze(k, N_VGetArrayPointer(y), err)) || (rc = ef_kingrid_factor(k->op, k->gamma, err))) break;
         }
         N_VScale(-1.0, b, b);
         N_VConst(0.0, d);
@@ -231,7 +224,7 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     if (rc == 0 && y0) {
         N_VScale(1.0, y0, y);
         /* CVODE goes on from y: the preconditioner's potential too */
-        if (freeze(k, N_VGetArrayPointer(y))) rc = ef_err_set(err, EF_ENOMEM, "the kinetic solver: %s", k->msg);
+        rc = freeze(k, N_VGetArrayPointer(y), err);
     }
     if (gm) SUNLinSolFree(gm);
     if (b) N_VDestroy(b);
@@ -239,7 +232,8 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     if (y0) N_VDestroy(y0);
     if (k->yn) N_VDestroy(k->yn);
     if (k->fn) N_VDestroy(k->fn);
-    k->yn = k->fn = NULL;
+    if (k->wn) N_VDestroy(k->wn);
+    k->yn = k->fn = k->wn = NULL;
     return rc;
 }
 
@@ -253,7 +247,7 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
 {
     const size_t n = ef_kingrid_size(def->op);
     memset(st, 0, sizeof *st);
-    kg k = { def->op, 0.0, ef_kingrid_mass(def->op, f), def->phi, def->phi_ctx, NULL, NULL, NULL, "" };
+    kg k = { def->op, 0.0, ef_kingrid_mass(def->op, f), def->phi, def->phi_ctx, NULL, NULL, NULL, NULL, "" };
     if (!(k.mass > 0) || !isfinite(k.mass))
         return ef_err_set(err, EF_EINPUT, "the kinetic grid's initial density has mass %g (needs > 0)", k.mass);
     SUNContext ctx = NULL;
@@ -270,11 +264,11 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
         goto done;
     }
     memcpy(N_VGetArrayPointer(y), f, n * sizeof *f);
-    if (k.phi && (!(k.pbuf = malloc(n * sizeof *k.pbuf)) || freeze(&k, f))) {
-        rc = k.pbuf ? ef_err_set(err, EF_ESOLVER, "the kinetic solver's potential failed: %s", k.msg)
-                    : ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic potential");
+    if (k.phi && !(k.pbuf = malloc(n * sizeof *k.pbuf))) {
+        rc = ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic potential");
         goto done;
     }
+    if ((rc = freeze(&k, f, err))) goto done;
     /* 30 Krylov vectors and a linear tolerance of 1e-5 of the nonlinear
      * one (CVODE's defaults: 5 and 0.05): with the defaults the Krylov
      * error became the local error CVODE saw, and held the step at 0.055 s
@@ -316,7 +310,7 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
                 double h = 0;
                 CVodeGetLastStep(cv, &h);
                 k.gamma = 3 * h;
-                int p = freeze(&k, N_VGetArrayPointer(y)) ? ef_err_set(err, EF_ESOLVER, "%s", k.msg) : 0;
+                int p = freeze(&k, N_VGetArrayPointer(y), err);
                 if (!p) p = ef_kingrid_factor(k.op, k.gamma, err);
                 if (!p) p = polish(&k, ctx, y, def->steady_tol, st, err);
                 if (p < 0) {

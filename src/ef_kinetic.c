@@ -331,11 +331,10 @@ typedef struct walls {
     double *phi;      /* the potential at every unknown */
 } walls;
 
-static int wall_potential(const ef_case *c, const ef_domain *dom, ef_kingrid *g, walls *w, ef_err *err)
+static int wall_potential(const ef_case *c, double nc, const ef_domain *dom, ef_kingrid *g, walls *w, ef_err *err)
 {
     const size_t n = ef_kingrid_size(g);
     w->nghost = ef_domain_ghosts(dom, ef_domain_ghost_spacing(c->length), NULL);
-    const double nc = ef_system_coupling(c->coupling) == EF_COUPLING_PAIRWISE ? 1.0 : (double)c->count;
     w->eps = c->eps0 * c->wall_factor / nc;
     double *gh = malloc((3 * w->nghost + 1) * sizeof *gh), *phi = w->phi = calloc(n, sizeof *phi);
     int rc = 0;
@@ -413,14 +412,17 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     /* a pair within reach of one image only, as in the particle model */
     if (!rc && strcmp(c->kin_interactions, "no"))
         rc = ef_domain_check_periods(dom, ef_bp_cutoff(c->length), c->length, err);
-    if (!rc && strcmp(c->kin_interactions, "no")) rc = wall_potential(c, dom, g, &wl, err);
+    /* the N the interactions are divided by: the particle model's */
+    ef_sim_def model;
+    ef_case_sim_def(c, NULL, &model);
+    const double ncoup = ef_model_coupling_n(&model.model);
+    if (!rc && strcmp(c->kin_interactions, "no")) rc = wall_potential(c, ncoup, dom, g, &wl, err);
     /* interactions = yes: the pairs' mean field too, (N - 1) / Nc of the
      * potential of the unit mass (each particle feels the other N - 1) */
     mean_field mf = { wl.phi, NULL, 0, 0 };
     if (!rc && !strcmp(c->kin_interactions, "yes")) {
-        const double nc = ef_system_coupling(c->coupling) == EF_COUPLING_PAIRWISE ? 1.0 : (double)c->count;
         ef_kinconv_def cd = { g, c->length, c->width, c->eps0, threads, KERNEL_SUB };
-        mf.scale = (c->count - 1) / nc, mf.n = ef_kingrid_size(g);
+        mf.scale = (c->count - 1) / ncoup, mf.n = ef_kingrid_size(g);
         if (!(mf.cv = ef_kinconv_create(&cd, err))) rc = err->code;
     }
     const size_t n = g ? ef_kingrid_size(g) : 0, nc = g ? ef_kingrid_cells(g) : 0;

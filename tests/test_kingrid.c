@@ -433,6 +433,19 @@ static void the_mean_field_kernel_integrates_u_over_the_cells(void **state)
     fixture_free(&x);
 }
 
+/* The Boltzmann tests' box: no flow in 2 x 1 cm, D / mu = kT in x, y and
+ * theta, the walls' potential (3 g cm^2/s^2 a ghost) set and in *phiw. */
+static const double BOX_KT = 1.0;
+
+static fixture boltzmann_box(double **phiw)
+{
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    const double box[4] = { 0, 2, 0, 1 }, D_t = 0.02, D_r = 0.05;
+    fixture x = make_mu("box", box, &still, 20, 10, 12, 0.5, D_t, 0.5, D_r, 2, D_t / BOX_KT, D_r / BOX_KT);
+    *phiw = add_walls(&x, 3.0);
+    return x;
+}
+
 /* A(phi) f computed on the way (ef_kingrid_apply_in) is the operator
  * ef_kingrid_set_potential(phi) makes, to the bit, and leaves the grid's
  * own coefficients alone. */
@@ -482,10 +495,9 @@ static void selfpot_phi(void *ctx, const double *f, double *phi)
 static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_density(void **state)
 {
     (void)state;
-    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
-    const double box[4] = { 0, 2, 0, 1 }, kT = 1.0, D_t = 0.02, D_r = 0.05;
-    fixture x = make_mu("box", box, &still, 20, 10, 12, 0.5, D_t, 0.5, D_r, 2, D_t / kT, D_r / kT);
-    double *phiw = add_walls(&x, 3.0);
+    const double kT = BOX_KT;
+    double *phiw;
+    fixture x = boltzmann_box(&phiw);
     const size_t n = ef_kingrid_size(x.g);
     ef_err err = { 0 };
     ef_kinconv_def cd = { x.g, L_P, D_P, 1.0, 2, 4 };
@@ -526,10 +538,9 @@ static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_
 static void with_walls_alone_the_steady_state_is_the_boltzmann_density(void **state)
 {
     (void)state;
-    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
-    const double box[4] = { 0, 2, 0, 1 }, kT = 1.0, D_t = 0.02, D_r = 0.05;
-    fixture x = make_mu("box", box, &still, 20, 10, 12, 0.5, D_t, 0.5, D_r, 2, D_t / kT, D_r / kT);
-    double *phi = add_walls(&x, 3.0);
+    const double kT = BOX_KT;
+    double *phi;
+    fixture x = boltzmann_box(&phi);
     const size_t n = ef_kingrid_size(x.g);
     double *f = malloc(n * sizeof *f), *w = malloc(n * sizeof *w), most = 0;
     for (size_t i = 0; i < n; i++) w[i] = exp(-phi[i] / kT), most = fmax(most, phi[i]);
