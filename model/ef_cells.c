@@ -68,7 +68,7 @@ ef_cells *ef_cells_create(size_t n, const double *ghosts, size_t nghost,
 {
     ef_cells *c = calloc(1, sizeof *c);
     if (!c) goto nomem;
-    c->n = n, c->nghost = nghost, c->cutoff = cutoff, c->fixed = box != NULL;
+    c->n = n, c->cap_n = n, c->nghost = nghost, c->cutoff = cutoff, c->fixed = box != NULL;
     if (box) {
         layout(c, box[0] - cutoff, box[1] + cutoff, box[2] - cutoff, box[3] + cutoff);
         if (period && period[0] > 0) {
@@ -110,6 +110,21 @@ void ef_cells_free(ef_cells *c)
     free(c->gstart);
     free(c->gitem);
     free(c);
+}
+
+int ef_cells_set_count(ef_cells *c, size_t n)
+{
+    if (n > c->cap_n) {
+        size_t *item = realloc(c->item, n * sizeof *item);
+        if (!item) return EF_ENOMEM;
+        c->item = item;
+        size_t *cell_of = realloc(c->cell_of, ((n > c->nghost ? n : c->nghost) + 1) * sizeof *cell_of);
+        if (!cell_of) return EF_ENOMEM;
+        c->cell_of = cell_of;
+        c->cap_n = n;
+    }
+    c->n = n;
+    return 0;
 }
 
 void ef_cells_bin(ef_cells *c, const double *y, size_t stride)

@@ -20,6 +20,7 @@
 
 typedef struct ef_cells {
     size_t n;            /* mobile particles */
+    size_t cap_n;        /* room in item and cell_of */
     size_t nghost;
     double cutoff;
     int fixed;           /* 1: grid fixed by a box */
@@ -41,6 +42,10 @@ typedef struct ef_cells {
 ef_cells *ef_cells_create(size_t n, const double *ghosts, size_t nghost,
                           double cutoff, const double *box, const double *period, ef_err *err);
 void ef_cells_free(ef_cells *c);
+
+/* Bin n mobile particles from now on (room grows as needed; an unbounded
+ * grid keeps the cell count it was made with).  0 or EF_ENOMEM. */
+int ef_cells_set_count(ef_cells *c, size_t n);
 
 /* Bin the mobile particles; positions are y[stride*i], y[stride*i + 1]. */
 void ef_cells_bin(ef_cells *c, const double *y, size_t stride);

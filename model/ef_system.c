@@ -28,7 +28,8 @@
 enum { PAR_MIN = 2048 };
 
 struct ef_system {
-    ef_model model;
+    ef_model model;  /* model.n: the model's N (the coupling's) */
+    size_t n, cap;   /* particles held (all N, or a sub-domain's part), room for cap */
     const ef_flow *flow;
     const ef_domain *dom;
     double period[2]; /* x, y periods, 0 where not periodic */
@@ -91,8 +92,31 @@ void ef_system_set_work(ef_system *s, long force_evals, double force_seconds, lo
     s->verlet->builds = list_builds;
 }
 
+/* the per-particle scratch for n particles; 0 or EF_ENOMEM (what was there stays valid) */
+static int reserve(ef_system *s, size_t n)
+{
+    if (n <= s->cap && s->cs) return 0;
+    double *cs = realloc(s->cs, (2 * n + 1) * sizeof *cs);
+    if (cs) s->cs = cs;
+    double *acc = realloc(s->acc, (3 * n + 1) * sizeof *acc);
+    if (acc) s->acc = acc;
+    double *energy = realloc(s->energy, (n + 1) * sizeof *energy);
+    if (energy) s->energy = energy;
+    size_t *nhit = realloc(s->nhit, (2 * n + 1) * sizeof *nhit);
+    if (nhit) s->nhit = nhit;
+    if (!cs || !acc || !energy || !nhit) return EF_ENOMEM;
+    s->cap = n;
+    return 0;
+}
+
 ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
                             const ef_domain *dom, ef_err *err)
+{
+    return ef_system_create_part(model, model->n, flow, dom, err);
+}
+
+ef_system *ef_system_create_part(const ef_model *model, size_t n, const ef_flow *flow, const ef_domain *dom,
+                                 ef_err *err)
 {
     ef_system *s = calloc(1, sizeof *s);
     if (!s) goto nomem;
@@ -101,7 +125,7 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
     s->dom = dom;
     s->lambda = ef_shape_lambda(model->l, model->d);
     s->shape = ef_bp_shape_make(model->l, model->d);
-    size_t n = model->n;
+    s->n = n;
 
     double box[4];
     int bounded = ef_domain_bounds(dom, box);
@@ -113,12 +137,8 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
     s->nghost = ef_domain_ghosts(dom, ef_domain_ghost_spacing(model->l), NULL);
     s->ghost = malloc((3 * s->nghost + 1) * sizeof *s->ghost);
     s->gcs = malloc((2 * s->nghost + 1) * sizeof *s->gcs);
-    s->cs = malloc((2 * n + 1) * sizeof *s->cs);
-    s->acc = malloc((3 * n + 1) * sizeof *s->acc);
-    s->energy = malloc((n + 1) * sizeof *s->energy);
-    s->nhit = malloc((2 * n + 1) * sizeof *s->nhit);
     s->threads = 1;
-    if (!s->ghost || !s->gcs || !s->cs || !s->acc || !s->energy || !s->nhit) goto nomem;
+    if (!s->ghost || !s->gcs || reserve(s, n)) goto nomem;
     ef_domain_ghosts(dom, ef_domain_ghost_spacing(model->l), s->ghost);
     for (size_t g = 0; g < s->nghost; g++) {
         s->gcs[2 * g] = cos(s->ghost[3 * g + 2]);
@@ -133,7 +153,7 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
     return s;
 nomem:
     ef_system_free(s);
-    ef_err_set(err, EF_ENOMEM, "out of memory for %zu particles", model->n);
+    ef_err_set(err, EF_ENOMEM, "out of memory for %zu particles", n);
     return NULL;
 }
 
@@ -152,7 +172,22 @@ void ef_system_free(ef_system *s)
     free(s);
 }
 
-static int team(const ef_system *s) { return s->model.n >= PAR_MIN ? s->threads : 1; }
+static int team(const ef_system *s) { return s->n >= PAR_MIN ? s->threads : 1; }
+
+int ef_system_set_count(ef_system *s, size_t n)
+{
+    if (reserve(s, n) || ef_verlet_set_count(s->verlet, n)) return EF_ENOMEM;
+    s->n = n;
+    return 0;
+}
+
+size_t ef_system_count(const ef_system *s) { return s->n; }
+
+void ef_system_reach(const ef_system *s, double *reach, double *skin)
+{
+    *reach = s->verlet->reach;
+    *skin = s->verlet->skin;
+}
 
 void ef_system_set_threads(ef_system *s, int threads) { s->threads = threads > 0 ? threads : 1; }
 int ef_system_threads(const ef_system *s) { return s->threads; }
@@ -160,7 +195,7 @@ int ef_system_threads(const ef_system *s) { return s->threads; }
 const ef_model *ef_system_model(const ef_system *s) { return &s->model; }
 const ef_flow *ef_system_flow(const ef_system *s) { return s->flow; }
 const ef_domain *ef_system_domain(const ef_system *s) { return s->dom; }
-size_t ef_system_size(const ef_system *s) { return EF_NSTATE * s->model.n; }
+size_t ef_system_size(const ef_system *s) { return EF_NSTATE * s->n; }
 
 size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
 {
@@ -181,7 +216,7 @@ static void orientations_range(ef_system *s, const double *y, int k, size_t i0, 
 
 static void orientations(ef_system *s, const double *y)
 {
-    EF_PAR_RANGES(team(s), s->model.n, orientations_range, s, y);
+    EF_PAR_RANGES(team(s), s->n, orientations_range, s, y);
 }
 
 /* the flow at particle p's position, wrapped into the periodic cell */
@@ -250,7 +285,7 @@ static void partner_sides(ef_system *s, double *acc, int part, size_t i0, size_t
  * partial ones, so the next check of the state fails the run. */
 static double no_forces(const ef_system *s, double *acc)
 {
-    for (size_t k = 0; k < 3 * s->model.n; k++) acc[k] = NAN;
+    for (size_t k = 0; k < 3 * s->n; k++) acc[k] = NAN;
     return NAN;
 }
 
@@ -259,7 +294,7 @@ static double no_forces(const ef_system *s, double *acc)
  * grow).  Needs s->cs current for y. */
 static double pair_sums(ef_system *s, const double *y, double *acc)
 {
-    const size_t n = s->model.n;
+    const size_t n = s->n;
     ef_verlet *v = s->verlet;
     if (ef_verlet_update(v, y, EF_NSTATE, team(s)) < 0) return no_forces(s, acc);
     const size_t np = ef_verlet_pairs(v);
@@ -288,11 +323,11 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
 
 double ef_system_forces(ef_system *s, const double *y, double *acc)
 {
-    const size_t n = s->model.n;
+    const size_t n = s->n;
     double t0 = ef_clock_s();
     double U = 0.0;
     orientations(s, y);
-    if (s->model.eps0 > 0 && (s->model.n > 1 || (s->nghost && s->model.wall_factor > 0)))
+    if (s->model.eps0 > 0 && (s->n > 1 || (s->nghost && s->model.wall_factor > 0)))
         U = pair_sums(s, y, acc);
     else
         memset(acc, 0, 3 * n * sizeof *acc); /* no interaction at all */
@@ -350,7 +385,7 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
     } else {
         orientations(s, y);
     }
-    EF_PAR_RANGES(team(s), s->model.n, drift_range, s, y, ydot, acc, dA, dB);
+    EF_PAR_RANGES(team(s), s->n, drift_range, s, y, ydot, acc, dA, dB);
     return 0;
 }
 
@@ -388,14 +423,14 @@ void ef_system_targets(const ef_system *s, const double *y, double *target)
 {
     double kap, kr;
     ef_system_relaxation(s, &kap, &kr);
-    EF_PAR_RANGES(team(s), s->model.n, targets_range, s, y, target, kap, kr);
+    EF_PAR_RANGES(team(s), s->n, targets_range, s, y, target, kap, kr);
 }
 
 double ef_system_energy(ef_system *s, const double *y)
 {
     const ef_model *m = &s->model;
     double K = 0.0;
-    for (size_t i = 0; i < m->n; i++) {
+    for (size_t i = 0; i < s->n; i++) {
         const double *p = y + EF_NSTATE * i;
         K += 0.5 * m->m * (p[2] * p[2] + p[3] * p[3]) + 0.5 * m->I * p[5] * p[5];
     }
@@ -406,7 +441,7 @@ void ef_system_momentum(const ef_system *s, const double *y, double p[2], double
 {
     const ef_model *m = &s->model;
     double px = 0.0, py = 0.0, l = 0.0;
-    for (size_t i = 0; i < m->n; i++) {
+    for (size_t i = 0; i < s->n; i++) {
         const double *q = y + EF_NSTATE * i;
         px += m->m * q[2];
         py += m->m * q[3];
@@ -429,7 +464,7 @@ static void jeffery_range(const ef_system *s, const double *y, double *omega, in
 
 void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
 {
-    EF_PAR_RANGES(team(s), s->model.n, jeffery_range, s, y, omega);
+    EF_PAR_RANGES(team(s), s->n, jeffery_range, s, y, omega);
 }
 
 /* the largest speed of particles [i0, i1) into vmax[part] */
@@ -452,7 +487,7 @@ static void speed_range(const ef_system *s, const double *y, double *vmax, int p
 double ef_system_speed_scale(const ef_system *s, const double *y)
 {
     double part[EF_PAR_MAX] = { 0 }, vmax = 0.0;
-    EF_PAR_RANGES(team(s), s->model.n, speed_range, s, y, part);
+    EF_PAR_RANGES(team(s), s->n, speed_range, s, y, part);
     for (int k = 0; k < EF_PAR_MAX; k++) vmax = fmax(vmax, part[k]); /* a maximum: exact in any order */
     return vmax;
 }
@@ -472,7 +507,7 @@ long ef_system_first_outside(const ef_system *s, const double *y)
 {
     long first[EF_PAR_MAX];
     const int nt = team(s);
-    EF_PAR_RANGES(nt, s->model.n, outside_range, s, y, first);
+    EF_PAR_RANGES(nt, s->n, outside_range, s, y, first);
     for (int k = 0; k < (nt > 1 ? nt : 1) && k < EF_PAR_MAX; k++) /* ranges in order: the smallest index */
         if (first[k] >= 0) return first[k];
     return -1;
@@ -481,8 +516,11 @@ long ef_system_first_outside(const ef_system *s, const double *y)
 int ef_system_check_inside(const ef_system *s, const double *y, double t, const char *when, ef_err *err)
 {
     long i = ef_system_first_outside(s, y);
-    if (i < 0) return 0;
-    const double *p = y + EF_NSTATE * i;
+    return i < 0 ? 0 : ef_system_outside_error(i, y + EF_NSTATE * i, t, when, err);
+}
+
+int ef_system_outside_error(long i, const double *p, double t, const char *when, ef_err *err)
+{
     return ef_err_set(err, EF_EDOMAIN,
                       "particle %ld left the fluid domain at t = %.6g s%s: position (%.6g, %.6g) cm, "
                       "velocity (%.4g, %.4g) cm/s", i, t, when, p[0], p[1], p[2], p[3]);

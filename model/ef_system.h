@@ -76,6 +76,21 @@ ef_system *ef_system_create(const ef_model *model, const ef_flow *flow,
                             const ef_domain *dom, ef_err *err);
 void ef_system_free(ef_system *sys);
 
+/* A system for a part of the model's particles (a sub-domain's, ef_decomp):
+ * n of them to start with, any count later (ef_system_set_count); the
+ * coupling's N stays model->n.  Its functions take the n particles held,
+ * in the caller's order: a sum over a particle's pairs runs in that order,
+ * so a part listed in the whole's order sums as the whole does. */
+ef_system *ef_system_create_part(const ef_model *model, size_t n, const ef_flow *flow, const ef_domain *dom,
+                                 ef_err *err);
+/* Hold n particles from now on (the neighbour lists are rebuilt at the next
+ * force evaluation); 0, or EF_ENOMEM with the old count kept. */
+int ef_system_set_count(ef_system *sys, size_t n);
+size_t ef_system_count(const ef_system *sys);
+/* The neighbour lists' reach (cutoff + skin) and skin, cm: no pair closer
+ * than the cutoff is missed until some particle moves skin/2. */
+void ef_system_reach(const ef_system *sys, double *reach, double *skin);
+
 /* Threads (OpenMP) of the loops over the particles: the pair sums, the
  * flow and the drift (default 1).  Any count gives the same bits: each
  * particle's numbers are computed by one thread in a fixed order. */
@@ -85,7 +100,7 @@ int ef_system_threads(const ef_system *sys);
 const ef_model *ef_system_model(const ef_system *sys);
 const ef_flow *ef_system_flow(const ef_system *sys);
 const ef_domain *ef_system_domain(const ef_system *sys);
-size_t ef_system_size(const ef_system *sys); /* 6 N */
+size_t ef_system_size(const ef_system *sys); /* 6 x the particles held */
 
 /* Ghosts as (x, y, theta) triples; returns their count. */
 size_t ef_system_ghosts(const ef_system *sys, const double **ghosts);
@@ -135,6 +150,8 @@ long ef_system_first_outside(const ef_system *sys, const double *y);
  * with a message naming the first one outside, t (followed by `when`,
  * e.g. " (step 26 of h = 0.01 s)", or ""), its position and velocity. */
 int ef_system_check_inside(const ef_system *sys, const double *y, double t, const char *when, ef_err *err);
+/* That message for particle i, state p (EF_EDOMAIN). */
+int ef_system_outside_error(long i, const double *p, double t, const char *when, ef_err *err);
 
 /* Work counters: force evaluations, the time spent in them (s, a
  * monotonic clock) and the neighbour-list builds among them, for the run

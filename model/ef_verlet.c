@@ -27,7 +27,7 @@ ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, doubl
     }
     ef_verlet *v = calloc(1, sizeof *v);
     if (!v) goto nomem;
-    v->n = n, v->nghost = nghost, v->ghost = ghosts, v->cutoff = cutoff;
+    v->n = v->cap_n = n, v->nghost = nghost, v->ghost = ghosts, v->cutoff = cutoff;
     v->skin = SKIN * cutoff;
     for (int k = 0; k < 2; k++) {
         v->period[k] = period && box ? period[k] : 0;
@@ -58,6 +58,34 @@ nomem:
     ef_verlet_free(v);
     ef_err_set(err, EF_ENOMEM, "out of memory for the neighbour lists (%zu particles)", n);
     return NULL;
+}
+
+/* *p of `size` bytes an entry resized to n + 1 entries; 0 or EF_ENOMEM (*p kept) */
+static int resize(void **p, size_t size, size_t n)
+{
+    void *a = realloc(*p, (n + 1) * size);
+    if (!a) return EF_ENOMEM;
+    *p = a;
+    return 0;
+}
+
+int ef_verlet_set_count(ef_verlet *v, size_t n)
+{
+    if (n >= UINT32_MAX) return EF_ENOMEM;
+    if (n > v->cap_n) {
+        if (resize((void **)&v->ref, 2 * sizeof *v->ref, n) || resize((void **)&v->start, sizeof *v->start, n)
+            || resize((void **)&v->rstart, sizeof *v->rstart, n) || resize((void **)&v->gstart, sizeof *v->gstart, n)
+            || resize((void **)&v->count, sizeof *v->count, n))
+            return EF_ENOMEM;
+        v->cap_n = n;
+    }
+    if (ef_cells_set_count(v->cells, n)) return EF_ENOMEM;
+    v->n = n;
+    v->built = 0;
+    memset(v->start, 0, (n + 1) * sizeof *v->start); /* empty until built */
+    memset(v->rstart, 0, (n + 1) * sizeof *v->rstart);
+    memset(v->gstart, 0, (n + 1) * sizeof *v->gstart);
+    return 0;
 }
 
 void ef_verlet_free(ef_verlet *v)

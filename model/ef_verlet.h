@@ -29,6 +29,7 @@
 
 typedef struct ef_verlet {
     size_t n, nghost;
+    size_t cap_n;               /* particles the per-particle arrays hold */
     double cutoff, skin, reach; /* cm */
     double period[2];           /* 0: not periodic */
     const double *ghost;        /* borrowed: (x, y, theta) triples */
@@ -60,6 +61,10 @@ void ef_verlet_free(ef_verlet *v);
  * lists still hold, EF_ENOMEM if they could not grow (the lists are then
  * empty and the next call tries again). */
 int ef_verlet_update(ef_verlet *v, const double *y, size_t stride, int threads);
+
+/* Hold n particles from now on (room grows as needed); the lists are
+ * rebuilt at the next update.  0 or EF_ENOMEM (the old count kept). */
+int ef_verlet_set_count(ef_verlet *v, size_t n);
 
 /* Pairs listed: v->start[v->n]. */
 static inline size_t ef_verlet_pairs(const ef_verlet *v) { return v->start[v->n]; }

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ef_decomp.h"
 #include "ef_init.h"
 
 struct ef_sim {
@@ -20,6 +21,7 @@ struct ef_sim {
     ef_domain *dom;
     ef_system *sys;
     ef_solver *solver;
+    ef_decomp *decomp;     /* instead of the solver: over the MPI ranks */
     double *y, *omega;
     double t;
     long next, nframes;
@@ -48,6 +50,7 @@ void ef_sim_free(ef_sim *s)
 {
     if (!s) return;
     ef_solver_free(s->solver);
+    ef_decomp_free(s->decomp);
     free(s->omega);
     ef_system_free(s->sys);
     free(s->y);
@@ -86,7 +89,8 @@ ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err)
         return NULL;
     }
     ef_system_set_threads(s->sys, def->threads); /* before the solver, which reads it */
-    if (!(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
+    if (def->decompose ? !(s->decomp = ef_decomp_create(&s->def.solver, s->sys, s->y, def->threads, err))
+                       : !(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
         ef_sim_free(s);
         return NULL;
     }
@@ -104,8 +108,19 @@ static void bound_step(ef_sim *s, double interval)
     ef_solver_set_max_step(s->solver, fmin(h, interval));
 }
 
+void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long *list_builds)
+{
+    if (s->decomp) ef_decomp_work(s->decomp, force_evals, force_seconds, list_builds);
+    else ef_system_work(s->sys, force_evals, force_seconds, list_builds);
+}
+
 int ef_sim_advance(ef_sim *s, double tout, ef_err *err)
 {
+    if (s->decomp) { /* every step checks the domain */
+        int rc = ef_decomp_advance(s->decomp, tout, err);
+        if (!rc) s->t = tout;
+        return rc;
+    }
     bound_step(s, 1.0 / s->def.fps);
     int rc = ef_solver_advance(s->solver, tout, s->y, err);
     if (rc) return rc;
@@ -131,6 +146,7 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
         int rc = ef_sim_advance(s, tk, err);
         if (rc) return rc;
     }
+    if (s->decomp) ef_decomp_gather(s->decomp, s->y); /* whole on rank 0 */
     if (d->model.rotation == EF_ROT_JEFFERY) ef_system_omega_jeffery(s->sys, s->y, s->omega);
     else
         for (size_t i = 0; i < d->model.n; i++) s->omega[i] = s->y[EF_NSTATE * i + 5];
@@ -140,6 +156,7 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
 }
 
 ef_system *ef_sim_system(const ef_sim *s) { return s->sys; }
+const ef_decomp *ef_sim_decomp(const ef_sim *s) { return s->decomp; }
 const double *ef_sim_state(const ef_sim *s) { return s->y; }
 long ef_sim_frames(const ef_sim *s) { return s->nframes; }
 long ef_sim_frame_index(const ef_sim *s) { return s->next; }
@@ -149,6 +166,7 @@ void ef_sim_stats(const ef_sim *s, ef_solver_stats *st)
 {
     memset(st, 0, sizeof *st);
     if (s->solver) ef_solver_get_stats(s->solver, st);
+    if (s->decomp) ef_decomp_stats(s->decomp, st);
     st->steps += s->base.steps, st->attempts += s->base.attempts, st->rhs_evals += s->base.rhs_evals;
     st->failed_steps += s->base.failed_steps, st->nonlin_fails += s->base.nonlin_fails;
 }
@@ -168,7 +186,7 @@ static int new_solver(ef_sim *s, ef_err *err)
 
 int ef_sim_restart(ef_sim *s, ef_err *err)
 {
-    return ef_solver_saves(s->solver) ? 0 : new_solver(s, err);
+    return s->decomp || ef_solver_saves(s->solver) ? 0 : new_solver(s, err);
 }
 
 /* The checkpoint's own fields, in one order for both ways (load = 0: save):
@@ -193,9 +211,11 @@ void ef_sim_save(ef_sim *s, ef_pack *b)
 {
     long evals, builds;
     double secs;
-    ef_system_work(s->sys, &evals, &secs, &builds);
+    if (s->decomp) ef_decomp_gather(s->decomp, s->y);
+    ef_sim_work(s, &evals, &secs, &builds);
     sim_fields(s, b, 0, &evals, &secs, &builds);
-    ef_solver_save(s->solver, b);
+    if (s->decomp) ef_decomp_save(s->decomp, b);
+    else ef_solver_save(s->solver, b);
 }
 
 int ef_sim_load(ef_sim *s, ef_pack *b, ef_err *err)
@@ -206,7 +226,14 @@ int ef_sim_load(ef_sim *s, ef_pack *b, ef_err *err)
     if (b->bad || s->next < 0 || s->next > s->nframes)
         return ef_err_set(err, EF_EINPUT, "the checkpoint's run state does not fit this case (%zu particles, "
                           "%ld frames)", s->def.model.n, s->nframes);
-    ef_system_set_work(s->sys, evals, secs, builds);
+    if (!s->decomp) ef_system_set_work(s->sys, evals, secs, builds);
+    else {
+        if (ef_decomp_load(s->decomp, b))
+            return ef_err_set(err, EF_EINPUT, "the checkpoint's solver state does not fit [solver] kind = %s",
+                              s->def.solver.kind);
+        ef_decomp_set_work(s->decomp, evals, secs, builds);
+        return 0;
+    }
     /* the solver: its own state, or (a kind restarted at checkpoints) a new
      * one at (t, y), as the uninterrupted run made at this frame */
     const ef_solver_stats saved = s->base;

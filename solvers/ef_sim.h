@@ -35,6 +35,10 @@ typedef struct ef_sim_def {
     const char *label;          /* set-up errors (flow, domain, placement) start with it */
     int threads;                /* OpenMP threads inside the run (default 1); the
                                    results are the same bits for any count */
+    int decompose;              /* 1: one run over the MPI ranks, the domain cut into
+                                   slabs (ef_decomp: baoab); the same bits for any
+                                   count.  Every ef_sim call is then collective, and
+                                   the frames' states are whole on rank 0 only */
 } ef_sim_def;
 
 /* The defaults: the paper's particle and model (MODEL.md), a uniform flow
@@ -61,6 +65,11 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
 int ef_sim_advance(ef_sim *s, double tout, ef_err *err);
 
 ef_system *ef_sim_system(const ef_sim *s);
+/* The work counters of the force evaluations (ef_system_work; over MPI
+ * ranks rank 0's, its neighbour-list builds the exchanges). */
+void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long *list_builds);
+/* The decomposition of a run over the MPI ranks, or NULL (ef_sim_def.decompose = 0). */
+const struct ef_decomp *ef_sim_decomp(const ef_sim *s);
 const double *ef_sim_state(const ef_sim *s); /* the current state, 6 N numbers */
 long ef_sim_frames(const ef_sim *s);     /* frames in all */
 long ef_sim_frame_index(const ef_sim *s); /* frames given so far */

@@ -90,21 +90,32 @@ void ef_solver_get_stats(const ef_solver *s, ef_solver_stats *st)
 
 int ef_solver_saves(const ef_solver *s) { return s->ops->save != NULL; }
 
+void ef_solver_put_kind(ef_pack *b, const char *kind)
+{
+    const size_t len = strlen(kind);
+    ef_pack_put_size(b, len);
+    ef_pack_put(b, kind, len);
+}
+
+int ef_solver_expect_kind(ef_pack *b, const char *kind)
+{
+    const size_t len = strlen(kind);
+    char name[64] = { 0 };
+    if (!ef_pack_expect_size(b, len) || len >= sizeof name) return b->bad = 1;
+    ef_pack_get(b, name, len);
+    if (strcmp(name, kind)) b->bad = 1;
+    return b->bad;
+}
+
 void ef_solver_save(const ef_solver *s, ef_pack *b)
 {
-    const size_t len = strlen(s->ops->name);
-    ef_pack_put_size(b, len);
-    ef_pack_put(b, s->ops->name, len);
+    ef_solver_put_kind(b, s->ops->name);
     if (s->ops->save) s->ops->save(s->impl, b);
 }
 
 int ef_solver_load(ef_solver *s, ef_pack *b)
 {
-    const size_t len = strlen(s->ops->name);
-    char name[64] = { 0 };
-    if (!ef_pack_expect_size(b, len) || len >= sizeof name) return b->bad = 1;
-    ef_pack_get(b, name, len);
-    if (strcmp(name, s->ops->name)) return b->bad = 1;
+    if (ef_solver_expect_kind(b, s->ops->name)) return 1;
     if (s->ops->load) s->ops->load(s->impl, b);
     return b->bad;
 }

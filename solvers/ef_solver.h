@@ -74,6 +74,10 @@ void ef_solver_get_stats(const ef_solver *s, ef_solver_stats *st);
 int ef_solver_saves(const ef_solver *s);
 void ef_solver_save(const ef_solver *s, ef_pack *b);
 int ef_solver_load(ef_solver *s, ef_pack *b);
+/* The kind's name that heads a solver's checkpoint: put, and read back
+ * (0, or 1 with b->bad set if it is not kind). */
+void ef_solver_put_kind(ef_pack *b, const char *kind);
+int ef_solver_expect_kind(ef_pack *b, const char *kind);
 
 /* The i-th kind's name (i = 0, 1, ...; NULL past the end, ef_names.h);
  * 1 if kind is known, with *stochastic and *needs_step telling what it

@@ -35,29 +35,13 @@
 #include "ef_par.h"
 #include "ef_rng.h"
 #include "ef_solver.h"
+#include "ef_stoch.h"
 #include "ef_sun.h"
 
-typedef enum { S_LIE, S_STRANG, S_BAOAB, S_EM } scheme;
+typedef ef_stoch stoch;
+typedef ef_stoch_scheme scheme;
 
 enum { PAR_MIN = 2048 }; /* fewer particles: one thread (bench/scale.md: at 1000, two were slower) */
-
-typedef struct stoch {
-    scheme kind;
-    ef_sun sun;    /* lie, strang: ERKStep for D */
-    void *erk;
-    ef_system *sys;
-    const ef_model *m;
-    size_t n;
-    double h, t;
-    long nstep;    /* steps taken: t = t0 + nstep h */
-    double t0;
-    double *y, *f, *acc; /* state, drift scratch, baoab forces (3 N) */
-    int acc_ok;    /* baoab: acc holds the forces at the current y */
-    gsl_rng **rng;
-    ef_solver_noise noise;
-    long rhs_evals, force_evals;
-    long erk_evals; /* lie, strang: ERKStep's evaluations before a resume */
-} stoch;
 
 /* The default noise: particle i's own stream. */
 static double stream_dW(void *ctx, size_t i, int c, double t, double tau)
@@ -223,21 +207,32 @@ static void baoab_ou(stoch *s)
     EF_PAR_RANGES(team(s, 1), s->n, baoab_ou_range, s, e, er, sA, sB);
 }
 
-static void baoab_step(stoch *s)
+/* the potential accelerations at s->y into s->acc: the whole model's, or a part's through its hook */
+static int forces(stoch *s, ef_err *err)
+{
+    s->force_evals++;
+    if (s->part) return s->part->forces(s->part->ctx, s, err);
+    ef_system_forces(s->sys, s->y, s->acc);
+    return 0;
+}
+
+static int baoab_step(stoch *s, ef_err *err)
 {
     const double hh = 0.5 * s->h;
     if (!s->acc_ok) {
-        ef_system_forces(s->sys, s->y, s->acc);
-        s->force_evals++;
+        int rc = forces(s, err);
+        if (rc) return rc;
     }
     baoab_kick(s, hh);
     baoab_drift(s, hh);
     baoab_ou(s);
     baoab_drift(s, hh);
-    ef_system_forces(s->sys, s->y, s->acc); /* reused by the next step's first kick */
-    s->force_evals++;
+    s->acc_ok = 0;
+    int rc = forces(s, err); /* reused by the next step's first kick */
+    if (rc) return rc;
     s->acc_ok = 1;
     baoab_kick(s, hh);
+    return 0;
 }
 
 static int one_step(stoch *s, ef_err *err)
@@ -254,7 +249,7 @@ static int one_step(stoch *s, ef_err *err)
         rc = drift_step(s, tnext, err);
         ou_step(s, s->t + 0.5 * s->h, 0.5 * s->h);
         break;
-    case S_BAOAB: baoab_step(s); break;
+    case S_BAOAB: rc = baoab_step(s, err); break;
     case S_EM: em_step(s); break;
     }
     s->nstep++;
@@ -262,9 +257,18 @@ static int one_step(stoch *s, ef_err *err)
     return rc;
 }
 
-static int st_advance(void *p, double tout, double *y, ef_err *err)
+/* The first particle outside the domain (its model index, its state into
+ * p), or -1: in this part, or (a part) in any. */
+static long first_outside(stoch *s, double *p)
 {
-    stoch *s = p;
+    if (s->part) return s->part->outside(s->part->ctx, s, p);
+    long i = ef_system_first_outside(s->sys, s->y);
+    if (i >= 0) memcpy(p, s->y + EF_NSTATE * i, EF_NSTATE * sizeof *p);
+    return i;
+}
+
+int ef_stoch_advance(stoch *s, double tout, double *y, ef_err *err)
+{
     double nsteps = (tout - s->t) / s->h;
     long n = (long)nearbyint(nsteps);
     if (n < 0 || fabs(nsteps - (double)n) > 1e-6)
@@ -277,35 +281,62 @@ static int st_advance(void *p, double tout, double *y, ef_err *err)
         /* every step, not only at frames: a particle shot through the thin
          * divider would be back in the fluid, on the wrong side, by the next
          * frame (MODEL.md: leaving the domain is a failure, never ignored) */
-        if (ef_system_first_outside(s->sys, s->y) >= 0) { /* the message only on the way out */
+        double p[EF_NSTATE];
+        long i = first_outside(s, p);
+        if (i >= 0) { /* the message only on the way out */
             char when[64];
             snprintf(when, sizeof when, " (step %ld of h = %g s)", s->nstep, s->h);
-            memcpy(y, s->y, EF_NSTATE * s->n * sizeof *y);
-            return ef_system_check_inside(s->sys, s->y, s->t0 + (double)s->nstep * s->h, when, err);
+            if (y) memcpy(y, s->y, EF_NSTATE * s->n * sizeof *y);
+            return ef_system_outside_error(i, p, s->t0 + (double)s->nstep * s->h, when, err);
         }
     }
     s->t = tout; /* exactly, whatever the rounding of t0 + n h */
-    memcpy(y, s->y, EF_NSTATE * s->n * sizeof *y);
+    if (y) memcpy(y, s->y, EF_NSTATE * s->n * sizeof *y);
     return 0;
 }
 
-static void st_free(void *p)
+static int st_advance(void *p, double tout, double *y, ef_err *err) { return ef_stoch_advance(p, tout, y, err); }
+
+void ef_stoch_free(stoch *s)
 {
-    stoch *s = p;
     if (!s) return;
     if (s->erk) ERKStepFree(&s->erk);
     ef_sun_fini(&s->sun);
     if (s->rng)
-        for (size_t i = 0; i < s->n; i++) gsl_rng_free(s->rng[i]);
+        for (size_t i = 0; i < s->cap; i++) gsl_rng_free(s->rng[i]);
     free(s->rng);
+    free(s->id);
     free(s->y);
     free(s->f);
     free(s->acc);
     free(s);
 }
 
-static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, double t0,
-                       const double *y0, ef_err *err)
+static void st_free(void *p) { ef_stoch_free(p); }
+
+/* *p of `size`-byte entries resized to n (at least 1); 0 or EF_ENOMEM (*p kept) */
+static int resize(void **p, size_t size, size_t n)
+{
+    void *a = realloc(*p, (n ? n : 1) * size);
+    if (!a) return EF_ENOMEM;
+    *p = a;
+    return 0;
+}
+
+int ef_stoch_reserve(stoch *s, size_t n)
+{
+    if (n <= s->cap && s->y) return 0;
+    if (resize((void **)&s->y, EF_NSTATE * sizeof *s->y, n) || resize((void **)&s->f, EF_NSTATE * sizeof *s->f, n)
+        || resize((void **)&s->acc, 3 * sizeof *s->acc, n) || resize((void **)&s->id, sizeof *s->id, n)
+        || resize((void **)&s->rng, sizeof *s->rng, n))
+        return EF_ENOMEM;
+    for (; s->cap < n; s->cap++)
+        if (!(s->rng[s->cap] = gsl_rng_alloc(gsl_rng_taus2))) return EF_ENOMEM;
+    return 0;
+}
+
+ef_stoch *ef_stoch_create(scheme kind, const ef_solver_def *def, ef_system *sys, double t0, const double *y0,
+                          size_t n, const uint32_t *id, const ef_stoch_part *part, ef_err *err)
 {
     if (!(def->step > 0)) {
         ef_err_set(err, EF_EINPUT, "stochastic solver kinds need [solver] step > 0");
@@ -313,27 +344,24 @@ static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, do
     }
     stoch *s = calloc(1, sizeof *s);
     if (!s) goto nomem;
-    s->kind = kind, s->sys = sys, s->m = ef_system_model(sys), s->n = s->m->n;
+    s->kind = kind, s->sys = sys, s->m = ef_system_model(sys), s->n = n, s->part = part;
     s->h = def->step, s->t = s->t0 = t0;
-    size_t len = EF_NSTATE * s->n;
-    s->y = malloc(len * sizeof *s->y);
-    s->f = malloc((len > s->n ? len : s->n) * sizeof *s->f);
-    s->acc = malloc(3 * s->n * sizeof *s->acc);
-    s->rng = calloc(s->n, sizeof *s->rng);
-    if (!s->y || !s->f || !s->acc || !s->rng) goto nomem;
-    memcpy(s->y, y0, len * sizeof *s->y);
-    for (size_t i = 0; i < s->n; i++)
-        if (!(s->rng[i] = ef_rng_stream(def->seed, (uint32_t)i))) goto nomem;
+    if (ef_stoch_reserve(s, n)) goto nomem;
+    memcpy(s->y, y0, EF_NSTATE * n * sizeof *s->y);
+    for (size_t i = 0; i < n; i++) {
+        s->id[i] = id ? id[i] : (uint32_t)i;
+        gsl_rng_set(s->rng[i], ef_rng_stream_seed(def->seed, s->id[i]));
+    }
     s->noise = def->noise ? *def->noise : (ef_solver_noise){ stream_dW, s };
     if (kind == S_LIE || kind == S_STRANG) {
         int q, pe;
         if (!ef_solver_erk_table_info(def->table, &q, &pe, NULL)) {
             ef_err_set(err, EF_EINPUT, "unknown ERK table '%s'", def->table ? def->table : "");
-            st_free(s);
+            ef_stoch_free(s);
             return NULL;
         }
         if (ef_sun_init(&s->sun, sys, y0, err) != 0) {
-            st_free(s);
+            ef_stoch_free(s);
             return NULL;
         }
         s->sun.flags = 0; /* D leaves the OU damping to O */
@@ -350,15 +378,21 @@ static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, do
         ARKodeButcherTable_Free(B);
         if (flag) {
             ef_err_set(err, EF_ESOLVER, "ERKStep set-up for the splitting failed: %s", s->sun.last_msg);
-            st_free(s);
+            ef_stoch_free(s);
             return NULL;
         }
     }
     return s;
 nomem:
-    st_free(s);
+    ef_stoch_free(s);
     ef_err_set(err, EF_ENOMEM, "out of memory");
     return NULL;
+}
+
+static void *st_create(scheme kind, const ef_solver_def *def, ef_system *sys, double t0, const double *y0,
+                       ef_err *err)
+{
+    return ef_stoch_create(kind, def, sys, t0, y0, ef_system_model(sys)->n, NULL, NULL, err);
 }
 
 static void *lie_create(const ef_solver_def *d, ef_system *sys, double t0, const double *y0, ef_err *e)
@@ -378,9 +412,10 @@ static void *em_create(const ef_solver_def *d, ef_system *sys, double t0, const 
     return st_create(S_EM, d, sys, t0, y0, e);
 }
 
-static void st_stats(const void *p, ef_solver_stats *st)
+static void st_stats(const void *p, ef_solver_stats *st) { ef_stoch_stats(p, st); }
+
+void ef_stoch_stats(const stoch *s, ef_solver_stats *st)
 {
-    const stoch *s = p;
     st->steps = st->attempts = s->nstep;
     st->rhs_evals = s->rhs_evals + s->force_evals;
     if (s->erk) {
@@ -417,9 +452,8 @@ static void st_fields(stoch *s, ef_pack *b, int load)
     }
 }
 
-static void st_save(void *p, ef_pack *b)
+void ef_stoch_save(stoch *s, ef_pack *b)
 {
-    stoch *s = p;
     /* lie, strang: what ERKStep counted goes with what earlier ones did */
     const long before = s->erk_evals;
     if (s->erk) {
@@ -433,7 +467,10 @@ static void st_save(void *p, ef_pack *b)
 
 /* A fresh ERKStep (lie, strang) counts from 0: what it counted before is in
  * erk_evals; drift_step resets it to s->t before every drift. */
-static void st_load(void *p, ef_pack *b) { st_fields(p, b, 1); }
+void ef_stoch_load(stoch *s, ef_pack *b) { st_fields(s, b, 1); }
+
+static void st_save(void *p, ef_pack *b) { ef_stoch_save(p, b); }
+static void st_load(void *p, ef_pack *b) { ef_stoch_load(p, b); }
 
 /* lie and strang integrate D with ERKStep's table at one step h */
 const ef_solver_ops ef_solver_lie = { "lie", "table step", 1, 1, lie_create, st_advance, NULL, st_stats,

@@ -26,6 +26,17 @@ int ef_mpi_init(int *argc, char ***argv)
 
 void ef_mpi_finalize(void) { MPI_Finalize(); }
 
+void ef_mpi_barrier(void) { MPI_Barrier(MPI_COMM_WORLD); }
+
+int ef_mpi_agree(int mine, int *rank0)
+{
+    int all = 0, r0 = mine;
+    MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_LAND, MPI_COMM_WORLD);
+    MPI_Bcast(&r0, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    if (rank0) *rank0 = r0;
+    return all;
+}
+
 void ef_mpi_abort(int code)
 {
     if (ef_mpi_size() > 1) {
@@ -163,6 +174,14 @@ int ef_mpi_init(int *argc, char ***argv)
 }
 
 void ef_mpi_finalize(void) {}
+
+void ef_mpi_barrier(void) {}
+
+int ef_mpi_agree(int mine, int *rank0)
+{
+    if (rank0) *rank0 = mine;
+    return mine;
+}
 
 void ef_mpi_abort(int code) { (void)code; }
 

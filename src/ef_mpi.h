@@ -3,10 +3,11 @@
  * default build) every function is the one-process case, so callers need
  * no #ifdef.
  *
- * What runs over ranks so far: a fit's runs.  Every rank reads the case
- * and computes the fit's plan the same way; each batch of runs is shared
- * by ef_mpi_tasks; after it every rank holds every run's result, so each
- * goes on identically, and rank 0 alone writes the outputs. */
+ * What runs over ranks: a fit's and a sweep's runs, and one run cut into
+ * slabs (solvers/ef_decomp).  Every rank reads the case and computes the
+ * fit's plan the same way; each batch of runs is shared by ef_mpi_tasks;
+ * after it every rank holds every run's result, so each goes on
+ * identically, and rank 0 alone writes the outputs. */
 #ifndef EF_MPI_H
 #define EF_MPI_H
 
@@ -20,6 +21,11 @@ void ef_mpi_finalize(void);
  * naming it, so that no other rank waits for it forever; nothing on one
  * rank or without MPI. */
 void ef_mpi_abort(int code);
+
+/* Every rank waits here for every other. */
+void ef_mpi_barrier(void);
+/* 1 if every rank's `mine` is non-zero; rank 0's into *rank0 (if not NULL). */
+int ef_mpi_agree(int mine, int *rank0);
 
 int ef_mpi_rank(void); /* 0 without MPI */
 int ef_mpi_size(void); /* 1 without MPI */

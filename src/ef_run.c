@@ -8,7 +8,15 @@
  * case's text.  A resume reads the case from there, builds the run as the
  * original did, loads the three states and goes on: every step after the
  * checkpoint is the one the uninterrupted run took, so every output is the
- * same bytes (run.ini's timings and work counters aside). */
+ * same bytes (run.ini's timings and work counters aside).
+ *
+ * Over MPI ranks (mpirun -np K, K > 1) the run is one, cut into slabs
+ * (ef_sim_def.decompose): every rank steps its slab, rank 0 alone writes
+ * the outputs and checkpoints.  A failure of the run itself (a particle
+ * out of the domain, a refused case) is every rank's, and rank 0 reports
+ * it after writing the failure's files (the others wait at a barrier, then
+ * return 0, so that the message is printed once); a failure of rank 0's
+ * output is its own, and main stops every rank. */
 #include "ef_run.h"
 
 #include <omp.h>
@@ -19,6 +27,8 @@
 
 #include "ef_checkpoint.h"
 #include "ef_clock.h"
+#include "ef_decomp.h"
+#include "ef_mpi.h"
 #include "ef_observe.h"
 #include "ef_output.h"
 #include "ef_pool.h"
@@ -43,7 +53,7 @@ static void record(FILE *fp, void *ctx)
     double tforce = 0.0, tend = 0.0;
     if (r->sim) {
         ef_sim_stats(r->sim, &st);
-        ef_system_work(ef_sim_system(r->sim), &nforce, &tforce, &nbuild);
+        ef_sim_work(r->sim, &nforce, &tforce, &nbuild);
         frames = ef_sim_frame_index(r->sim);
         tend = ef_sim_time(r->sim);
     }
@@ -62,6 +72,16 @@ static void record(FILE *fp, void *ctx)
         fprintf(fp, "threads = %d%s\n", ef_system_threads(ef_sim_system(r->sim)),
                 omp_get_dynamic() ? " ; at most: fewer while the machine is busy" : "");
     if (r->resumed_at >= 0) fprintf(fp, "resumed_at_frame = %ld\n", r->resumed_at);
+    const ef_decomp *dc = r->sim ? ef_sim_decomp(r->sim) : NULL;
+    if (dc) {
+        const double *edge;
+        int k = ef_decomp_ranks(dc, &edge, NULL, NULL);
+        fprintf(fp, "; one run over MPI ranks, the domain cut into slabs along x at these edges (cm)\n"
+                    "mpi_ranks = %d\nmpi_slab_edges =", k);
+        for (int q = 0; q <= k; q++) fprintf(fp, " %.6g", edge[q]);
+        fprintf(fp, "\nmpi_migrations = %ld%s\n", ef_decomp_migrations(dc),
+                r->resumed_at >= 0 ? " ; since the resume" : "");
+    }
     if (r->c->contact && r->c->contact[0])
         fprintf(fp, "; the stochastic step: the stiffest contact's stability limit, and the step taken\n"
                     "contact = %s\ncontact_omega = %.6g\nstep_limit = %.6g\nstep_used = %.17g\n",
@@ -82,18 +102,19 @@ static int case_text(const ef_case *c, char **text, size_t *len, ef_err *err)
     return fclose(fp) == 0 ? 0 : ef_err_set(err, EF_ENOMEM, "out of memory for the case text");
 }
 
-/* A checkpoint after frame k of the run. */
+/* A checkpoint after frame k of the run: the simulation's state is
+ * collective, the file rank 0's. */
 static int checkpoint(const ef_case *c, const char *dir, const char *text, size_t len, ef_sim *sim,
                       ef_observe *obs, ef_output *out, ef_err *err)
 {
     ef_pack body = { 0 };
     int rc = ef_sim_restart(sim, err);
-    if (!rc) {
-        ef_sim_save(sim, &body);
+    if (!rc) ef_sim_save(sim, &body);
+    if (!rc && out) {
         ef_observe_save(obs, &body);
         rc = ef_output_save(out, &body, err);
+        if (!rc) rc = ef_checkpoint_write(dir, c->path, text, len, &body, err);
     }
-    if (!rc) rc = ef_checkpoint_write(dir, c->path, text, len, &body, err);
     ef_pack_free(&body);
     return rc;
 }
@@ -111,6 +132,7 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     int rc = 0;
 
     ef_case_outdir(c, opts->outdir, outdir, sizeof outdir);
+    const int over = opts->over_ranks && ef_mpi_size() > 1, root = !over || ef_mpi_rank() == 0;
     ef_flow *flow = NULL;
     ef_sim_def def;
     if (!ef_case_resolve(c, err) && (flow = ef_case_flow(c, err))) {
@@ -120,30 +142,46 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
          * (libgomp reads the load average), since a thread that waits for
          * a core stalls the others at every loop; the bytes are the same */
         omp_set_dynamic(opts->threads <= 0);
+        def.decompose = over;
         r.sim = ef_sim_create(&def, err);
     }
     if (r.sim && ck && ef_sim_load(r.sim, &ck->body, err)) ef_sim_free(r.sim), r.sim = NULL;
     if (r.sim && case_text(c, &text, &text_len, err)) ef_sim_free(r.sim), r.sim = NULL;
+    int root_ok = r.sim != NULL;
+    if (over && !ef_mpi_agree(r.sim != NULL, &root_ok)) { /* the set-up failed somewhere */
+        if (r.sim) { /* not here: rank 0 says why, or (it set up) the rank that failed alone */
+            ef_sim_free(r.sim), r.sim = NULL;
+            ef_err_set(err, EF_ENOMEM, "another MPI rank could not set the run up");
+        } else if (!root && !root_ok) { /* everyone's failure: rank 0 reports it */
+            ef_flow_free(flow);
+            free(text);
+            return 0;
+        }
+    }
     if (!r.sim) {
         ef_flow_free(flow);
-        if (!ck) ef_output_clear(outdir); /* a refused resume keeps what it found */
+        free(text);
+        if (!ck && root) ef_output_clear(outdir); /* a refused resume keeps what it found */
         return err->code;
     }
     if (ck) r.resumed_at = ef_sim_frame_index(r.sim);
-    if (c->step_warning[0] && !opts->quiet && !ck) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
-    if (strcmp(c->initial, "random") && !opts->quiet && !ck) {
+    const int quiet = opts->quiet || !root;
+    if (c->step_warning[0] && !quiet && !ck) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
+    if (strcmp(c->initial, "random") && !quiet && !ck) {
         size_t walls, pairs = ef_system_contacts(ef_sim_system(r.sim), ef_sim_state(r.sim), &walls);
         if (pairs || walls)
             fprintf(stderr, "ellipflow: note: the initial state has %zu overlapping particle pairs and "
                             "%zu particle-wall overlaps (q < 1): the potential will push them apart\n",
                     pairs, walls);
     }
-    obs = ef_observe_create(ef_sim_system(r.sim), err);
-    if (obs && ck && ef_observe_load(obs, &ck->body, err)) ef_observe_free(obs), obs = NULL;
     const ef_domain *dom = ef_system_domain(ef_sim_system(r.sim));
     const ef_output_def od = { c->vtk, !strcmp(c->format, "hdf5"), c->compression, (size_t)c->count, dom, text, ef_case_key_whole };
-    if (obs) out = ck ? ef_output_resume(outdir, &od, &ck->body, err) : ef_output_open(outdir, &od, err);
-    if (!out) {
+    if (root) { /* the outputs are rank 0's */
+        obs = ef_observe_create(ef_sim_system(r.sim), err);
+        if (obs && ck && ef_observe_load(obs, &ck->body, err)) ef_observe_free(obs), obs = NULL;
+        if (obs) out = ck ? ef_output_resume(outdir, &od, &ck->body, err) : ef_output_open(outdir, &od, err);
+    }
+    if (root && !out) {
         ef_observe_free(obs);
         ef_sim_free(r.sim);
         ef_flow_free(flow);
@@ -152,24 +190,33 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     }
     const double *ghosts;
     r.nghost = ef_system_ghosts(ef_sim_system(r.sim), &ghosts);
-    rc = ef_output_walls(out, ghosts, r.nghost, c->length, c->width, err);
+    if (root) rc = ef_output_walls(out, ghosts, r.nghost, c->length, c->width, err);
 
-    const int tty = !opts->quiet && isatty(fileno(stderr));
+    const int tty = !quiet && isatty(fileno(stderr));
     const long nframes = ef_sim_frames(r.sim);
     const size_t n = (size_t)c->count;
     double t;
     const double *y, *omega;
     while (!rc && (rc = ef_sim_next(r.sim, &t, &y, &omega, err)) == 0) {
-        rc = ef_output_frame(out, t, y, omega, n, c->length, c->width, err);
-        ef_observe_frame(obs, y);
+        if (root) {
+            rc = ef_output_frame(out, t, y, omega, n, c->length, c->width, err);
+            ef_observe_frame(obs, y);
+        }
         long k = ef_sim_frame_index(r.sim);
         if (!rc && c->checkpoint_every > 0 && k % c->checkpoint_every == 0 && k < nframes)
             rc = checkpoint(c, outdir, text, text_len, r.sim, obs, out, err);
         if (tty && (k % 25 == 1 || k == nframes))
             fprintf(stderr, "\r%s: t = %.3f s, frame %ld of %ld", c->name, t, k, nframes);
     }
-    if (rc == 1) rc = ef_observe_write(obs, open_output, out, err); /* every frame given */
+    if (rc == 1) rc = root ? ef_observe_write(obs, open_output, out, err) : 0; /* every frame given */
     if (tty) fputc('\n', stderr);
+    if (!root) { /* rank 0 writes and reports; a failure here is the run's, so every rank's */
+        ef_sim_free(r.sim);
+        ef_flow_free(flow);
+        free(text);
+        ef_mpi_barrier();
+        return 0;
+    }
 
     r.wall_s = ef_clock_s() - t0;
     ef_err cerr = { 0 };
@@ -188,30 +235,38 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     ef_sim_free(r.sim);
     ef_flow_free(flow);
     free(text);
+    if (over) ef_mpi_barrier();
     return rc;
 }
 
 int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err) { return run_case(c, opts, NULL, err); }
+
+/* A refusal every rank meets alike (the folder, the checkpoint): rank 0's
+ * to report when the run is over ranks. */
+static int refused(const ef_run_opts *opts, int rc) { return opts->over_ranks && ef_mpi_rank() > 0 ? 0 : rc; }
 
 int ef_run_resume(const char *dir, const ef_run_opts *opts, ef_err *err)
 {
     char p[EF_PATH_MAX + 32];
     snprintf(p, sizeof p, "%s/run.ini", dir);
     if (access(p, F_OK) == 0)
-        return ef_err_set(err, EF_EINPUT, "%s: the run completed (run.ini is there): nothing to resume", dir);
+        return refused(opts, ef_err_set(err, EF_EINPUT, "%s: the run completed (run.ini is there): nothing to resume", dir));
     snprintf(p, sizeof p, "%s/run.failed.ini", dir);
     if (access(p, F_OK) == 0)
-        return ef_err_set(err, EF_EINPUT, "%s: the run failed (run.failed.ini says why); resuming would "
-                          "repeat the failure: fix the case and run it again", dir);
+        return refused(opts, ef_err_set(err, EF_EINPUT, "%s: the run failed (run.failed.ini says why); resuming would "
+                                        "repeat the failure: fix the case and run it again", dir));
     ef_checkpoint ck;
     int rc = ef_checkpoint_read(dir, &ck, err);
-    if (rc) return rc;
+    if (rc) return refused(opts, rc);
     ef_case c;
     char where[EF_PATH_MAX + 64];
     ef_checkpoint_file(dir, where, sizeof where);
     if (!(rc = ef_case_init(&c, err))) {
         rc = ef_case_read_text(&c, ck.text, ck.text_len, ck.path, err);
-        if (rc) ef_err_prefix(err, "%s: its case", where);
+        if (rc) {
+            ef_err_prefix(err, "%s: its case", where);
+            rc = refused(opts, rc);
+        }
         ef_run_opts o = *opts;
         o.outdir = dir;
         if (!rc) rc = run_case(&c, &o, &ck, err);

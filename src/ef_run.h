@@ -10,10 +10,16 @@ typedef struct ef_run_opts {
     const char *outdir; /* NULL: out/<case name> */
     int quiet;          /* no progress on stderr */
     int threads;        /* OpenMP threads inside the run; 0: one per online core */
+    int over_ranks;     /* 1: the job's one run, cut into slabs over every MPI rank
+                           (mpirun -np K, K > 1; every rank calls with the same case);
+                           0: this process's own run (a sweep's point) */
 } ef_run_opts;
 
 /* Run the (validated) case; returns 0, or an error with frames so far kept
- * under partial names. */
+ * under partial names.  Over ranks a failure of the run itself (a refused
+ * set-up, a particle out of the domain) is every rank's and rank 0 alone
+ * returns it, the others 0 once rank 0 has written the failure's files; a
+ * failure of one rank alone is that rank's (main then stops the job). */
 int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err);
 
 /* Continue the run in dir from its checkpoint ([output] checkpoint_every),

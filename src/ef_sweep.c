@@ -172,7 +172,7 @@ static void run_point(void *ctx, int t)
     if (!rc) rc = point_case(s, t, &c, &err);
     else ef_case_init(&c, &(ef_err){ 0 });
     if (!rc) {
-        const ef_run_opts ro = { d, 1, 1 };
+        const ef_run_opts ro = { d, 1, 1, 0 };
         rc = ef_run(&c, &ro, &err);
     }
     ef_case_fini(&c);

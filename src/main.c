@@ -58,6 +58,14 @@ static int fail(const ef_err *err)
     return err->code == EF_EINPUT ? EXIT_INPUT : EXIT_FAILURE;
 }
 
+/* A failure every rank of a run over ranks meets alike (its case, its
+ * folder): rank 0 reports it and main stops the job; the others return
+ * quietly, so that the message comes once. */
+static int fail_shared(const ef_err *err)
+{
+    return ef_mpi_rank() == 0 ? fail(err) : 0;
+}
+
 static int has_help(int argc, char **argv)
 {
     for (int i = 2; i < argc; i++)
@@ -170,23 +178,28 @@ static int cmd_run(int argc, char **argv)
                "regions.csv, profile.csv (with walls), observables.ini and (vtk = yes) particles.pvd with vtk/ into DIR\n"
                "(default out/<case name>; see README.md).  --threads N: OpenMP threads inside the run\n"
                "(default: one per online core, fewer while the machine is busy); every output but\n"
-               "run.ini's timings is the same bytes whatever the count.  Case file keys:\n");
+               "run.ini's timings is the same bytes whatever the count.  Over MPI ranks, mpirun -np K\n"
+               "bin/ellipflow-mpi run CASE.ini: one run, its domain cut into K slabs along x, each\n"
+               "rank stepping its own ([solver] kind = baoab), the same bytes as one process; rank 0\n"
+               "writes (docs/scaling.md).  Case file keys:\n");
         ef_case_help(stdout);
         return 0;
     }
     ef_case c;
     ef_err err = { 0 };
-    ef_run_opts opts = { NULL, 0, 0 };
+    ef_run_opts opts = { NULL, 0, 0, 1 };
     if (ef_case_init(&c, &err)) return fail(&err);
     int rc = read_case_args_fit(argc, argv, &c, &opts.outdir, &opts.quiet, NULL, &opts.threads, &err);
     if (rc) {
         /* a refused case must not leave an earlier result looking like its own */
         char dir[EF_PATH_MAX + 8];
         ef_case_outdir(&c, opts.outdir, dir, sizeof dir);
-        if (opts.outdir || c.path[0]) ef_output_clear(dir);
+        if ((opts.outdir || c.path[0]) && ef_mpi_rank() == 0) ef_output_clear(dir);
+        ef_case_fini(&c);
+        return fail_shared(&err);
     }
-    if (!rc && !opts.quiet) ef_case_notes(&c, stderr);
-    if (!rc) rc = ef_run(&c, &opts, &err);
+    if (!opts.quiet && ef_mpi_rank() == 0) ef_case_notes(&c, stderr);
+    rc = ef_run(&c, &opts, &err);
     ef_case_fini(&c);
     if (rc) return fail(&err);
     return 0;
@@ -201,11 +214,12 @@ static int cmd_resume(int argc, char **argv)
                "it with the outputs an uninterrupted run writes, byte for byte (run.ini aside: its\n"
                "timings, work counters and resumed_at_frame are this process's).  The case comes\n"
                "from the checkpoint.  Refused: a folder whose run completed or failed, or without a\n"
-               "checkpoint, a checkpoint from another program version or machine, or a corrupt one.\n");
+               "checkpoint, a checkpoint from another program version or machine, or a corrupt one.\n"
+               "A checkpoint resumes on any number of MPI ranks, whatever number wrote it.\n");
         return 0;
     }
     ef_err err = { 0 };
-    ef_run_opts opts = { NULL, 0, 0 };
+    ef_run_opts opts = { NULL, 0, 0, 1 };
     const char *dir = NULL;
     for (int i = 2; i < argc; i++) {
         if (!strcmp(argv[i], "--quiet")) opts.quiet = 1;
@@ -213,20 +227,20 @@ static int cmd_resume(int argc, char **argv)
             if (i + 1 >= argc || (opts.threads = atoi(argv[i + 1])) < 1) {
                 ef_err_set(&err, EF_EINPUT, "--threads '%s': expected a whole number >= 1",
                            i + 1 < argc ? argv[i + 1] : "");
-                return fail(&err);
+                return fail_shared(&err);
             }
             i++;
         } else if (argv[i][0] == '-') {
             ef_err_set(&err, EF_EINPUT, "unknown option '%s' (see 'ellipflow resume --help')", argv[i]);
-            return fail(&err);
+            return fail_shared(&err);
         } else if (dir) {
             ef_err_set(&err, EF_EINPUT, "only one folder, got '%s' and '%s'", dir, argv[i]);
-            return fail(&err);
+            return fail_shared(&err);
         } else dir = argv[i];
     }
     if (!dir) {
         ef_err_set(&err, EF_EINPUT, "'resume' needs the run's output folder");
-        return fail(&err);
+        return fail_shared(&err);
     }
     return ef_run_resume(dir, &opts, &err) ? fail(&err) : 0;
 }
@@ -614,9 +628,9 @@ static int dispatch(int argc, char **argv)
         usage(stdout);
         return 0;
     }
-    if (ef_mpi_size() > 1 && strcmp(cmd, "fit") && strcmp(cmd, "sweep")) {
+    if (ef_mpi_size() > 1 && strcmp(cmd, "fit") && strcmp(cmd, "sweep") && strcmp(cmd, "run") && strcmp(cmd, "resume")) {
         if (ef_mpi_rank() == 0)
-            fprintf(stderr, "ellipflow: '%s' does not run over MPI ranks (%d here; only fit and sweep do so far): run it "
+            fprintf(stderr, "ellipflow: '%s' does not run over MPI ranks (%d here; fit, sweep, run and resume do): run it "
                             "as one process (without mpirun, or mpirun -np 1)\n", cmd, ef_mpi_size());
         return EXIT_INPUT;
     }

@@ -3,11 +3,14 @@
 # -np K` with K = 1, 2, 3 writes the fit.csv of a one-process fit of the
 # serial build, byte for byte, and its fit.ini but for mpi_ranks = K; the
 # motion fit's files likewise; a sweep's sweep.csv and points likewise; a
-# command that does not run over ranks is refused with a message.  TAP, like tests/cli.sh.
+# command that does not run over ranks is refused with a message.  One run
+# cut into slabs (ef_decomp) over 1, 2, 3 ranks writes the one-process
+# bytes, a checkpoint resumes on another rank count, and what cannot be cut
+# is refused once.  TAP, like tests/cli.sh.
 # The ranks share this machine's cores (--oversubscribe); as root Open MPI
 # needs OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM).
 set -u
-plan=7 # the number of tests below: add a test, raise it
+plan=14 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 mpibin=${EF_MPI_BIN:-bin/ellipflow-mpi}
@@ -74,9 +77,117 @@ else
 fi
 if grep -q '^mpi_ranks = 1$' "$tmp/f0/fit.ini" 2>/dev/null; then ok "the serial build's fit.ini says mpi_ranks = 1"
 else nok "serial mpi_ranks" "$(cat "$tmp/err0")"; fi
-msg=$($mpirun -np 2 "$mpibin" run "$fitcase" --quiet --out "$tmp/run2" 2>&1 >/dev/null)
-if [ ! -e "$tmp/run2/run.ini" ] && case $msg in *"'run' does not run over MPI ranks (2 here; only fit and sweep"*) true ;; *) false ;; esac; then
-  ok "run over 2 ranks is refused with a message (only fit and sweep run over ranks so far)"
+msg=$($mpirun -np 2 "$mpibin" kinetic tests/data/fit_box.ini --quiet --out "$tmp/kin2" 2>&1 >/dev/null)
+if [ ! -e "$tmp/kin2/kinetic.ini" ] && case $msg in *"'kinetic' does not run over MPI ranks (2 here; fit, sweep, run and resume do"*) true ;; *) false ;; esac; then
+  ok "kinetic over 2 ranks is refused with a message (fit, sweep, run and resume run over ranks)"
 else
-  nok "run over ranks refused" "$msg"
+  nok "kinetic over ranks refused" "$msg"
 fi
+
+# --- one run cut into slabs over the ranks (solvers/ef_decomp) ---------------
+# 1200 interacting particles in a walled 55 x 35 cm box in shear, baoab
+cat >"$tmp/dc.ini" <<'INI'
+[particles]
+count = 1200
+seed = 11
+[model]
+A = 0.3
+B = 0.5
+coupling = pairwise
+eps0 = 1
+[flow]
+kind = shear
+rate = 0.05
+[domain]
+kind = box
+xmin = 0
+xmax = 55
+ymin = 0
+ymax = 35
+[time]
+duration = 3
+fps = 10
+[solver]
+kind = baoab
+step = 0.002
+[output]
+vtk = yes
+checkpoint_every = 4
+INI
+# same A B: every file of A (vtk/ too) in B with the same bytes; run.ini
+# without the lines that measure the process or name the ranks
+same() {
+  for f in "$1"/* "$1"/vtk/*; do
+    [ -f "$f" ] || continue
+    b=${f#"$1"/}
+    if [ "$b" = run.ini ]; then
+      pat='^(wall_time_s|force_time_s|threads|resumed_at_frame|neighbour_list_builds|mpi_[a-z_]*) = |^; one run over MPI'
+      grep -Ev "$pat" "$f" >"$tmp/a.ini"; grep -Ev "$pat" "$2/$b" >"$tmp/b.ini" 2>/dev/null
+      cmp -s "$tmp/a.ini" "$tmp/b.ini" || { echo "$b: $(diff "$tmp/a.ini" "$tmp/b.ini" | head -3)"; return 1; }
+    else
+      cmp -s "$f" "$2/$b" || { echo "$b"; return 1; }
+    fi
+  done
+  [ "$(ls "$1" | sort)" = "$(ls "$2" | sort)" ] || { echo "file lists: $(ls "$2" | tr '\n' ' ')"; return 1; }
+}
+"$bin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/dref" 2>"$tmp/errd"
+for k in 1 2 3; do
+  $mpirun -np $k "$mpibin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/d$k" 2>"$tmp/errd$k"
+  rc=$?
+  mig=$(sed -n 's/^mpi_migrations = //p' "$tmp/d$k/run.ini" 2>/dev/null)
+  if [ $k -eq 1 ]; then want="${mig:-none}" ; else want=$(grep -q "^mpi_ranks = $k$" "$tmp/d$k/run.ini" 2>/dev/null && [ "${mig:-0}" -gt 0 ] && echo yes); fi
+  if [ $rc -eq 0 ] && [ -s "$tmp/dref/frames.csv" ] && why=$(same "$tmp/dref" "$tmp/d$k") && [ -n "$want" ]; then
+    ok "one run over $k rank(s): every output the one-process bytes (vtk/ too), ${mig:-no} particles handed across slab edges"
+  else
+    nok "one run over $k ranks" "rc $rc ${why:-} $(cat "$tmp/errd" "$tmp/errd$k" | head -4)"
+  fi
+done
+# a checkpoint outlives its rank count: killed on 2 ranks, resumed on 3;
+# killed as one process, resumed on 2
+lines=1200
+kill_at() { # kill_at CMD... : runs it into $dir, stops it once frames.csv.part holds $frame frames
+  rm -rf "$dir"
+  "$@" >/dev/null 2>&1 &
+  pid=$!
+  while kill -0 $pid 2>/dev/null; do
+    got=$( (wc -l <"$dir/frames.csv.part") 2>/dev/null || echo 0)
+    [ "$got" -ge $((frame * lines)) ] && break
+    sleep 0.01
+  done
+  # SIGKILL to every process writing into $dir (mpirun's ranks too: mpirun
+  # forwards a signal too late to stop a short run)
+  if kill -0 $pid 2>/dev/null && pkill -KILL -f -- "--out $dir"; then
+    wait $pid 2>/dev/null; echo killed
+  else wait $pid 2>/dev/null; echo finished; fi
+}
+dir="$tmp/r2" frame=14
+k=$(kill_at $mpirun -np 2 "$mpibin" run "$tmp/dc.ini" --quiet --threads 1 --out "$dir")
+if [ "$k" = killed ] && [ -s "$dir/checkpoint.bin" ] && [ ! -e "$dir/run.ini" ] \
+   && $mpirun -np 3 "$mpibin" resume "$dir" --quiet --threads 1 2>"$tmp/errr" && why=$(same "$tmp/dref" "$dir") \
+   && grep -q '^resumed_at_frame = ' "$dir/run.ini"; then
+  ok "a run stopped on 2 ranks after frame $frame resumes on 3 from its checkpoint: the one-process bytes"
+else
+  nok "resume on another rank count" "$k ${why:-} $(cat "$tmp/errr" 2>/dev/null | head -3)"
+fi
+dir="$tmp/r1" frame=21
+k=$(kill_at "$bin" run "$tmp/dc.ini" --quiet --threads 1 --out "$dir")
+if [ "$k" = killed ] && [ -s "$dir/checkpoint.bin" ] \
+   && $mpirun -np 2 "$mpibin" resume "$dir" --quiet --threads 1 2>"$tmp/errr" && why=$(same "$tmp/dref" "$dir"); then
+  ok "a one-process run killed after frame $frame resumes on 2 ranks: the one-process bytes"
+else
+  nok "one process, resumed on 2 ranks" "$k ${why:-} $(cat "$tmp/errr" 2>/dev/null | head -3)"
+fi
+# what cannot be cut: a clear message, once, and no complete-looking output
+refused() { # refused NAME MESSAGE RANKS ARGS...
+  name=$1 want=$2 k=$3
+  shift 3
+  msg=$($mpirun -np "$k" "$mpibin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/no" "$@" 2>&1 >/dev/null)
+  rc=$?
+  copies=$(printf '%s\n' "$msg" | grep -c "$want")
+  if [ $rc -ne 0 ] && [ "$copies" -eq 1 ] && [ ! -e "$tmp/no/run.ini" ] && [ ! -e "$tmp/no/frames.csv" ]; then ok "$name"
+  else nok "$name" "rc $rc, $copies copies: $msg"; fi
+}
+refused "3 ranks on a box 2 cm wide (2 slabs of the interaction's reach fit) are refused, once" \
+  "holds at most 2 slabs one interaction reach" 3 --set particles.count=4 --set domain.xmax=2
+refused "a deterministic kind over 2 ranks is refused (baoab alone is cut into slabs)" \
+  "kind = erk does not run over MPI ranks yet" 2 --set solver.kind=erk --set solver.step=0 --set model.A=0 --set model.B=0

@@ -301,6 +301,89 @@ static void same_seed_same_path_other_seed_differs(void **state)
     }
 }
 
+/* One run over sub-domains (ef_sim_def.decompose, ef_decomp), here on the
+ * one rank of this build: a walled box of 1500 interacting particles in
+ * shear gives the whole run's frames, statistics, work counters and
+ * checkpoint bytes, and continues the whole run's checkpoint as the whole
+ * run does; kinds and domains it cannot cut are refused.  Over 2 and 3
+ * ranks: tests/cli_mpi.sh. */
+static ef_sim *decomp_sim(int decompose, const char *kind, const char *domain, const double *y0, ef_err *err)
+{
+    ef_sim_def d = ef_sim_def_default();
+    d.model = (ef_model){ .n = 1500, .l = 0.49, .d = 0.25, .m = 0.97, .I = 0.25, .gamma = 0.115, .gammabar = 0.36,
+                          .A = 0.3, .B = 0.5, .eps0 = 1, .wall_factor = 10, .coupling = EF_COUPLING_PAIRWISE };
+    d.flow = (ef_flow_def){ .kind = "shear", .rate = 0.05, .height = 1, .length_scale = 1, .velocity_scale = 1 };
+    d.domain = (ef_domain_def){ .kind = domain, .xmin = 0, .xmax = 40, .ymin = 0, .ymax = 25 };
+    d.solver = (ef_solver_def){ .kind = kind, .table = "ARKODE_DORMAND_PRINCE_7_4_5", .step = 0.002, .max_steps = 100000 };
+    d.seed = 5, d.duration = 1.2, d.fps = 10, d.decompose = decompose, d.y0 = y0;
+    return ef_sim_create(&d, err);
+}
+
+static void baoab_over_sub_domains_gives_the_whole_runs_frames_counters_and_checkpoint_bytes(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    ef_sim *whole = decomp_sim(0, "baoab", "box", NULL, &err), *part = decomp_sim(1, "baoab", "box", NULL, &err), *later = NULL;
+    assert_non_null(whole);
+    assert_non_null(part);
+    const size_t n = 1500;
+    ef_pack bw = { 0 }, bp = { 0 };
+    int frames = 0;
+    for (;;) {
+        double tw, tp, tl;
+        const double *yw, *ow, *yp, *op, *yl, *ol;
+        int rw = ef_sim_next(whole, &tw, &yw, &ow, &err), rp = ef_sim_next(part, &tp, &yp, &op, &err);
+        assert_int_equal(rw, rp);
+        if (rw) break;
+        frames++;
+        assert_true(tw == tp);
+        assert_memory_equal(yw, yp, 6 * n * sizeof *yw);
+        assert_memory_equal(ow, op, n * sizeof *ow);
+        if (later) {
+            assert_int_equal(ef_sim_next(later, &tl, &yl, &ol, &err), 0);
+            assert_memory_equal(yw, yl, 6 * n * sizeof *yw);
+        }
+        if (frames == 5) {
+            ef_sim_save(whole, &bw);
+            ef_sim_save(part, &bp);
+            assert_false(bw.bad);
+            assert_int_equal(bw.len, bp.len);
+            /* all but the force evaluations' seconds (ef_sim.c's sim_fields: n, the frame, warmed,
+             * t, the state, the earlier solvers' work, the evaluations, then the seconds) */
+            const size_t secs_at = 2 * sizeof(size_t) + sizeof(int) + sizeof(double) + 6 * n * sizeof(double)
+                                 + sizeof(ef_solver_stats) + sizeof(long);
+            memset(bw.p + secs_at, 0, sizeof(double)), memset(bp.p + secs_at, 0, sizeof(double));
+            assert_memory_equal(bw.p, bp.p, bw.len);
+            later = decomp_sim(1, "baoab", "box", NULL, &err);
+            assert_non_null(later);
+            bw.pos = 0;
+            assert_int_equal(ef_sim_load(later, &bw, &err), 0);
+        }
+    }
+    assert_int_equal(frames, 13);
+    ef_solver_stats sw, sp;
+    ef_sim_stats(whole, &sw), ef_sim_stats(part, &sp);
+    assert_memory_equal(&sw, &sp, sizeof sw);
+    long ew, ep, lw, lp;
+    double secs;
+    ef_sim_work(whole, &ew, &secs, &lw);
+    ef_sim_work(part, &ep, &secs, &lp);
+    print_message("%d frames, %ld steps, %ld force evaluations, %ld and %ld list builds\n", frames, sw.steps, ew, lw, lp);
+    assert_int_equal(ew, ep);
+    assert_int_equal(lw, lp);
+    assert_true(lw > 2);
+    ef_pack_free(&bw), ef_pack_free(&bp);
+    ef_sim_free(whole), ef_sim_free(part), ef_sim_free(later);
+    /* what it cannot cut */
+    assert_null(decomp_sim(1, "erk", "box", NULL, &err));
+    assert_non_null(strstr(err.msg, "kind = erk does not run over MPI ranks"));
+    double *y0 = calloc(6 * n, sizeof *y0);
+    for (size_t i = 0; i < n; i++) y0[6 * i] = (double)(i % 40), y0[6 * i + 1] = (double)(i / 40);
+    assert_null(decomp_sim(1, "baoab", "none", y0, &err));
+    free(y0);
+    assert_non_null(strstr(err.msg, "needs x bounds"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -314,6 +397,7 @@ int main(void)
         cmocka_unit_test(zero_noise_em_is_forward_euler),
         cmocka_unit_test(zero_noise_baoab_is_velocity_verlet_with_energy_error_of_order_2),
         cmocka_unit_test(same_seed_same_path_other_seed_differs),
+        cmocka_unit_test(baoab_over_sub_domains_gives_the_whole_runs_frames_counters_and_checkpoint_bytes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

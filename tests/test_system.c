@@ -363,6 +363,83 @@ static void forces_and_drift_are_the_same_bits_on_one_two_and_three_threads(void
     gsl_rng_free(r);
 }
 
+/* The part of a sub-domain (ef_decomp's invariant): the particles of a
+ * slab and every other within a halo width of it, listed in model order in
+ * a part system, get the whole system's forces bit for bit in the slab,
+ * for a walled and an x-periodic box (the halo across the seam), after the
+ * part shrinks and grows again; a halo narrower than the cutoff does not
+ * (so the comparison can fail).  The coupling's N stays the model's. */
+static void one_slab(const ef_domain_def *dd, size_t n, double x0, double x1, double halo, double period,
+                     int *same, size_t *owned_out, size_t *halo_out)
+{
+    ef_model m = particles(n);
+    m.coupling = EF_COUPLING_MEAN_FIELD;
+    fixture f;
+    open_system(&f, &m, dd);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(r, 4242);
+    const double box[4] = { dd->xmin + 0.1, dd->xmax - 0.1, dd->ymin + 0.1, dd->ymax - 0.1 };
+    double *y = malloc(6 * n * sizeof *y), *acc = malloc(3 * n * sizeof *acc);
+    double *ly = malloc(6 * n * sizeof *ly), *lacc = malloc(3 * n * sizeof *lacc);
+    size_t *from = malloc(n * sizeof *from);
+    scatter(r, n, box, y);
+    ef_system_forces(f.sys, y, acc);
+    ef_err err = { 0 };
+    ef_system *part = ef_system_create_part(&m, 0, ef_system_flow(f.sys), ef_system_domain(f.sys), &err);
+    assert_non_null(part);
+    size_t nloc = 0, owned = 0;
+    for (int round = 0; round < 2; round++) { /* all, then the slab: a count that shrinks, then the slab again */
+        if (round == 0) {
+            assert_int_equal(ef_system_set_count(part, n), 0);
+            ef_system_forces(part, y, lacc);
+        }
+        nloc = owned = 0;
+        for (size_t i = 0; i < n; i++) {
+            double x = y[6 * i];
+            if (period > 0) x -= period * floor((x - dd->xmin) / period);
+            int in = x >= x0 && x < x1;
+            double gap = in ? 0 : fmin(fabs(x - x0), fabs(x - x1));
+            if (period > 0) gap = fmin(gap, fmin(fabs(x - period - x0), fabs(x + period - x1)));
+            if (!in && !(gap < halo)) continue;
+            memcpy(ly + 6 * nloc, y + 6 * i, 6 * sizeof *y);
+            from[nloc++] = in ? i : SIZE_MAX;
+            owned += in;
+        }
+        assert_int_equal(ef_system_set_count(part, nloc), 0);
+        assert_int_equal(ef_system_count(part), nloc);
+        ef_system_forces(part, ly, lacc);
+    }
+    *same = 1;
+    for (size_t l = 0; l < nloc; l++)
+        if (from[l] != SIZE_MAX && memcmp(lacc + 3 * l, acc + 3 * from[l], 3 * sizeof *acc)) *same = 0;
+    *owned_out = owned, *halo_out = nloc - owned;
+    ef_system_free(part);
+    close_system(&f);
+    free(y), free(acc), free(ly), free(lacc), free(from);
+    gsl_rng_free(r);
+}
+
+static void a_slab_with_its_halo_in_model_order_gets_the_whole_systems_forces_bit_for_bit(void **state)
+{
+    (void)state;
+    const size_t n = 3000;
+    const double cutoff = ef_bp_cutoff(0.49);
+    const ef_domain_def walled = { "box", 0.0, 40.0, 0.0, 30.0 };
+    const ef_domain_def periodic = { "periodic", 0.0, 40.0, 0.0, 30.0 };
+    int same;
+    size_t owned, halo;
+    one_slab(&walled, n, 12.0, 25.0, 1.2 * cutoff, 0.0, &same, &owned, &halo);
+    print_message("walled: %zu owned, %zu in the halo\n", owned, halo);
+    assert_true(owned > 500 && halo > 50);
+    assert_true(same);
+    one_slab(&periodic, n, 0.0, 9.0, 1.2 * cutoff, 40.0, &same, &owned, &halo); /* its halo wraps */
+    print_message("periodic: %zu owned, %zu in the halo\n", owned, halo);
+    assert_true(owned > 300 && halo > 50);
+    assert_true(same);
+    one_slab(&walled, n, 12.0, 25.0, 0.5 * cutoff, 0.0, &same, &owned, &halo);
+    assert_false(same); /* partners beyond half a cutoff are missing */
+}
+
 static void the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall(void **state)
 {
     (void)state;
@@ -543,6 +620,7 @@ int main(void)
         cmocka_unit_test(periodic_forces_equal_the_brute_force_sum_at_the_nearest_image_of_unwrapped_positions),
         cmocka_unit_test(forces_through_small_moves_equal_brute_force_and_a_fresh_build_bit_for_bit),
         cmocka_unit_test(forces_and_drift_are_the_same_bits_on_one_two_and_three_threads),
+        cmocka_unit_test(a_slab_with_its_halo_in_model_order_gets_the_whole_systems_forces_bit_for_bit),
         cmocka_unit_test(the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall),
         cmocka_unit_test(the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099),
         cmocka_unit_test(random_placement_overlaps_no_particle_and_no_wall),

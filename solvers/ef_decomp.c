@@ -1,0 +1,691 @@
+/* ef_decomp — see ef_decomp.h.
+ *
+ * Why the bytes do not depend on the ranks.  The whole model's system sums
+ * particle i's force as: its pairs (i, j > i) in ascending j, its ghosts,
+ * then the stored other sides of the pairs (i' < i, i) in ascending i'
+ * (ef_system.c); a pair is evaluated from its smaller index, and a pair
+ * beyond the cutoff adds nothing.  Here each rank lists its own particles
+ * and its halo together in model order in a part system: an owned
+ * particle finds there every particle within the cutoff (below), in the
+ * same order, with the same bits (halo copies are exact), so its sum is
+ * the whole's.  Its noise is its own stream's, which travels with it.
+ *
+ * Why the halo suffices.  At an exchange every owned particle is inside
+ * its slab, and the halo takes every particle within w = reach = cutoff +
+ * skin of the slab.  The next exchange comes as soon as any particle has
+ * moved skin/2 since (the test is global, the one the whole's neighbour
+ * lists rebuild on), so until then an owned particle is within skin/2 of
+ * its slab and a partner within the cutoff of it was within cutoff + skin
+ * of the slab at the exchange.  The part system's own lists follow the
+ * same rule, so they rebuild exactly at the exchanges.
+ *
+ * Communication: at an exchange, the particles that left their slab (an
+ * all-to-all: id, state, stream) and the new halos (id, x, y, theta); at
+ * every other step, the halo copies' x, y, theta, and two reductions (the
+ * displacement test, the domain check).  Rank 0 gathers the state at the
+ * frames. */
+#include "ef_decomp.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef EF_MPI
+#include <mpi.h>
+#endif
+
+#include "ef_rng.h"
+#include "ef_stoch.h"
+
+struct ef_decomp {
+    int rank, size;
+    ef_solver_def def;
+    ef_system *whole;      /* borrowed */
+    const ef_domain *dom;
+    double x0, lx;         /* the domain's x from, and its x extent (the period where periodic) */
+    int periodic;
+    double *edge;          /* size + 1 slab edges */
+    double reach, skin;
+    ef_system *own;        /* the owned particles: flow, targets, domain check */
+    ef_system *loc;        /* owned + halo in model order: the forces */
+    ef_stoch *st;          /* the owned particles' baoab */
+    ef_stoch_part part;
+    size_t nloc, cap_ly, cap_lacc;
+    double *ly, *lacc;     /* the local particles' states (6) and accelerations (3) */
+    size_t *own_slot, cap_oslot; /* local slot of owned particle i */
+    size_t nhalo, cap_hid, cap_hslot;
+    size_t *halo_slot;     /* local slot of halo particle k, in receive order */
+    uint32_t *halo_id;
+    size_t nsend, cap_send;
+    size_t *send;          /* owned particles sent as halo copies, by destination */
+    int *scount, *sdispl, *rcount, *rdispl; /* per rank: the exchange's and the halo updates' */
+    int *gcount, *gdispl;  /* per rank: the gathers' */
+    char *sbuf, *rbuf;
+    size_t cap_sbuf, cap_rbuf;
+    double *ref;           /* owned positions at the last exchange */
+    size_t cap_ref;
+    uint64_t *perm;        /* scratch: an order by id */
+    size_t cap_perm;
+    int exchanged;         /* 0: the next force evaluation exchanges first */
+    long migrations;       /* particles handed from one rank to another, over every rank */
+};
+
+/* ---- the ranks -------------------------------------------------------------- */
+
+#ifdef EF_MPI
+static int world_rank(void)
+{
+    int r;
+    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    return r;
+}
+static int world_size(void)
+{
+    int k;
+    MPI_Comm_size(MPI_COMM_WORLD, &k);
+    return k;
+}
+/* every rank's scount[q] bytes for rank q out of sbuf; rcount, rdispl filled */
+static void alltoallv(ef_decomp *d, const int *scount, const int *sdispl, char *rbuf, const int *rcount,
+                      const int *rdispl)
+{
+    MPI_Alltoallv(d->sbuf, scount, sdispl, MPI_BYTE, rbuf, rcount, rdispl, MPI_BYTE, MPI_COMM_WORLD);
+}
+static void alltoall_counts(const int *scount, int *rcount)
+{
+    MPI_Alltoall(scount, 1, MPI_INT, rcount, 1, MPI_INT, MPI_COMM_WORLD);
+}
+static int any_rank(int flag)
+{
+    int all;
+    MPI_Allreduce(&flag, &all, 1, MPI_INT, MPI_LOR, MPI_COMM_WORLD);
+    return all;
+}
+static long min_rank_long(long v)
+{
+    long m;
+    MPI_Allreduce(&v, &m, 1, MPI_LONG, MPI_MIN, MPI_COMM_WORLD);
+    return m;
+}
+static long sum_rank_long(long v)
+{
+    long m;
+    MPI_Allreduce(&v, &m, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD);
+    return m;
+}
+static void bcast(void *p, int bytes, int root) { MPI_Bcast(p, bytes, MPI_BYTE, root, MPI_COMM_WORLD); }
+static void gather_counts(int count, int *counts)
+{
+    MPI_Gather(&count, 1, MPI_INT, counts, 1, MPI_INT, 0, MPI_COMM_WORLD);
+}
+static void gatherv(const void *sbuf, int bytes, void *rbuf, const int *counts, const int *displ)
+{
+    MPI_Gatherv(sbuf, bytes, MPI_BYTE, rbuf, counts, displ, MPI_BYTE, 0, MPI_COMM_WORLD);
+}
+#else
+static int world_rank(void) { return 0; }
+static int world_size(void) { return 1; }
+static void alltoallv(ef_decomp *d, const int *scount, const int *sdispl, char *rbuf, const int *rcount,
+                      const int *rdispl)
+{
+    (void)rcount;
+    memcpy(rbuf + rdispl[0], d->sbuf + sdispl[0], (size_t)scount[0]);
+}
+static void alltoall_counts(const int *scount, int *rcount) { rcount[0] = scount[0]; }
+static int any_rank(int flag) { return flag; }
+static long min_rank_long(long v) { return v; }
+static long sum_rank_long(long v) { return v; }
+static void bcast(void *p, int bytes, int root) { (void)p, (void)bytes, (void)root; }
+static void gather_counts(int count, int *counts) { counts[0] = count; }
+static void gatherv(const void *sbuf, int bytes, void *rbuf, const int *counts, const int *displ)
+{
+    (void)counts;
+    memcpy((char *)rbuf + displ[0], sbuf, (size_t)bytes);
+}
+#endif
+
+/* ---- room ------------------------------------------------------------------- */
+
+/* *p of `size`-byte entries, room for n (*cap of them now); 0 or EF_ENOMEM */
+static int room(void **p, size_t size, size_t *cap, size_t n)
+{
+    if (n <= *cap && *p) return 0;
+    size_t c = n + n / 4 + 16;
+    void *a = realloc(*p, c * size);
+    if (!a) return EF_ENOMEM;
+    *p = a;
+    *cap = c;
+    return 0;
+}
+
+/* byte offsets from counts; the total, or -1 past INT_MAX */
+static long displs(const int *count, int *displ, int k)
+{
+    long total = 0;
+    for (int q = 0; q < k; q++) {
+        displ[q] = (int)total;
+        total += count[q];
+        if (total > 2147483647L) return -1;
+    }
+    return total;
+}
+
+/* ---- slabs ------------------------------------------------------------------ */
+
+/* x wrapped into [x0, x0 + lx) where periodic */
+static double wrap_x(const ef_decomp *d, double x)
+{
+    return d->periodic ? x - d->lx * floor((x - d->x0) / d->lx) : x;
+}
+
+static int slab_of(const ef_decomp *d, double x)
+{
+    const double w = wrap_x(d, x);
+    int r = 0;
+    while (r + 1 < d->size && !(w < d->edge[r + 1])) r++;
+    return r;
+}
+
+/* 1 if a particle at x lies within the reach of slab q (periodic images too) */
+static int near_slab(const ef_decomp *d, double x, int q)
+{
+    const double w = wrap_x(d, x), lo = d->edge[q] - d->reach, hi = d->edge[q + 1] + d->reach;
+    if (w >= lo && w < hi) return 1;
+    return d->periodic && ((w - d->lx >= lo && w - d->lx < hi) || (w + d->lx >= lo && w + d->lx < hi));
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Edges at the quantiles of x of the n particles in y (each slab about n /
+ * size of them), each slab at least one reach wide. */
+static int cut_slabs(ef_decomp *d, const double *y, size_t n, ef_err *err)
+{
+    const int k = d->size;
+    if ((double)k * d->reach > d->lx)
+        return ef_err_set(err, EF_EINPUT,
+                          "%d MPI ranks: the domain's x extent, %g cm, holds at most %d slabs one interaction "
+                          "reach (%g cm) wide: run on at most %d ranks",
+                          k, d->lx, (int)floor(d->lx / d->reach), d->reach, (int)floor(d->lx / d->reach));
+    d->edge[0] = d->x0, d->edge[k] = d->x0 + d->lx;
+    if (k > 1) {
+        double *xs = malloc((n + 1) * sizeof *xs);
+        if (!xs) return ef_err_set(err, EF_ENOMEM, "out of memory for the slabs");
+        for (size_t i = 0; i < n; i++) xs[i] = wrap_x(d, y[EF_NSTATE * i]);
+        qsort(xs, n, sizeof *xs, cmp_double);
+        for (int r = 1; r < k; r++) d->edge[r] = n ? xs[n * (size_t)r / (size_t)k] : d->x0 + d->lx * r / k;
+        free(xs);
+        for (int r = 1; r < k; r++) d->edge[r] = fmax(d->edge[r], d->edge[r - 1] + d->reach);
+        for (int r = k - 1; r >= 1; r--) d->edge[r] = fmin(d->edge[r], d->edge[r + 1] - d->reach);
+    }
+    return 0;
+}
+
+/* ---- the exchange ----------------------------------------------------------- */
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return (x > y) - (x < y);
+}
+
+/* perm[0..n) = 0..n-1 ordered by id (ids distinct): keys id << 32 | index, sorted */
+static int order_by_id(ef_decomp *d, const uint32_t *id, size_t n)
+{
+    if (room((void **)&d->perm, sizeof *d->perm, &d->cap_perm, n)) return EF_ENOMEM;
+    for (size_t i = 0; i < n; i++) d->perm[i] = (uint64_t)id[i] << 32 | (uint64_t)i;
+    qsort(d->perm, n, sizeof *d->perm, cmp_u64);
+    for (size_t i = 0; i < n; i++) d->perm[i] &= 0xFFFFFFFFu;
+    return 0;
+}
+
+/* the owned particles put in model order (y, id and streams move together) */
+static int sort_owned(ef_decomp *d)
+{
+    ef_stoch *s = d->st;
+    const size_t n = s->n;
+    if (order_by_id(d, s->id, n)) return EF_ENOMEM;
+    /* the permutation applied through the scratch f (6 doubles a particle) and acc (3) */
+    for (size_t i = 0; i < n; i++) memcpy(s->f + EF_NSTATE * i, s->y + EF_NSTATE * d->perm[i], EF_NSTATE * sizeof *s->y);
+    memcpy(s->y, s->f, EF_NSTATE * n * sizeof *s->y);
+    uint32_t *id = (uint32_t *)s->acc;
+    gsl_rng **rng = (gsl_rng **)s->f;
+    for (size_t i = 0; i < n; i++) id[i] = s->id[d->perm[i]], rng[i] = s->rng[d->perm[i]];
+    memcpy(s->id, id, n * sizeof *id);
+    memcpy(s->rng, rng, n * sizeof *rng);
+    return 0;
+}
+
+/* Particles that left this slab go to their slab's rank, with their
+ * streams: a record is the id, the state and the stream's state. */
+static int migrate(ef_decomp *d)
+{
+    ef_stoch *s = d->st;
+    const int k = d->size;
+    const size_t rsize = gsl_rng_taus2->size; /* every stream is taus2 (ef_rng) */
+    const size_t rec = sizeof(uint32_t) + EF_NSTATE * sizeof(double) + rsize;
+    memset(d->scount, 0, (size_t)k * sizeof *d->scount);
+    size_t keep = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        int q = slab_of(d, s->y[EF_NSTATE * i]);
+        if (q != d->rank) d->scount[q] += (int)rec;
+    }
+    long total = displs(d->scount, d->sdispl, k);
+    if (total < 0 || room((void **)&d->sbuf, 1, &d->cap_sbuf, (size_t)total)) return EF_ENOMEM;
+    int *fill = d->rdispl; /* scratch: the next free byte of each destination */
+    memcpy(fill, d->sdispl, (size_t)k * sizeof *fill);
+    for (size_t i = 0; i < s->n; i++) {
+        const double *p = s->y + EF_NSTATE * i;
+        int q = slab_of(d, p[0]);
+        if (q == d->rank) { /* kept: moved down over the departed (streams swapped, none lost) */
+            if (keep != i) {
+                memcpy(s->y + EF_NSTATE * keep, p, EF_NSTATE * sizeof *p);
+                s->id[keep] = s->id[i];
+                gsl_rng *t = s->rng[keep];
+                s->rng[keep] = s->rng[i], s->rng[i] = t;
+            }
+            keep++;
+            continue;
+        }
+        char *b = d->sbuf + fill[q];
+        memcpy(b, &s->id[i], sizeof(uint32_t));
+        memcpy(b + sizeof(uint32_t), p, EF_NSTATE * sizeof *p);
+        memcpy(b + sizeof(uint32_t) + EF_NSTATE * sizeof *p, gsl_rng_state(s->rng[i]), rsize);
+        fill[q] += (int)rec;
+    }
+    alltoall_counts(d->scount, d->rcount);
+    long rtotal = displs(d->rcount, d->rdispl, k);
+    if (rtotal < 0 || room((void **)&d->rbuf, 1, &d->cap_rbuf, (size_t)rtotal)) return EF_ENOMEM;
+    alltoallv(d, d->scount, d->sdispl, d->rbuf, d->rcount, d->rdispl);
+    const size_t nin = (size_t)rtotal / rec;
+    d->migrations += sum_rank_long((long)nin);
+    if (ef_stoch_reserve(s, keep + nin)) return EF_ENOMEM;
+    for (size_t r = 0; r < nin; r++) {
+        const char *b = d->rbuf + r * rec;
+        const size_t i = keep + r;
+        memcpy(&s->id[i], b, sizeof(uint32_t));
+        memcpy(s->y + EF_NSTATE * i, b + sizeof(uint32_t), EF_NSTATE * sizeof(double));
+        memcpy(gsl_rng_state(s->rng[i]), b + sizeof(uint32_t) + EF_NSTATE * sizeof(double), rsize);
+    }
+    s->n = keep + nin;
+    return sort_owned(d);
+}
+
+/* A halo record: the id, x, y, theta. */
+enum { HALO_REC = sizeof(uint32_t) + 3 * sizeof(double), MOVE_REC = 3 * sizeof(double) };
+
+/* The halos chosen anew, and the local list: owned and halo in model order. */
+static int choose_halos(ef_decomp *d)
+{
+    ef_stoch *s = d->st;
+    const int k = d->size;
+    /* the sends, grouped by destination */
+    d->nsend = 0;
+    for (int q = 0; q < k; q++) {
+        d->scount[q] = 0;
+        if (q == d->rank) continue;
+        for (size_t i = 0; i < s->n; i++) {
+            if (!near_slab(d, s->y[EF_NSTATE * i], q)) continue;
+            if (room((void **)&d->send, sizeof *d->send, &d->cap_send, d->nsend + 1)) return EF_ENOMEM;
+            d->send[d->nsend++] = i;
+            d->scount[q] += HALO_REC;
+        }
+    }
+    long total = displs(d->scount, d->sdispl, k);
+    if (total < 0 || room((void **)&d->sbuf, 1, &d->cap_sbuf, (size_t)total)) return EF_ENOMEM;
+    for (size_t m = 0; m < d->nsend; m++) {
+        const size_t i = d->send[m];
+        const double *p = s->y + EF_NSTATE * i, x[3] = { p[0], p[1], p[4] };
+        char *b = d->sbuf + m * HALO_REC;
+        memcpy(b, &s->id[i], sizeof(uint32_t));
+        memcpy(b + sizeof(uint32_t), x, sizeof x);
+    }
+    alltoall_counts(d->scount, d->rcount);
+    long rtotal = displs(d->rcount, d->rdispl, k);
+    if (rtotal < 0 || room((void **)&d->rbuf, 1, &d->cap_rbuf, (size_t)rtotal)) return EF_ENOMEM;
+    alltoallv(d, d->scount, d->sdispl, d->rbuf, d->rcount, d->rdispl);
+    d->nhalo = (size_t)rtotal / HALO_REC;
+    const size_t nloc = s->n + d->nhalo;
+    if (room((void **)&d->halo_id, sizeof *d->halo_id, &d->cap_hid, d->nhalo)
+        || room((void **)&d->halo_slot, sizeof *d->halo_slot, &d->cap_hslot, d->nhalo)
+        || room((void **)&d->ly, EF_NSTATE * sizeof *d->ly, &d->cap_ly, nloc)
+        || room((void **)&d->lacc, 3 * sizeof *d->lacc, &d->cap_lacc, nloc)
+        || room((void **)&d->own_slot, sizeof *d->own_slot, &d->cap_oslot, s->n))
+        return EF_ENOMEM;
+    for (size_t h = 0; h < d->nhalo; h++) memcpy(&d->halo_id[h], d->rbuf + h * HALO_REC, sizeof(uint32_t));
+    if (order_by_id(d, d->halo_id, d->nhalo)) return EF_ENOMEM;
+    /* merge the two ascending lists */
+    size_t a = 0, b = 0;
+    for (size_t l = 0; l < nloc; l++) {
+        double *q = d->ly + EF_NSTATE * l;
+        if (b >= d->nhalo || (a < s->n && s->id[a] < d->halo_id[d->perm[b]])) {
+            d->own_slot[a] = l;
+            memcpy(q, s->y + EF_NSTATE * a, EF_NSTATE * sizeof *q);
+            a++;
+        } else {
+            const size_t h = (size_t)d->perm[b++];
+            double x[3];
+            memcpy(x, d->rbuf + h * HALO_REC + sizeof(uint32_t), sizeof x);
+            d->halo_slot[h] = l;
+            q[0] = x[0], q[1] = x[1], q[2] = q[3] = 0, q[4] = x[2], q[5] = 0;
+        }
+    }
+    d->nloc = nloc;
+    if (ef_system_set_count(d->loc, nloc)) return EF_ENOMEM;
+    /* the halo updates carry x, y, theta: the counts once, for every step until the next exchange */
+    for (int q = 0; q < k; q++) d->scount[q] = d->scount[q] / HALO_REC * MOVE_REC;
+    for (int q = 0; q < k; q++) d->rcount[q] = d->rcount[q] / HALO_REC * MOVE_REC;
+    displs(d->scount, d->sdispl, k);
+    displs(d->rcount, d->rdispl, k);
+    return 0;
+}
+
+/* The exchange: migration, then the halos; the positions it starts from. */
+static int exchange(ef_decomp *d)
+{
+    ef_stoch *s = d->st;
+    int rc = migrate(d);
+    if (!rc && ef_system_set_count(d->own, s->n)) rc = EF_ENOMEM;
+    if (!rc) rc = choose_halos(d);
+    if (!rc && room((void **)&d->ref, 2 * sizeof *d->ref, &d->cap_ref, s->n)) rc = EF_ENOMEM;
+    if (rc) return rc;
+    for (size_t i = 0; i < s->n; i++) d->ref[2 * i] = s->y[EF_NSTATE * i], d->ref[2 * i + 1] = s->y[EF_NSTATE * i + 1];
+    d->exchanged = 1;
+    return 0;
+}
+
+/* 1 if some particle on some rank moved more than skin/2 since the
+ * exchange (a NaN counts as moved), as ef_verlet decides a rebuild */
+static int moved(const ef_decomp *d)
+{
+    const ef_stoch *s = d->st;
+    double w = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        double dx = s->y[EF_NSTATE * i] - d->ref[2 * i], dy = s->y[EF_NSTATE * i + 1] - d->ref[2 * i + 1];
+        double d2 = dx * dx + dy * dy;
+        if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
+    }
+    return any_rank(!(w <= 0.25 * d->skin * d->skin));
+}
+
+/* the halo copies' x, y, theta from their owners */
+static void update_halos(ef_decomp *d)
+{
+    ef_stoch *s = d->st;
+    for (size_t m = 0; m < d->nsend; m++) {
+        const double *p = s->y + EF_NSTATE * d->send[m], x[3] = { p[0], p[1], p[4] };
+        memcpy(d->sbuf + m * MOVE_REC, x, sizeof x);
+    }
+    alltoallv(d, d->scount, d->sdispl, d->rbuf, d->rcount, d->rdispl);
+    for (size_t h = 0; h < d->nhalo; h++) {
+        double x[3];
+        memcpy(x, d->rbuf + h * MOVE_REC, sizeof x);
+        double *q = d->ly + EF_NSTATE * d->halo_slot[h];
+        q[0] = x[0], q[1] = x[1], q[4] = x[2];
+    }
+}
+
+/* ef_stoch_part.forces */
+static int part_forces(void *ctx, ef_stoch *s, ef_err *err)
+{
+    ef_decomp *d = ctx;
+    int rc = 0;
+    if (!d->exchanged || moved(d)) rc = exchange(d);
+    else update_halos(d);
+    if (any_rank(rc != 0)) return ef_err_set(err, EF_ENOMEM, "out of memory for a sub-domain's particles (on "
+                                             "rank %d of %d, or another)", d->rank, d->size);
+    for (size_t i = 0; i < s->n; i++)
+        memcpy(d->ly + EF_NSTATE * d->own_slot[i], s->y + EF_NSTATE * i, EF_NSTATE * sizeof *s->y);
+    ef_system_forces(d->loc, d->ly, d->lacc);
+    for (size_t i = 0; i < s->n; i++) memcpy(s->acc + 3 * i, d->lacc + 3 * d->own_slot[i], 3 * sizeof *s->acc);
+    return 0;
+}
+
+/* ef_stoch_part.outside: the smallest id outside over the ranks, its
+ * state from its owner */
+static long part_outside(void *ctx, ef_stoch *s, double *p)
+{
+    ef_decomp *d = ctx;
+    long i = ef_system_first_outside(d->own, s->y); /* ascending ids: the rank's smallest */
+    long id = min_rank_long(i >= 0 ? (long)s->id[i] : LONG_MAX);
+    if (id == LONG_MAX) return -1;
+    long owner = min_rank_long(i >= 0 && (long)s->id[i] == id ? d->rank : LONG_MAX);
+    if (d->rank == owner) memcpy(p, s->y + EF_NSTATE * i, EF_NSTATE * sizeof *p);
+    bcast(p, EF_NSTATE * (int)sizeof *p, (int)owner);
+    return id;
+}
+
+/* ---- set-up ------------------------------------------------------------------ */
+
+int ef_decomp_kind(const char *kind) { return kind && !strcmp(kind, "baoab"); }
+
+void ef_decomp_free(ef_decomp *d)
+{
+    if (!d) return;
+    ef_stoch_free(d->st);
+    ef_system_free(d->own);
+    ef_system_free(d->loc);
+    free(d->edge);
+    free(d->ly), free(d->lacc), free(d->own_slot), free(d->halo_slot), free(d->halo_id), free(d->send);
+    free(d->scount), free(d->sdispl), free(d->rcount), free(d->rdispl), free(d->gcount), free(d->gdispl);
+    free(d->sbuf), free(d->rbuf), free(d->ref), free(d->perm);
+    free(d);
+}
+
+/* This rank's particles of the whole state y (n of them) into the stepper:
+ * ids ascending. */
+static int deal(ef_decomp *d, const double *y, size_t n, ef_err *err)
+{
+    ef_stoch *s = d->st;
+    size_t m = 0;
+    for (size_t i = 0; i < n; i++) m += slab_of(d, y[EF_NSTATE * i]) == d->rank;
+    if (ef_stoch_reserve(s, m) || ef_system_set_count(d->own, m))
+        return ef_err_set(err, EF_ENOMEM, "out of memory for %zu particles", m);
+    s->n = 0;
+    for (size_t i = 0; i < n; i++) {
+        if (slab_of(d, y[EF_NSTATE * i]) != d->rank) continue;
+        memcpy(s->y + EF_NSTATE * s->n, y + EF_NSTATE * i, EF_NSTATE * sizeof *y);
+        s->id[s->n++] = (uint32_t)i;
+    }
+    d->exchanged = 0;
+    return 0;
+}
+
+ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const double *y0, int threads,
+                            ef_err *err)
+{
+    if (!ef_decomp_kind(def->kind)) {
+        ef_err_set(err, EF_EINPUT, "[solver] kind = %s does not run over MPI ranks yet (baoab does): run it as "
+                   "one process", def->kind ? def->kind : "");
+        return NULL;
+    }
+    if (def->noise) {
+        ef_err_set(err, EF_EINPUT, "a run over MPI ranks draws from its particles' own streams only");
+        return NULL;
+    }
+    const ef_model *m = ef_system_model(whole);
+    const ef_domain *dom = ef_system_domain(whole);
+    double box[4], period[2];
+    if (!ef_domain_bounds(dom, box)) {
+        ef_err_set(err, EF_EINPUT, "a run over MPI ranks cuts the domain into slabs along x: [domain] kind "
+                   "needs x bounds");
+        return NULL;
+    }
+    ef_domain_periods(dom, period);
+    ef_decomp *d = calloc(1, sizeof *d);
+    if (!d) goto nomem;
+    d->rank = world_rank(), d->size = world_size();
+    d->def = *def;
+    d->whole = whole, d->dom = dom;
+    d->periodic = period[0] > 0;
+    d->x0 = box[0], d->lx = d->periodic ? period[0] : box[1] - box[0];
+    const size_t k = (size_t)d->size;
+    d->edge = calloc(k + 1, sizeof *d->edge);
+    d->scount = calloc(k, sizeof(int)), d->sdispl = calloc(k, sizeof(int));
+    d->rcount = calloc(k, sizeof(int)), d->rdispl = calloc(k, sizeof(int));
+    d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int));
+    if (!d->edge || !d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl) goto nomem;
+    if (!(d->own = ef_system_create_part(m, 0, ef_system_flow(whole), dom, err))
+        || !(d->loc = ef_system_create_part(m, 0, ef_system_flow(whole), dom, err))) {
+        ef_decomp_free(d);
+        return NULL;
+    }
+    ef_system_set_threads(d->own, threads);
+    ef_system_set_threads(d->loc, threads);
+    ef_system_reach(d->loc, &d->reach, &d->skin);
+    if (cut_slabs(d, y0, m->n, err)) {
+        ef_decomp_free(d);
+        return NULL;
+    }
+    d->part = (ef_stoch_part){ part_forces, part_outside, d };
+    if (!(d->st = ef_stoch_create(S_BAOAB, def, d->own, 0.0, y0, 0, NULL, &d->part, err))) {
+        ef_decomp_free(d);
+        return NULL;
+    }
+    if (deal(d, y0, m->n, err)) {
+        ef_decomp_free(d);
+        return NULL;
+    }
+    /* the streams seeded by model index, as the whole's are */
+    for (size_t i = 0; i < d->st->n; i++) gsl_rng_set(d->st->rng[i], ef_rng_stream_seed(def->seed, d->st->id[i]));
+    return d;
+nomem:
+    ef_decomp_free(d);
+    ef_err_set(err, EF_ENOMEM, "out of memory for the sub-domains");
+    return NULL;
+}
+
+/* ---- the run ------------------------------------------------------------------ */
+
+int ef_decomp_advance(ef_decomp *d, double tout, ef_err *err)
+{
+    return ef_stoch_advance(d->st, tout, NULL, err);
+}
+
+/* Every rank's owned (id, `per` doubles of src) to rank 0, into
+ * dst[per id ..] (dst NULL off rank 0); 0 or EF_ENOMEM (on any rank). */
+static int gather_rows(ef_decomp *d, const double *src, size_t per, double *dst)
+{
+    const ef_stoch *s = d->st;
+    const size_t rec = sizeof(uint32_t) + per * sizeof(double);
+    int rc = room((void **)&d->sbuf, 1, &d->cap_sbuf, s->n * rec);
+    for (size_t i = 0; !rc && i < s->n; i++) {
+        memcpy(d->sbuf + i * rec, &s->id[i], sizeof(uint32_t));
+        memcpy(d->sbuf + i * rec + sizeof(uint32_t), src + per * i, per * sizeof *src);
+    }
+    gather_counts((int)(s->n * rec), d->gcount);
+    long total = 0;
+    if (d->rank == 0) total = displs(d->gcount, d->gdispl, d->size);
+    if (!rc && (total < 0 || room((void **)&d->rbuf, 1, &d->cap_rbuf, (size_t)total))) rc = EF_ENOMEM;
+    if (any_rank(rc != 0)) return EF_ENOMEM;
+    gatherv(d->sbuf, (int)(s->n * rec), d->rbuf, d->gcount, d->gdispl);
+    if (d->rank != 0) return 0;
+    for (size_t r = 0; r < (size_t)total / rec; r++) {
+        uint32_t id;
+        memcpy(&id, d->rbuf + r * rec, sizeof id);
+        memcpy(dst + per * id, d->rbuf + r * rec + sizeof id, per * sizeof *dst);
+    }
+    return 0;
+}
+
+void ef_decomp_gather(ef_decomp *d, double *y)
+{
+    if (gather_rows(d, d->st->y, EF_NSTATE, y) && d->rank == 0)
+        for (size_t k = 0; k < EF_NSTATE * ef_system_model(d->whole)->n; k++) y[k] = NAN; /* fails the next check */
+}
+
+void ef_decomp_stats(const ef_decomp *d, ef_solver_stats *st) { ef_stoch_stats(d->st, st); }
+
+void ef_decomp_work(const ef_decomp *d, long *force_evals, double *force_seconds, long *exchanges)
+{
+    ef_system_work(d->loc, force_evals, force_seconds, exchanges);
+}
+
+void ef_decomp_set_work(ef_decomp *d, long force_evals, double force_seconds, long exchanges)
+{
+    ef_system_set_work(d->loc, force_evals, force_seconds, exchanges);
+}
+
+long ef_decomp_migrations(const ef_decomp *d) { return d->migrations; }
+
+int ef_decomp_ranks(const ef_decomp *d, const double **edges, size_t *owned, size_t *halo)
+{
+    if (edges) *edges = d->edge;
+    if (owned) *owned = d->st->n;
+    if (halo) *halo = d->nhalo;
+    return d->size;
+}
+
+/* ---- checkpoints ------------------------------------------------------------- */
+
+/* A one-process stepper of the whole model, at this run's step count and
+ * counters (its state and streams are the caller's to fill). */
+static ef_stoch *whole_stepper(ef_decomp *d, const double *y)
+{
+    ef_err err = { 0 };
+    ef_stoch *w = ef_stoch_create(S_BAOAB, &d->def, d->whole, 0.0, y, ef_system_model(d->whole)->n, NULL, NULL, &err);
+    if (!w) return NULL;
+    const ef_stoch *s = d->st;
+    w->t = s->t, w->t0 = s->t0, w->nstep = s->nstep, w->acc_ok = s->acc_ok;
+    w->rhs_evals = s->rhs_evals, w->force_evals = s->force_evals, w->erk_evals = s->erk_evals;
+    return w;
+}
+
+void ef_decomp_save(ef_decomp *d, ef_pack *b)
+{
+    const size_t n = ef_system_model(d->whole)->n;
+    ef_stoch *s = d->st;
+    const size_t rsize = gsl_rng_taus2->size, per = (rsize + sizeof(double) - 1) / sizeof(double);
+    double *y = NULL, *acc = NULL, *rs = NULL, *mine = malloc((s->n * per + 1) * sizeof *mine);
+    if (d->rank == 0) {
+        y = malloc((EF_NSTATE * n + 1) * sizeof *y);
+        acc = malloc((3 * n + 1) * sizeof *acc);
+        rs = malloc((per * n + 1) * sizeof *rs);
+    }
+    int rc = !mine || (d->rank == 0 && (!y || !acc || !rs));
+    for (size_t i = 0; !rc && i < s->n; i++) memcpy(mine + per * i, gsl_rng_state(s->rng[i]), rsize);
+    if (any_rank(rc) || gather_rows(d, s->y, EF_NSTATE, y) || gather_rows(d, s->acc, 3, acc)
+        || gather_rows(d, mine, per, rs)) {
+        b->bad = 1;
+    } else if (d->rank == 0) {
+        ef_stoch *w = whole_stepper(d, y);
+        if (!w) b->bad = 1;
+        else {
+            memcpy(w->acc, acc, 3 * n * sizeof *acc);
+            for (size_t i = 0; i < n; i++) memcpy(gsl_rng_state(w->rng[i]), rs + per * i, rsize);
+            ef_solver_put_kind(b, d->def.kind);
+            ef_stoch_save(w, b);
+            ef_stoch_free(w);
+        }
+    }
+    free(mine), free(y), free(acc), free(rs);
+}
+
+int ef_decomp_load(ef_decomp *d, ef_pack *b)
+{
+    const size_t n = ef_system_model(d->whole)->n;
+    double *y = calloc(EF_NSTATE * n + 1, sizeof *y);
+    ef_stoch *w = y ? whole_stepper(d, y) : NULL;
+    ef_err err = { 0 };
+    if (!w) b->bad = 1;
+    else if (!ef_solver_expect_kind(b, d->def.kind)) ef_stoch_load(w, b);
+    int rc = b->bad || cut_slabs(d, w->y, n, &err) || deal(d, w->y, n, &err);
+    if (!rc) {
+        ef_stoch *s = d->st;
+        s->t = w->t, s->t0 = w->t0, s->nstep = w->nstep, s->acc_ok = w->acc_ok;
+        s->rhs_evals = w->rhs_evals, s->force_evals = w->force_evals, s->erk_evals = w->erk_evals;
+        for (size_t i = 0; i < s->n; i++) {
+            memcpy(s->acc + 3 * i, w->acc + 3 * (size_t)s->id[i], 3 * sizeof *s->acc);
+            memcpy(gsl_rng_state(s->rng[i]), gsl_rng_state(w->rng[s->id[i]]), gsl_rng_taus2->size);
+        }
+    }
+    ef_stoch_free(w);
+    free(y);
+    if (rc) b->bad = 1;
+    return rc ? 1 : 0;
+}
