@@ -7,8 +7,8 @@
 #   make test-long  the long calibration tests (CI runs them after make test)
 #   make mutate   apply each deliberate break of tests/mutations.txt: the suite must fail on all
 #   make bench    benchmarks, written to bench/results.md, bench/camera.md, bench/fit.md,
-#                 bench/scale.md and bench/mpi.md
-#   make mpi      bin/ellipflow-mpi: fits and sweeps over MPI ranks (mpirun -np K)
+#                 bench/scale.md, bench/mpi.md and bench/decomp.md
+#   make mpi      bin/ellipflow-mpi: fits, sweeps and one run cut into slabs over MPI ranks (mpirun -np K)
 #   make kinetic  the kinetic model of the paper's channel (frames averaged, 0.25 cm, 18 angles) and its
 #                 histogram and density figures beside make run's particles, in out/channel_kinetic
 #   make verify   the verification tables (ellipflow verify)
@@ -145,7 +145,8 @@ verify: build
 	bin/ellipflow verify
 
 # The MPI build (issue 12): bin/ellipflow-mpi, compiled by Open MPI's mpicc
-# with EF_MPI; `mpirun -np K bin/ellipflow-mpi fit ...` shares a fit's runs.
+# with EF_MPI; `mpirun -np K bin/ellipflow-mpi fit ...` shares a fit's runs,
+# `mpirun -np K bin/ellipflow-mpi run ...` cuts one run into K slabs.
 MPICC ?= mpicc
 mpi: deps
 	@command -v $(MPICC) >/dev/null || { echo "make mpi: $(MPICC) not found (Debian: libopenmpi-dev)" >&2; exit 1; }
@@ -159,6 +160,7 @@ bench: deps
 	@sh bench/fit.sh
 	@sh bench/scale.sh
 	@sh bench/mpi.sh
+	@sh bench/decomp.sh
 
 flow:
 	sh cases/channel/cfd/run.sh

@@ -70,6 +70,7 @@ struct ef_decomp {
     size_t cap_perm;
     int exchanged;         /* 0: the next force evaluation exchanges first */
     long migrations;       /* particles handed from one rank to another, over every rank */
+    long halo_copies;      /* halo copies over every rank at the last exchange */
 };
 
 /* ---- the ranks -------------------------------------------------------------- */
@@ -376,6 +377,7 @@ static int choose_halos(ef_decomp *d)
         }
     }
     d->nloc = nloc;
+    d->halo_copies = sum_rank_long((long)d->nsend);
     if (ef_system_set_count(d->loc, nloc)) return EF_ENOMEM;
     /* the halo updates carry x, y, theta: the counts once, for every step until the next exchange */
     for (int q = 0; q < k; q++) d->scount[q] = d->scount[q] / HALO_REC * MOVE_REC;
@@ -461,6 +463,8 @@ static long part_outside(void *ctx, ef_stoch *s, double *p)
 }
 
 /* ---- set-up ------------------------------------------------------------------ */
+
+int ef_decomp_rank(void) { return world_rank(); }
 
 int ef_decomp_kind(const char *kind) { return kind && !strcmp(kind, "baoab"); }
 
@@ -612,6 +616,7 @@ void ef_decomp_set_work(ef_decomp *d, long force_evals, double force_seconds, lo
 }
 
 long ef_decomp_migrations(const ef_decomp *d) { return d->migrations; }
+long ef_decomp_halo_copies(const ef_decomp *d) { return d->halo_copies; }
 
 int ef_decomp_ranks(const ef_decomp *d, const double **edges, size_t *owned, size_t *halo)
 {

@@ -23,13 +23,17 @@ typedef struct ef_decomp ef_decomp;
 
 /* The run of def (a stochastic kind that decomposes: baoab) from (0, y0),
  * y0 the whole state (6 N numbers, the same on every rank); whole is the
- * model's system (borrowed: its model, flow, domain and ghosts), on
+ * model's system (borrowed: its model, flow, domain and ghosts; it may
+ * hold no particles, ef_system_create_part), on
  * `threads` threads a rank.  NULL with *err: a kind that does not
  * decompose, a domain without x bounds, more ranks than slabs one reach
  * wide fit in it, out of memory. */
 ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const double *y0, int threads,
                             ef_err *err);
 void ef_decomp_free(ef_decomp *d);
+
+/* This process's rank (0 without MPI). */
+int ef_decomp_rank(void);
 
 /* 1 if kind runs decomposed. */
 int ef_decomp_kind(const char *kind);
@@ -56,6 +60,9 @@ int ef_decomp_ranks(const ef_decomp *d, const double **edges, size_t *owned, siz
 /* Particles handed from one rank to another so far (the same on every
  * rank; not kept by checkpoints: a resumed run counts from there). */
 long ef_decomp_migrations(const ef_decomp *d);
+/* Halo copies over every rank at the last exchange: each step sends their
+ * x, y, theta (24 bytes a copy). */
+long ef_decomp_halo_copies(const ef_decomp *d);
 
 /* Checkpoints: ef_decomp_save appends to b, on rank 0, the bytes the
  * one-process baoab saves (ef_solver_save); ef_decomp_load reads them

@@ -84,7 +84,10 @@ ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err)
     if (!s->uflow || !(s->dom = ef_domain_create(&def->domain, err))) return setup_failed(s, def, err);
     if (def->y0) memcpy(s->y, def->y0, EF_NSTATE * n * sizeof *s->y);
     else if (ef_init_random(&def->model, s->dom, def->seed, s->y, err)) return setup_failed(s, def, err);
-    if (!(s->sys = ef_system_create(&def->model, s->uflow, s->dom, err))) {
+    /* over ranks the whole's particles are rank 0's alone (the outputs'
+     * observations); the other ranks keep its model, flow and ghosts */
+    const size_t held = def->decompose && ef_decomp_rank() != 0 ? 0 : n;
+    if (!(s->sys = ef_system_create_part(&def->model, held, s->uflow, s->dom, err))) {
         ef_sim_free(s);
         return NULL;
     }

@@ -81,6 +81,8 @@ static void record(FILE *fp, void *ctx)
         for (int q = 0; q <= k; q++) fprintf(fp, " %.6g", edge[q]);
         fprintf(fp, "\nmpi_migrations = %ld%s\n", ef_decomp_migrations(dc),
                 r->resumed_at >= 0 ? " ; since the resume" : "");
+        fprintf(fp, "mpi_halo_copies = %ld ; over every rank at the last exchange: 24 bytes each travel every step\n",
+                ef_decomp_halo_copies(dc));
     }
     if (r->c->contact && r->c->contact[0])
         fprintf(fp, "; the stochastic step: the stiffest contact's stability limit, and the step taken\n"

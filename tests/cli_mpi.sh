@@ -10,7 +10,7 @@
 # The ranks share this machine's cores (--oversubscribe); as root Open MPI
 # needs OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM).
 set -u
-plan=14 # the number of tests below: add a test, raise it
+plan=16 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 mpibin=${EF_MPI_BIN:-bin/ellipflow-mpi}
@@ -142,6 +142,59 @@ for k in 1 2 3; do
     nok "one run over $k ranks" "rc $rc ${why:-} $(cat "$tmp/errd" "$tmp/errd$k" | head -4)"
   fi
 done
+# a periodic cell that the flow carries across its seam: halos and
+# migrations wrap around the period
+cat >"$tmp/per.ini" <<'INI'
+[particles]
+count = 800
+seed = 3
+[model]
+A = 0.3
+B = 0.5
+coupling = pairwise
+eps0 = 1
+[flow]
+kind = uniform
+ux = 2.5
+uy = 0.3
+[domain]
+kind = periodic
+xmin = 0
+xmax = 30
+ymin = 0
+ymax = 20
+[time]
+duration = 3
+fps = 10
+[solver]
+kind = baoab
+step = 0.002
+INI
+"$bin" run "$tmp/per.ini" --quiet --threads 1 --out "$tmp/pref" 2>"$tmp/errp"
+$mpirun -np 3 "$mpibin" run "$tmp/per.ini" --quiet --threads 1 --out "$tmp/p3" 2>"$tmp/errp3"
+mig=$(sed -n 's/^mpi_migrations = //p' "$tmp/p3/run.ini" 2>/dev/null)
+if [ -s "$tmp/pref/frames.csv" ] && cmp -s "$tmp/pref/frames.csv" "$tmp/p3/frames.csv" && [ "${mig:-0}" -gt 60 ]; then
+  ok "a periodic cell over 3 ranks, the flow carrying particles across the seam: the one-process frames ($mig handed over)"
+else
+  nok "periodic over 3 ranks" "migrations ${mig:-none} $(cat "$tmp/errp" "$tmp/errp3" | head -4)"
+fi
+# a particle out of the domain on some rank: the one-process message, once,
+# and the same partial frames and run.failed.ini
+leak="--set model.wall_factor=0 --set model.A=3 --set output.checkpoint_every=0"
+# shellcheck disable=SC2086
+msg1=$("$bin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/f1" $leak 2>&1 >/dev/null)
+# shellcheck disable=SC2086
+msg3=$($mpirun -np 3 "$mpibin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/f3" $leak 2>&1 >/dev/null)
+rc=$?
+line=$(printf '%s\n' "$msg1" | grep 'left the fluid domain' | sed "s|$tmp/f1|DIR|")
+copies=$(printf '%s\n' "$msg3" | sed "s|$tmp/f3|DIR|" | grep -cF "$line")
+pat='^(wall_time_s|force_time_s|threads|mpi_[a-z_]*) = |^; one run over MPI'
+if [ $rc -ne 0 ] && [ -n "$line" ] && [ "$copies" -eq 1 ] && cmp -s "$tmp/f1/frames.partial.csv" "$tmp/f3/frames.partial.csv" \
+   && [ "$(grep -Ev "$pat" "$tmp/f1/run.failed.ini")" = "$(grep -Ev "$pat" "$tmp/f3/run.failed.ini")" ] && [ ! -e "$tmp/f3/run.ini" ]; then
+  ok "a particle that leaves the box on one of 3 ranks: the one-process message once, partial frames and run.failed.ini"
+else
+  nok "a failure over ranks" "rc $rc, $copies copies of '$line': $(printf '%s\n' "$msg3" | head -3)"
+fi
 # a checkpoint outlives its rank count: killed on 2 ranks, resumed on 3;
 # killed as one process, resumed on 2
 lines=1200
