@@ -8,7 +8,7 @@
 # B = 0.5, pairwise coupling (eps0 = 0.1 a pair, so the work per particle
 # does not change with N).  Each size runs as one single-threaded process
 # (bin/ellipflow --threads 1) and over K ranks of one thread
-# (mpirun -np K bin/ellipflow-mpi --threads 1), in turn, twice, the faster
+# (mpirun -np K bin/ellipflow-mpi --threads 1), three times, the fastest
 # kept, at two lengths (DECOMP_SHORT and DECOMP_LONG steps): the time a
 # step takes is the difference over the extra steps, so the set-up (reading
 # the initial CSV, every rank) and the output (rank 0) cancel; the wall
@@ -93,7 +93,7 @@ measure() {
   n=$1 k=$2
   [ -f "$tmp/s$n.ini" ] || { mkcase "$n" "$short" "$tmp/s$n.ini"; mkcase "$n" "$long" "$tmp/l$n.ini"; }
   ws=9e9 wl=9e9 rss=0
-  for rep in 1 2; do
+  for rep in 1 2 3; do
     set -- $(runk "$k" "$tmp/s$n.ini" "$tmp/rs$n.$k"); ws=$(best "$ws" "$1")
     set -- $(runk "$k" "$tmp/l$n.ini" "$tmp/rl$n.$k"); wl=$(best "$wl" "$1"); rss=$2
   done
@@ -116,7 +116,7 @@ echo "bench/decomp: N = $half, 1 rank" >&2; h1=$(measure "$half" 1)
   echo
   echo "bench/scale.sh's lattice (area fraction 0.3, a walled box 8 times wider than high, shear 1.3 1/s,"
   echo "baoab at 2^-10 s, B = 0.5, pairwise coupling). One single-threaded process of the serial build"
-  echo "against K MPI ranks of one thread (Open MPI $(mpirun --version 2>/dev/null | head -n 1 | awk '{print $NF}')), in turn, the faster of two."
+  echo "against K MPI ranks of one thread (Open MPI $(mpirun --version 2>/dev/null | head -n 1 | awk '{print $NF}')), the fastest of three."
   echo "A step's time is the difference between a $long- and an $short-step run over the $((long - short)) extra steps"
   echo "(set-up and output cancel); wall is the $long-step run's wall_time_s. Peak RSS: the largest rank's."
   echo
