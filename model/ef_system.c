@@ -534,6 +534,13 @@ size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
     return s->contacts;
 }
 
+void ef_system_contacts_of(const ef_system *s, const size_t *idx, size_t m, size_t *pairs, size_t *walls)
+{
+    size_t p = 0, w = 0;
+    for (size_t k = 0; k < m; k++) p += s->nhit[2 * idx[k]], w += s->nhit[2 * idx[k] + 1];
+    *pairs = p, *walls = w;
+}
+
 /* ---- the stiffest contact ------------------------------------------------------ */
 
 /* -d acc[k] / d y[c] of particle 0 at y (central difference of the analytic

@@ -162,6 +162,10 @@ void ef_system_set_work(ef_system *sys, long force_evals, double force_seconds, 
 
 /* Count pairs (mobile-mobile, mobile-ghost) with q < 1 at y. */
 size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts);
+/* Of the last ef_system_contacts, the contacts of particles idx[0 .. m):
+ * each one's pairs with larger indices and its ghosts (so the sums over
+ * disjoint sets that cover every particle add up to the whole count). */
+void ef_system_contacts_of(const ef_system *sys, const size_t *idx, size_t m, size_t *pairs, size_t *walls);
 
 /* The stiffest contact the model can make: the largest angular frequency
  * (rad/s) of a small oscillation in one, over every depth into the

@@ -29,6 +29,7 @@
 #include <limits.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -62,6 +63,9 @@ struct ef_decomp {
     size_t *send;          /* owned particles sent as halo copies, by destination */
     int *scount, *sdispl, *rcount, *rdispl; /* per rank: the exchange's and the halo updates' */
     int *gcount, *gdispl;  /* per rank: the gathers' */
+#ifdef EF_MPI
+    MPI_Request *req;      /* 2 per rank: alltoallv's messages */
+#endif
     char *sbuf, *rbuf;
     size_t cap_sbuf, cap_rbuf;
     double *ref;           /* owned positions at the last exchange */
@@ -88,11 +92,19 @@ static int world_size(void)
     MPI_Comm_size(MPI_COMM_WORLD, &k);
     return k;
 }
-/* every rank's scount[q] bytes for rank q out of sbuf; rcount, rdispl filled */
+/* scount[q] bytes of sbuf (from sdispl[q]) to each rank q, rcount[q] into
+ * rbuf (at rdispl[q]) from each: messages to and from the ranks with
+ * something to send alone (the halo's few neighbours), not an all-to-all
+ * over every rank */
 static void alltoallv(ef_decomp *d, const int *scount, const int *sdispl, char *rbuf, const int *rcount,
                       const int *rdispl)
 {
-    MPI_Alltoallv(d->sbuf, scount, sdispl, MPI_BYTE, rbuf, rcount, rdispl, MPI_BYTE, MPI_COMM_WORLD);
+    int m = 0;
+    for (int q = 0; q < d->size; q++)
+        if (rcount[q] > 0) MPI_Irecv(rbuf + rdispl[q], rcount[q], MPI_BYTE, q, 0, MPI_COMM_WORLD, &d->req[m++]);
+    for (int q = 0; q < d->size; q++)
+        if (scount[q] > 0) MPI_Isend(d->sbuf + sdispl[q], scount[q], MPI_BYTE, q, 0, MPI_COMM_WORLD, &d->req[m++]);
+    MPI_Waitall(m, d->req, MPI_STATUSES_IGNORE);
 }
 static void alltoall_counts(const int *scount, int *rcount)
 {
@@ -116,6 +128,15 @@ static long sum_rank_long(long v)
     MPI_Allreduce(&v, &m, 1, MPI_LONG, MPI_SUM, MPI_COMM_WORLD);
     return m;
 }
+/* A rank out of memory in an exchange stops the job: the others wait for
+ * it inside a collective, so it cannot just return. */
+static int out_of_memory(const ef_decomp *d, ef_err *err)
+{
+    fprintf(stderr, "ellipflow: rank %d of %d: out of memory for its sub-domain's particles: stopping every rank\n",
+            d->rank, d->size);
+    MPI_Abort(MPI_COMM_WORLD, EF_ENOMEM);
+    return ef_err_set(err, EF_ENOMEM, "out of memory for the sub-domain's particles");
+}
 static void bcast(void *p, int bytes, int root) { MPI_Bcast(p, bytes, MPI_BYTE, root, MPI_COMM_WORLD); }
 static void gather_counts(int count, int *counts)
 {
@@ -138,6 +159,11 @@ static void alltoall_counts(const int *scount, int *rcount) { rcount[0] = scount
 static int any_rank(int flag) { return flag; }
 static long min_rank_long(long v) { return v; }
 static long sum_rank_long(long v) { return v; }
+static int out_of_memory(const ef_decomp *d, ef_err *err)
+{
+    (void)d;
+    return ef_err_set(err, EF_ENOMEM, "out of memory for the sub-domain's particles");
+}
 static void bcast(void *p, int bytes, int root) { (void)p, (void)bytes, (void)root; }
 static void gather_counts(int count, int *counts) { counts[0] = count; }
 static void gatherv(const void *sbuf, int bytes, void *rbuf, const int *counts, const int *displ)
@@ -432,6 +458,14 @@ static void update_halos(ef_decomp *d)
     }
 }
 
+/* the owned particles' current states in the local list */
+static void own_to_local(ef_decomp *d)
+{
+    const ef_stoch *s = d->st;
+    for (size_t i = 0; i < s->n; i++)
+        memcpy(d->ly + EF_NSTATE * d->own_slot[i], s->y + EF_NSTATE * i, EF_NSTATE * sizeof *s->y);
+}
+
 /* ef_stoch_part.forces */
 static int part_forces(void *ctx, ef_stoch *s, ef_err *err)
 {
@@ -439,10 +473,8 @@ static int part_forces(void *ctx, ef_stoch *s, ef_err *err)
     int rc = 0;
     if (!d->exchanged || moved(d)) rc = exchange(d);
     else update_halos(d);
-    if (any_rank(rc != 0)) return ef_err_set(err, EF_ENOMEM, "out of memory for a sub-domain's particles (on "
-                                             "rank %d of %d, or another)", d->rank, d->size);
-    for (size_t i = 0; i < s->n; i++)
-        memcpy(d->ly + EF_NSTATE * d->own_slot[i], s->y + EF_NSTATE * i, EF_NSTATE * sizeof *s->y);
+    if (rc) return out_of_memory(d, err);
+    own_to_local(d);
     ef_system_forces(d->loc, d->ly, d->lacc);
     for (size_t i = 0; i < s->n; i++) memcpy(s->acc + 3 * i, d->lacc + 3 * d->own_slot[i], 3 * sizeof *s->acc);
     return 0;
@@ -477,6 +509,9 @@ void ef_decomp_free(ef_decomp *d)
     free(d->edge);
     free(d->ly), free(d->lacc), free(d->own_slot), free(d->halo_slot), free(d->halo_id), free(d->send);
     free(d->scount), free(d->sdispl), free(d->rcount), free(d->rdispl), free(d->gcount), free(d->gdispl);
+#ifdef EF_MPI
+    free(d->req);
+#endif
     free(d->sbuf), free(d->rbuf), free(d->ref), free(d->perm);
     free(d);
 }
@@ -534,6 +569,9 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     d->rcount = calloc(k, sizeof(int)), d->rdispl = calloc(k, sizeof(int));
     d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int));
     if (!d->edge || !d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl) goto nomem;
+#ifdef EF_MPI
+    if (!(d->req = calloc(2 * k, sizeof *d->req))) goto nomem;
+#endif
     if (!(d->own = ef_system_create_part(m, 0, ef_system_flow(whole), dom, err))
         || !(d->loc = ef_system_create_part(m, 0, ef_system_flow(whole), dom, err))) {
         ef_decomp_free(d);
@@ -624,6 +662,22 @@ int ef_decomp_ranks(const ef_decomp *d, const double **edges, size_t *owned, siz
     if (owned) *owned = d->st->n;
     if (halo) *halo = d->nhalo;
     return d->size;
+}
+
+int ef_decomp_contacts(ef_decomp *d, size_t *pairs, size_t *walls, ef_err *err)
+{
+    /* the local list holds the current positions once a step has ended
+     * (its last force evaluation came after its last drift); before the
+     * first step, an exchange fills it */
+    if (!d->exchanged) {
+        if (exchange(d)) return out_of_memory(d, err);
+        own_to_local(d);
+    }
+    ef_system_contacts(d->loc, d->ly, NULL);
+    size_t p, w;
+    ef_system_contacts_of(d->loc, d->own_slot, d->st->n, &p, &w);
+    *pairs = (size_t)sum_rank_long((long)p), *walls = (size_t)sum_rank_long((long)w);
+    return 0;
 }
 
 /* ---- checkpoints ------------------------------------------------------------- */

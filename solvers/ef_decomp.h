@@ -57,6 +57,10 @@ void ef_decomp_set_work(ef_decomp *d, long force_evals, double force_seconds, lo
  * particles: owned and in its halo now (for the run record and tests). */
 int ef_decomp_ranks(const ef_decomp *d, const double **edges, size_t *owned, size_t *halo);
 
+/* The contacts (q < 1) at the current state, as ef_system_contacts counts
+ * them over the whole model: pairs, and particle-ghost pairs into *walls. */
+int ef_decomp_contacts(ef_decomp *d, size_t *pairs, size_t *walls, ef_err *err);
+
 /* Particles handed from one rank to another so far (the same on every
  * rank; not kept by checkpoints: a resumed run counts from there). */
 long ef_decomp_migrations(const ef_decomp *d);

@@ -111,6 +111,13 @@ static void bound_step(ef_sim *s, double interval)
     ef_solver_set_max_step(s->solver, fmin(h, interval));
 }
 
+int ef_sim_contacts(ef_sim *s, size_t *pairs, size_t *walls, ef_err *err)
+{
+    if (s->decomp) return ef_decomp_contacts(s->decomp, pairs, walls, err);
+    *pairs = ef_system_contacts(s->sys, s->y, walls);
+    return 0;
+}
+
 void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long *list_builds)
 {
     if (s->decomp) ef_decomp_work(s->decomp, force_evals, force_seconds, list_builds);

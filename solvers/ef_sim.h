@@ -65,6 +65,11 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
 int ef_sim_advance(ef_sim *s, double tout, ef_err *err);
 
 ef_system *ef_sim_system(const ef_sim *s);
+/* The contacts at the current state (ef_system_contacts: pairs, and
+ * particle-ghost pairs into *walls); over ranks each rank counts its own
+ * slab's and the counts are summed.  0 or an error. */
+int ef_sim_contacts(ef_sim *s, size_t *pairs, size_t *walls, ef_err *err);
+
 /* The work counters of the force evaluations (ef_system_work; over MPI
  * ranks rank 0's, its neighbour-list builds the exchanges). */
 void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long *list_builds);

@@ -201,9 +201,14 @@ static void add_region(ef_observe *o, int r, double speed, double t, double c2)
 
 void ef_observe_frame(ef_observe *o, const double *y)
 {
+    size_t wall = 0, pairs = ef_system_contacts(o->sys, y, &wall);
+    ef_observe_frame_contacts(o, y, pairs, wall);
+}
+
+void ef_observe_frame_contacts(ef_observe *o, const double *y, size_t pairs, size_t wall)
+{
     const size_t n = ef_system_model(o->sys)->n;
-    size_t wall = 0;
-    o->pair_contacts += (double)ef_system_contacts(o->sys, y, &wall);
+    o->pair_contacts += (double)pairs;
     o->wall_contacts += (double)wall;
     o->frames++;
     for (size_t i = 0; i < n; i++) {

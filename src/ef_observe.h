@@ -33,6 +33,9 @@ void ef_observe_free(ef_observe *o);
 
 /* Add one frame: y holds 6 N numbers (x, y, vx, vy, theta, omega). */
 void ef_observe_frame(ef_observe *o, const double *y);
+/* The same with the frame's contacts counted by the caller (a run over
+ * ranks counts them slab by slab: ef_sim_contacts). */
+void ef_observe_frame_contacts(ef_observe *o, const double *y, size_t pairs, size_t walls);
 
 /* Histogram counts of theta mod pi (18 bins from 0 degrees); returns the
  * number of samples. */

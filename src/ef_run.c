@@ -169,9 +169,9 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     if (ck) r.resumed_at = ef_sim_frame_index(r.sim);
     const int quiet = opts->quiet || !root;
     if (c->step_warning[0] && !quiet && !ck) fprintf(stderr, "ellipflow: warning: %s\n", c->step_warning);
-    if (strcmp(c->initial, "random") && !quiet && !ck) {
-        size_t walls, pairs = ef_system_contacts(ef_sim_system(r.sim), ef_sim_state(r.sim), &walls);
-        if (pairs || walls)
+    if (strcmp(c->initial, "random") && !opts->quiet && !ck) { /* collective over ranks */
+        size_t walls = 0, pairs = 0;
+        if (!ef_sim_contacts(r.sim, &pairs, &walls, err) && root && (pairs || walls))
             fprintf(stderr, "ellipflow: note: the initial state has %zu overlapping particle pairs and "
                             "%zu particle-wall overlaps (q < 1): the potential will push them apart\n",
                     pairs, walls);
@@ -200,9 +200,11 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     double t;
     const double *y, *omega;
     while (!rc && (rc = ef_sim_next(r.sim, &t, &y, &omega, err)) == 0) {
-        if (root) {
+        size_t pairs = 0, walls = 0;
+        rc = ef_sim_contacts(r.sim, &pairs, &walls, err); /* collective over ranks */
+        if (root && !rc) {
             rc = ef_output_frame(out, t, y, omega, n, c->length, c->width, err);
-            ef_observe_frame(obs, y);
+            ef_observe_frame_contacts(obs, y, pairs, walls);
         }
         long k = ef_sim_frame_index(r.sim);
         if (!rc && c->checkpoint_every > 0 && k % c->checkpoint_every == 0 && k < nframes)
