@@ -50,6 +50,8 @@ struct ef_system {
     size_t contacts, wall_contacts; /* of the last force evaluation */
     long force_evals;
     double force_seconds;
+    ef_system_drift_fn drift_fn; /* a drift computed elsewhere, or NULL */
+    void *drift_ctx;
 };
 
 static const char *const rotation_names[] = { [EF_ROT_INERTIAL] = "inertial", [EF_ROT_JEFFERY] = "jeffery" };
@@ -374,8 +376,15 @@ static void drift_range(const ef_system *s, const double *y, double *ydot, const
     }
 }
 
+void ef_system_set_drift(ef_system *s, ef_system_drift_fn fn, void *ctx)
+{
+    s->drift_fn = fn;
+    s->drift_ctx = ctx;
+}
+
 int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
 {
+    if (s->drift_fn) return s->drift_fn(s->drift_ctx, y, ydot, flags);
     double dA = 0.0, dB = 0.0;
     if (flags & EF_DRIFT_OU_DAMPING) ef_system_damping(s, &dA, &dB);
     const double *acc = NULL;

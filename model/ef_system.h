@@ -109,6 +109,12 @@ size_t ef_system_ghosts(const ef_system *sys, const double **ghosts);
  * Returns 0. */
 int ef_system_drift(ef_system *sys, const double *y, double *ydot, unsigned flags);
 
+/* A drift computed elsewhere: from now on ef_system_drift calls fn (NULL:
+ * its own again).  ef_decomp shares it among MPI ranks by slabs; fn must
+ * give ef_system_drift's bits. */
+typedef int (*ef_system_drift_fn)(void *ctx, const double *y, double *ydot, unsigned flags);
+void ef_system_set_drift(ef_system *sys, ef_system_drift_fn fn, void *ctx);
+
 /* The friction terms of MODEL.md as relaxations, with r and theta frozen:
  *   dv     = -kappa   (v - v*) dt + ...,  kappa   = gamma + A^2/2,    v* = gamma u(r) / kappa
  *   domega = -kappa_r (omega - omega*) dt + ..., kappa_r = gammabar + B^2/2,

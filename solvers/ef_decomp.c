@@ -40,15 +40,21 @@
 #include "ef_rng.h"
 #include "ef_stoch.h"
 
+/* The cut: K slabs along x, each at least one reach wide. */
+typedef struct slabs {
+    int rank, size;
+    double x0, lx;         /* the domain's x from, and its x extent (the period where periodic) */
+    int periodic;
+    double *edge;          /* size + 1 slab edges */
+    double reach, skin;    /* the neighbour lists' (ef_system_reach) */
+} slabs;
+
 struct ef_decomp {
     int rank, size;
     ef_solver_def def;
     ef_system *whole;      /* borrowed */
     const ef_domain *dom;
-    double x0, lx;         /* the domain's x from, and its x extent (the period where periodic) */
-    int periodic;
-    double *edge;          /* size + 1 slab edges */
-    double reach, skin;
+    slabs sl;
     ef_system *own;        /* the owned particles: flow, targets, domain check */
     ef_system *loc;        /* owned + halo in model order: the forces */
     ef_stoch *st;          /* the owned particles' baoab */
@@ -78,6 +84,8 @@ struct ef_decomp {
 };
 
 /* ---- the ranks -------------------------------------------------------------- */
+
+static long displs(const int *count, int *displ, int k);
 
 #ifdef EF_MPI
 static int world_rank(void)
@@ -138,6 +146,13 @@ static int out_of_memory(const ef_decomp *d, ef_err *err)
     return ef_err_set(err, EF_ENOMEM, "out of memory for the sub-domain's particles");
 }
 static void bcast(void *p, int bytes, int root) { MPI_Bcast(p, bytes, MPI_BYTE, root, MPI_COMM_WORLD); }
+static void allgatherv(const void *sbuf, int bytes, void *rbuf, int *counts, int *displ)
+{
+    MPI_Allgather(&bytes, 1, MPI_INT, counts, 1, MPI_INT, MPI_COMM_WORLD);
+    long total = displs(counts, displ, world_size());
+    (void)total;
+    MPI_Allgatherv(sbuf, bytes, MPI_BYTE, rbuf, counts, displ, MPI_BYTE, MPI_COMM_WORLD);
+}
 static void gather_counts(int count, int *counts)
 {
     MPI_Gather(&count, 1, MPI_INT, counts, 1, MPI_INT, 0, MPI_COMM_WORLD);
@@ -166,6 +181,11 @@ static int out_of_memory(const ef_decomp *d, ef_err *err)
 }
 static void bcast(void *p, int bytes, int root) { (void)p, (void)bytes, (void)root; }
 static void gather_counts(int count, int *counts) { counts[0] = count; }
+static void allgatherv(const void *sbuf, int bytes, void *rbuf, int *counts, int *displ)
+{
+    counts[0] = bytes, displ[0] = 0;
+    memcpy(rbuf, sbuf, (size_t)bytes);
+}
 static void gatherv(const void *sbuf, int bytes, void *rbuf, const int *counts, const int *displ)
 {
     (void)counts;
@@ -202,12 +222,12 @@ static long displs(const int *count, int *displ, int k)
 /* ---- slabs ------------------------------------------------------------------ */
 
 /* x wrapped into [x0, x0 + lx) where periodic */
-static double wrap_x(const ef_decomp *d, double x)
+static double wrap_x(const slabs *d, double x)
 {
     return d->periodic ? x - d->lx * floor((x - d->x0) / d->lx) : x;
 }
 
-static int slab_of(const ef_decomp *d, double x)
+static int slab_of(const slabs *d, double x)
 {
     const double w = wrap_x(d, x);
     int r = 0;
@@ -216,7 +236,7 @@ static int slab_of(const ef_decomp *d, double x)
 }
 
 /* 1 if a particle at x lies within the reach of slab q (periodic images too) */
-static int near_slab(const ef_decomp *d, double x, int q)
+static int near_slab(const slabs *d, double x, int q)
 {
     const double w = wrap_x(d, x), lo = d->edge[q] - d->reach, hi = d->edge[q + 1] + d->reach;
     if (w >= lo && w < hi) return 1;
@@ -231,7 +251,7 @@ static int cmp_double(const void *a, const void *b)
 
 /* Edges at the quantiles of x of the n particles in y (each slab about n /
  * size of them), each slab at least one reach wide. */
-static int cut_slabs(ef_decomp *d, const double *y, size_t n, ef_err *err)
+static int cut_slabs(slabs *d, const double *y, size_t n, ef_err *err)
 {
     const int k = d->size;
     if ((double)k * d->reach > d->lx)
@@ -251,6 +271,24 @@ static int cut_slabs(ef_decomp *d, const double *y, size_t n, ef_err *err)
         for (int r = k - 1; r >= 1; r--) d->edge[r] = fmin(d->edge[r], d->edge[r + 1] - d->reach);
     }
     return 0;
+}
+
+/* The cut of sys's domain for this job's ranks at y's quantiles (n
+ * particles); 0, or an error (no x bounds, too many ranks). */
+static int slabs_init(slabs *sl, const ef_system *sys, const double *y, size_t n, ef_err *err)
+{
+    double box[4], period[2];
+    if (!ef_domain_bounds(ef_system_domain(sys), box))
+        return ef_err_set(err, EF_EINPUT, "a run over MPI ranks cuts the domain into slabs along x: [domain] kind "
+                          "needs x bounds");
+    ef_domain_periods(ef_system_domain(sys), period);
+    sl->rank = world_rank(), sl->size = world_size();
+    sl->periodic = period[0] > 0;
+    sl->x0 = box[0], sl->lx = sl->periodic ? period[0] : box[1] - box[0];
+    ef_system_reach(sys, &sl->reach, &sl->skin);
+    if (!(sl->edge = calloc((size_t)sl->size + 1, sizeof *sl->edge)))
+        return ef_err_set(err, EF_ENOMEM, "out of memory for the slabs");
+    return cut_slabs(sl, y, n, err);
 }
 
 /* ---- the exchange ----------------------------------------------------------- */
@@ -299,7 +337,7 @@ static int migrate(ef_decomp *d)
     memset(d->scount, 0, (size_t)k * sizeof *d->scount);
     size_t keep = 0;
     for (size_t i = 0; i < s->n; i++) {
-        int q = slab_of(d, s->y[EF_NSTATE * i]);
+        int q = slab_of(&d->sl, s->y[EF_NSTATE * i]);
         if (q != d->rank) d->scount[q] += (int)rec;
     }
     long total = displs(d->scount, d->sdispl, k);
@@ -308,7 +346,7 @@ static int migrate(ef_decomp *d)
     memcpy(fill, d->sdispl, (size_t)k * sizeof *fill);
     for (size_t i = 0; i < s->n; i++) {
         const double *p = s->y + EF_NSTATE * i;
-        int q = slab_of(d, p[0]);
+        int q = slab_of(&d->sl, p[0]);
         if (q == d->rank) { /* kept: moved down over the departed (streams swapped, none lost) */
             if (keep != i) {
                 memcpy(s->y + EF_NSTATE * keep, p, EF_NSTATE * sizeof *p);
@@ -357,7 +395,7 @@ static int choose_halos(ef_decomp *d)
         d->scount[q] = 0;
         if (q == d->rank) continue;
         for (size_t i = 0; i < s->n; i++) {
-            if (!near_slab(d, s->y[EF_NSTATE * i], q)) continue;
+            if (!near_slab(&d->sl, s->y[EF_NSTATE * i], q)) continue;
             if (room((void **)&d->send, sizeof *d->send, &d->cap_send, d->nsend + 1)) return EF_ENOMEM;
             d->send[d->nsend++] = i;
             d->scount[q] += HALO_REC;
@@ -438,7 +476,7 @@ static int moved(const ef_decomp *d)
         double d2 = dx * dx + dy * dy;
         if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
     }
-    return any_rank(!(w <= 0.25 * d->skin * d->skin));
+    return any_rank(!(w <= 0.25 * d->sl.skin * d->sl.skin));
 }
 
 /* the halo copies' x, y, theta from their owners */
@@ -506,7 +544,7 @@ void ef_decomp_free(ef_decomp *d)
     ef_stoch_free(d->st);
     ef_system_free(d->own);
     ef_system_free(d->loc);
-    free(d->edge);
+    free(d->sl.edge);
     free(d->ly), free(d->lacc), free(d->own_slot), free(d->halo_slot), free(d->halo_id), free(d->send);
     free(d->scount), free(d->sdispl), free(d->rcount), free(d->rdispl), free(d->gcount), free(d->gdispl);
 #ifdef EF_MPI
@@ -522,12 +560,12 @@ static int deal(ef_decomp *d, const double *y, size_t n, ef_err *err)
 {
     ef_stoch *s = d->st;
     size_t m = 0;
-    for (size_t i = 0; i < n; i++) m += slab_of(d, y[EF_NSTATE * i]) == d->rank;
+    for (size_t i = 0; i < n; i++) m += slab_of(&d->sl, y[EF_NSTATE * i]) == d->rank;
     if (ef_stoch_reserve(s, m) || ef_system_set_count(d->own, m))
         return ef_err_set(err, EF_ENOMEM, "out of memory for %zu particles", m);
     s->n = 0;
     for (size_t i = 0; i < n; i++) {
-        if (slab_of(d, y[EF_NSTATE * i]) != d->rank) continue;
+        if (slab_of(&d->sl, y[EF_NSTATE * i]) != d->rank) continue;
         memcpy(s->y + EF_NSTATE * s->n, y + EF_NSTATE * i, EF_NSTATE * sizeof *y);
         s->id[s->n++] = (uint32_t)i;
     }
@@ -539,8 +577,8 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
                             ef_err *err)
 {
     if (!ef_decomp_kind(def->kind)) {
-        ef_err_set(err, EF_EINPUT, "[solver] kind = %s does not run over MPI ranks yet (baoab does): run it as "
-                   "one process", def->kind ? def->kind : "");
+        ef_err_set(err, EF_EINPUT, "[solver] kind = %s: the slabs step baoab alone (ef_share serves the other kinds)",
+                   def->kind ? def->kind : "");
         return NULL;
     }
     if (def->noise) {
@@ -549,26 +587,16 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     }
     const ef_model *m = ef_system_model(whole);
     const ef_domain *dom = ef_system_domain(whole);
-    double box[4], period[2];
-    if (!ef_domain_bounds(dom, box)) {
-        ef_err_set(err, EF_EINPUT, "a run over MPI ranks cuts the domain into slabs along x: [domain] kind "
-                   "needs x bounds");
-        return NULL;
-    }
-    ef_domain_periods(dom, period);
     ef_decomp *d = calloc(1, sizeof *d);
     if (!d) goto nomem;
     d->rank = world_rank(), d->size = world_size();
     d->def = *def;
     d->whole = whole, d->dom = dom;
-    d->periodic = period[0] > 0;
-    d->x0 = box[0], d->lx = d->periodic ? period[0] : box[1] - box[0];
     const size_t k = (size_t)d->size;
-    d->edge = calloc(k + 1, sizeof *d->edge);
     d->scount = calloc(k, sizeof(int)), d->sdispl = calloc(k, sizeof(int));
     d->rcount = calloc(k, sizeof(int)), d->rdispl = calloc(k, sizeof(int));
     d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int));
-    if (!d->edge || !d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl) goto nomem;
+    if (!d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl) goto nomem;
 #ifdef EF_MPI
     if (!(d->req = calloc(2 * k, sizeof *d->req))) goto nomem;
 #endif
@@ -579,8 +607,7 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     }
     ef_system_set_threads(d->own, threads);
     ef_system_set_threads(d->loc, threads);
-    ef_system_reach(d->loc, &d->reach, &d->skin);
-    if (cut_slabs(d, y0, m->n, err)) {
+    if (slabs_init(&d->sl, d->loc, y0, m->n, err)) {
         ef_decomp_free(d);
         return NULL;
     }
@@ -658,7 +685,7 @@ long ef_decomp_halo_copies(const ef_decomp *d) { return d->halo_copies; }
 
 int ef_decomp_ranks(const ef_decomp *d, const double **edges, size_t *owned, size_t *halo)
 {
-    if (edges) *edges = d->edge;
+    if (edges) *edges = d->sl.edge;
     if (owned) *owned = d->st->n;
     if (halo) *halo = d->nhalo;
     return d->size;
@@ -733,7 +760,7 @@ int ef_decomp_load(ef_decomp *d, ef_pack *b)
     ef_err err = { 0 };
     if (!w) b->bad = 1;
     else if (!ef_solver_expect_kind(b, d->def.kind)) ef_stoch_load(w, b);
-    int rc = b->bad || cut_slabs(d, w->y, n, &err) || deal(d, w->y, n, &err);
+    int rc = b->bad || cut_slabs(&d->sl, w->y, n, &err) || deal(d, w->y, n, &err);
     if (!rc) {
         ef_stoch *s = d->st;
         s->t = w->t, s->t0 = w->t0, s->nstep = w->nstep, s->acc_ok = w->acc_ok;
@@ -748,3 +775,139 @@ int ef_decomp_load(ef_decomp *d, ef_pack *b)
     if (rc) b->bad = 1;
     return rc ? 1 : 0;
 }
+
+/* ---- the other kinds: the whole state everywhere, the drift shared ---------- */
+
+struct ef_share {
+    slabs sl;
+    ef_system *whole;      /* borrowed: its drift is this */
+    ef_system *loc;        /* this slab's particles and their halo, in model order */
+    size_t n;              /* the model's N */
+    size_t nloc, nown;
+    uint32_t *lid;         /* model index of local particle l, ascending */
+    size_t *own;           /* local slots of the slab's own particles, ascending */
+    double *ly, *ldot;     /* local states and drifts */
+    double *ref;           /* 2 N: positions at the last partition */
+    int parted;
+    long partitions;
+    char *sbuf, *rbuf;     /* own drifts out (id + 6 numbers), every rank's in */
+    int *count, *displ;
+};
+
+/* Which particles are this slab's and which are its halo, from the whole
+ * state y, which every rank holds alike: no message needed. */
+static void partition(ef_share *h, const double *y)
+{
+    h->nloc = h->nown = 0;
+    for (size_t i = 0; i < h->n; i++) {
+        const double x = y[EF_NSTATE * i];
+        const int mine = slab_of(&h->sl, x) == h->sl.rank;
+        if (!mine && !near_slab(&h->sl, x, h->sl.rank)) continue;
+        if (mine) h->own[h->nown++] = h->nloc;
+        h->lid[h->nloc++] = (uint32_t)i;
+    }
+    for (size_t i = 0; i < h->n; i++) h->ref[2 * i] = y[EF_NSTATE * i], h->ref[2 * i + 1] = y[EF_NSTATE * i + 1];
+    h->parted = 1;
+    h->partitions++;
+}
+
+/* 1 if some particle moved more than skin/2 since the partition (a NaN
+ * counts as moved): the same answer on every rank */
+static int share_moved(const ef_share *h, const double *y)
+{
+    double w = 0;
+    for (size_t i = 0; i < h->n; i++) {
+        double dx = y[EF_NSTATE * i] - h->ref[2 * i], dy = y[EF_NSTATE * i + 1] - h->ref[2 * i + 1];
+        double d2 = dx * dx + dy * dy;
+        if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
+    }
+    return !(w <= 0.25 * h->sl.skin * h->sl.skin);
+}
+
+/* ef_system_drift_fn: this slab's drifts, then every rank's */
+static int share_drift(void *ctx, const double *y, double *ydot, unsigned flags)
+{
+    ef_share *h = ctx;
+    if (!h->parted || share_moved(h, y)) {
+        partition(h, y);
+        if (ef_system_set_count(h->loc, h->nloc)) {
+            fprintf(stderr, "ellipflow: rank %d of %d: out of memory for its slab's particles\n", h->sl.rank, h->sl.size);
+            abort(); /* the others wait in the gather below */
+        }
+    }
+    for (size_t l = 0; l < h->nloc; l++)
+        memcpy(h->ly + EF_NSTATE * l, y + EF_NSTATE * (size_t)h->lid[l], EF_NSTATE * sizeof *y);
+    ef_system_drift(h->loc, h->ly, h->ldot, flags);
+    const size_t rec = sizeof(uint32_t) + EF_NSTATE * sizeof(double);
+    for (size_t k = 0; k < h->nown; k++) {
+        const size_t l = h->own[k];
+        memcpy(h->sbuf + k * rec, &h->lid[l], sizeof(uint32_t));
+        memcpy(h->sbuf + k * rec + sizeof(uint32_t), h->ldot + EF_NSTATE * l, EF_NSTATE * sizeof(double));
+    }
+    allgatherv(h->sbuf, (int)(h->nown * rec), h->rbuf, h->count, h->displ);
+    for (size_t r = 0; r < h->n; r++) { /* every particle is some slab's exactly once */
+        uint32_t id;
+        memcpy(&id, h->rbuf + r * rec, sizeof id);
+        memcpy(ydot + EF_NSTATE * (size_t)id, h->rbuf + r * rec + sizeof id, EF_NSTATE * sizeof(double));
+    }
+    return 0;
+}
+
+void ef_share_free(ef_share *h)
+{
+    if (!h) return;
+    if (h->whole) ef_system_set_drift(h->whole, NULL, NULL);
+    ef_system_free(h->loc);
+    free(h->sl.edge), free(h->lid), free(h->own), free(h->ly), free(h->ldot), free(h->ref);
+    free(h->sbuf), free(h->rbuf), free(h->count), free(h->displ);
+    free(h);
+}
+
+ef_share *ef_share_create(ef_system *whole, const double *y0, int threads, ef_err *err)
+{
+    const ef_model *m = ef_system_model(whole);
+    const size_t n = m->n, rec = sizeof(uint32_t) + EF_NSTATE * sizeof(double);
+    if (n * rec > 2147483647u) {
+        ef_err_set(err, EF_EINPUT, "%zu particles: a drift shared over MPI ranks gathers at most 2 GB a step", n);
+        return NULL;
+    }
+    ef_share *h = calloc(1, sizeof *h);
+    if (!h) goto nomem;
+    h->n = n;
+    if (!(h->loc = ef_system_create_part(m, 0, ef_system_flow(whole), ef_system_domain(whole), err))) {
+        ef_share_free(h);
+        return NULL;
+    }
+    ef_system_set_threads(h->loc, threads);
+    if (slabs_init(&h->sl, h->loc, y0, n, err)) {
+        ef_share_free(h);
+        return NULL;
+    }
+    const size_t k = (size_t)h->sl.size;
+    h->lid = malloc((n + 1) * sizeof *h->lid), h->own = malloc((n + 1) * sizeof *h->own);
+    h->ly = malloc((EF_NSTATE * n + 1) * sizeof *h->ly), h->ldot = malloc((EF_NSTATE * n + 1) * sizeof *h->ldot);
+    h->ref = malloc((2 * n + 1) * sizeof *h->ref);
+    h->sbuf = malloc(n * rec + 1), h->rbuf = malloc(n * rec + 1);
+    h->count = calloc(k, sizeof *h->count), h->displ = calloc(k, sizeof *h->displ);
+    if (!h->lid || !h->own || !h->ly || !h->ldot || !h->ref || !h->sbuf || !h->rbuf || !h->count || !h->displ)
+        goto nomem;
+    h->whole = whole;
+    ef_system_set_drift(whole, share_drift, h);
+    return h;
+nomem:
+    ef_share_free(h);
+    ef_err_set(err, EF_ENOMEM, "out of memory for the shared drift (%zu particles)", n);
+    return NULL;
+}
+
+void ef_share_work(const ef_share *h, long *force_evals, double *force_seconds, long *list_builds)
+{
+    ef_system_work(h->loc, force_evals, force_seconds, list_builds);
+}
+
+void ef_share_set_work(ef_share *h, long force_evals, double force_seconds, long list_builds)
+{
+    ef_system_set_work(h->loc, force_evals, force_seconds, list_builds);
+}
+
+int ef_share_ranks(const ef_share *h, const double **edges) { if (edges) *edges = h->sl.edge; return h->sl.size; }

@@ -75,4 +75,21 @@ long ef_decomp_halo_copies(const ef_decomp *d);
 void ef_decomp_save(ef_decomp *d, ef_pack *b);
 int ef_decomp_load(ef_decomp *d, ef_pack *b);
 
+/* The other kinds over ranks (every kind but baoab): every rank
+ * integrates the whole state, the same bits everywhere, and the drift,
+ * where the time goes, is shared.  Each rank evaluates its own slab's
+ * particles, with their halo taken from the whole state it holds, in a
+ * part system that sums as the whole does; MPI_Allgatherv then gives every
+ * rank the whole drift.  The outputs are the one-process bytes for any
+ * rank count; the memory is the whole run's on every rank.
+ * ef_share_create installs the shared drift on whole
+ * (ef_system_set_drift), ef_share_free takes it away. */
+typedef struct ef_share ef_share;
+ef_share *ef_share_create(ef_system *whole, const double *y0, int threads, ef_err *err);
+void ef_share_free(ef_share *h);
+/* As ef_decomp_work, ef_decomp_set_work and ef_decomp_ranks. */
+void ef_share_work(const ef_share *h, long *force_evals, double *force_seconds, long *list_builds);
+void ef_share_set_work(ef_share *h, long force_evals, double force_seconds, long list_builds);
+int ef_share_ranks(const ef_share *h, const double **edges);
+
 #endif

@@ -21,7 +21,8 @@ struct ef_sim {
     ef_domain *dom;
     ef_system *sys;
     ef_solver *solver;
-    ef_decomp *decomp;     /* instead of the solver: over the MPI ranks */
+    ef_decomp *decomp;     /* instead of the solver: baoab over the MPI ranks */
+    ef_share *share;       /* the other kinds over the ranks: the drift shared */
     double *y, *omega;
     double t;
     long next, nframes;
@@ -50,6 +51,7 @@ void ef_sim_free(ef_sim *s)
 {
     if (!s) return;
     ef_solver_free(s->solver);
+    ef_share_free(s->share);
     ef_decomp_free(s->decomp);
     free(s->omega);
     ef_system_free(s->sys);
@@ -86,14 +88,17 @@ ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err)
     else if (ef_init_random(&def->model, s->dom, def->seed, s->y, err)) return setup_failed(s, def, err);
     /* over ranks the whole's particles are rank 0's alone (the outputs'
      * observations); the other ranks keep its model, flow and ghosts */
-    const size_t held = def->decompose && ef_decomp_rank() != 0 ? 0 : n;
+    const int cut = def->decompose && ef_decomp_kind(def->solver.kind); /* else shared */
+    const size_t held = cut && ef_decomp_rank() != 0 ? 0 : n;
     if (!(s->sys = ef_system_create_part(&def->model, held, s->uflow, s->dom, err))) {
         ef_sim_free(s);
         return NULL;
     }
     ef_system_set_threads(s->sys, def->threads); /* before the solver, which reads it */
-    if (def->decompose ? !(s->decomp = ef_decomp_create(&s->def.solver, s->sys, s->y, def->threads, err))
-                       : !(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
+    if (def->decompose && !cut && !(s->share = ef_share_create(s->sys, s->y, def->threads, err)))
+        return setup_failed(s, def, err);
+    if (cut ? !(s->decomp = ef_decomp_create(&s->def.solver, s->sys, s->y, def->threads, err))
+            : !(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
         ef_sim_free(s);
         return NULL;
     }
@@ -121,6 +126,7 @@ int ef_sim_contacts(ef_sim *s, size_t *pairs, size_t *walls, ef_err *err)
 void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long *list_builds)
 {
     if (s->decomp) ef_decomp_work(s->decomp, force_evals, force_seconds, list_builds);
+    else if (s->share) ef_share_work(s->share, force_evals, force_seconds, list_builds);
     else ef_system_work(s->sys, force_evals, force_seconds, list_builds);
 }
 
@@ -167,6 +173,7 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
 
 ef_system *ef_sim_system(const ef_sim *s) { return s->sys; }
 const ef_decomp *ef_sim_decomp(const ef_sim *s) { return s->decomp; }
+const ef_share *ef_sim_share(const ef_sim *s) { return s->share; }
 const double *ef_sim_state(const ef_sim *s) { return s->y; }
 long ef_sim_frames(const ef_sim *s) { return s->nframes; }
 long ef_sim_frame_index(const ef_sim *s) { return s->next; }
@@ -236,6 +243,7 @@ int ef_sim_load(ef_sim *s, ef_pack *b, ef_err *err)
     if (b->bad || s->next < 0 || s->next > s->nframes)
         return ef_err_set(err, EF_EINPUT, "the checkpoint's run state does not fit this case (%zu particles, "
                           "%ld frames)", s->def.model.n, s->nframes);
+    if (s->share) ef_share_set_work(s->share, evals, secs, builds);
     if (!s->decomp) ef_system_set_work(s->sys, evals, secs, builds);
     else {
         if (ef_decomp_load(s->decomp, b))

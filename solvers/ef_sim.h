@@ -36,9 +36,12 @@ typedef struct ef_sim_def {
     int threads;                /* OpenMP threads inside the run (default 1); the
                                    results are the same bits for any count */
     int decompose;              /* 1: one run over the MPI ranks, the domain cut into
-                                   slabs (ef_decomp: baoab); the same bits for any
-                                   count.  Every ef_sim call is then collective, and
-                                   the frames' states are whole on rank 0 only */
+                                   slabs (ef_decomp): baoab steps each slab on its
+                                   rank, the frames' states whole on rank 0 only;
+                                   the other kinds integrate the whole state on every
+                                   rank and share the drift (ef_share).  The same
+                                   bits for any count; every ef_sim call is then
+                                   collective */
 } ef_sim_def;
 
 /* The defaults: the paper's particle and model (MODEL.md), a uniform flow
@@ -75,6 +78,8 @@ int ef_sim_contacts(ef_sim *s, size_t *pairs, size_t *walls, ef_err *err);
 void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long *list_builds);
 /* The decomposition of a run over the MPI ranks, or NULL (ef_sim_def.decompose = 0). */
 const struct ef_decomp *ef_sim_decomp(const ef_sim *s);
+/* The shared drift of another kind over the MPI ranks, or NULL. */
+const struct ef_share *ef_sim_share(const ef_sim *s);
 const double *ef_sim_state(const ef_sim *s); /* the current state, 6 N numbers */
 long ef_sim_frames(const ef_sim *s);     /* frames in all */
 long ef_sim_frame_index(const ef_sim *s); /* frames given so far */

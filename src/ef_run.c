@@ -73,13 +73,23 @@ static void record(FILE *fp, void *ctx)
                 omp_get_dynamic() ? " ; at most: fewer while the machine is busy" : "");
     if (r->resumed_at >= 0) fprintf(fp, "resumed_at_frame = %ld\n", r->resumed_at);
     const ef_decomp *dc = r->sim ? ef_sim_decomp(r->sim) : NULL;
+    const ef_share *sh = r->sim ? ef_sim_share(r->sim) : NULL;
+    if (sh) {
+        const double *edge;
+        int k = ef_share_ranks(sh, &edge);
+        fprintf(fp, "; one run over MPI ranks: every rank integrates the whole state, and each evaluates the\n"
+                    "; drift of its slab along x (edges in cm); every rank gets every slab's\n"
+                    "mpi_ranks = %d\nmpi_slab_edges =", k);
+        for (int q = 0; q <= k; q++) fprintf(fp, " %.6g", edge[q]);
+        fprintf(fp, "\nmpi_cut = shared drift\n");
+    }
     if (dc) {
         const double *edge;
         int k = ef_decomp_ranks(dc, &edge, NULL, NULL);
         fprintf(fp, "; one run over MPI ranks, the domain cut into slabs along x at these edges (cm)\n"
                     "mpi_ranks = %d\nmpi_slab_edges =", k);
         for (int q = 0; q <= k; q++) fprintf(fp, " %.6g", edge[q]);
-        fprintf(fp, "\nmpi_migrations = %ld%s\n", ef_decomp_migrations(dc),
+        fprintf(fp, "\nmpi_cut = slabs\nmpi_migrations = %ld%s\n", ef_decomp_migrations(dc),
                 r->resumed_at >= 0 ? " ; since the resume" : "");
         fprintf(fp, "mpi_halo_copies = %ld ; over every rank at the last exchange: 24 bytes each travel every step\n",
                 ef_decomp_halo_copies(dc));

@@ -242,5 +242,22 @@ refused() { # refused NAME MESSAGE RANKS ARGS...
 }
 refused "3 ranks on a box 2 cm wide (2 slabs of the interaction's reach fit) are refused, once" \
   "holds at most 2 slabs one interaction reach" 3 --set particles.count=4 --set domain.xmax=2
-refused "a deterministic kind over 2 ranks is refused (baoab alone is cut into slabs)" \
-  "kind = erk does not run over MPI ranks yet" 2 --set solver.kind=erk --set solver.step=0 --set model.A=0 --set model.B=0
+# the other kinds: the whole state on every rank, the drift shared by slabs
+same_kinds=yes why=""
+for item in erk:2 cvode-bdf:3 lie:2 em:3; do
+  kind=${item%:*} k=${item#*:}
+  set -- --set solver.kind=$kind --set time.duration=1 --set output.checkpoint_every=0 --set output.vtk=no
+  case $kind in erk|cvode-bdf) set -- "$@" --set solver.step=0 --set model.A=0 --set model.B=0 ;; esac
+  "$bin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/s_$kind" "$@" 2>"$tmp/errs"
+  $mpirun -np "$k" "$mpibin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/m_$kind" "$@" 2>"$tmp/errm"
+  if [ ! -s "$tmp/s_$kind/frames.csv" ] || ! cmp -s "$tmp/s_$kind/frames.csv" "$tmp/m_$kind/frames.csv" \
+     || ! cmp -s "$tmp/s_$kind/observables.ini" "$tmp/m_$kind/observables.ini" \
+     || ! grep -q '^mpi_cut = shared drift$' "$tmp/m_$kind/run.ini"; then
+    same_kinds=no why="$why $kind on $k ranks: $(cat "$tmp/errs" "$tmp/errm" | head -2)"
+  fi
+done
+if [ $same_kinds = yes ]; then
+  ok "erk and lie over 2 ranks, cvode-bdf and em over 3 (the drift shared by slabs): the one-process frames"
+else
+  nok "the other kinds over ranks" "$why"
+fi

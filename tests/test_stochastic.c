@@ -305,8 +305,9 @@ static void same_seed_same_path_other_seed_differs(void **state)
  * one rank of this build: a walled box of 1500 interacting particles in
  * shear gives the whole run's frames, statistics, work counters and
  * checkpoint bytes, and continues the whole run's checkpoint as the whole
- * run does; kinds and domains it cannot cut are refused.  Over 2 and 3
- * ranks: tests/cli_mpi.sh. */
+ * run does; erk and lie, whose drift is shared (ef_share), give the whole
+ * run's frames; a domain without x bounds is refused.  Over 2 and 3 ranks:
+ * tests/cli_mpi.sh. */
 static ef_sim *decomp_sim(int decompose, const char *kind, const char *domain, const double *y0, ef_err *err)
 {
     ef_sim_def d = ef_sim_def_default();
@@ -319,7 +320,7 @@ static ef_sim *decomp_sim(int decompose, const char *kind, const char *domain, c
     return ef_sim_create(&d, err);
 }
 
-static void baoab_over_sub_domains_gives_the_whole_runs_frames_counters_and_checkpoint_bytes(void **state)
+static void runs_over_sub_domains_give_the_whole_runs_frames_counters_and_checkpoint_bytes(void **state)
 {
     (void)state;
     ef_err err = { 0 };
@@ -374,9 +375,29 @@ static void baoab_over_sub_domains_gives_the_whole_runs_frames_counters_and_chec
     assert_true(lw > 2);
     ef_pack_free(&bw), ef_pack_free(&bp);
     ef_sim_free(whole), ef_sim_free(part), ef_sim_free(later);
+    /* the other kinds share the drift: erk (deterministic) and lie (its
+     * drift by ERKStep) give the whole run's frames */
+    const char *shared[2] = { "erk", "lie" };
+    for (int k = 0; k < 2; k++) {
+        ef_sim *a = decomp_sim(0, shared[k], "box", NULL, &err), *b = decomp_sim(1, shared[k], "box", NULL, &err);
+        assert_non_null(a);
+        assert_non_null(b);
+        double ta, tb;
+        const double *ya, *yb, *oa, *ob;
+        int frames_k = 0;
+        while (ef_sim_next(a, &ta, &ya, &oa, &err) == 0) {
+            assert_int_equal(ef_sim_next(b, &tb, &yb, &ob, &err), 0);
+            assert_memory_equal(ya, yb, 6 * n * sizeof *ya);
+            frames_k++;
+        }
+        assert_int_equal(frames_k, 13);
+        long fa, fb, la, lb;
+        ef_sim_work(a, &fa, &secs, &la), ef_sim_work(b, &fb, &secs, &lb);
+        assert_int_equal(fa, fb);
+        assert_int_equal(la, lb);
+        ef_sim_free(a), ef_sim_free(b);
+    }
     /* what it cannot cut */
-    assert_null(decomp_sim(1, "erk", "box", NULL, &err));
-    assert_non_null(strstr(err.msg, "kind = erk does not run over MPI ranks"));
     double *y0 = calloc(6 * n, sizeof *y0);
     for (size_t i = 0; i < n; i++) y0[6 * i] = (double)(i % 40), y0[6 * i + 1] = (double)(i / 40);
     assert_null(decomp_sim(1, "baoab", "none", y0, &err));
@@ -397,7 +418,7 @@ int main(void)
         cmocka_unit_test(zero_noise_em_is_forward_euler),
         cmocka_unit_test(zero_noise_baoab_is_velocity_verlet_with_energy_error_of_order_2),
         cmocka_unit_test(same_seed_same_path_other_seed_differs),
-        cmocka_unit_test(baoab_over_sub_domains_gives_the_whole_runs_frames_counters_and_checkpoint_bytes),
+        cmocka_unit_test(runs_over_sub_domains_give_the_whole_runs_frames_counters_and_checkpoint_bytes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
