@@ -180,7 +180,8 @@ static int cmd_run(int argc, char **argv)
                "(default: one per online core, fewer while the machine is busy); every output but\n"
                "run.ini's timings is the same bytes whatever the count.  Over MPI ranks, mpirun -np K\n"
                "bin/ellipflow-mpi run CASE.ini: one run, its domain cut into K slabs along x, each\n"
-               "rank stepping its own ([solver] kind = baoab), the same bytes as one process; rank 0\n"
+               "rank stepping its own ([solver] kind = baoab; the other kinds integrate the whole\n"
+               "state on every rank and share the drift), the same bytes as one process; rank 0\n"
                "writes (docs/scaling.md).  Case file keys:\n");
         ef_case_help(stdout);
         return 0;
