@@ -69,6 +69,8 @@ struct ef_decomp {
     size_t *send;          /* owned particles sent as halo copies, by destination */
     int *scount, *sdispl, *rcount, *rdispl; /* per rank: the exchange's and the halo updates' */
     int *gcount, *gdispl;  /* per rank: the gathers' */
+    long *lcount;          /* per rank: byte counts before they are checked to fit an int */
+    long exchanges;        /* exchanges so far (each rebuilds the lists, as the whole's rebuild) */
 #ifdef EF_MPI
     MPI_Request *req;      /* 2 per rank: alltoallv's messages */
 #endif
@@ -77,6 +79,8 @@ struct ef_decomp {
     double *ref;           /* owned positions at the last exchange */
     size_t cap_ref;
     uint64_t *perm;        /* scratch: an order by id */
+    double *scratch;       /* scratch: 3 doubles a particle */
+    size_t cap_scratch;
     size_t cap_perm;
     int exchanged;         /* 0: the next force evaluation exchanges first */
     long migrations;       /* particles handed from one rank to another, over every rank */
@@ -138,10 +142,10 @@ static long sum_rank_long(long v)
 }
 /* A rank out of memory in an exchange stops the job: the others wait for
  * it inside a collective, so it cannot just return. */
-static int out_of_memory(const ef_decomp *d, ef_err *err)
+static int stop_job(int rank, int size, ef_err *err)
 {
     fprintf(stderr, "ellipflow: rank %d of %d: out of memory for its sub-domain's particles: stopping every rank\n",
-            d->rank, d->size);
+            rank, size);
     MPI_Abort(MPI_COMM_WORLD, EF_ENOMEM);
     return ef_err_set(err, EF_ENOMEM, "out of memory for the sub-domain's particles");
 }
@@ -174,9 +178,9 @@ static void alltoall_counts(const int *scount, int *rcount) { rcount[0] = scount
 static int any_rank(int flag) { return flag; }
 static long min_rank_long(long v) { return v; }
 static long sum_rank_long(long v) { return v; }
-static int out_of_memory(const ef_decomp *d, ef_err *err)
+static int stop_job(int rank, int size, ef_err *err)
 {
-    (void)d;
+    (void)rank, (void)size;
     return ef_err_set(err, EF_ENOMEM, "out of memory for the sub-domain's particles");
 }
 static void bcast(void *p, int bytes, int root) { (void)p, (void)bytes, (void)root; }
@@ -230,9 +234,13 @@ static double wrap_x(const slabs *d, double x)
 static int slab_of(const slabs *d, double x)
 {
     const double w = wrap_x(d, x);
-    int r = 0;
-    while (r + 1 < d->size && !(w < d->edge[r + 1])) r++;
-    return r;
+    int lo = 0, hi = d->size - 1; /* the last slab whose left edge is <= w (a NaN: the last) */
+    while (lo < hi) {
+        int mid = (lo + hi + 1) / 2;
+        if (w < d->edge[mid]) hi = mid - 1;
+        else lo = mid;
+    }
+    return lo;
 }
 
 /* 1 if a particle at x lies within the reach of slab q (periodic images too) */
@@ -309,16 +317,20 @@ static int order_by_id(ef_decomp *d, const uint32_t *id, size_t n)
     return 0;
 }
 
-/* the owned particles put in model order (y, id and streams move together) */
+/* the owned particles put in model order (state, forces, id and stream
+ * move together) */
 static int sort_owned(ef_decomp *d)
 {
     ef_stoch *s = d->st;
     const size_t n = s->n;
-    if (order_by_id(d, s->id, n)) return EF_ENOMEM;
-    /* the permutation applied through the scratch f (6 doubles a particle) and acc (3) */
+    if (order_by_id(d, s->id, n) || room((void **)&d->scratch, 3 * sizeof(double), &d->cap_scratch, n))
+        return EF_ENOMEM;
+    /* through the stepper's scratch f (6 doubles a particle) and this one (3) */
     for (size_t i = 0; i < n; i++) memcpy(s->f + EF_NSTATE * i, s->y + EF_NSTATE * d->perm[i], EF_NSTATE * sizeof *s->y);
     memcpy(s->y, s->f, EF_NSTATE * n * sizeof *s->y);
-    uint32_t *id = (uint32_t *)s->acc;
+    for (size_t i = 0; i < n; i++) memcpy(d->scratch + 3 * i, s->acc + 3 * d->perm[i], 3 * sizeof *s->acc);
+    memcpy(s->acc, d->scratch, 3 * n * sizeof *s->acc);
+    uint32_t *id = (uint32_t *)d->scratch;
     gsl_rng **rng = (gsl_rng **)s->f;
     for (size_t i = 0; i < n; i++) id[i] = s->id[d->perm[i]], rng[i] = s->rng[d->perm[i]];
     memcpy(s->id, id, n * sizeof *id);
@@ -326,19 +338,26 @@ static int sort_owned(ef_decomp *d)
     return 0;
 }
 
-/* Particles that left this slab go to their slab's rank, with their
- * streams: a record is the id, the state and the stream's state. */
+/* Particles that left this slab go to their slab's rank with everything
+ * they carry: a record is the id, the state, the forces (valid when the
+ * exchange comes before a kick, as after a resume) and the stream's state. */
 static int migrate(ef_decomp *d)
 {
     ef_stoch *s = d->st;
     const int k = d->size;
     const size_t rsize = gsl_rng_taus2->size; /* every stream is taus2 (ef_rng) */
-    const size_t rec = sizeof(uint32_t) + EF_NSTATE * sizeof(double) + rsize;
-    memset(d->scount, 0, (size_t)k * sizeof *d->scount);
+    const size_t ofs_y = sizeof(uint32_t), ofs_acc = ofs_y + EF_NSTATE * sizeof(double);
+    const size_t ofs_rng = ofs_acc + 3 * sizeof(double), rec = ofs_rng + rsize;
+    long *bytes = d->lcount;
+    for (int q = 0; q < k; q++) bytes[q] = 0;
     size_t keep = 0;
     for (size_t i = 0; i < s->n; i++) {
         int q = slab_of(&d->sl, s->y[EF_NSTATE * i]);
-        if (q != d->rank) d->scount[q] += (int)rec;
+        if (q != d->rank) bytes[q] += (long)rec;
+    }
+    for (int q = 0; q < k; q++) {
+        if (bytes[q] > INT_MAX) return EF_ENOMEM;
+        d->scount[q] = (int)bytes[q];
     }
     long total = displs(d->scount, d->sdispl, k);
     if (total < 0 || room((void **)&d->sbuf, 1, &d->cap_sbuf, (size_t)total)) return EF_ENOMEM;
@@ -350,6 +369,7 @@ static int migrate(ef_decomp *d)
         if (q == d->rank) { /* kept: moved down over the departed (streams swapped, none lost) */
             if (keep != i) {
                 memcpy(s->y + EF_NSTATE * keep, p, EF_NSTATE * sizeof *p);
+                memcpy(s->acc + 3 * keep, s->acc + 3 * i, 3 * sizeof *s->acc);
                 s->id[keep] = s->id[i];
                 gsl_rng *t = s->rng[keep];
                 s->rng[keep] = s->rng[i], s->rng[i] = t;
@@ -359,8 +379,9 @@ static int migrate(ef_decomp *d)
         }
         char *b = d->sbuf + fill[q];
         memcpy(b, &s->id[i], sizeof(uint32_t));
-        memcpy(b + sizeof(uint32_t), p, EF_NSTATE * sizeof *p);
-        memcpy(b + sizeof(uint32_t) + EF_NSTATE * sizeof *p, gsl_rng_state(s->rng[i]), rsize);
+        memcpy(b + ofs_y, p, EF_NSTATE * sizeof *p);
+        memcpy(b + ofs_acc, s->acc + 3 * i, 3 * sizeof *s->acc);
+        memcpy(b + ofs_rng, gsl_rng_state(s->rng[i]), rsize);
         fill[q] += (int)rec;
     }
     alltoall_counts(d->scount, d->rcount);
@@ -374,8 +395,9 @@ static int migrate(ef_decomp *d)
         const char *b = d->rbuf + r * rec;
         const size_t i = keep + r;
         memcpy(&s->id[i], b, sizeof(uint32_t));
-        memcpy(s->y + EF_NSTATE * i, b + sizeof(uint32_t), EF_NSTATE * sizeof(double));
-        memcpy(gsl_rng_state(s->rng[i]), b + sizeof(uint32_t) + EF_NSTATE * sizeof(double), rsize);
+        memcpy(s->y + EF_NSTATE * i, b + ofs_y, EF_NSTATE * sizeof(double));
+        memcpy(s->acc + 3 * i, b + ofs_acc, 3 * sizeof(double));
+        memcpy(gsl_rng_state(s->rng[i]), b + ofs_rng, rsize);
     }
     s->n = keep + nin;
     return sort_owned(d);
@@ -389,17 +411,39 @@ static int choose_halos(ef_decomp *d)
 {
     ef_stoch *s = d->st;
     const int k = d->size;
-    /* the sends, grouped by destination */
-    d->nsend = 0;
-    for (int q = 0; q < k; q++) {
-        d->scount[q] = 0;
-        if (q == d->rank) continue;
-        for (size_t i = 0; i < s->n; i++) {
-            if (!near_slab(&d->sl, s->y[EF_NSTATE * i], q)) continue;
-            if (room((void **)&d->send, sizeof *d->send, &d->cap_send, d->nsend + 1)) return EF_ENOMEM;
-            d->send[d->nsend++] = i;
-            d->scount[q] += HALO_REC;
+    /* the sends, grouped by destination, each group in model order: a
+     * counting sort over the few slabs within reach of each particle */
+    long *count = d->lcount;
+    for (int q = 0; q < k; q++) count[q] = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1) { /* each destination's first slot */
+            long at = 0;
+            for (int q = 0; q < k; q++) {
+                long c = count[q];
+                count[q] = at, at += c;
+            }
+            if (room((void **)&d->send, sizeof *d->send, &d->cap_send, (size_t)at)) return EF_ENOMEM;
+            d->nsend = (size_t)at;
         }
+        for (size_t i = 0; i < s->n; i++) {
+            const double x = s->y[EF_NSTATE * i];
+            int q = slab_of(&d->sl, x - d->sl.reach), last = slab_of(&d->sl, x + d->sl.reach);
+            if (2 * d->sl.reach >= d->sl.lx) q = 0, last = k - 1; /* the window wraps the whole period */
+            for (int m = 0; m < k; m++, q = (q + 1) % k) {
+                if (q != d->rank && near_slab(&d->sl, x, q)) {
+                    if (pass == 0) count[q]++;
+                    else d->send[count[q]++] = i;
+                }
+                if (q == last) break;
+            }
+        }
+    }
+    long from = 0;
+    for (int q = 0; q < k; q++) { /* count[q] is now where group q ends */
+        long c = count[q] - from;
+        if (c * (long)HALO_REC > INT_MAX) return EF_ENOMEM;
+        d->scount[q] = (int)(c * (long)HALO_REC);
+        from = count[q];
     }
     long total = displs(d->scount, d->sdispl, k);
     if (total < 0 || room((void **)&d->sbuf, 1, &d->cap_sbuf, (size_t)total)) return EF_ENOMEM;
@@ -462,6 +506,7 @@ static int exchange(ef_decomp *d)
     if (rc) return rc;
     for (size_t i = 0; i < s->n; i++) d->ref[2 * i] = s->y[EF_NSTATE * i], d->ref[2 * i + 1] = s->y[EF_NSTATE * i + 1];
     d->exchanged = 1;
+    d->exchanges++;
     return 0;
 }
 
@@ -511,7 +556,7 @@ static int part_forces(void *ctx, ef_stoch *s, ef_err *err)
     int rc = 0;
     if (!d->exchanged || moved(d)) rc = exchange(d);
     else update_halos(d);
-    if (rc) return out_of_memory(d, err);
+    if (rc) return stop_job(d->rank, d->size, err);
     own_to_local(d);
     ef_system_forces(d->loc, d->ly, d->lacc);
     for (size_t i = 0; i < s->n; i++) memcpy(s->acc + 3 * i, d->lacc + 3 * d->own_slot[i], 3 * sizeof *s->acc);
@@ -546,11 +591,11 @@ void ef_decomp_free(ef_decomp *d)
     ef_system_free(d->loc);
     free(d->sl.edge);
     free(d->ly), free(d->lacc), free(d->own_slot), free(d->halo_slot), free(d->halo_id), free(d->send);
-    free(d->scount), free(d->sdispl), free(d->rcount), free(d->rdispl), free(d->gcount), free(d->gdispl);
+    free(d->scount), free(d->sdispl), free(d->rcount), free(d->rdispl), free(d->gcount), free(d->gdispl), free(d->lcount);
 #ifdef EF_MPI
     free(d->req);
 #endif
-    free(d->sbuf), free(d->rbuf), free(d->ref), free(d->perm);
+    free(d->sbuf), free(d->rbuf), free(d->ref), free(d->perm), free(d->scratch);
     free(d);
 }
 
@@ -587,6 +632,12 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     }
     const ef_model *m = ef_system_model(whole);
     const ef_domain *dom = ef_system_domain(whole);
+    /* rank 0 gathers the states as (id, 6 numbers) rows, counted in bytes by an int */
+    if ((double)m->n * (sizeof(uint32_t) + EF_NSTATE * sizeof(double)) > INT_MAX) {
+        ef_err_set(err, EF_EINPUT, "%zu particles: a run over MPI ranks gathers its frames on rank 0, at most %zu "
+                   "particles", m->n, (size_t)INT_MAX / (sizeof(uint32_t) + EF_NSTATE * sizeof(double)));
+        return NULL;
+    }
     ef_decomp *d = calloc(1, sizeof *d);
     if (!d) goto nomem;
     d->rank = world_rank(), d->size = world_size();
@@ -595,8 +646,8 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     const size_t k = (size_t)d->size;
     d->scount = calloc(k, sizeof(int)), d->sdispl = calloc(k, sizeof(int));
     d->rcount = calloc(k, sizeof(int)), d->rdispl = calloc(k, sizeof(int));
-    d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int));
-    if (!d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl) goto nomem;
+    d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int)), d->lcount = calloc(k, sizeof(long));
+    if (!d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl || !d->lcount) goto nomem;
 #ifdef EF_MPI
     if (!(d->req = calloc(2 * k, sizeof *d->req))) goto nomem;
 #endif
@@ -662,22 +713,24 @@ static int gather_rows(ef_decomp *d, const double *src, size_t per, double *dst)
     return 0;
 }
 
-void ef_decomp_gather(ef_decomp *d, double *y)
-{
-    if (gather_rows(d, d->st->y, EF_NSTATE, y) && d->rank == 0)
-        for (size_t k = 0; k < EF_NSTATE * ef_system_model(d->whole)->n; k++) y[k] = NAN; /* fails the next check */
-}
+int ef_decomp_gather(ef_decomp *d, double *y) { return gather_rows(d, d->st->y, EF_NSTATE, y); }
 
 void ef_decomp_stats(const ef_decomp *d, ef_solver_stats *st) { ef_stoch_stats(d->st, st); }
 
 void ef_decomp_work(const ef_decomp *d, long *force_evals, double *force_seconds, long *exchanges)
 {
-    ef_system_work(d->loc, force_evals, force_seconds, exchanges);
+    long builds;
+    ef_system_work(d->loc, force_evals, force_seconds, &builds);
+    *exchanges = d->exchanges;
 }
 
 void ef_decomp_set_work(ef_decomp *d, long force_evals, double force_seconds, long exchanges)
 {
-    ef_system_set_work(d->loc, force_evals, force_seconds, exchanges);
+    long evals, builds;
+    double secs;
+    ef_system_work(d->loc, &evals, &secs, &builds);
+    ef_system_set_work(d->loc, force_evals, force_seconds, builds);
+    d->exchanges = exchanges;
 }
 
 long ef_decomp_migrations(const ef_decomp *d) { return d->migrations; }
@@ -697,7 +750,7 @@ int ef_decomp_contacts(ef_decomp *d, size_t *pairs, size_t *walls, ef_err *err)
      * (its last force evaluation came after its last drift); before the
      * first step, an exchange fills it */
     if (!d->exchanged) {
-        if (exchange(d)) return out_of_memory(d, err);
+        if (exchange(d)) return stop_job(d->rank, d->size, err);
         own_to_local(d);
     }
     ef_system_contacts(d->loc, d->ly, NULL);
@@ -830,9 +883,9 @@ static int share_drift(void *ctx, const double *y, double *ydot, unsigned flags)
     ef_share *h = ctx;
     if (!h->parted || share_moved(h, y)) {
         partition(h, y);
-        if (ef_system_set_count(h->loc, h->nloc)) {
-            fprintf(stderr, "ellipflow: rank %d of %d: out of memory for its slab's particles\n", h->sl.rank, h->sl.size);
-            abort(); /* the others wait in the gather below */
+        if (ef_system_set_count(h->loc, h->nloc)) { /* the others wait in the gather below */
+            ef_err err = { 0 };
+            return stop_job(h->sl.rank, h->sl.size, &err);
         }
     }
     for (size_t l = 0; l < h->nloc; l++)

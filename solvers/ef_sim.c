@@ -162,7 +162,8 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
         int rc = ef_sim_advance(s, tk, err);
         if (rc) return rc;
     }
-    if (s->decomp) ef_decomp_gather(s->decomp, s->y); /* whole on rank 0 */
+    if (s->decomp && ef_decomp_gather(s->decomp, s->y)) /* whole on rank 0 */
+        return ef_err_set(err, EF_ENOMEM, "out of memory gathering the state of %zu particles on rank 0", d->model.n);
     if (d->model.rotation == EF_ROT_JEFFERY) ef_system_omega_jeffery(s->sys, s->y, s->omega);
     else
         for (size_t i = 0; i < d->model.n; i++) s->omega[i] = s->y[EF_NSTATE * i + 5];
@@ -228,7 +229,7 @@ void ef_sim_save(ef_sim *s, ef_pack *b)
 {
     long evals, builds;
     double secs;
-    if (s->decomp) ef_decomp_gather(s->decomp, s->y);
+    if (s->decomp && ef_decomp_gather(s->decomp, s->y)) b->bad = 1;
     ef_sim_work(s, &evals, &secs, &builds);
     sim_fields(s, b, 0, &evals, &secs, &builds);
     if (s->decomp) ef_decomp_save(s->decomp, b);

@@ -28,6 +28,13 @@ void ef_mpi_finalize(void) { MPI_Finalize(); }
 
 void ef_mpi_barrier(void) { MPI_Barrier(MPI_COMM_WORLD); }
 
+int ef_mpi_all_well(int rc, int *report)
+{
+    int root_ok = 0, all = ef_mpi_agree(rc == 0, &root_ok);
+    if (report) *report = rc != 0 && (ef_mpi_rank() == 0 || root_ok);
+    return all;
+}
+
 int ef_mpi_agree(int mine, int *rank0)
 {
     int all = 0, r0 = mine;
@@ -181,6 +188,12 @@ int ef_mpi_agree(int mine, int *rank0)
 {
     if (rank0) *rank0 = mine;
     return mine;
+}
+
+int ef_mpi_all_well(int rc, int *report)
+{
+    if (report) *report = rc != 0;
+    return rc == 0;
 }
 
 void ef_mpi_abort(int code) { (void)code; }

@@ -26,6 +26,11 @@ void ef_mpi_abort(int code);
 void ef_mpi_barrier(void);
 /* 1 if every rank's `mine` is non-zero; rank 0's into *rank0 (if not NULL). */
 int ef_mpi_agree(int mine, int *rank0);
+/* A point every rank passes, rc its outcome there: 1 if every rank's rc
+ * was 0.  Else 0, and *report says whether this rank is the one to report
+ * a failure: rank 0 for a failure it met too (every rank's, printed once),
+ * else the ranks that failed alone; the rest stop quietly. */
+int ef_mpi_all_well(int rc, int *report);
 
 int ef_mpi_rank(void); /* 0 without MPI */
 int ef_mpi_size(void); /* 1 without MPI */

@@ -122,6 +122,7 @@ static int checkpoint(const ef_case *c, const char *dir, const char *text, size_
     ef_pack body = { 0 };
     int rc = ef_sim_restart(sim, err);
     if (!rc) ef_sim_save(sim, &body);
+    if (!rc && body.bad) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the checkpoint"); /* every rank's */
     if (!rc && out) {
         ef_observe_save(obs, &body);
         rc = ef_output_save(out, &body, err);
@@ -159,16 +160,12 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     }
     if (r.sim && ck && ef_sim_load(r.sim, &ck->body, err)) ef_sim_free(r.sim), r.sim = NULL;
     if (r.sim && case_text(c, &text, &text_len, err)) ef_sim_free(r.sim), r.sim = NULL;
-    int root_ok = r.sim != NULL;
-    if (over && !ef_mpi_agree(r.sim != NULL, &root_ok)) { /* the set-up failed somewhere */
-        if (r.sim) { /* not here: rank 0 says why, or (it set up) the rank that failed alone */
-            ef_sim_free(r.sim), r.sim = NULL;
-            ef_err_set(err, EF_ENOMEM, "another MPI rank could not set the run up");
-        } else if (!root && !root_ok) { /* everyone's failure: rank 0 reports it */
-            ef_flow_free(flow);
-            free(text);
-            return 0;
-        }
+    int report = 1;
+    if (over && !ef_mpi_all_well(r.sim ? 0 : err->code, &report) && !report) { /* another rank reports it */
+        ef_sim_free(r.sim);
+        ef_flow_free(flow);
+        free(text);
+        return 0;
     }
     if (!r.sim) {
         ef_flow_free(flow);
@@ -249,43 +246,42 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     ef_sim_free(r.sim);
     ef_flow_free(flow);
     free(text);
-    if (over) ef_mpi_barrier();
+    if (over && rc == 0) ef_mpi_barrier(); /* after a failure main stops every rank, waiting or not */
     return rc;
 }
 
 int ef_run(ef_case *c, const ef_run_opts *opts, ef_err *err) { return run_case(c, opts, NULL, err); }
 
-/* A refusal every rank meets alike (the folder, the checkpoint): rank 0's
- * to report when the run is over ranks. */
-static int refused(const ef_run_opts *opts, int rc) { return opts->over_ranks && ef_mpi_rank() > 0 ? 0 : rc; }
-
 int ef_run_resume(const char *dir, const ef_run_opts *opts, ef_err *err)
 {
+    /* the checks, then one point where the ranks agree on them: a refusal
+     * every rank met (the folder, the checkpoint) is rank 0's to report,
+     * one rank's own failure (its copy unreadable) that rank's */
     char p[EF_PATH_MAX + 32];
+    int rc = 0, have_ck = 0, have_case = 0;
     snprintf(p, sizeof p, "%s/run.ini", dir);
     if (access(p, F_OK) == 0)
-        return refused(opts, ef_err_set(err, EF_EINPUT, "%s: the run completed (run.ini is there): nothing to resume", dir));
+        rc = ef_err_set(err, EF_EINPUT, "%s: the run completed (run.ini is there): nothing to resume", dir);
     snprintf(p, sizeof p, "%s/run.failed.ini", dir);
-    if (access(p, F_OK) == 0)
-        return refused(opts, ef_err_set(err, EF_EINPUT, "%s: the run failed (run.failed.ini says why); resuming would "
-                                        "repeat the failure: fix the case and run it again", dir));
+    if (!rc && access(p, F_OK) == 0)
+        rc = ef_err_set(err, EF_EINPUT, "%s: the run failed (run.failed.ini says why); resuming would "
+                        "repeat the failure: fix the case and run it again", dir);
     ef_checkpoint ck;
-    int rc = ef_checkpoint_read(dir, &ck, err);
-    if (rc) return refused(opts, rc);
     ef_case c;
-    char where[EF_PATH_MAX + 64];
-    ef_checkpoint_file(dir, where, sizeof where);
-    if (!(rc = ef_case_init(&c, err))) {
-        rc = ef_case_read_text(&c, ck.text, ck.text_len, ck.path, err);
-        if (rc) {
-            ef_err_prefix(err, "%s: its case", where);
-            rc = refused(opts, rc);
-        }
+    if (!rc && !(rc = ef_checkpoint_read(dir, &ck, err))) have_ck = 1;
+    if (!rc && !(rc = ef_case_init(&c, err))) {
+        have_case = 1;
+        char where[EF_PATH_MAX + 64];
+        ef_checkpoint_file(dir, where, sizeof where);
+        if ((rc = ef_case_read_text(&c, ck.text, ck.text_len, ck.path, err))) ef_err_prefix(err, "%s: its case", where);
+    }
+    int report = 1, quiet = opts->over_ranks && !ef_mpi_all_well(rc, &report) && !report; /* another rank reports */
+    if (!rc && !quiet && have_case) {
         ef_run_opts o = *opts;
         o.outdir = dir;
-        if (!rc) rc = run_case(&c, &o, &ck, err);
-        ef_case_fini(&c);
+        rc = run_case(&c, &o, &ck, err);
     }
-    ef_checkpoint_free(&ck);
-    return rc;
+    if (have_case) ef_case_fini(&c);
+    if (have_ck) ef_checkpoint_free(&ck);
+    return quiet ? 0 : rc;
 }

@@ -58,12 +58,17 @@ static int fail(const ef_err *err)
     return err->code == EF_EINPUT ? EXIT_INPUT : EXIT_FAILURE;
 }
 
-/* A failure every rank of a run over ranks meets alike (its case, its
- * folder): rank 0 reports it and main stops the job; the others return
- * quietly, so that the message comes once. */
-static int fail_shared(const ef_err *err)
+/* Over ranks, a point every rank of a run passes with its outcome rc: 1
+ * to go on.  Else 0 with *code the exit code: a failure every rank met
+ * (the case, the folder) is reported by rank 0 alone, one rank's own by
+ * that rank, and main then stops the job; the others return quietly. */
+static int all_well(int rc, const ef_err *err, int *code)
 {
-    return ef_mpi_rank() == 0 ? fail(err) : 0;
+    int report = 1;
+    *code = 0;
+    if (ef_mpi_all_well(rc, &report)) return 1;
+    if (report) *code = fail(err);
+    return 0;
 }
 
 static int has_help(int argc, char **argv)
@@ -190,14 +195,14 @@ static int cmd_run(int argc, char **argv)
     ef_err err = { 0 };
     ef_run_opts opts = { NULL, 0, 0, 1 };
     if (ef_case_init(&c, &err)) return fail(&err);
-    int rc = read_case_args_fit(argc, argv, &c, &opts.outdir, &opts.quiet, NULL, &opts.threads, &err);
-    if (rc) {
+    int rc = read_case_args_fit(argc, argv, &c, &opts.outdir, &opts.quiet, NULL, &opts.threads, &err), code;
+    if (!all_well(rc, &err, &code)) {
         /* a refused case must not leave an earlier result looking like its own */
         char dir[EF_PATH_MAX + 8];
         ef_case_outdir(&c, opts.outdir, dir, sizeof dir);
-        if ((opts.outdir || c.path[0]) && ef_mpi_rank() == 0) ef_output_clear(dir);
+        if (rc && (opts.outdir || c.path[0]) && ef_mpi_rank() == 0) ef_output_clear(dir);
         ef_case_fini(&c);
-        return fail_shared(&err);
+        return code;
     }
     if (!opts.quiet && ef_mpi_rank() == 0) ef_case_notes(&c, stderr);
     rc = ef_run(&c, &opts, &err);
@@ -222,27 +227,22 @@ static int cmd_resume(int argc, char **argv)
     ef_err err = { 0 };
     ef_run_opts opts = { NULL, 0, 0, 1 };
     const char *dir = NULL;
-    for (int i = 2; i < argc; i++) {
+    int rc = 0, code;
+    for (int i = 2; i < argc && !rc; i++) {
         if (!strcmp(argv[i], "--quiet")) opts.quiet = 1;
         else if (!strcmp(argv[i], "--threads")) {
-            if (i + 1 >= argc || (opts.threads = atoi(argv[i + 1])) < 1) {
-                ef_err_set(&err, EF_EINPUT, "--threads '%s': expected a whole number >= 1",
-                           i + 1 < argc ? argv[i + 1] : "");
-                return fail_shared(&err);
-            }
+            if (i + 1 >= argc || (opts.threads = atoi(argv[i + 1])) < 1)
+                rc = ef_err_set(&err, EF_EINPUT, "--threads '%s': expected a whole number >= 1",
+                                i + 1 < argc ? argv[i + 1] : "");
             i++;
         } else if (argv[i][0] == '-') {
-            ef_err_set(&err, EF_EINPUT, "unknown option '%s' (see 'ellipflow resume --help')", argv[i]);
-            return fail_shared(&err);
+            rc = ef_err_set(&err, EF_EINPUT, "unknown option '%s' (see 'ellipflow resume --help')", argv[i]);
         } else if (dir) {
-            ef_err_set(&err, EF_EINPUT, "only one folder, got '%s' and '%s'", dir, argv[i]);
-            return fail_shared(&err);
+            rc = ef_err_set(&err, EF_EINPUT, "only one folder, got '%s' and '%s'", dir, argv[i]);
         } else dir = argv[i];
     }
-    if (!dir) {
-        ef_err_set(&err, EF_EINPUT, "'resume' needs the run's output folder");
-        return fail_shared(&err);
-    }
+    if (!rc && !dir) rc = ef_err_set(&err, EF_EINPUT, "'resume' needs the run's output folder");
+    if (!all_well(rc, &err, &code)) return code;
     return ef_run_resume(dir, &opts, &err) ? fail(&err) : 0;
 }
 
