@@ -359,6 +359,12 @@ static void runs_over_sub_domains_give_the_whole_runs_frames_counters_and_checkp
             assert_non_null(later);
             bw.pos = 0;
             assert_int_equal(ef_sim_load(later, &bw, &err), 0);
+            /* counting contacts first makes its first exchange come before the loaded forces' kick */
+            size_t pw, ww, pl, wl;
+            assert_int_equal(ef_sim_contacts(whole, &pw, &ww, &err), 0);
+            assert_int_equal(ef_sim_contacts(later, &pl, &wl, &err), 0);
+            assert_int_equal(pw, pl);
+            assert_int_equal(ww, wl);
         }
     }
     assert_int_equal(frames, 13);
