@@ -33,42 +33,8 @@ cores=$(getconf _NPROCESSORS_ONLN)
 load0=$(cut -d' ' -f1-3 /proc/loadavg)
 key() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
 
-# mkcase N STEPS INI: bench/scale.sh's lattice case
-mkcase() {
-  n=$1 steps=$2 ini=$3
-  # shellcheck disable=SC2046
-  set -- $(awk -v n="$n" -v l=$L -v d=$D -v phi=$PHI -v aspect=8 -v seed=$SEED -v csv="$ini.csv" -f bench/lattice.awk)
-  dur=$(awk -v s="$steps" -v h=$STEP 'BEGIN { printf "%.10g", s * h }')
-  cat >"$ini" <<EOF
-[particles]
-initial = $(basename "$ini").csv
-length = $L
-width = $D
-seed = $SEED
-[model]
-B = 0.5
-eps0 = 0.1
-coupling = pairwise
-[flow]
-kind = shear
-rate = 1.3
-[domain]
-kind = box
-xmin = $1
-xmax = $2
-ymin = $3
-ymax = $4
-[time]
-warmup = 0
-duration = $dur
-fps = $(awk -v t="$dur" 'BEGIN { printf "%.17g", 1 / t }')
-[solver]
-kind = baoab
-step = $STEP
-[output]
-vtk = no
-EOF
-}
+# mkcase N STEPS ASPECT INI: bench/scale.sh's lattice case
+. bench/lattice_case.sh
 
 # each rank under GNU time: its peak RSS into DIR.rss.RANK
 cat >"$tmp/wrap.sh" <<'EOF'
@@ -91,7 +57,7 @@ best() { awk -v a="$1" -v b="$2" 'BEGIN { print (a < b ? a : b) }'; }
 # measure N K: "wall_long step_s rss_kB same" (same: frames.csv the one-process bytes)
 measure() {
   n=$1 k=$2
-  [ -f "$tmp/s$n.ini" ] || { mkcase "$n" "$short" "$tmp/s$n.ini"; mkcase "$n" "$long" "$tmp/l$n.ini"; }
+  [ -f "$tmp/s$n.ini" ] || { mkcase "$n" "$short" 8 "$tmp/s$n.ini"; mkcase "$n" "$long" 8 "$tmp/l$n.ini"; }
   ws=9e9 wl=9e9 rss=0
   for rep in 1 2 3; do
     set -- $(runk "$k" "$tmp/s$n.ini" "$tmp/rs$n.$k"); ws=$(best "$ws" "$1")

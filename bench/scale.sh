@@ -56,44 +56,8 @@ tmp=$(mktemp -d "${TMPDIR:-/tmp}/ellipflow-scale.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT INT TERM
 key() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
 
-# case N STEPS ASPECT FILE: the lattice case (duration STEPS x 2^-10 s)
-mkcase() {
-  n=$1 steps=$2 aspect=$3 ini=$4
-  box=$(awk -v n="$n" -v l=$L -v d=$D -v phi=$PHI -v aspect="$aspect" -v seed=$SEED \
-            -v csv="$ini.csv" -f bench/lattice.awk)
-  # shellcheck disable=SC2086 # "xmin xmax ymin ymax nx ny"
-  set -- $box
-  dur=$(awk -v s="$steps" -v h=$STEP 'BEGIN { printf "%.10g", s * h }')
-  cat >"$ini" <<EOF
-[particles]
-initial = $(basename "$ini").csv
-length = $L
-width = $D
-seed = $SEED
-[model]
-B = 0.5
-eps0 = 0.1
-coupling = pairwise
-[flow]
-kind = shear
-rate = 1.3
-[domain]
-kind = box
-xmin = $1
-xmax = $2
-ymin = $3
-ymax = $4
-[time]
-warmup = 0
-duration = $dur
-fps = $(awk -v t="$dur" 'BEGIN { printf "%.17g", 1 / t }')
-[solver]
-kind = baoab
-step = $STEP
-[output]
-vtk = no
-EOF
-}
+# mkcase N STEPS ASPECT FILE: the lattice case (duration STEPS x 2^-10 s)
+. bench/lattice_case.sh
 
 # runone INI THREADS DIR: run, "wall force_s rss_kB status" on stdout
 runone() {

@@ -12,55 +12,11 @@ plan=14 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 case_ini="$tmp/ck.ini"
-cat >"$case_ini" <<'INI'
-[particles]
-count = 1200
-seed = 11
-[model]
-A = 0.3
-B = 0.5
-coupling = pairwise
-eps0 = 1
-[flow]
-kind = shear
-rate = 0.05
-[domain]
-kind = box
-xmin = 0
-xmax = 55
-ymin = 0
-ymax = 35
-[time]
-duration = 3
-fps = 10
-[solver]
-kind = baoab
-step = 0.002
-[output]
-vtk = yes
-checkpoint_every = 4
-INI
+cp tests/data/ck_box.ini "$case_ini"
 lines_per_frame=1200
 
-# same A B: every file of A (vtk/ included) in B with the same bytes, and no
-# other file; run.ini compared without the lines that measure the process
-# (and those matching $skip)
-skip='^$'
-same() {
-  for f in "$1"/* "$1"/vtk/*; do
-    [ -f "$f" ] || continue
-    b=${f#"$1"/}
-    if [ "$b" = run.ini ]; then
-      grep -Ev '^(wall_time_s|force_time_s|threads|neighbour_list_builds|resumed_at_frame) = ' "$f" | grep -Ev "$skip" >"$tmp/a.ini"
-      grep -Ev '^(wall_time_s|force_time_s|threads|neighbour_list_builds|resumed_at_frame) = ' "$2/$b" 2>/dev/null | grep -Ev "$skip" >"$tmp/b.ini"
-      cmp -s "$tmp/a.ini" "$tmp/b.ini" || { echo "$b"; return 1; }
-    else
-      cmp -s "$f" "$2/$b" || { echo "$b"; return 1; }
-    fi
-  done
-  [ "$(ls "$1" | sort)" = "$(ls "$2" | sort)" ] || { echo "file lists: $(ls "$2" | tr '\n' ' ')"; return 1; }
-  return 0
-}
+skip='^$' # run.ini lines same_run leaves out here, beyond the process's own
+same() { same_run "$1" "$2" "$skip"; }
 
 # kill_at CASE DIR FRAME: run CASE into DIR, SIGKILL it once frames.csv.part
 # holds FRAME frames; prints "killed" or "finished" (the run got there first)

@@ -86,50 +86,9 @@ fi
 
 # --- one run cut into slabs over the ranks (solvers/ef_decomp) ---------------
 # 1200 interacting particles in a walled 55 x 35 cm box in shear, baoab
-cat >"$tmp/dc.ini" <<'INI'
-[particles]
-count = 1200
-seed = 11
-[model]
-A = 0.3
-B = 0.5
-coupling = pairwise
-eps0 = 1
-[flow]
-kind = shear
-rate = 0.05
-[domain]
-kind = box
-xmin = 0
-xmax = 55
-ymin = 0
-ymax = 35
-[time]
-duration = 3
-fps = 10
-[solver]
-kind = baoab
-step = 0.002
-[output]
-vtk = yes
-checkpoint_every = 4
-INI
-# same A B: every file of A (vtk/ too) in B with the same bytes; run.ini
-# without the lines that measure the process or name the ranks
-same() {
-  for f in "$1"/* "$1"/vtk/*; do
-    [ -f "$f" ] || continue
-    b=${f#"$1"/}
-    if [ "$b" = run.ini ]; then
-      pat='^(wall_time_s|force_time_s|threads|resumed_at_frame|neighbour_list_builds|mpi_[a-z_]*) = |^; one run over MPI'
-      grep -Ev "$pat" "$f" >"$tmp/a.ini"; grep -Ev "$pat" "$2/$b" >"$tmp/b.ini" 2>/dev/null
-      cmp -s "$tmp/a.ini" "$tmp/b.ini" || { echo "$b: $(diff "$tmp/a.ini" "$tmp/b.ini" | head -3)"; return 1; }
-    else
-      cmp -s "$f" "$2/$b" || { echo "$b"; return 1; }
-    fi
-  done
-  [ "$(ls "$1" | sort)" = "$(ls "$2" | sort)" ] || { echo "file lists: $(ls "$2" | tr '\n' ' ')"; return 1; }
-}
+# (tests/data/ck_box.ini, cli_checkpoint.sh's case)
+cp tests/data/ck_box.ini "$tmp/dc.ini"
+same() { same_run "$1" "$2"; }
 "$bin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/dref" 2>"$tmp/errd"
 for k in 1 2 3; do
   $mpirun -np $k "$mpibin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp/d$k" 2>"$tmp/errd$k"

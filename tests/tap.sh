@@ -22,3 +22,23 @@ expect_error() {
   if [ -e "$out/frames.csv" ] || [ -e "$out/frames.h5" ] || [ -e "$out/run.ini" ]; then nok "$name: left complete-looking output"; return; fi
   ok "$name"
 }
+# same_run A B [SKIP]: every file of run folder A (vtk/ included) in B with
+# the same bytes, and no other file; run.ini compared without the lines that
+# measure the process or name its MPI ranks (and those matching SKIP).
+# Prints the first file that differs.
+same_run() {
+  measured='^(wall_time_s|force_time_s|threads|neighbour_list_builds|resumed_at_frame|mpi_[a-z_]*) = |^; one run over MPI|^; drift of its slab'
+  for f in "$1"/* "$1"/vtk/*; do
+    [ -f "$f" ] || continue
+    b=${f#"$1"/}
+    if [ "$b" = run.ini ]; then
+      grep -Ev "$measured" "$f" | grep -Ev "${3:-^$}" >"$tmp/same_a.ini"
+      grep -Ev "$measured" "$2/$b" 2>/dev/null | grep -Ev "${3:-^$}" >"$tmp/same_b.ini"
+      cmp -s "$tmp/same_a.ini" "$tmp/same_b.ini" || { echo "$b: $(diff "$tmp/same_a.ini" "$tmp/same_b.ini" | head -3)"; return 1; }
+    else
+      cmp -s "$f" "$2/$b" || { echo "$b"; return 1; }
+    fi
+  done
+  [ "$(ls "$1" | sort)" = "$(ls "$2" | sort)" ] || { echo "file lists: $(ls "$2" | tr '\n' ' ')"; return 1; }
+  return 0
+}
