@@ -1,5 +1,6 @@
-/* ef_decomp — one stochastic run (baoab) over the MPI ranks, its domain
- * cut into slabs along x (docs/scaling.md).
+/* ef_decomp — one run over the MPI ranks, its domain cut into slabs along
+ * x (docs/scaling.md): baoab stepped slab by slab, and (ef_share) the
+ * other kinds' drift shared slab by slab.
  *
  * Each rank owns the particles whose x (wrapped into a periodic cell) lies
  * in its slab: their states, forces and random streams.  It steps them
@@ -8,9 +9,10 @@
  * a checkpoint's bytes, are the one-process run's for any number of ranks
  * and threads, so a checkpoint made on K ranks resumes on any other count.
  *
- * Every function but ef_decomp_free is collective: every rank calls it,
- * in the same order.  Built without EF_MPI there is one rank, the whole
- * domain one slab, and no halo. */
+ * ef_decomp_create, _advance, _gather, _contacts, _save and _load are
+ * collective: every rank calls them, in the same order.  Built without
+ * EF_MPI there is one rank, the whole domain one slab, and no halo.  The
+ * other kinds go over ranks by ef_share (below). */
 #ifndef EF_DECOMP_H
 #define EF_DECOMP_H
 
