@@ -95,8 +95,10 @@ ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err)
         return NULL;
     }
     ef_system_set_threads(s->sys, def->threads); /* before the solver, which reads it */
-    if (def->decompose && !cut && !(s->share = ef_share_create(s->sys, s->y, def->threads, err)))
-        return setup_failed(s, def, err);
+    if (def->decompose && !cut && !(s->share = ef_share_create(s->sys, s->y, def->threads, err))) {
+        ef_sim_free(s); /* as a solver's refusal: the message names its own key */
+        return NULL;
+    }
     if (cut ? !(s->decomp = ef_decomp_create(&s->def.solver, s->sys, s->y, def->threads, err))
             : !(s->solver = ef_solver_create(&s->def.solver, s->sys, 0.0, s->y, err))) {
         ef_sim_free(s);

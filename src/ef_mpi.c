@@ -32,6 +32,7 @@ int ef_mpi_all_well(int rc, int *report)
 {
     int root_ok = 0, all = ef_mpi_agree(rc == 0, &root_ok);
     if (report) *report = rc != 0 && (ef_mpi_rank() == 0 || root_ok);
+    if (!all) ef_mpi_failed_together();
     return all;
 }
 
@@ -44,9 +45,15 @@ int ef_mpi_agree(int mine, int *rank0)
     return all;
 }
 
+/* 1 once every rank knows of the failure (ef_mpi_failed_together): then no
+ * rank waits in a collective, and the job ends by MPI_Finalize, quietly */
+static int together;
+
+void ef_mpi_failed_together(void) { together = 1; }
+
 void ef_mpi_abort(int code)
 {
-    if (ef_mpi_size() > 1) {
+    if (ef_mpi_size() > 1 && !together) {
         fprintf(stderr, "ellipflow: rank %d of %d stopped with an error: stopping every rank\n", ef_mpi_rank(),
                 ef_mpi_size());
         MPI_Abort(MPI_COMM_WORLD, code ? code : 1);
@@ -177,8 +184,19 @@ int ef_mpi_tasks(const ef_mpi_job *j, char *why, size_t why_size)
 int ef_mpi_init(int *argc, char ***argv)
 {
     (void)argc, (void)argv;
+    /* started by mpirun with more than one process: every copy would write
+     * the same folder */
+    const char *size = getenv("OMPI_COMM_WORLD_SIZE");
+    if (!size) size = getenv("PMI_SIZE");
+    if (size && atoi(size) > 1) {
+        fprintf(stderr, "ellipflow: this is the one-process build, started as one of %s MPI processes: every "
+                        "copy would write the same files; run bin/ellipflow-mpi under mpirun (make mpi)\n", size);
+        return -2;
+    }
     return 0;
 }
+
+void ef_mpi_failed_together(void) {}
 
 void ef_mpi_finalize(void) {}
 

@@ -13,14 +13,19 @@
 
 #include <stddef.h>
 
-/* MPI_Init_thread (threads of a rank call MPI one at a time); 0 or -1. */
+/* MPI_Init_thread (threads of a rank call MPI one at a time); 0, or -1 (MPI
+ * did not start), or -2 (the one-process build started by mpirun as one of
+ * several processes: refused with a message). */
 int ef_mpi_init(int *argc, char ***argv);
 void ef_mpi_finalize(void);
 
 /* A rank that failed stops the whole job (MPI_Abort), after a message
  * naming it, so that no other rank waits for it forever; nothing on one
- * rank or without MPI. */
+ * rank or without MPI, or once every rank knows of the failure
+ * (ef_mpi_failed_together): then each ends by MPI_Finalize, and rank 0's
+ * exit status is the job's. */
 void ef_mpi_abort(int code);
+void ef_mpi_failed_together(void);
 
 /* Every rank waits here for every other. */
 void ef_mpi_barrier(void);

@@ -117,7 +117,7 @@ static int case_text(const ef_case *c, char **text, size_t *len, ef_err *err)
 /* A checkpoint after frame k of the run: the simulation's state is
  * collective, the file rank 0's. */
 static int checkpoint(const ef_case *c, const char *dir, const char *text, size_t len, ef_sim *sim,
-                      ef_observe *obs, ef_output *out, ef_err *err)
+                      ef_observe *obs, ef_output *out, int *alone, ef_err *err)
 {
     ef_pack body = { 0 };
     int rc = ef_sim_restart(sim, err);
@@ -127,6 +127,7 @@ static int checkpoint(const ef_case *c, const char *dir, const char *text, size_
         ef_observe_save(obs, &body);
         rc = ef_output_save(out, &body, err);
         if (!rc) rc = ef_checkpoint_write(dir, c->path, text, len, &body, err);
+        *alone = rc != 0;
     }
     ef_pack_free(&body);
     return rc;
@@ -206,20 +207,25 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     const size_t n = (size_t)c->count;
     double t;
     const double *y, *omega;
+    int alone = rc != 0; /* a failure of rank 0's own output, not the run's */
     while (!rc && (rc = ef_sim_next(r.sim, &t, &y, &omega, err)) == 0) {
         size_t pairs = 0, walls = 0;
         rc = ef_sim_contacts(r.sim, &pairs, &walls, err); /* collective over ranks */
         if (root && !rc) {
             rc = ef_output_frame(out, t, y, omega, n, c->length, c->width, err);
+            alone = rc != 0;
             ef_observe_frame_contacts(obs, y, pairs, walls);
         }
         long k = ef_sim_frame_index(r.sim);
         if (!rc && c->checkpoint_every > 0 && k % c->checkpoint_every == 0 && k < nframes)
-            rc = checkpoint(c, outdir, text, text_len, r.sim, obs, out, err);
+            rc = checkpoint(c, outdir, text, text_len, r.sim, obs, out, &alone, err);
         if (tty && (k % 25 == 1 || k == nframes))
             fprintf(stderr, "\r%s: t = %.3f s, frame %ld of %ld", c->name, t, k, nframes);
     }
-    if (rc == 1) rc = root ? ef_observe_write(obs, open_output, out, err) : 0; /* every frame given */
+    if (rc == 1) { /* every frame given */
+        rc = root ? ef_observe_write(obs, open_output, out, err) : 0;
+        alone = rc != 0;
+    }
     if (tty) fputc('\n', stderr);
     if (!root) { /* rank 0 writes and reports; a failure here is the run's, so every rank's */
         ef_sim_free(r.sim);
@@ -233,7 +239,7 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     ef_err cerr = { 0 };
     int crc = ef_output_close(out, rc == 0, rc ? err->msg : NULL, record, &r, &cerr);
     if (rc) ef_err_prefix(err, "run failed, frames so far in %s/frames.partial.%s", outdir, od.hdf5 ? "h5" : "csv");
-    else if (crc) rc = ef_err_set(err, cerr.code, "%s", cerr.msg);
+    else if (crc) rc = ef_err_set(err, cerr.code, "%s", cerr.msg), alone = 1;
     else {
         char ckp[EF_PATH_MAX + 32]; /* complete: the checkpoint has nothing left to resume */
         ef_checkpoint_file(outdir, ckp, sizeof ckp);
@@ -246,7 +252,10 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
     ef_sim_free(r.sim);
     ef_flow_free(flow);
     free(text);
-    if (over && rc == 0) ef_mpi_barrier(); /* after a failure main stops every rank, waiting or not */
+    if (over && (rc == 0 || !alone)) { /* the others wait here once rank 0 has written */
+        ef_mpi_barrier();
+        if (rc) ef_mpi_failed_together();
+    } /* else rank 0 failed alone: main stops every rank, wherever it waits */
     return rc;
 }
 

@@ -71,10 +71,15 @@ static int all_well(int rc, const ef_err *err, int *code)
     return 0;
 }
 
+/* 1 if the command asks for its help; over MPI ranks rank 0 prints it
+ * (stdout closed on the others: their help goes nowhere) */
 static int has_help(int argc, char **argv)
 {
     for (int i = 2; i < argc; i++)
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return 1;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            if (ef_mpi_rank() != 0 && !freopen("/dev/null", "w", stdout)) return 1;
+            return 1;
+        }
     return 0;
 }
 
@@ -217,8 +222,9 @@ static int cmd_resume(int argc, char **argv)
         printf("usage: ellipflow resume DIR [--threads N] [--quiet]\n\n"
                "Continues the run whose output folder is DIR from its last checkpoint,\n"
                "DIR/checkpoint.bin (written every [output] checkpoint_every frames), and finishes\n"
-               "it with the outputs an uninterrupted run writes, byte for byte (run.ini aside: its\n"
-               "timings, work counters and resumed_at_frame are this process's).  The case comes\n"
+               "it with the outputs an uninterrupted run writes, byte for byte (run.ini aside:\n"
+               "wall_time_s and threads are this process's, resumed_at_frame says where it took\n"
+               "over, the work counters and force_time_s go on from the checkpoint's).  The case comes\n"
                "from the checkpoint.  Refused: a folder whose run completed or failed, or without a\n"
                "checkpoint, a checkpoint from another program version or machine, or a corrupt one.\n"
                "A checkpoint resumes on any number of MPI ranks, whatever number wrote it.\n");
@@ -602,8 +608,9 @@ static int dispatch(int argc, char **argv);
 
 int main(int argc, char **argv)
 {
-    if (ef_mpi_init(&argc, &argv) != 0) {
-        fprintf(stderr, "ellipflow: MPI did not start (MPI_Init_thread with MPI_THREAD_SERIALIZED)\n");
+    int init = ef_mpi_init(&argc, &argv);
+    if (init != 0) {
+        if (init == -1) fprintf(stderr, "ellipflow: MPI did not start (MPI_Init_thread with MPI_THREAD_SERIALIZED)\n");
         return EXIT_FAILURE;
     }
     int rc = dispatch(argc, argv);
@@ -630,6 +637,7 @@ static int dispatch(int argc, char **argv)
         return 0;
     }
     if (ef_mpi_size() > 1 && strcmp(cmd, "fit") && strcmp(cmd, "sweep") && strcmp(cmd, "run") && strcmp(cmd, "resume")) {
+        ef_mpi_failed_together(); /* every rank refuses it */
         if (ef_mpi_rank() == 0)
             fprintf(stderr, "ellipflow: '%s' does not run over MPI ranks (%d here; fit, sweep, run and resume do): run it "
                             "as one process (without mpirun, or mpirun -np 1)\n", cmd, ef_mpi_size());
