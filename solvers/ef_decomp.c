@@ -85,6 +85,7 @@ struct ef_decomp {
     int exchanged;         /* 0: the next force evaluation exchanges first */
     long migrations;       /* particles handed from one rank to another, over every rank */
     long halo_copies;      /* halo copies over every rank at the last exchange */
+    long outside;          /* the smallest id outside the domain at the last force evaluation, or LONG_MAX */
 };
 
 /* ---- the ranks -------------------------------------------------------------- */
@@ -134,6 +135,10 @@ static long min_rank_long(long v)
     MPI_Allreduce(&v, &m, 1, MPI_LONG, MPI_MIN, MPI_COMM_WORLD);
     return m;
 }
+static void min_rank_longs(long *v, int n)
+{
+    MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_LONG, MPI_MIN, MPI_COMM_WORLD);
+}
 static long sum_rank_long(long v)
 {
     long m;
@@ -178,6 +183,7 @@ static void alltoall_counts(const int *scount, int *rcount) { rcount[0] = scount
 static int any_rank(int flag) { return flag; }
 static long min_rank_long(long v) { return v; }
 static long sum_rank_long(long v) { return v; }
+static void min_rank_longs(long *v, int n) { (void)v, (void)n; }
 static int stop_job(int rank, int size, ef_err *err)
 {
     (void)rank, (void)size;
@@ -510,18 +516,26 @@ static int exchange(ef_decomp *d)
     return 0;
 }
 
-/* 1 if some particle on some rank moved more than skin/2 since the
- * exchange (a NaN counts as moved), as ef_verlet decides a rebuild */
-static int moved(const ef_decomp *d)
+/* One reduction a step for two questions, both about the positions the
+ * step's last force evaluation takes (the kick after it moves nothing):
+ * did some particle on some rank move more than skin/2 since the exchange
+ * (a NaN counts as moved; as ef_verlet decides a rebuild), and which is
+ * the smallest model index outside the domain (LONG_MAX: none), kept for
+ * part_outside.  Returns the first answer. */
+static int moved_and_outside(ef_decomp *d)
 {
     const ef_stoch *s = d->st;
     double w = 0;
-    for (size_t i = 0; i < s->n; i++) {
+    for (size_t i = 0; i < s->n && d->exchanged; i++) { /* before the first exchange there is no reference */
         double dx = s->y[EF_NSTATE * i] - d->ref[2 * i], dy = s->y[EF_NSTATE * i + 1] - d->ref[2 * i + 1];
         double d2 = dx * dx + dy * dy;
         if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
     }
-    return any_rank(!(w <= 0.25 * d->sl.skin * d->sl.skin));
+    long i = ef_system_first_outside(d->own, s->y); /* ascending ids: the rank's smallest */
+    long v[2] = { d->exchanged && w <= 0.25 * d->sl.skin * d->sl.skin, i >= 0 ? (long)s->id[i] : LONG_MAX };
+    min_rank_longs(v, 2);
+    d->outside = v[1];
+    return v[0] == 0;
 }
 
 /* the halo copies' x, y, theta from their owners */
@@ -554,7 +568,7 @@ static int part_forces(void *ctx, ef_stoch *s, ef_err *err)
 {
     ef_decomp *d = ctx;
     int rc = 0;
-    if (!d->exchanged || moved(d)) rc = exchange(d);
+    if (moved_and_outside(d)) rc = exchange(d); /* (before the first exchange too) */
     else update_halos(d);
     if (rc) return stop_job(d->rank, d->size, err);
     own_to_local(d);
@@ -568,10 +582,12 @@ static int part_forces(void *ctx, ef_stoch *s, ef_err *err)
 static long part_outside(void *ctx, ef_stoch *s, double *p)
 {
     ef_decomp *d = ctx;
-    long i = ef_system_first_outside(d->own, s->y); /* ascending ids: the rank's smallest */
-    long id = min_rank_long(i >= 0 ? (long)s->id[i] : LONG_MAX);
+    const long id = d->outside; /* found with the step's last force evaluation, every rank alike */
     if (id == LONG_MAX) return -1;
-    long owner = min_rank_long(i >= 0 && (long)s->id[i] == id ? d->rank : LONG_MAX);
+    long i = -1; /* its owner now (an exchange may have moved it) */
+    for (size_t k = 0; k < s->n && i < 0; k++)
+        if ((long)s->id[k] == id) i = (long)k;
+    long owner = min_rank_long(i >= 0 ? d->rank : LONG_MAX);
     if (d->rank == owner) memcpy(p, s->y + EF_NSTATE * i, EF_NSTATE * sizeof *p);
     bcast(p, EF_NSTATE * (int)sizeof *p, (int)owner);
     return id;
@@ -615,6 +631,7 @@ static int deal(ef_decomp *d, const double *y, size_t n, ef_err *err)
         s->id[s->n++] = (uint32_t)i;
     }
     d->exchanged = 0;
+    d->outside = LONG_MAX;
     return 0;
 }
 
