@@ -103,18 +103,23 @@ void ef_verlet_free(ef_verlet *v)
     free(v);
 }
 
+double ef_verlet_moved2(const double *ref, const double *y, size_t stride, size_t i0, size_t i1)
+{
+    double w = 0;
+    for (size_t i = i0; i < i1; i++) {
+        double dx = y[stride * i] - ref[2 * i], dy = y[stride * i + 1] - ref[2 * i + 1];
+        double d2 = dx * dx + dy * dy;
+        if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
+    }
+    return w;
+}
+
 /* the largest squared displacement since the last build over [i0, i1)
  * (INFINITY for a NaN) into worst[part] */
 static void moved_range(const ef_verlet *v, const double *y, size_t stride, double *worst, int part, size_t i0,
                         size_t i1)
 {
-    double w = 0;
-    for (size_t i = i0; i < i1; i++) {
-        double dx = y[stride * i] - v->ref[2 * i], dy = y[stride * i + 1] - v->ref[2 * i + 1];
-        double d2 = dx * dx + dy * dy;
-        if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
-    }
-    worst[part] = w;
+    worst[part] = ef_verlet_moved2(v->ref, y, stride, i0, i1);
 }
 
 /* 1 if some particle moved more than skin/2 since the last build.  The
@@ -124,7 +129,7 @@ static int moved(const ef_verlet *v, const double *y, size_t stride, int threads
     double worst[EF_PAR_MAX] = { 0 }, w = 0;
     EF_PAR_RANGES(threads, v->n, moved_range, v, y, stride, worst);
     for (int k = 0; k < EF_PAR_MAX; k++) w = fmax(w, worst[k]);
-    return !(w <= 0.25 * v->skin * v->skin);
+    return ef_verlet_past_half_skin(w, v->skin);
 }
 
 /* neighbour cell coordinate o of n cells: wrapped if periodic, else -1 off the grid */

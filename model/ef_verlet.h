@@ -66,6 +66,13 @@ int ef_verlet_update(ef_verlet *v, const double *y, size_t stride, int threads);
  * rebuilt at the next update.  0 or EF_ENOMEM (the old count kept). */
 int ef_verlet_set_count(ef_verlet *v, size_t n);
 
+/* The rebuild rule, for callers that keep their own reference positions
+ * (ef_decomp): the largest squared displacement of points [i0, i1) of y
+ * (x, y at y[stride i]) from ref (x, y pairs), INFINITY if one is NaN; and
+ * whether such a largest w passes half a skin. */
+double ef_verlet_moved2(const double *ref, const double *y, size_t stride, size_t i0, size_t i1);
+static inline int ef_verlet_past_half_skin(double w, double skin) { return !(w <= 0.25 * skin * skin); }
+
 /* Pairs listed: v->start[v->n]. */
 static inline size_t ef_verlet_pairs(const ef_verlet *v) { return v->start[v->n]; }
 

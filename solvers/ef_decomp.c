@@ -39,6 +39,7 @@
 
 #include "ef_rng.h"
 #include "ef_stoch.h"
+#include "ef_verlet.h"
 
 /* The cut: K slabs along x, each at least one reach wide. */
 typedef struct slabs {
@@ -50,10 +51,8 @@ typedef struct slabs {
 } slabs;
 
 struct ef_decomp {
-    int rank, size;
     ef_solver_def def;
     ef_system *whole;      /* borrowed */
-    const ef_domain *dom;
     slabs sl;
     ef_system *own;        /* the owned particles: flow, targets, domain check */
     ef_system *loc;        /* owned + halo in model order: the forces */
@@ -113,9 +112,9 @@ static void alltoallv(ef_decomp *d, const int *scount, const int *sdispl, char *
                       const int *rdispl)
 {
     int m = 0;
-    for (int q = 0; q < d->size; q++)
+    for (int q = 0; q < d->sl.size; q++)
         if (rcount[q] > 0) MPI_Irecv(rbuf + rdispl[q], rcount[q], MPI_BYTE, q, 0, MPI_COMM_WORLD, &d->req[m++]);
-    for (int q = 0; q < d->size; q++)
+    for (int q = 0; q < d->sl.size; q++)
         if (scount[q] > 0) MPI_Isend(d->sbuf + sdispl[q], scount[q], MPI_BYTE, q, 0, MPI_COMM_WORLD, &d->req[m++]);
     MPI_Waitall(m, d->req, MPI_STATUSES_IGNORE);
 }
@@ -232,29 +231,29 @@ static long displs(const int *count, int *displ, int k)
 /* ---- slabs ------------------------------------------------------------------ */
 
 /* x wrapped into [x0, x0 + lx) where periodic */
-static double wrap_x(const slabs *d, double x)
+static double wrap_x(const slabs *sl, double x)
 {
-    return d->periodic ? x - d->lx * floor((x - d->x0) / d->lx) : x;
+    return sl->periodic ? x - sl->lx * floor((x - sl->x0) / sl->lx) : x;
 }
 
-static int slab_of(const slabs *d, double x)
+static int slab_of(const slabs *sl, double x)
 {
-    const double w = wrap_x(d, x);
-    int lo = 0, hi = d->size - 1; /* the last slab whose left edge is <= w (a NaN: the last) */
+    const double w = wrap_x(sl, x);
+    int lo = 0, hi = sl->size - 1; /* the last slab whose left edge is <= w (a NaN: the last) */
     while (lo < hi) {
         int mid = (lo + hi + 1) / 2;
-        if (w < d->edge[mid]) hi = mid - 1;
+        if (w < sl->edge[mid]) hi = mid - 1;
         else lo = mid;
     }
     return lo;
 }
 
 /* 1 if a particle at x lies within the reach of slab q (periodic images too) */
-static int near_slab(const slabs *d, double x, int q)
+static int near_slab(const slabs *sl, double x, int q)
 {
-    const double w = wrap_x(d, x), lo = d->edge[q] - d->reach, hi = d->edge[q + 1] + d->reach;
+    const double w = wrap_x(sl, x), lo = sl->edge[q] - sl->reach, hi = sl->edge[q + 1] + sl->reach;
     if (w >= lo && w < hi) return 1;
-    return d->periodic && ((w - d->lx >= lo && w - d->lx < hi) || (w + d->lx >= lo && w + d->lx < hi));
+    return sl->periodic && ((w - sl->lx >= lo && w - sl->lx < hi) || (w + sl->lx >= lo && w + sl->lx < hi));
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -265,24 +264,24 @@ static int cmp_double(const void *a, const void *b)
 
 /* Edges at the quantiles of x of the n particles in y (each slab about n /
  * size of them), each slab at least one reach wide. */
-static int cut_slabs(slabs *d, const double *y, size_t n, ef_err *err)
+static int cut_slabs(slabs *sl, const double *y, size_t n, ef_err *err)
 {
-    const int k = d->size;
-    if ((double)k * d->reach > d->lx)
+    const int k = sl->size;
+    if ((double)k * sl->reach > sl->lx)
         return ef_err_set(err, EF_EINPUT,
                           "%d MPI ranks: the domain's x extent, %g cm, holds at most %d slabs one interaction "
                           "reach (%g cm) wide: run on at most %d ranks",
-                          k, d->lx, (int)floor(d->lx / d->reach), d->reach, (int)floor(d->lx / d->reach));
-    d->edge[0] = d->x0, d->edge[k] = d->x0 + d->lx;
+                          k, sl->lx, (int)floor(sl->lx / sl->reach), sl->reach, (int)floor(sl->lx / sl->reach));
+    sl->edge[0] = sl->x0, sl->edge[k] = sl->x0 + sl->lx;
     if (k > 1) {
         double *xs = malloc((n + 1) * sizeof *xs);
         if (!xs) return ef_err_set(err, EF_ENOMEM, "out of memory for the slabs");
-        for (size_t i = 0; i < n; i++) xs[i] = wrap_x(d, y[EF_NSTATE * i]);
+        for (size_t i = 0; i < n; i++) xs[i] = wrap_x(sl, y[EF_NSTATE * i]);
         qsort(xs, n, sizeof *xs, cmp_double);
-        for (int r = 1; r < k; r++) d->edge[r] = n ? xs[n * (size_t)r / (size_t)k] : d->x0 + d->lx * r / k;
+        for (int r = 1; r < k; r++) sl->edge[r] = n ? xs[n * (size_t)r / (size_t)k] : sl->x0 + sl->lx * r / k;
         free(xs);
-        for (int r = 1; r < k; r++) d->edge[r] = fmax(d->edge[r], d->edge[r - 1] + d->reach);
-        for (int r = k - 1; r >= 1; r--) d->edge[r] = fmin(d->edge[r], d->edge[r + 1] - d->reach);
+        for (int r = 1; r < k; r++) sl->edge[r] = fmax(sl->edge[r], sl->edge[r - 1] + sl->reach);
+        for (int r = k - 1; r >= 1; r--) sl->edge[r] = fmin(sl->edge[r], sl->edge[r + 1] - sl->reach);
     }
     return 0;
 }
@@ -350,7 +349,7 @@ static int sort_owned(ef_decomp *d)
 static int migrate(ef_decomp *d)
 {
     ef_stoch *s = d->st;
-    const int k = d->size;
+    const int k = d->sl.size;
     const size_t rsize = gsl_rng_taus2->size; /* every stream is taus2 (ef_rng) */
     const size_t ofs_y = sizeof(uint32_t), ofs_acc = ofs_y + EF_NSTATE * sizeof(double);
     const size_t ofs_rng = ofs_acc + 3 * sizeof(double), rec = ofs_rng + rsize;
@@ -359,7 +358,7 @@ static int migrate(ef_decomp *d)
     size_t keep = 0;
     for (size_t i = 0; i < s->n; i++) {
         int q = slab_of(&d->sl, s->y[EF_NSTATE * i]);
-        if (q != d->rank) bytes[q] += (long)rec;
+        if (q != d->sl.rank) bytes[q] += (long)rec;
     }
     for (int q = 0; q < k; q++) {
         if (bytes[q] > INT_MAX) return EF_ENOMEM;
@@ -372,7 +371,7 @@ static int migrate(ef_decomp *d)
     for (size_t i = 0; i < s->n; i++) {
         const double *p = s->y + EF_NSTATE * i;
         int q = slab_of(&d->sl, p[0]);
-        if (q == d->rank) { /* kept: moved down over the departed (streams swapped, none lost) */
+        if (q == d->sl.rank) { /* kept: moved down over the departed (streams swapped, none lost) */
             if (keep != i) {
                 memcpy(s->y + EF_NSTATE * keep, p, EF_NSTATE * sizeof *p);
                 memcpy(s->acc + 3 * keep, s->acc + 3 * i, 3 * sizeof *s->acc);
@@ -416,7 +415,7 @@ enum { HALO_REC = sizeof(uint32_t) + 3 * sizeof(double), MOVE_REC = 3 * sizeof(d
 static int choose_halos(ef_decomp *d)
 {
     ef_stoch *s = d->st;
-    const int k = d->size;
+    const int k = d->sl.size;
     /* the sends, grouped by destination, each group in model order: a
      * counting sort over the few slabs within reach of each particle */
     long *count = d->lcount;
@@ -436,7 +435,7 @@ static int choose_halos(ef_decomp *d)
             int q = slab_of(&d->sl, x - d->sl.reach), last = slab_of(&d->sl, x + d->sl.reach);
             if (2 * d->sl.reach >= d->sl.lx) q = 0, last = k - 1; /* the window wraps the whole period */
             for (int m = 0; m < k; m++, q = (q + 1) % k) {
-                if (q != d->rank && near_slab(&d->sl, x, q)) {
+                if (q != d->sl.rank && near_slab(&d->sl, x, q)) {
                     if (pass == 0) count[q]++;
                     else d->send[count[q]++] = i;
                 }
@@ -525,14 +524,11 @@ static int exchange(ef_decomp *d)
 static int moved_and_outside(ef_decomp *d)
 {
     const ef_stoch *s = d->st;
-    double w = 0;
-    for (size_t i = 0; i < s->n && d->exchanged; i++) { /* before the first exchange there is no reference */
-        double dx = s->y[EF_NSTATE * i] - d->ref[2 * i], dy = s->y[EF_NSTATE * i + 1] - d->ref[2 * i + 1];
-        double d2 = dx * dx + dy * dy;
-        if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
-    }
+    /* before the first exchange there is no reference: moved */
+    const int stays = d->exchanged && !ef_verlet_past_half_skin(ef_verlet_moved2(d->ref, s->y, EF_NSTATE, 0, s->n),
+                                                                 d->sl.skin);
     long i = ef_system_first_outside(d->own, s->y); /* ascending ids: the rank's smallest */
-    long v[2] = { d->exchanged && w <= 0.25 * d->sl.skin * d->sl.skin, i >= 0 ? (long)s->id[i] : LONG_MAX };
+    long v[2] = { stays, i >= 0 ? (long)s->id[i] : LONG_MAX };
     min_rank_longs(v, 2);
     d->outside = v[1];
     return v[0] == 0;
@@ -570,7 +566,7 @@ static int part_forces(void *ctx, ef_stoch *s, ef_err *err)
     int rc = 0;
     if (moved_and_outside(d)) rc = exchange(d); /* (before the first exchange too) */
     else update_halos(d);
-    if (rc) return stop_job(d->rank, d->size, err);
+    if (rc) return stop_job(d->sl.rank, d->sl.size, err);
     own_to_local(d);
     ef_system_forces(d->loc, d->ly, d->lacc);
     for (size_t i = 0; i < s->n; i++) memcpy(s->acc + 3 * i, d->lacc + 3 * d->own_slot[i], 3 * sizeof *s->acc);
@@ -587,8 +583,8 @@ static long part_outside(void *ctx, ef_stoch *s, double *p)
     long i = -1; /* its owner now (an exchange may have moved it) */
     for (size_t k = 0; k < s->n && i < 0; k++)
         if ((long)s->id[k] == id) i = (long)k;
-    long owner = min_rank_long(i >= 0 ? d->rank : LONG_MAX);
-    if (d->rank == owner) memcpy(p, s->y + EF_NSTATE * i, EF_NSTATE * sizeof *p);
+    long owner = min_rank_long(i >= 0 ? d->sl.rank : LONG_MAX);
+    if (d->sl.rank == owner) memcpy(p, s->y + EF_NSTATE * i, EF_NSTATE * sizeof *p);
     bcast(p, EF_NSTATE * (int)sizeof *p, (int)owner);
     return id;
 }
@@ -621,12 +617,12 @@ static int deal(ef_decomp *d, const double *y, size_t n, ef_err *err)
 {
     ef_stoch *s = d->st;
     size_t m = 0;
-    for (size_t i = 0; i < n; i++) m += slab_of(&d->sl, y[EF_NSTATE * i]) == d->rank;
+    for (size_t i = 0; i < n; i++) m += slab_of(&d->sl, y[EF_NSTATE * i]) == d->sl.rank;
     if (ef_stoch_reserve(s, m) || ef_system_set_count(d->own, m))
         return ef_err_set(err, EF_ENOMEM, "out of memory for %zu particles", m);
     s->n = 0;
     for (size_t i = 0; i < n; i++) {
-        if (slab_of(&d->sl, y[EF_NSTATE * i]) != d->rank) continue;
+        if (slab_of(&d->sl, y[EF_NSTATE * i]) != d->sl.rank) continue;
         memcpy(s->y + EF_NSTATE * s->n, y + EF_NSTATE * i, EF_NSTATE * sizeof *y);
         s->id[s->n++] = (uint32_t)i;
     }
@@ -657,17 +653,8 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     }
     ef_decomp *d = calloc(1, sizeof *d);
     if (!d) goto nomem;
-    d->rank = world_rank(), d->size = world_size();
     d->def = *def;
-    d->whole = whole, d->dom = dom;
-    const size_t k = (size_t)d->size;
-    d->scount = calloc(k, sizeof(int)), d->sdispl = calloc(k, sizeof(int));
-    d->rcount = calloc(k, sizeof(int)), d->rdispl = calloc(k, sizeof(int));
-    d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int)), d->lcount = calloc(k, sizeof(long));
-    if (!d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl || !d->lcount) goto nomem;
-#ifdef EF_MPI
-    if (!(d->req = calloc(2 * k, sizeof *d->req))) goto nomem;
-#endif
+    d->whole = whole;
     if (!(d->own = ef_system_create_part(m, 0, ef_system_flow(whole), dom, err))
         || !(d->loc = ef_system_create_part(m, 0, ef_system_flow(whole), dom, err))) {
         ef_decomp_free(d);
@@ -679,6 +666,14 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
         ef_decomp_free(d);
         return NULL;
     }
+    const size_t k = (size_t)d->sl.size;
+    d->scount = calloc(k, sizeof(int)), d->sdispl = calloc(k, sizeof(int));
+    d->rcount = calloc(k, sizeof(int)), d->rdispl = calloc(k, sizeof(int));
+    d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int)), d->lcount = calloc(k, sizeof(long));
+    if (!d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl || !d->lcount) goto nomem;
+#ifdef EF_MPI
+    if (!(d->req = calloc(2 * k, sizeof *d->req))) goto nomem;
+#endif
     d->part = (ef_stoch_part){ part_forces, part_outside, d };
     if (!(d->st = ef_stoch_create(S_BAOAB, def, d->own, 0.0, y0, 0, NULL, &d->part, err))) {
         ef_decomp_free(d);
@@ -717,11 +712,11 @@ static int gather_rows(ef_decomp *d, const double *src, size_t per, double *dst)
     }
     gather_counts((int)(s->n * rec), d->gcount);
     long total = 0;
-    if (d->rank == 0) total = displs(d->gcount, d->gdispl, d->size);
+    if (d->sl.rank == 0) total = displs(d->gcount, d->gdispl, d->sl.size);
     if (!rc && (total < 0 || room((void **)&d->rbuf, 1, &d->cap_rbuf, (size_t)total))) rc = EF_ENOMEM;
     if (any_rank(rc != 0)) return EF_ENOMEM;
     gatherv(d->sbuf, (int)(s->n * rec), d->rbuf, d->gcount, d->gdispl);
-    if (d->rank != 0) return 0;
+    if (d->sl.rank != 0) return 0;
     for (size_t r = 0; r < (size_t)total / rec; r++) {
         uint32_t id;
         memcpy(&id, d->rbuf + r * rec, sizeof id);
@@ -758,7 +753,7 @@ int ef_decomp_ranks(const ef_decomp *d, const double **edges, size_t *owned, siz
     if (edges) *edges = d->sl.edge;
     if (owned) *owned = d->st->n;
     if (halo) *halo = d->nhalo;
-    return d->size;
+    return d->sl.size;
 }
 
 int ef_decomp_contacts(ef_decomp *d, size_t *pairs, size_t *walls, ef_err *err)
@@ -767,7 +762,7 @@ int ef_decomp_contacts(ef_decomp *d, size_t *pairs, size_t *walls, ef_err *err)
      * (its last force evaluation came after its last drift); before the
      * first step, an exchange fills it */
     if (!d->exchanged) {
-        if (exchange(d)) return stop_job(d->rank, d->size, err);
+        if (exchange(d)) return stop_job(d->sl.rank, d->sl.size, err);
         own_to_local(d);
     }
     ef_system_contacts(d->loc, d->ly, NULL);
@@ -798,17 +793,17 @@ void ef_decomp_save(ef_decomp *d, ef_pack *b)
     ef_stoch *s = d->st;
     const size_t rsize = gsl_rng_taus2->size, per = (rsize + sizeof(double) - 1) / sizeof(double);
     double *y = NULL, *acc = NULL, *rs = NULL, *mine = malloc((s->n * per + 1) * sizeof *mine);
-    if (d->rank == 0) {
+    if (d->sl.rank == 0) {
         y = malloc((EF_NSTATE * n + 1) * sizeof *y);
         acc = malloc((3 * n + 1) * sizeof *acc);
         rs = malloc((per * n + 1) * sizeof *rs);
     }
-    int rc = !mine || (d->rank == 0 && (!y || !acc || !rs));
+    int rc = !mine || (d->sl.rank == 0 && (!y || !acc || !rs));
     for (size_t i = 0; !rc && i < s->n; i++) memcpy(mine + per * i, gsl_rng_state(s->rng[i]), rsize);
     if (any_rank(rc) || gather_rows(d, s->y, EF_NSTATE, y) || gather_rows(d, s->acc, 3, acc)
         || gather_rows(d, mine, per, rs)) {
         b->bad = 1;
-    } else if (d->rank == 0) {
+    } else if (d->sl.rank == 0) {
         ef_stoch *w = whole_stepper(d, y);
         if (!w) b->bad = 1;
         else {
@@ -885,13 +880,7 @@ static void partition(ef_share *h, const double *y)
  * counts as moved): the same answer on every rank */
 static int share_moved(const ef_share *h, const double *y)
 {
-    double w = 0;
-    for (size_t i = 0; i < h->n; i++) {
-        double dx = y[EF_NSTATE * i] - h->ref[2 * i], dy = y[EF_NSTATE * i + 1] - h->ref[2 * i + 1];
-        double d2 = dx * dx + dy * dy;
-        if (!(d2 <= w)) w = isnan(d2) ? INFINITY : d2;
-    }
-    return !(w <= 0.25 * h->sl.skin * h->sl.skin);
+    return ef_verlet_past_half_skin(ef_verlet_moved2(h->ref, y, EF_NSTATE, 0, h->n), h->sl.skin);
 }
 
 /* ef_system_drift_fn: this slab's drifts, then every rank's */
