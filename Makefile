@@ -28,9 +28,10 @@ GSL_LIBS   = $(shell pkg-config --libs gsl 2>/dev/null || echo -lgsl -lgslcblas 
 SUNDIALS_LIBS = -lsundials_cvode -lsundials_arkode -lsundials_nvecserial \
                 -lsundials_sunlinsolspgmr -lsundials_sunnonlinsolfixedpoint \
                 -lsundials_sunnonlinsolnewton
-# Camera films: libpng, libtiff and FFmpeg's libraries (all with pkg-config files).
-CAMERA_PKGS = libpng libtiff-4 libavformat libavcodec libavutil libswscale
-CAMERA_LIBS = $(shell pkg-config --libs $(CAMERA_PKGS) 2>/dev/null || echo -lpng16 -ltiff -lavformat -lavcodec -lavutil -lswscale)
+# Camera films: libpng and libtiff linked; FFmpeg's libraries (their headers
+# from libavformat-dev & co.) opened by camera/ef_film.c when a video is read.
+CAMERA_PKGS = libpng libtiff-4
+CAMERA_LIBS = $(shell pkg-config --libs $(CAMERA_PKGS) 2>/dev/null || echo -lpng16 -ltiff) -ldl
 # Frames in HDF5 (format = hdf5): Debian's serial HDF5 (hdf5.pc may name the MPI one).
 HDF5_CFLAGS = $(shell pkg-config --cflags hdf5-serial 2>/dev/null || echo -I/usr/include/hdf5/serial)
 HDF5_LIBS   = $(shell pkg-config --libs hdf5-serial 2>/dev/null || echo -L/usr/lib/x86_64-linux-gnu/hdf5/serial -lhdf5)

@@ -5,12 +5,21 @@
  * open, into grey frames held in memory (16 bit a pixel: 58 MB for 250
  * frames of 1160 x 200), because detection reads the film twice (the
  * median background, then the particles) and seeking in a compressed
- * stream is neither exact nor cheap. */
+ * stream is neither exact nor cheap.
+ *
+ * FFmpeg's libraries are opened (dlopen) when the first video is read, not
+ * linked: they pull in some 140 others (libjxl, libx265, GnuTLS, ...), 27 MB
+ * resident and 50 ms at every start of every command, in every MPI rank,
+ * and an instruction valgrind cannot run (libhwy's rdtscp at load).  The
+ * sonames are the headers' major versions, so the ABI is the one compiled
+ * against. */
 #define _GNU_SOURCE /* strverscmp: frame_9 before frame_10 */
 #include "ef_image.h"
 
 #include <dirent.h>
+#include <dlfcn.h>
 #include <errno.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -23,6 +32,73 @@
 #include <libavutil/imgutils.h>
 #include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
+
+/* Every FFmpeg function this file calls, by library. */
+#define AV_FUNCS(X)                                                                                        \
+    X(AVUTIL, av_strerror) X(AVUTIL, av_pix_fmt_desc_get) X(AVUTIL, av_log_set_level)                    \
+    X(AVUTIL, av_frame_alloc) X(AVUTIL, av_frame_unref) X(AVUTIL, av_frame_free)                          \
+    X(SWSCALE, sws_getCachedContext) X(SWSCALE, sws_scale) X(SWSCALE, sws_freeContext)                    \
+    X(AVCODEC, av_packet_alloc) X(AVCODEC, av_packet_unref) X(AVCODEC, av_packet_free)                    \
+    X(AVCODEC, avcodec_alloc_context3) X(AVCODEC, avcodec_parameters_to_context) X(AVCODEC, avcodec_open2) \
+    X(AVCODEC, avcodec_send_packet) X(AVCODEC, avcodec_receive_frame) X(AVCODEC, avcodec_free_context)    \
+    X(AVFORMAT, avformat_open_input) X(AVFORMAT, avformat_find_stream_info) X(AVFORMAT, av_find_best_stream) \
+    X(AVFORMAT, av_read_frame) X(AVFORMAT, avformat_close_input)
+
+typedef struct {
+#define AV_POINTER(lib, fn) __typeof__(fn) *fn;
+    AV_FUNCS(AV_POINTER)
+#undef AV_POINTER
+} av_api;
+
+/* Loaded once per process and kept: a failure is kept too, with its message. */
+static av_api av_loaded;
+static char av_failure[512];
+static pthread_once_t av_once = PTHREAD_ONCE_INIT;
+
+enum { AVUTIL, SWSCALE, AVCODEC, AVFORMAT, AV_NLIB };
+
+static void av_load(void)
+{
+    static const char *const soname[AV_NLIB] = {
+        "libavutil.so." AV_STRINGIFY(LIBAVUTIL_VERSION_MAJOR),
+        "libswscale.so." AV_STRINGIFY(LIBSWSCALE_VERSION_MAJOR),
+        "libavcodec.so." AV_STRINGIFY(LIBAVCODEC_VERSION_MAJOR),
+        "libavformat.so." AV_STRINGIFY(LIBAVFORMAT_VERSION_MAJOR),
+    };
+    void *handle[AV_NLIB];
+    for (int k = 0; k < AV_NLIB; k++)
+        if (!(handle[k] = dlopen(soname[k], RTLD_NOW | RTLD_LOCAL))) {
+            /* Debian's package is the soname without ".so.": libavutil57 */
+            int base = (int)(strstr(soname[k], ".so.") - soname[k]);
+            snprintf(av_failure, sizeof av_failure, "reading a video needs FFmpeg's %s (Debian package %.*s%s): %s",
+                     soname[k], base, soname[k], soname[k] + base + 4, dlerror());
+            return;
+        }
+    av_api api;
+#define AV_SYMBOL(lib, fn)                                                                                 \
+    {                                                                                                      \
+        void *sym = dlsym(handle[lib], #fn);                                                               \
+        if (!sym) {                                                                                        \
+            snprintf(av_failure, sizeof av_failure, "FFmpeg's %s has no %s: %s", soname[lib], #fn, dlerror()); \
+            return;                                                                                        \
+        }                                                                                                  \
+        memcpy(&api.fn, &sym, sizeof sym); /* POSIX: a dlsym address converts to a function's */           \
+    }
+    AV_FUNCS(AV_SYMBOL)
+#undef AV_SYMBOL
+    av_loaded = api;
+}
+
+/* FFmpeg's functions, or NULL with the reason (for the video at source) in err. */
+static const av_api *ffmpeg(const char *source, ef_err *err)
+{
+    pthread_once(&av_once, av_load);
+    if (av_failure[0]) {
+        ef_err_set(err, EF_EIO, "%s: %s", source, av_failure);
+        return NULL;
+    }
+    return &av_loaded;
+}
 
 struct ef_film {
     char source[4096];
@@ -68,24 +144,24 @@ static int open_folder(ef_film *f, ef_err *err)
     return 0;
 }
 
-static const char *av_msg(int code, char *buf, size_t size)
+static const char *av_msg(const av_api *av, int code, char *buf, size_t size)
 {
-    av_strerror(code, buf, size);
+    av->av_strerror(code, buf, size);
     return buf;
 }
 
 /* Keep one decoded picture as grey (8 or 16 bit by the source's depth). */
-static int keep_frame(ef_film *f, AVFrame *pic, struct SwsContext **sws, size_t *cap, ef_err *err)
+static int keep_frame(const av_api *av, ef_film *f, AVFrame *pic, struct SwsContext **sws, size_t *cap, ef_err *err)
 {
     if (!f->w) {
-        const AVPixFmtDescriptor *d = av_pix_fmt_desc_get(pic->format);
+        const AVPixFmtDescriptor *d = av->av_pix_fmt_desc_get(pic->format);
         f->w = pic->width, f->h = pic->height;
         f->maxval = d && d->comp[0].depth > 8 ? 65535 : 255;
     }
     if (pic->width != f->w || pic->height != f->h)
         return ef_err_set(err, EF_EINPUT, "%s: frame %zu is %d x %d, the first frame %d x %d", f->source, f->n,
                           pic->width, pic->height, f->w, f->h);
-    *sws = sws_getCachedContext(*sws, f->w, f->h, pic->format, f->w, f->h, AV_PIX_FMT_GRAY16LE, SWS_POINT,
+    *sws = av->sws_getCachedContext(*sws, f->w, f->h, pic->format, f->w, f->h, AV_PIX_FMT_GRAY16LE, SWS_POINT,
                                 NULL, NULL, NULL);
     if (!*sws) return ef_err_set(err, EF_EINPUT, "%s: frame %zu: no conversion to grey", f->source, f->n);
     if (f->n == *cap) {
@@ -97,7 +173,7 @@ static int keep_frame(ef_film *f, AVFrame *pic, struct SwsContext **sws, size_t 
     if (!g) return ef_err_set(err, EF_ENOMEM, "%s: out of memory for frame %zu", f->source, f->n);
     uint8_t *dst[4] = { (uint8_t *)g };
     int stride[4] = { f->w * 2 };
-    sws_scale(*sws, (const uint8_t *const *)pic->data, pic->linesize, 0, f->h, dst, stride);
+    av->sws_scale(*sws, (const uint8_t *const *)pic->data, pic->linesize, 0, f->h, dst, stride);
     /* GRAY16 scales 8 bit sources by 257; keep the source's own levels */
     if (f->maxval == 255)
         for (size_t k = 0; k < (size_t)f->w * f->h; k++) g[k] = (uint16_t)((g[k] + 128) / 257);
@@ -107,69 +183,71 @@ static int keep_frame(ef_film *f, AVFrame *pic, struct SwsContext **sws, size_t 
 
 static int open_video(ef_film *f, ef_err *err)
 {
+    const av_api *av = ffmpeg(f->source, err);
+    if (!av) return EF_EIO;
     AVFormatContext *fmt = NULL;
     AVCodecContext *dec = NULL;
-    AVPacket *pkt = av_packet_alloc();
-    AVFrame *pic = av_frame_alloc();
+    AVPacket *pkt = av->av_packet_alloc();
+    AVFrame *pic = av->av_frame_alloc();
     struct SwsContext *sws = NULL;
     char m[128];
     size_t cap = 0;
     int rc = 0, r;
     if (!pkt || !pic) { rc = ef_err_set(err, EF_ENOMEM, "out of memory"); goto done; }
-    av_log_set_level(AV_LOG_QUIET);
-    if ((r = avformat_open_input(&fmt, f->source, NULL, NULL)) < 0
-        || (r = avformat_find_stream_info(fmt, NULL)) < 0) {
+    av->av_log_set_level(AV_LOG_QUIET);
+    if ((r = av->avformat_open_input(&fmt, f->source, NULL, NULL)) < 0
+        || (r = av->avformat_find_stream_info(fmt, NULL)) < 0) {
         rc = ef_err_set(err, EF_EINPUT, "%s: neither a folder of frames nor a video FFmpeg can read (%s)",
-                        f->source, av_msg(r, m, sizeof m));
+                        f->source, av_msg(av, r, m, sizeof m));
         goto done;
     }
     const AVCodec *codec = NULL;
-    int s = av_find_best_stream(fmt, AVMEDIA_TYPE_VIDEO, -1, -1, &codec, 0);
+    int s = av->av_find_best_stream(fmt, AVMEDIA_TYPE_VIDEO, -1, -1, &codec, 0);
     if (s < 0 || !codec) {
         rc = ef_err_set(err, EF_EINPUT, "%s: holds no video stream FFmpeg can decode", f->source);
         goto done;
     }
-    if (!(dec = avcodec_alloc_context3(codec))
-        || avcodec_parameters_to_context(dec, fmt->streams[s]->codecpar) < 0
-        || (r = avcodec_open2(dec, codec, NULL)) < 0) {
+    if (!(dec = av->avcodec_alloc_context3(codec))
+        || av->avcodec_parameters_to_context(dec, fmt->streams[s]->codecpar) < 0
+        || (r = av->avcodec_open2(dec, codec, NULL)) < 0) {
         rc = ef_err_set(err, EF_EINPUT, "%s: the %s decoder does not open", f->source, codec->name);
         goto done;
     }
     /* read every packet, then flush the decoder (NULL packet) */
     for (int flushing = 0; !rc;) {
         if (!flushing) {
-            r = av_read_frame(fmt, pkt);
+            r = av->av_read_frame(fmt, pkt);
             if (r == AVERROR_EOF) flushing = 1;
             else if (r < 0) {
                 rc = ef_err_set(err, EF_EINPUT, "%s: cannot read past frame %zu (%s)", f->source, f->n,
-                                av_msg(r, m, sizeof m));
+                                av_msg(av, r, m, sizeof m));
                 break;
             }
-            if (!flushing && pkt->stream_index != s) { av_packet_unref(pkt); continue; }
+            if (!flushing && pkt->stream_index != s) { av->av_packet_unref(pkt); continue; }
         }
-        r = avcodec_send_packet(dec, flushing ? NULL : pkt);
-        if (!flushing) av_packet_unref(pkt);
+        r = av->avcodec_send_packet(dec, flushing ? NULL : pkt);
+        if (!flushing) av->av_packet_unref(pkt);
         if (r < 0 && r != AVERROR(EAGAIN) && r != AVERROR_EOF) {
             rc = ef_err_set(err, EF_EINPUT, "%s: frame %zu does not decode (%s)", f->source, f->n,
-                            av_msg(r, m, sizeof m));
+                            av_msg(av, r, m, sizeof m));
             break;
         }
-        while (!rc && (r = avcodec_receive_frame(dec, pic)) >= 0) {
-            rc = keep_frame(f, pic, &sws, &cap, err);
-            av_frame_unref(pic);
+        while (!rc && (r = av->avcodec_receive_frame(dec, pic)) >= 0) {
+            rc = keep_frame(av, f, pic, &sws, &cap, err);
+            av->av_frame_unref(pic);
         }
         if (!rc && r != AVERROR(EAGAIN) && r != AVERROR_EOF)
             rc = ef_err_set(err, EF_EINPUT, "%s: frame %zu does not decode (%s)", f->source, f->n,
-                            av_msg(r, m, sizeof m));
+                            av_msg(av, r, m, sizeof m));
         if (flushing || r == AVERROR_EOF) break;
     }
     if (!rc && f->n == 0) rc = ef_err_set(err, EF_EINPUT, "%s: the video decodes to no frames", f->source);
 done:
-    sws_freeContext(sws);
-    av_frame_free(&pic);
-    av_packet_free(&pkt);
-    avcodec_free_context(&dec);
-    avformat_close_input(&fmt);
+    av->sws_freeContext(sws);
+    av->av_frame_free(&pic);
+    av->av_packet_free(&pkt);
+    av->avcodec_free_context(&dec);
+    av->avformat_close_input(&fmt);
     return rc;
 }
 

@@ -6,7 +6,7 @@
 # as the reference of analyze and fit; every bad input of the issue.
 # TAP, as tests/cli.sh.
 set -u
-plan=31 # the number of tests below: add a test, raise it
+plan=32 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -244,6 +244,15 @@ rm -rf "$tmp/empty"; mkdir -p "$tmp/empty"
 expect "an empty folder" "empty: the folder holds no frames" detect "$tmp/empty" --camera "$tmp/cam0.ini"
 head -c 5000 /dev/urandom >"$tmp/noise.mkv"
 expect "a video that does not decode" "noise.mkv: neither a folder of frames nor a video FFmpeg can read" detect "$tmp/noise.mkv" --camera "$tmp/cam0.ini"
+# FFmpeg is opened when a video is read: a broken or missing library is named
+avutil=$(ldconfig -p | awk '$1 ~ /^libavutil[.]so[.][0-9]+$/ { print $1; exit }')
+mkdir -p "$tmp/nolib" && echo "not a library" >"$tmp/nolib/$avutil"
+llp_set=${LD_LIBRARY_PATH+yes} llp=${LD_LIBRARY_PATH-}
+export LD_LIBRARY_PATH="$tmp/nolib${llp:+:$llp}"
+expect "a video without FFmpeg's libraries names the library and its package" \
+  "film.mkv: reading a video needs FFmpeg's $avutil (Debian package $(echo "$avutil" | sed 's/[.]so[.]//'))" \
+  detect "$tmp/film.mkv" --camera "$tmp/film/camera.ini" --case "$here/cases/channel/channel.ini"
+if [ -n "$llp_set" ]; then LD_LIBRARY_PATH=$llp; else unset LD_LIBRARY_PATH; fi
 cp "$tmp/film/mask.png" "$tmp/bigmask.png"
 printf '[camera]\nscale = 40\nmask = bigmask.png\n' >"$tmp/cammask.ini"
 expect "a mask of another size" "bigmask.png: the mask is 1160 x 200 px, the frames 320 x 80" detect "$tmp/pairfilm/frames" --camera "$tmp/cammask.ini"
