@@ -200,4 +200,4 @@ clean:
 help:
 	@sed -n '2,15p' Makefile
 
--include $(shell find build build-asan build-fuzz -name '*.d' 2>/dev/null)
+-include $(shell find build build-asan build-fuzz build-mpi -name '*.d' 2>/dev/null)

@@ -224,7 +224,8 @@ done:
         free(y);
         return rc;
     }
-    *yout = y;
+    double *fit = realloc(y, n * EF_NSTATE * sizeof *y); /* the doubling's slack back */
+    *yout = fit ? fit : y;
     *nout = n;
     return 0;
 }

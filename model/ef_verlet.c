@@ -18,6 +18,16 @@ enum { PAR_MIN = 2048 }; /* fewer particles: one thread (the set-up would cost m
 
 static const double SKIN = 0.2; /* in cutoffs */
 
+/* the cells and lists freed: as before the first update */
+static void release(ef_verlet *v)
+{
+    ef_cells_free(v->cells);
+    free(v->ref), free(v->start), free(v->pj), free(v->rstart), free(v->rk), free(v->gstart), free(v->gk);
+    free(v->count);
+    v->cells = NULL, v->ref = NULL, v->start = v->rstart = v->gstart = NULL, v->pj = v->gk = NULL, v->rk = NULL;
+    v->count = NULL, v->cap_n = v->cap_pairs = v->cap_ghosts = 0;
+}
+
 ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, double cutoff, const double *box,
                             const double *period, ef_err *err)
 {
@@ -26,9 +36,14 @@ ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, doubl
         return NULL;
     }
     ef_verlet *v = calloc(1, sizeof *v);
-    if (!v) goto nomem;
-    v->n = v->cap_n = n, v->nghost = nghost, v->ghost = ghosts, v->cutoff = cutoff;
+    if (!v) {
+        ef_err_set(err, EF_ENOMEM, "out of memory for the neighbour lists (%zu particles)", n);
+        return NULL;
+    }
+    v->n = n, v->nghost = nghost, v->ghost = ghosts, v->cutoff = cutoff;
     v->skin = SKIN * cutoff;
+    v->bounded = box != NULL;
+    if (box) memcpy(v->box, box, sizeof v->box);
     for (int k = 0; k < 2; k++) {
         v->period[k] = period && box ? period[k] : 0;
         /* a period must hold three cells of width reach */
@@ -37,11 +52,18 @@ ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, doubl
             v->skin = fmax(0.0, v->period[k] / 3 * (1 - 1e-12) - cutoff);
     }
     v->reach = cutoff + v->skin;
-    v->cells = ef_cells_create(n, ghosts, nghost, v->skin > 0 ? v->reach : cutoff, box, v->period, err);
-    if (!v->cells) {
-        ef_verlet_free(v);
-        return NULL;
-    }
+    return v;
+}
+
+/* The cells and lists, allocated at the first update: a system whose forces
+ * are never asked for (a stepper's own system beside ef_decomp's part, rank
+ * 0's whole model kept for the outputs) never pays for them.  0 or EF_ENOMEM. */
+static int allocate(ef_verlet *v)
+{
+    const size_t n = v->n;
+    v->cells = ef_cells_create(n, v->ghost, v->nghost, v->skin > 0 ? v->reach : v->cutoff,
+                               v->bounded ? v->box : NULL, v->period, NULL);
+    v->cap_n = n;
     v->ref = malloc((2 * n + 1) * sizeof *v->ref);
     v->start = calloc(n + 1, sizeof *v->start);
     v->rstart = calloc(n + 1, sizeof *v->rstart);
@@ -52,12 +74,9 @@ ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, doubl
     v->pj = malloc(v->cap_pairs * sizeof *v->pj);
     v->rk = malloc(v->cap_pairs * sizeof *v->rk);
     v->gk = malloc(v->cap_ghosts * sizeof *v->gk);
-    if (!v->ref || !v->start || !v->rstart || !v->gstart || !v->count || !v->pj || !v->rk || !v->gk) goto nomem;
-    return v;
-nomem:
-    ef_verlet_free(v);
-    ef_err_set(err, EF_ENOMEM, "out of memory for the neighbour lists (%zu particles)", n);
-    return NULL;
+    if (v->cells && v->ref && v->start && v->rstart && v->gstart && v->count && v->pj && v->rk && v->gk) return 0;
+    release(v);
+    return EF_ENOMEM;
 }
 
 /* *p of `size` bytes an entry resized to n + 1 entries; 0 or EF_ENOMEM (*p kept) */
@@ -72,6 +91,11 @@ static int resize(void **p, size_t size, size_t n)
 int ef_verlet_set_count(ef_verlet *v, size_t n)
 {
     if (n >= UINT32_MAX) return EF_ENOMEM;
+    v->built = 0;
+    if (!v->cells) { /* not allocated yet: the first update allocates for n */
+        v->n = n;
+        return 0;
+    }
     if (n > v->cap_n) {
         if (resize((void **)&v->ref, 2 * sizeof *v->ref, n) || resize((void **)&v->start, sizeof *v->start, n)
             || resize((void **)&v->rstart, sizeof *v->rstart, n) || resize((void **)&v->gstart, sizeof *v->gstart, n)
@@ -81,7 +105,6 @@ int ef_verlet_set_count(ef_verlet *v, size_t n)
     }
     if (ef_cells_set_count(v->cells, n)) return EF_ENOMEM;
     v->n = n;
-    v->built = 0;
     memset(v->start, 0, (n + 1) * sizeof *v->start); /* empty until built */
     memset(v->rstart, 0, (n + 1) * sizeof *v->rstart);
     memset(v->gstart, 0, (n + 1) * sizeof *v->gstart);
@@ -91,15 +114,7 @@ int ef_verlet_set_count(ef_verlet *v, size_t n)
 void ef_verlet_free(ef_verlet *v)
 {
     if (!v) return;
-    ef_cells_free(v->cells);
-    free(v->ref);
-    free(v->start);
-    free(v->pj);
-    free(v->rstart);
-    free(v->rk);
-    free(v->gstart);
-    free(v->gk);
-    free(v->count);
+    release(v);
     free(v);
 }
 
@@ -235,6 +250,7 @@ static int build(ef_verlet *v, const double *y, size_t stride, int threads, int 
 
 int ef_verlet_update(ef_verlet *v, const double *y, size_t stride, int threads)
 {
+    if (!v->cells && allocate(v)) return EF_ENOMEM;
     if (v->built && !moved(v, y, stride, v->n >= PAR_MIN ? threads : 1)) return 0;
     const size_t n = v->n;
     v->built = 0;

@@ -33,7 +33,9 @@ typedef struct ef_verlet {
     double cutoff, skin, reach; /* cm */
     double period[2];           /* 0: not periodic */
     const double *ghost;        /* borrowed: (x, y, theta) triples */
-    ef_cells *cells;            /* cells of width >= reach */
+    int bounded;                /* box given (else the cells follow the particles) */
+    double box[4];              /* xmin, xmax, ymin, ymax (cm) */
+    ef_cells *cells;            /* cells of width >= reach; NULL until the first update */
     double *ref;                /* 2 n: positions at the last build */
     int built;
     long builds;                /* builds so far */
@@ -74,6 +76,6 @@ double ef_verlet_moved2(const double *ref, const double *y, size_t stride, size_
 static inline int ef_verlet_past_half_skin(double w, double skin) { return !(w <= 0.25 * skin * skin); }
 
 /* Pairs listed: v->start[v->n]. */
-static inline size_t ef_verlet_pairs(const ef_verlet *v) { return v->start[v->n]; }
+static inline size_t ef_verlet_pairs(const ef_verlet *v) { return v->start ? v->start[v->n] : 0; }
 
 #endif

@@ -67,7 +67,7 @@ struct ef_decomp {
     size_t nsend, cap_send;
     size_t *send;          /* owned particles sent as halo copies, by destination */
     int *scount, *sdispl, *rcount, *rdispl; /* per rank: the exchange's and the halo updates' */
-    int *gcount, *gdispl;  /* per rank: the gathers' */
+    int *gcount;           /* per rank: the gathers' rows */
     long *lcount;          /* per rank: byte counts before they are checked to fit an int */
     long exchanges;        /* exchanges so far (each rebuilds the lists, as the whole's rebuild) */
 #ifdef EF_MPI
@@ -75,6 +75,8 @@ struct ef_decomp {
 #endif
     char *sbuf, *rbuf;
     size_t cap_sbuf, cap_rbuf;
+    char *gbuf;            /* a gather's message (GATHER_ROWS rows) */
+    size_t cap_gbuf;
     double *ref;           /* owned positions at the last exchange */
     size_t cap_ref;
     uint64_t *perm;        /* scratch: an order by id */
@@ -165,9 +167,10 @@ static void gather_counts(int count, int *counts)
 {
     MPI_Gather(&count, 1, MPI_INT, counts, 1, MPI_INT, 0, MPI_COMM_WORLD);
 }
-static void gatherv(const void *sbuf, int bytes, void *rbuf, const int *counts, const int *displ)
+static void send_root(const void *buf, int bytes) { MPI_Send(buf, bytes, MPI_BYTE, 0, 1, MPI_COMM_WORLD); }
+static void recv_from(int rank, void *buf, int bytes)
 {
-    MPI_Gatherv(sbuf, bytes, MPI_BYTE, rbuf, counts, displ, MPI_BYTE, 0, MPI_COMM_WORLD);
+    MPI_Recv(buf, bytes, MPI_BYTE, rank, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
 }
 #else
 static int world_rank(void) { return 0; }
@@ -195,11 +198,9 @@ static void allgatherv(const void *sbuf, int bytes, void *rbuf, int *counts, int
     counts[0] = bytes, displ[0] = 0;
     memcpy(rbuf, sbuf, (size_t)bytes);
 }
-static void gatherv(const void *sbuf, int bytes, void *rbuf, const int *counts, const int *displ)
-{
-    (void)counts;
-    memcpy((char *)rbuf + displ[0], sbuf, (size_t)bytes);
-}
+/* one rank: rank 0 has no one to receive from, and no one sends */
+static void send_root(const void *buf, int bytes) { (void)buf, (void)bytes; }
+static void recv_from(int rank, void *buf, int bytes) { (void)rank, (void)buf, (void)bytes; }
 #endif
 
 /* ---- room ------------------------------------------------------------------- */
@@ -603,11 +604,11 @@ void ef_decomp_free(ef_decomp *d)
     ef_system_free(d->loc);
     free(d->sl.edge);
     free(d->ly), free(d->lacc), free(d->own_slot), free(d->halo_slot), free(d->halo_id), free(d->send);
-    free(d->scount), free(d->sdispl), free(d->rcount), free(d->rdispl), free(d->gcount), free(d->gdispl), free(d->lcount);
+    free(d->scount), free(d->sdispl), free(d->rcount), free(d->rdispl), free(d->gcount), free(d->lcount);
 #ifdef EF_MPI
     free(d->req);
 #endif
-    free(d->sbuf), free(d->rbuf), free(d->ref), free(d->perm), free(d->scratch);
+    free(d->sbuf), free(d->rbuf), free(d->gbuf), free(d->ref), free(d->perm), free(d->scratch);
     free(d);
 }
 
@@ -645,10 +646,8 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     }
     const ef_model *m = ef_system_model(whole);
     const ef_domain *dom = ef_system_domain(whole);
-    /* rank 0 gathers the states as (id, 6 numbers) rows, counted in bytes by an int */
-    if ((double)m->n * (sizeof(uint32_t) + EF_NSTATE * sizeof(double)) > INT_MAX) {
-        ef_err_set(err, EF_EINPUT, "%zu particles: a run over MPI ranks gathers its frames on rank 0, at most %zu "
-                   "particles", m->n, (size_t)INT_MAX / (sizeof(uint32_t) + EF_NSTATE * sizeof(double)));
+    if (m->n >= UINT32_MAX) { /* the migrants and gathers carry 32-bit ids */
+        ef_err_set(err, EF_EINPUT, "%zu particles: a run over MPI ranks holds at most 4294967294", m->n);
         return NULL;
     }
     ef_decomp *d = calloc(1, sizeof *d);
@@ -669,8 +668,8 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     const size_t k = (size_t)d->sl.size;
     d->scount = calloc(k, sizeof(int)), d->sdispl = calloc(k, sizeof(int));
     d->rcount = calloc(k, sizeof(int)), d->rdispl = calloc(k, sizeof(int));
-    d->gcount = calloc(k, sizeof(int)), d->gdispl = calloc(k, sizeof(int)), d->lcount = calloc(k, sizeof(long));
-    if (!d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->gdispl || !d->lcount) goto nomem;
+    d->gcount = calloc(k, sizeof(int)), d->lcount = calloc(k, sizeof(long));
+    if (!d->scount || !d->sdispl || !d->rcount || !d->rdispl || !d->gcount || !d->lcount) goto nomem;
 #ifdef EF_MPI
     if (!(d->req = calloc(2 * k, sizeof *d->req))) goto nomem;
 #endif
@@ -699,33 +698,66 @@ int ef_decomp_advance(ef_decomp *d, double tout, ef_err *err)
     return ef_stoch_advance(d->st, tout, NULL, err);
 }
 
-/* Every rank's owned (id, `per` doubles of src) to rank 0, into
- * dst[per id ..] (dst NULL off rank 0); 0 or EF_ENOMEM (on any rank). */
-static int gather_rows(ef_decomp *d, const double *src, size_t per, double *dst)
+/* Every rank's owned (id, `per` doubles of src, and one of src1 unless
+ * NULL) to rank 0, into dst[per id ..] and dst1[id] (NULL off rank 0).
+ * Rank 0 copies its own rows and receives the others' rank by rank, in
+ * messages of at most GATHER_ROWS rows: beyond dst, a gather costs it and
+ * every sender one message's buffer, not a copy of the whole state (which
+ * was rank 0's largest allocation).  0 or EF_ENOMEM (on any rank). */
+enum { GATHER_ROWS = 8192 };
+static int gather_rows(ef_decomp *d, const double *src, size_t per, const double *src1, double *dst, double *dst1)
 {
     const ef_stoch *s = d->st;
-    const size_t rec = sizeof(uint32_t) + per * sizeof(double);
-    int rc = room((void **)&d->sbuf, 1, &d->cap_sbuf, s->n * rec);
-    for (size_t i = 0; !rc && i < s->n; i++) {
-        memcpy(d->sbuf + i * rec, &s->id[i], sizeof(uint32_t));
-        memcpy(d->sbuf + i * rec + sizeof(uint32_t), src + per * i, per * sizeof *src);
+    const size_t row = per * sizeof(double), rec = sizeof(uint32_t) + row + (src1 ? sizeof(double) : 0);
+    if (any_rank(room((void **)&d->gbuf, rec, &d->cap_gbuf, GATHER_ROWS) != 0)) return EF_ENOMEM;
+    gather_counts((int)s->n, d->gcount); /* rows, not bytes: at most 2^32 - 1 particles */
+    if (d->sl.rank != 0) {
+        for (size_t i0 = 0; i0 < s->n; i0 += GATHER_ROWS) {
+            const size_t m = s->n - i0 < GATHER_ROWS ? s->n - i0 : GATHER_ROWS;
+            for (size_t i = i0; i < i0 + m; i++) {
+                char *r = d->gbuf + (i - i0) * rec;
+                memcpy(r, &s->id[i], sizeof(uint32_t));
+                memcpy(r + sizeof(uint32_t), src + per * i, row);
+                if (src1) memcpy(r + sizeof(uint32_t) + row, src1 + i, sizeof *src1);
+            }
+            send_root(d->gbuf, (int)(m * rec));
+        }
+        return 0;
     }
-    gather_counts((int)(s->n * rec), d->gcount);
-    long total = 0;
-    if (d->sl.rank == 0) total = displs(d->gcount, d->gdispl, d->sl.size);
-    if (!rc && (total < 0 || room((void **)&d->rbuf, 1, &d->cap_rbuf, (size_t)total))) rc = EF_ENOMEM;
-    if (any_rank(rc != 0)) return EF_ENOMEM;
-    gatherv(d->sbuf, (int)(s->n * rec), d->rbuf, d->gcount, d->gdispl);
-    if (d->sl.rank != 0) return 0;
-    for (size_t r = 0; r < (size_t)total / rec; r++) {
-        uint32_t id;
-        memcpy(&id, d->rbuf + r * rec, sizeof id);
-        memcpy(dst + per * id, d->rbuf + r * rec + sizeof id, per * sizeof *dst);
+    for (size_t i = 0; i < s->n; i++) {
+        memcpy(dst + per * s->id[i], src + per * i, row);
+        if (src1) dst1[s->id[i]] = src1[i];
     }
+    for (int q = 1; q < d->sl.size; q++)
+        for (size_t left = (size_t)d->gcount[q], m; left > 0; left -= m) {
+            m = left < GATHER_ROWS ? left : GATHER_ROWS;
+            recv_from(q, d->gbuf, (int)(m * rec));
+            for (size_t k = 0; k < m; k++) {
+                const char *r = d->gbuf + k * rec;
+                uint32_t id;
+                memcpy(&id, r, sizeof id);
+                memcpy(dst + per * id, r + sizeof id, row);
+                if (src1) memcpy(dst1 + id, r + sizeof id + row, sizeof *dst1);
+            }
+        }
     return 0;
 }
 
-int ef_decomp_gather(ef_decomp *d, double *y) { return gather_rows(d, d->st->y, EF_NSTATE, y); }
+int ef_decomp_gather(ef_decomp *d, double *y, double *omega)
+{
+    if (!omega) return gather_rows(d, d->st->y, EF_NSTATE, NULL, y, NULL);
+    /* each rank its own particles' omega: the same function of the same
+     * numbers as on one process, so the same bits */
+    ef_stoch *s = d->st;
+    int rc = room((void **)&d->scratch, 3 * sizeof(double), &d->cap_scratch, s->n) != 0;
+    if (!rc) {
+        if (ef_system_model(d->own)->rotation == EF_ROT_JEFFERY) ef_system_omega_jeffery(d->own, s->y, d->scratch);
+        else
+            for (size_t i = 0; i < s->n; i++) d->scratch[i] = s->y[EF_NSTATE * i + 5];
+    }
+    if (any_rank(rc)) return EF_ENOMEM;
+    return gather_rows(d, s->y, EF_NSTATE, d->scratch, y, omega);
+}
 
 void ef_decomp_stats(const ef_decomp *d, ef_solver_stats *st) { ef_stoch_stats(d->st, st); }
 
@@ -800,8 +832,8 @@ void ef_decomp_save(ef_decomp *d, ef_pack *b)
     }
     int rc = !mine || (d->sl.rank == 0 && (!y || !acc || !rs));
     for (size_t i = 0; !rc && i < s->n; i++) memcpy(mine + per * i, gsl_rng_state(s->rng[i]), rsize);
-    if (any_rank(rc) || gather_rows(d, s->y, EF_NSTATE, y) || gather_rows(d, s->acc, 3, acc)
-        || gather_rows(d, mine, per, rs)) {
+    if (any_rank(rc) || gather_rows(d, s->y, EF_NSTATE, NULL, y, NULL)
+        || gather_rows(d, s->acc, 3, NULL, acc, NULL) || gather_rows(d, mine, per, NULL, rs, NULL)) {
         b->bad = 1;
     } else if (d->sl.rank == 0) {
         ef_stoch *w = whole_stepper(d, y);

@@ -29,8 +29,7 @@ typedef struct ef_decomp ef_decomp;
  * hold no particles, ef_system_create_part), on
  * `threads` threads a rank.  NULL with *err: a kind that does not
  * decompose, a domain without x bounds, more ranks than slabs one reach
- * wide fit in it, more particles than rank 0 can gather (about 41 million),
- * out of memory. */
+ * wide fit in it, 2^32 - 1 particles or more (32-bit ids), out of memory. */
 ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const double *y0, int threads,
                             ef_err *err);
 void ef_decomp_free(ef_decomp *d);
@@ -46,9 +45,12 @@ int ef_decomp_kind(const char *kind);
  * the one-process message). */
 int ef_decomp_advance(ef_decomp *d, double tout, ef_err *err);
 
-/* The whole state, 6 N numbers in model order, into y on rank 0 (other
- * ranks' y is not touched).  0, or EF_ENOMEM on every rank. */
-int ef_decomp_gather(ef_decomp *d, double *y);
+/* The whole state, 6 N numbers in model order, into y on rank 0, and
+ * unless omega is NULL the N angular velocities a frame reports (Jeffery's
+ * rate under rotation = jeffery, else the state's omega), each computed by
+ * the rank that owns the particle (other ranks' y, omega are not touched).
+ * 0, or EF_ENOMEM on every rank. */
+int ef_decomp_gather(ef_decomp *d, double *y, double *omega);
 
 /* As ef_solver_get_stats and ef_system_work (the force evaluations'
  * seconds are this rank's); ef_decomp_set_work sets the counters. */

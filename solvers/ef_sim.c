@@ -86,10 +86,11 @@ ef_sim *ef_sim_create(const ef_sim_def *def, ef_err *err)
     if (!s->uflow || !(s->dom = ef_domain_create(&def->domain, err))) return setup_failed(s, def, err);
     if (def->y0) memcpy(s->y, def->y0, EF_NSTATE * n * sizeof *s->y);
     else if (ef_init_random(&def->model, s->dom, def->seed, s->y, err)) return setup_failed(s, def, err);
-    /* over ranks the whole's particles are rank 0's alone (the outputs'
-     * observations); the other ranks keep its model, flow and ghosts */
+    /* cut into slabs, the whole system keeps the model, flow and ghosts but
+     * no particles: each rank's part systems hold them (ef_decomp), and a
+     * frame's omega comes with the gathered state */
     const int cut = def->decompose && ef_decomp_kind(def->solver.kind); /* else shared */
-    const size_t held = cut && ef_decomp_rank() != 0 ? 0 : n;
+    const size_t held = cut ? 0 : n;
     if (!(s->sys = ef_system_create_part(&def->model, held, s->uflow, s->dom, err))) {
         ef_sim_free(s);
         return NULL;
@@ -164,9 +165,11 @@ int ef_sim_next(ef_sim *s, double *t, const double **y, const double **omega, ef
         int rc = ef_sim_advance(s, tk, err);
         if (rc) return rc;
     }
-    if (s->decomp && ef_decomp_gather(s->decomp, s->y)) /* whole on rank 0 */
-        return ef_err_set(err, EF_ENOMEM, "out of memory gathering the state of %zu particles on rank 0", d->model.n);
-    if (d->model.rotation == EF_ROT_JEFFERY) ef_system_omega_jeffery(s->sys, s->y, s->omega);
+    if (s->decomp) { /* whole on rank 0 */
+        if (ef_decomp_gather(s->decomp, s->y, s->omega))
+            return ef_err_set(err, EF_ENOMEM, "out of memory gathering the state of %zu particles on rank 0",
+                              d->model.n);
+    } else if (d->model.rotation == EF_ROT_JEFFERY) ef_system_omega_jeffery(s->sys, s->y, s->omega);
     else
         for (size_t i = 0; i < d->model.n; i++) s->omega[i] = s->y[EF_NSTATE * i + 5];
     s->next++;
@@ -231,7 +234,7 @@ void ef_sim_save(ef_sim *s, ef_pack *b)
 {
     long evals, builds;
     double secs;
-    if (s->decomp && ef_decomp_gather(s->decomp, s->y)) b->bad = 1;
+    if (s->decomp && ef_decomp_gather(s->decomp, s->y, NULL)) b->bad = 1;
     ef_sim_work(s, &evals, &secs, &builds);
     sim_fields(s, b, 0, &evals, &secs, &builds);
     if (s->decomp) ef_decomp_save(s->decomp, b);

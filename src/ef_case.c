@@ -378,6 +378,12 @@ int ef_case_init(ef_case *c, ef_err *err)
     return 0;
 }
 
+void ef_case_drop_initial(ef_case *c)
+{
+    free(c->y_initial);
+    c->y_initial = NULL;
+}
+
 void ef_case_fini(ef_case *c)
 {
     free(c->line);

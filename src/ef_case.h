@@ -152,6 +152,10 @@ int ef_case_resolve_model(ef_case *c, ef_err *err);
  * whose paths and initial state it borrows. */
 void ef_case_sim_def(const ef_case *c, const ef_flow *flow, ef_sim_def *def);
 
+/* Free c->y_initial once a simulation holds its copy (ef_sim_create copies
+ * def->y0); a later ef_case_resolve reads the CSV again. */
+void ef_case_drop_initial(ef_case *c);
+
 /* The case's flow; a failure names the case and, for a grid, its [flow] file. */
 ef_flow *ef_case_flow(const ef_case *c, ef_err *err);
 

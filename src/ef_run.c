@@ -158,6 +158,7 @@ static int run_case(ef_case *c, const ef_run_opts *opts, ef_checkpoint *ck, ef_e
         omp_set_dynamic(opts->threads <= 0);
         def.decompose = over;
         r.sim = ef_sim_create(&def, err);
+        ef_case_drop_initial(c); /* the run holds its own copy: N x 48 bytes less at the peak */
     }
     if (r.sim && ck && ef_sim_load(r.sim, &ck->body, err)) ef_sim_free(r.sim), r.sim = NULL;
     if (r.sim && case_text(c, &text, &text_len, err)) ef_sim_free(r.sim), r.sim = NULL;
