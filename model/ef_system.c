@@ -94,7 +94,10 @@ void ef_system_set_work(ef_system *s, long force_evals, double force_seconds, lo
     s->verlet->builds = list_builds;
 }
 
-/* the per-particle scratch for n particles; 0 or EF_ENOMEM (what was there stays valid) */
+/* the per-particle scratch for n particles; 0 or EF_ENOMEM (what was there
+ * stays valid).  A part created empty (ef_system_create_part with n = 0)
+ * gets it at its first force, drift or contact count: ef_decomp's stepper
+ * system, which only steers its particles, never does. */
 static int reserve(ef_system *s, size_t n)
 {
     if (n <= s->cap && s->cs) return 0;
@@ -140,7 +143,7 @@ ef_system *ef_system_create_part(const ef_model *model, size_t n, const ef_flow 
     s->ghost = malloc((3 * s->nghost + 1) * sizeof *s->ghost);
     s->gcs = malloc((2 * s->nghost + 1) * sizeof *s->gcs);
     s->threads = 1;
-    if (!s->ghost || !s->gcs || reserve(s, n)) goto nomem;
+    if (!s->ghost || !s->gcs || (n && reserve(s, n))) goto nomem;
     ef_domain_ghosts(dom, ef_domain_ghost_spacing(model->l), s->ghost);
     for (size_t g = 0; g < s->nghost; g++) {
         s->gcs[2 * g] = cos(s->ghost[3 * g + 2]);
@@ -178,7 +181,7 @@ static int team(const ef_system *s) { return s->n >= PAR_MIN ? s->threads : 1; }
 
 int ef_system_set_count(ef_system *s, size_t n)
 {
-    if (reserve(s, n) || ef_verlet_set_count(s->verlet, n)) return EF_ENOMEM;
+    if ((s->cs && reserve(s, n)) || ef_verlet_set_count(s->verlet, n)) return EF_ENOMEM;
     s->n = n;
     return 0;
 }
@@ -216,9 +219,12 @@ static void orientations_range(ef_system *s, const double *y, int k, size_t i0, 
     }
 }
 
-static void orientations(ef_system *s, const double *y)
+/* 0, or EF_ENOMEM if the scratch could not be allocated */
+static int orientations(ef_system *s, const double *y)
 {
+    if (reserve(s, s->n)) return EF_ENOMEM;
     EF_PAR_RANGES(team(s), s->n, orientations_range, s, y);
+    return 0;
 }
 
 /* the flow at particle p's position, wrapped into the periodic cell */
@@ -328,7 +334,7 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
     const size_t n = s->n;
     double t0 = ef_clock_s();
     double U = 0.0;
-    orientations(s, y);
+    if (orientations(s, y)) return no_forces(s, acc);
     if (s->model.eps0 > 0 && (s->n > 1 || (s->nghost && s->model.wall_factor > 0)))
         U = pair_sums(s, y, acc);
     else
@@ -388,6 +394,7 @@ int ef_system_drift(ef_system *s, const double *y, double *ydot, unsigned flags)
     double dA = 0.0, dB = 0.0;
     if (flags & EF_DRIFT_OU_DAMPING) ef_system_damping(s, &dA, &dB);
     const double *acc = NULL;
+    if (reserve(s, s->n)) return EF_ENOMEM;
     if (!(flags & EF_DRIFT_NO_FORCES)) {
         ef_system_forces(s, y, s->acc); /* also fills s->cs */
         acc = s->acc;
@@ -443,6 +450,7 @@ double ef_system_energy(ef_system *s, const double *y)
         const double *p = y + EF_NSTATE * i;
         K += 0.5 * m->m * (p[2] * p[2] + p[3] * p[3]) + 0.5 * m->I * p[5] * p[5];
     }
+    if (reserve(s, s->n)) return NAN;
     return K + ef_system_forces(s, y, s->acc);
 }
 
@@ -537,8 +545,8 @@ int ef_system_outside_error(long i, const double *p, double t, const char *when,
 
 size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
 {
-    orientations(s, y);
-    pair_sums(s, y, s->acc);
+    if (orientations(s, y)) s->contacts = s->wall_contacts = 0; /* as lists that cannot grow */
+    else pair_sums(s, y, s->acc);
     if (wall_contacts) *wall_contacts = s->wall_contacts;
     return s->contacts;
 }

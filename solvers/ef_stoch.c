@@ -326,7 +326,10 @@ static int resize(void **p, size_t size, size_t n)
 int ef_stoch_reserve(stoch *s, size_t n)
 {
     if (n <= s->cap && s->y) return 0;
-    if (s->y) n += n / 4; /* a part that grows (ef_decomp's arrivals) grows by a quarter */
+    /* a part that grows (ef_decomp's arrivals) grows by a sixteenth: a
+     * slab's count drifts by a few per cent, and these arrays (about 200
+     * bytes a particle with the streams) are a rank's largest */
+    if (s->y) n += n / 16 + 64;
     if (resize((void **)&s->y, EF_NSTATE * sizeof *s->y, n) || resize((void **)&s->f, EF_NSTATE * sizeof *s->f, n)
         || resize((void **)&s->acc, 3 * sizeof *s->acc, n) || resize((void **)&s->id, sizeof *s->id, n)
         || resize((void **)&s->rng, sizeof *s->rng, n))

@@ -10,7 +10,7 @@
 # The ranks share this machine's cores (--oversubscribe); as root Open MPI
 # needs OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM).
 set -u
-plan=16 # the number of tests below: add a test, raise it
+plan=17 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 mpibin=${EF_MPI_BIN:-bin/ellipflow-mpi}
@@ -101,6 +101,44 @@ for k in 1 2 3; do
     nok "one run over $k ranks" "rc $rc ${why:-} $(cat "$tmp/errd" "$tmp/errd$k" | head -4)"
   fi
 done
+# 20000 particles under rotation = jeffery on 2 ranks: each rank sends rank
+# 0 its 10000 rows in two messages (ef_decomp's gather goes by 8192 rows),
+# with Jeffery's rate computed on the rank that owns the particle
+cat >"$tmp/big.ini" <<'INI'
+[particles]
+count = 20000
+seed = 5
+[model]
+B = 0
+rotation = jeffery
+coupling = pairwise
+eps0 = 1
+[flow]
+kind = shear
+rate = 0.5
+[domain]
+kind = box
+xmin = 0
+xmax = 300
+ymin = 0
+ymax = 60
+[time]
+duration = 0.04
+fps = 50
+[solver]
+kind = baoab
+step = 0.002
+[output]
+vtk = no
+INI
+"$bin" run "$tmp/big.ini" --quiet --threads 1 --out "$tmp/big1" 2>"$tmp/errb"
+$mpirun -np 2 "$mpibin" run "$tmp/big.ini" --quiet --threads 1 --out "$tmp/big2" 2>"$tmp/errb2"
+rc=$?
+if [ $rc -eq 0 ] && [ "$(wc -l <"$tmp/big1/frames.csv")" -eq 60001 ] && why=$(same "$tmp/big1" "$tmp/big2"); then
+  ok "20000 particles on 2 ranks (each rank's rows in several messages, Jeffery's omega from its owner): the one-process bytes"
+else
+  nok "20000 particles on 2 ranks" "rc $rc ${why:-} $(cat "$tmp/errb" "$tmp/errb2" | head -4)"
+fi
 # a periodic cell that the flow carries across its seam: halos and
 # migrations wrap around the period
 cat >"$tmp/per.ini" <<'INI'
