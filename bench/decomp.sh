@@ -69,11 +69,27 @@ measure() {
   echo "$wl $(awk -v a="$ws" -v b="$wl" -v m=$((long - short)) 'BEGIN { printf "%.6g", (b - a) / m }') $rss $same"
 }
 
+# twin N: two one-process runs at once (what this machine gives two
+# independent processes, with no MPI between them); "step_s" of the slower
+twin() {
+  n=$1 ws=9e9 wl=9e9
+  for rep in 1 2 3; do
+    for len in s l; do
+      runk 0 "$tmp/$len$n.ini" "$tmp/t$len$n.a" >"$tmp/twin.a" & runk 0 "$tmp/$len$n.ini" "$tmp/t$len$n.b" >"$tmp/twin.b"
+      wait
+      w=$(cat "$tmp/twin.a" "$tmp/twin.b" | awk '$1 > m { m = $1 } END { print m }')
+      if [ $len = s ]; then ws=$(best "$ws" "$w"); else wl=$(best "$wl" "$w"); fi
+    done
+  done
+  awk -v a="$ws" -v b="$wl" -v m=$((long - short)) 'BEGIN { printf "%.6g", (b - a) / m }'
+}
+
 half=$((big / 2))
 echo "bench/decomp: N = $big, one process" >&2; s0=$(measure "$big" 0)
 echo "bench/decomp: N = $big, 2 ranks" >&2; s2=$(measure "$big" 2)
 echo "bench/decomp: N = $half, one process" >&2; h0=$(measure "$half" 0)
 echo "bench/decomp: N = $half, 1 rank" >&2; h1=$(measure "$half" 1)
+echo "bench/decomp: N = $half, two one-process runs at once" >&2; tw=$(twin "$half")
 {
   echo "# One run over MPI ranks ($(date -u +%Y-%m-%d), $cores cores, \`sh bench/decomp.sh\`)"
   echo
@@ -98,9 +114,10 @@ echo "bench/decomp: N = $half, 1 rank" >&2; h1=$(measure "$half" 1)
   echo
   set -- $s0; a=$2; set -- $s2; b=$2
   set -- $h0; c=$2; set -- $h1; hw=$2
-  awk -v a="$a" -v b="$b" -v c="$c" -v d="$hw" -v big="$big" -v half="$half" 'BEGIN {
+  awk -v a="$a" -v b="$b" -v c="$c" -v d="$hw" -v t="$tw" -v big="$big" -v half="$half" 'BEGIN {
     printf "Strong scaling, N = %d: a step on 2 ranks is %.2f x faster than on one process.\n", big, a / b
-    printf "Weak scaling, %d particles a rank: a step on 2 ranks (N = %d) takes %.2f x the one-rank step (N = %d, mpirun -np 1), %.2f x the serial build'"'"'s.\n", half, big, b / d, half, b / c }'
+    printf "Weak scaling, %d particles a rank: a step on 2 ranks (N = %d) takes %.2f x the one-rank step (N = %d, mpirun -np 1), %.2f x the serial build'"'"'s.\n", half, big, b / d, half, b / c
+    printf "The machine'"'"'s own weak scaling: two independent one-process runs of N = %d at once, the slower'"'"'s step %.2f ms, %.2f x one run alone; the 2 ranks'"'"' step is %.2f x that.\n", half, 1e3 * t, t / c, b / t }'
 } >"$out.tmp"
 mv "$out.tmp" "$out"
 echo "bench/decomp: wrote $out" >&2
