@@ -16,9 +16,38 @@
 #include <pthread.h>
 #include <stdatomic.h>
 #include <time.h>
+#include <unistd.h>
+
+#ifdef OPEN_MPI
+/* 1 if an executable `prog` is in a directory of PATH */
+static int on_path(const char *prog)
+{
+    const char *path = getenv("PATH");
+    char dir[4096];
+    for (const char *p = path ? path : ""; *p;) {
+        size_t len = strcspn(p, ":");
+        if (len && len < sizeof dir - strlen(prog) - 2) {
+            snprintf(dir, sizeof dir, "%.*s/%s", (int)len, p, prog);
+            if (access(dir, X_OK) == 0) return 1;
+        }
+        p += len + (p[len] == ':');
+    }
+    return 0;
+}
+#endif
 
 int ef_mpi_init(int *argc, char ***argv)
 {
+#ifdef OPEN_MPI
+    /* Started without mpirun, Open MPI's MPI_Init starts its daemon (orted)
+     * and, without it, aborts with pages of its own; say what is missing */
+    if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !on_path("orted")) {
+        fprintf(stderr, "ellipflow: this is the MPI build (ellipflow-mpi), and Open MPI's runtime is missing: no "
+                        "'orted' on PATH (Debian package openmpi-bin). Start it with mpirun -np K, or run the "
+                        "one-process build, bin/ellipflow\n");
+        return -2;
+    }
+#endif
     int provided = 0;
     if (MPI_Init_thread(argc, argv, MPI_THREAD_SERIALIZED, &provided) != MPI_SUCCESS) return -1;
     return provided >= MPI_THREAD_SERIALIZED ? 0 : -1;

@@ -14,8 +14,9 @@
 #include <stddef.h>
 
 /* MPI_Init_thread (threads of a rank call MPI one at a time); 0, or -1 (MPI
- * did not start), or -2 (the one-process build started by mpirun as one of
- * several processes: refused with a message). */
+ * did not start), or -2 (refused with a message: the one-process build
+ * started by mpirun as one of several processes, or the MPI build started
+ * without mpirun where Open MPI's runtime is missing). */
 int ef_mpi_init(int *argc, char ***argv);
 void ef_mpi_finalize(void);
 

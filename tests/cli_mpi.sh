@@ -10,7 +10,7 @@
 # The ranks share this machine's cores (--oversubscribe); as root Open MPI
 # needs OMPI_ALLOW_RUN_AS_ROOT(_CONFIRM).
 set -u
-plan=17 # the number of tests below: add a test, raise it
+plan=18 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 mpibin=${EF_MPI_BIN:-bin/ellipflow-mpi}
@@ -192,6 +192,17 @@ if [ $rc -ne 0 ] && [ -n "$line" ] && [ "$copies" -eq 1 ] && cmp -s "$tmp/f1/fra
 else
   nok "a failure over ranks" "rc $rc, $copies copies of '$line': $(printf '%s\n' "$msg3" | head -3)"
 fi
+# the MPI build started without mpirun where Open MPI's runtime (orted) is
+# not on PATH: a clear message, not MPI_Init's abort
+case $mpibin in /*) abs=$mpibin ;; *) abs=$(pwd)/$mpibin ;; esac
+msg=$(env -i PATH="$tmp/nowhere" "$abs" run "$tmp/dc.ini" --quiet --out "$tmp/nompi" 2>&1)
+rc=$?
+case $msg in
+  *"Open MPI's runtime is missing: no 'orted' on PATH (Debian package openmpi-bin)"*)
+    if [ $rc -ne 0 ] && [ ! -e "$tmp/nompi" ]; then ok "the MPI build without Open MPI's runtime names it and its package"
+    else nok "the MPI build without Open MPI's runtime" "rc $rc, output left"; fi ;;
+  *) nok "the MPI build without Open MPI's runtime" "rc $rc: $(printf '%s\n' "$msg" | head -3)" ;;
+esac
 # a checkpoint outlives its rank count: killed on 2 ranks, resumed on 3;
 # killed as one process, resumed on 2
 lines=1200
