@@ -162,7 +162,7 @@ static int keep_frame(const av_api *av, ef_film *f, AVFrame *pic, struct SwsCont
         return ef_err_set(err, EF_EINPUT, "%s: frame %zu is %d x %d, the first frame %d x %d", f->source, f->n,
                           pic->width, pic->height, f->w, f->h);
     *sws = av->sws_getCachedContext(*sws, f->w, f->h, pic->format, f->w, f->h, AV_PIX_FMT_GRAY16LE, SWS_POINT,
-                                NULL, NULL, NULL);
+                                    NULL, NULL, NULL);
     if (!*sws) return ef_err_set(err, EF_EINPUT, "%s: frame %zu: no conversion to grey", f->source, f->n);
     if (f->n == *cap) {
         uint16_t **more = realloc(f->video, (*cap = *cap ? 2 * *cap : 256) * sizeof *more);

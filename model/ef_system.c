@@ -186,6 +186,11 @@ int ef_system_set_count(ef_system *s, size_t n)
     return 0;
 }
 
+int ef_system_prepare(ef_system *s)
+{
+    return reserve(s, s->n) || ef_verlet_prepare(s->verlet) ? EF_ENOMEM : 0;
+}
+
 size_t ef_system_count(const ef_system *s) { return s->n; }
 
 void ef_system_reach(const ef_system *s, double *reach, double *skin)
@@ -545,7 +550,7 @@ int ef_system_outside_error(long i, const double *p, double t, const char *when,
 
 size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
 {
-    if (orientations(s, y)) s->contacts = s->wall_contacts = 0; /* as lists that cannot grow */
+    if (orientations(s, y)) s->contacts = s->wall_contacts = 0; /* no scratch: none counted */
     else pair_sums(s, y, s->acc);
     if (wall_contacts) *wall_contacts = s->wall_contacts;
     return s->contacts;

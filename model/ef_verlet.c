@@ -18,6 +18,8 @@ enum { PAR_MIN = 2048 }; /* fewer particles: one thread (the set-up would cost m
 
 static const double SKIN = 0.2; /* in cutoffs */
 
+static int allocate(ef_verlet *v);
+
 /* the cells and lists freed: as before the first update */
 static void release(ef_verlet *v)
 {
@@ -52,12 +54,18 @@ ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, doubl
             v->skin = fmax(0.0, v->period[k] / 3 * (1 - 1e-12) - cutoff);
     }
     v->reach = cutoff + v->skin;
+    if (n && allocate(v)) { /* a system that starts with particles learns now that they do not fit */
+        ef_verlet_free(v);
+        ef_err_set(err, EF_ENOMEM, "out of memory for the neighbour lists (%zu particles)", n);
+        return NULL;
+    }
     return v;
 }
 
-/* The cells and lists, allocated at the first update: a system whose forces
- * are never asked for (a stepper's own system beside ef_decomp's part, rank
- * 0's whole model kept for the outputs) never pays for them.  0 or EF_ENOMEM. */
+/* The cells and lists: at creation for n > 0, else at ef_verlet_prepare or
+ * the first update, so that a part created empty whose forces are never
+ * asked for (ef_decomp's stepper system) never pays for them.  0 or
+ * EF_ENOMEM. */
 static int allocate(ef_verlet *v)
 {
     const size_t n = v->n;
@@ -110,6 +118,8 @@ int ef_verlet_set_count(ef_verlet *v, size_t n)
     memset(v->gstart, 0, (n + 1) * sizeof *v->gstart);
     return 0;
 }
+
+int ef_verlet_prepare(ef_verlet *v) { return v->cells ? 0 : allocate(v); }
 
 void ef_verlet_free(ef_verlet *v)
 {

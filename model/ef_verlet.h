@@ -68,6 +68,11 @@ int ef_verlet_update(ef_verlet *v, const double *y, size_t stride, int threads);
  * rebuilt at the next update.  0 or EF_ENOMEM (the old count kept). */
 int ef_verlet_set_count(ef_verlet *v, size_t n);
 
+/* The cells and lists allocated now for the current count, if they are
+ * not yet (a part created empty gets them at its first update otherwise).
+ * 0 or EF_ENOMEM. */
+int ef_verlet_prepare(ef_verlet *v);
+
 /* The rebuild rule, for callers that keep their own reference positions
  * (ef_decomp): the largest squared displacement of points [i0, i1) of y
  * (x, y at y[stride i]) from ref (x, y pairs), INFINITY if one is NaN; and

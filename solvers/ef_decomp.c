@@ -492,7 +492,7 @@ static int choose_halos(ef_decomp *d)
     }
     d->nloc = nloc;
     d->halo_copies = sum_rank_long((long)d->nsend);
-    if (ef_system_set_count(d->loc, nloc)) return EF_ENOMEM;
+    if (ef_system_set_count(d->loc, nloc) || ef_system_prepare(d->loc)) return EF_ENOMEM;
     /* the halo updates carry x, y, theta: the counts once, for every step until the next exchange */
     for (int q = 0; q < k; q++) d->scount[q] = d->scount[q] / HALO_REC * MOVE_REC;
     for (int q = 0; q < k; q++) d->rcount[q] = d->rcount[q] / HALO_REC * MOVE_REC;
@@ -698,19 +698,20 @@ int ef_decomp_advance(ef_decomp *d, double tout, ef_err *err)
     return ef_stoch_advance(d->st, tout, NULL, err);
 }
 
+enum { GATHER_ROWS = 8192 }; /* rows a gather's message carries */
+
 /* Every rank's owned (id, `per` doubles of src, and one of src1 unless
  * NULL) to rank 0, into dst[per id ..] and dst1[id] (NULL off rank 0).
  * Rank 0 copies its own rows and receives the others' rank by rank, in
  * messages of at most GATHER_ROWS rows: beyond dst, a gather costs it and
  * every sender one message's buffer, not a copy of the whole state (which
  * was rank 0's largest allocation).  0 or EF_ENOMEM (on any rank). */
-enum { GATHER_ROWS = 8192 };
 static int gather_rows(ef_decomp *d, const double *src, size_t per, const double *src1, double *dst, double *dst1)
 {
     const ef_stoch *s = d->st;
     const size_t row = per * sizeof(double), rec = sizeof(uint32_t) + row + (src1 ? sizeof(double) : 0);
-    if (any_rank(room((void **)&d->gbuf, rec, &d->cap_gbuf, GATHER_ROWS) != 0)) return EF_ENOMEM;
-    gather_counts((int)s->n, d->gcount); /* rows, not bytes: at most 2^32 - 1 particles */
+    if (any_rank(room((void **)&d->gbuf, 1, &d->cap_gbuf, GATHER_ROWS * rec) != 0)) return EF_ENOMEM;
+    gather_counts((int)s->n, d->gcount); /* rows, not bytes (a rank's exchanges keep it far below 2^31) */
     if (d->sl.rank != 0) {
         for (size_t i0 = 0; i0 < s->n; i0 += GATHER_ROWS) {
             const size_t m = s->n - i0 < GATHER_ROWS ? s->n - i0 : GATHER_ROWS;
@@ -921,14 +922,17 @@ static int share_drift(void *ctx, const double *y, double *ydot, unsigned flags)
     ef_share *h = ctx;
     if (!h->parted || share_moved(h, y)) {
         partition(h, y);
-        if (ef_system_set_count(h->loc, h->nloc)) { /* the others wait in the gather below */
+        if (ef_system_set_count(h->loc, h->nloc) || ef_system_prepare(h->loc)) { /* the others wait in the gather below */
             ef_err err = { 0 };
             return stop_job(h->sl.rank, h->sl.size, &err);
         }
     }
     for (size_t l = 0; l < h->nloc; l++)
         memcpy(h->ly + EF_NSTATE * l, y + EF_NSTATE * (size_t)h->lid[l], EF_NSTATE * sizeof *y);
-    ef_system_drift(h->loc, h->ly, h->ldot, flags);
+    if (ef_system_drift(h->loc, h->ly, h->ldot, flags)) { /* out of memory: as above */
+        ef_err err = { 0 };
+        return stop_job(h->sl.rank, h->sl.size, &err);
+    }
     const size_t rec = sizeof(uint32_t) + EF_NSTATE * sizeof(double);
     for (size_t k = 0; k < h->nown; k++) {
         const size_t l = h->own[k];

@@ -18,7 +18,13 @@
 #include <time.h>
 #include <unistd.h>
 
-#ifdef OPEN_MPI
+#if defined(OPEN_MPI) && OMPI_MAJOR_VERSION < 5 /* Open MPI 5's singletons need no daemon */
+#define EF_NEEDS_ORTED 1
+#else
+#define EF_NEEDS_ORTED 0
+#endif
+
+#if EF_NEEDS_ORTED
 /* 1 if an executable `prog` is in a directory of PATH */
 static int on_path(const char *prog)
 {
@@ -38,10 +44,11 @@ static int on_path(const char *prog)
 
 int ef_mpi_init(int *argc, char ***argv)
 {
-#ifdef OPEN_MPI
-    /* Started without mpirun, Open MPI's MPI_Init starts its daemon (orted)
-     * and, without it, aborts with pages of its own; say what is missing */
-    if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !on_path("orted")) {
+#if EF_NEEDS_ORTED
+    /* Started without mpirun (or srun's PMI), Open MPI 4's MPI_Init starts
+     * its daemon (orted) and, without it, aborts with pages of its own; say
+     * what is missing */
+    if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !getenv("PMI_RANK") && !on_path("orted")) {
         fprintf(stderr, "ellipflow: this is the MPI build (ellipflow-mpi), and Open MPI's runtime is missing: no "
                         "'orted' on PATH (Debian package openmpi-bin). Start it with mpirun -np K, or run the "
                         "one-process build, bin/ellipflow\n");

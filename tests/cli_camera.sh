@@ -245,7 +245,7 @@ expect "an empty folder" "empty: the folder holds no frames" detect "$tmp/empty"
 head -c 5000 /dev/urandom >"$tmp/noise.mkv"
 expect "a video that does not decode" "noise.mkv: neither a folder of frames nor a video FFmpeg can read" detect "$tmp/noise.mkv" --camera "$tmp/cam0.ini"
 # FFmpeg is opened when a video is read: a broken or missing library is named
-avutil=$(ldconfig -p | awk '$1 ~ /^libavutil[.]so[.][0-9]+$/ { print $1; exit }')
+avutil=$(grep -ao 'libavutil[.]so[.][0-9]*' "$bin" | head -n 1) # the soname it was built against
 mkdir -p "$tmp/nolib" && echo "not a library" >"$tmp/nolib/$avutil"
 llp_set=${LD_LIBRARY_PATH+yes} llp=${LD_LIBRARY_PATH-}
 export LD_LIBRARY_PATH="$tmp/nolib${llp:+:$llp}"
