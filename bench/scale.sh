@@ -37,7 +37,8 @@
 #
 # The walls table: a square box, 60 s, mean-field at the paper's
 # eps0 = 1000 against pairwise at eps0 = 40 (the channel case's 1000 / 25 a
-# pair), both cores.
+# pair), both cores, the shear rate set so that the flow runs into the side
+# walls at 36.8 cm/s at every N (1.3 1/s at N = 1e4).
 set -eu
 
 cd "$(dirname "$0")/.."
@@ -117,16 +118,20 @@ else echo "($nvec not built: make bench builds it)" >"$tmp/nvec"; fi
 : >"$tmp/walls"
 for n in $walls; do
   mkcase "$n" 61440 1 "$tmp/w$n.ini"
+  # the shear at the side walls as in the N = 1e4 box (1.3 1/s x 28.3 cm =
+  # 36.8 cm/s): a bounded potential holds against a drag up to a limit, and
+  # shear into a closed box's walls grows with the box (docs/model.md)
+  rate=$(awk -F' = ' '$1 == "ymax" { printf "%.6g", 36.8 / $2 }' "$tmp/w$n.ini")
   # mean-field at the paper's eps0 = 1000 (each pair 1000 / N), pairwise at 40 a pair
   for c in mean-field:1000 pairwise:40; do
     coupling=${c%%:*} eps=${c#*:}
-    echo "bench/scale: walls, N = $n square box, $coupling, 60 s" >&2
+    echo "bench/scale: walls, N = $n square box, $coupling, shear $rate 1/s, 60 s" >&2
     if "$bin" run "$tmp/w$n.ini" --quiet --out "$tmp/w$n$coupling" --set model.coupling=$coupling \
-         --set model.eps0=$eps 2>"$tmp/w$n$coupling.err"; then
-      echo "$n $coupling $eps completed $(key "$tmp/w$n$coupling/run.ini" wall_time_s)" >>"$tmp/walls"
+         --set model.eps0=$eps --set flow.rate="$rate" 2>"$tmp/w$n$coupling.err"; then
+      echo "$n $rate $coupling $eps completed $(key "$tmp/w$n$coupling/run.ini" wall_time_s)" >>"$tmp/walls"
     else
       why=$(grep -o 'particle [0-9]* left the fluid domain at t = [0-9.e+-]* s' "$tmp/w$n$coupling.err" | head -n 1)
-      echo "$n $coupling $eps failed ${why:-$(head -n 1 "$tmp/w$n$coupling.err")}" >>"$tmp/walls"
+      echo "$n $rate $coupling $eps failed ${why:-$(head -n 1 "$tmp/w$n$coupling.err")}" >>"$tmp/walls"
     fi
   done
 done
@@ -219,13 +224,14 @@ done
   echo
   echo "The same lattice in a square box (aspect 1), 60 s, both cores. mean-field is the paper's coupling at"
   echo "the paper's eps0 = 1000 (each contact, walls included, 1000 / N), pairwise gives every pair eps0 = 40"
-  echo "(the channel case's 1000 / 25) whatever N."
+  echo "(the channel case's 1000 / 25) whatever N. The shear rate puts 36.8 cm/s into the side walls at every N"
+  echo "(1.3 1/s in the N = 1e4 box); docs/model.md says why the box's own size must not set it."
   echo
-  echo "| N | coupling | eps0 | result |"
-  echo "| ---: | --- | ---: | --- |"
-  awk '{ n = $1; c = $2; e = $3; st = $4; $1 = $2 = $3 = $4 = ""; sub(/^ +/, "")
-         if (st == "completed") printf "| %d | %s | %s | every particle inside for 60 s (%.0f s wall) |\n", n, c, e, $1
-         else printf "| %d | %s | %s | failed: %s |\n", n, c, e, $0 }' "$tmp/walls"
+  echo "| N | shear (1/s) | coupling | eps0 | result |"
+  echo "| ---: | ---: | --- | ---: | --- |"
+  awk '{ n = $1; g = $2; c = $3; e = $4; st = $5; $1 = $2 = $3 = $4 = $5 = ""; sub(/^ +/, "")
+         if (st == "completed") printf "| %d | %s | %s | %s | every particle inside for 60 s (%.0f s wall) |\n", n, g, c, e, $1
+         else printf "| %d | %s | %s | %s | failed: %s |\n", n, g, c, e, $0 }' "$tmp/walls"
   echo
   echo "## The gridded flow"
   echo
