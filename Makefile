@@ -7,7 +7,7 @@
 #   make test-long  the long calibration tests (CI runs them after make test)
 #   make mutate   apply each deliberate break of tests/mutations.txt: the suite must fail on all
 #   make bench    benchmarks, written to bench/results.md, bench/camera.md, bench/fit.md,
-#                 bench/scale.md, bench/mpi.md and bench/decomp.md
+#                 bench/scale.md, bench/mpi.md, bench/decomp.md and bench/lammps.md
 #   make mpi      bin/ellipflow-mpi: fits, sweeps and one run cut into slabs over MPI ranks (mpirun -np K)
 #   make kinetic  the kinetic model of the paper's channel (frames averaged, 0.25 cm, 18 angles) and its
 #                 histogram and density figures beside make run's particles, in out/channel_kinetic
@@ -162,6 +162,8 @@ bench: deps
 	@sh bench/scale.sh
 	@sh bench/mpi.sh
 	@sh bench/decomp.sh
+	@sh scripts/deps.sh bench
+	@sh bench/lammps.sh
 
 flow:
 	sh cases/channel/cfd/run.sh

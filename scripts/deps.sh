@@ -1,7 +1,7 @@
 #!/bin/sh
 # Install the Debian packages ellipflow needs, if any are missing.
 # Run as root it calls apt-get; otherwise it prints the exact command to run.
-# Usage: scripts/deps.sh [build|plot|cfd|fuzz|all]   (default: build)
+# Usage: scripts/deps.sh [build|plot|cfd|fuzz|bench|all]   (default: build)
 set -eu
 
 build="gcc make pkg-config libsundials-dev libgsl-dev libinih-dev libcmocka-dev time"
@@ -17,14 +17,16 @@ build="$build libopenmpi-dev openmpi-bin"
 plot="gnuplot-nox"
 cfd="openfoam"
 fuzz="clang libclang-rt-dev libomp-dev"   # make fuzz: libFuzzer with ASan and UBSan, LLVM OpenMP
+bench="lammps"   # make bench: LAMMPS's Gay-Berne ellipses beside ellipflow (bench/lammps.sh)
 
 case "${1:-build}" in
   build) want="$build" ;;
   plot)  want="$plot" ;;
   cfd)   want="$cfd" ;;
   fuzz)  want="$fuzz" ;;
+  bench) want="$bench" ;;
   all)   want="$build $plot" ;;
-  *) echo "scripts/deps.sh: unknown set '$1' (expected build, plot, cfd, fuzz or all)" >&2; exit 2 ;;
+  *) echo "scripts/deps.sh: unknown set '$1' (expected build, plot, cfd, fuzz, bench or all)" >&2; exit 2 ;;
 esac
 
 missing=""
