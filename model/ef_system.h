@@ -88,10 +88,11 @@ ef_system *ef_system_create_part(const ef_model *model, size_t n, const ef_flow 
 int ef_system_set_count(ef_system *sys, size_t n);
 /* A part created empty allocates its per-particle scratch and neighbour
  * lists at its first force, drift or contact count (so a part that only
- * steers its particles, ef_decomp's stepper system, holds none); this
- * allocates them now for the current count, so that a part about to
- * compute forces learns here, with EF_ENOMEM, that they do not fit, not
- * from NaN forces.  0 or EF_ENOMEM. */
+ * steers its particles, ef_decomp's stepper system, holds none).  This
+ * allocates them now; from then on ef_system_set_count keeps them sized,
+ * so a part that will compute forces, prepared once, learns of a count
+ * that does not fit from EF_ENOMEM there, not from NaN forces.  0 or
+ * EF_ENOMEM. */
 int ef_system_prepare(ef_system *sys);
 size_t ef_system_count(const ef_system *sys);
 /* The neighbour lists' reach (cutoff + skin) and skin, cm: no pair closer

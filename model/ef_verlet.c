@@ -18,8 +18,6 @@ enum { PAR_MIN = 2048 }; /* fewer particles: one thread (the set-up would cost m
 
 static const double SKIN = 0.2; /* in cutoffs */
 
-static int allocate(ef_verlet *v);
-
 /* the cells and lists freed: as before the first update */
 static void release(ef_verlet *v)
 {
@@ -28,6 +26,31 @@ static void release(ef_verlet *v)
     free(v->count);
     v->cells = NULL, v->ref = NULL, v->start = v->rstart = v->gstart = NULL, v->pj = v->gk = NULL, v->rk = NULL;
     v->count = NULL, v->cap_n = v->cap_pairs = v->cap_ghosts = 0;
+}
+
+/* The cells and lists: at creation for n > 0, else at ef_verlet_prepare or
+ * the first update, so that a part created empty whose forces are never
+ * asked for (ef_decomp's stepper system) never pays for them.  0 or
+ * EF_ENOMEM. */
+static int allocate(ef_verlet *v)
+{
+    const size_t n = v->n;
+    v->cells = ef_cells_create(n, v->ghost, v->nghost, v->skin > 0 ? v->reach : v->cutoff,
+                               v->bounded ? v->box : NULL, v->period, NULL);
+    v->cap_n = n;
+    v->ref = malloc((2 * n + 1) * sizeof *v->ref);
+    v->start = calloc(n + 1, sizeof *v->start);
+    v->rstart = calloc(n + 1, sizeof *v->rstart);
+    v->gstart = calloc(n + 1, sizeof *v->gstart);
+    v->count = malloc((n + 1) * sizeof *v->count);
+    /* a first guess: 4 pairs and 1 ghost a particle; grown on demand */
+    v->cap_pairs = 4 * n + 16, v->cap_ghosts = n + 16;
+    v->pj = malloc(v->cap_pairs * sizeof *v->pj);
+    v->rk = malloc(v->cap_pairs * sizeof *v->rk);
+    v->gk = malloc(v->cap_ghosts * sizeof *v->gk);
+    if (v->cells && v->ref && v->start && v->rstart && v->gstart && v->count && v->pj && v->rk && v->gk) return 0;
+    release(v);
+    return EF_ENOMEM;
 }
 
 ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, double cutoff, const double *box,
@@ -60,31 +83,6 @@ ef_verlet *ef_verlet_create(size_t n, const double *ghosts, size_t nghost, doubl
         return NULL;
     }
     return v;
-}
-
-/* The cells and lists: at creation for n > 0, else at ef_verlet_prepare or
- * the first update, so that a part created empty whose forces are never
- * asked for (ef_decomp's stepper system) never pays for them.  0 or
- * EF_ENOMEM. */
-static int allocate(ef_verlet *v)
-{
-    const size_t n = v->n;
-    v->cells = ef_cells_create(n, v->ghost, v->nghost, v->skin > 0 ? v->reach : v->cutoff,
-                               v->bounded ? v->box : NULL, v->period, NULL);
-    v->cap_n = n;
-    v->ref = malloc((2 * n + 1) * sizeof *v->ref);
-    v->start = calloc(n + 1, sizeof *v->start);
-    v->rstart = calloc(n + 1, sizeof *v->rstart);
-    v->gstart = calloc(n + 1, sizeof *v->gstart);
-    v->count = malloc((n + 1) * sizeof *v->count);
-    /* a first guess: 4 pairs and 1 ghost a particle; grown on demand */
-    v->cap_pairs = 4 * n + 16, v->cap_ghosts = n + 16;
-    v->pj = malloc(v->cap_pairs * sizeof *v->pj);
-    v->rk = malloc(v->cap_pairs * sizeof *v->rk);
-    v->gk = malloc(v->cap_ghosts * sizeof *v->gk);
-    if (v->cells && v->ref && v->start && v->rstart && v->gstart && v->count && v->pj && v->rk && v->gk) return 0;
-    release(v);
-    return EF_ENOMEM;
 }
 
 /* *p of `size` bytes an entry resized to n + 1 entries; 0 or EF_ENOMEM (*p kept) */

@@ -492,7 +492,7 @@ static int choose_halos(ef_decomp *d)
     }
     d->nloc = nloc;
     d->halo_copies = sum_rank_long((long)d->nsend);
-    if (ef_system_set_count(d->loc, nloc) || ef_system_prepare(d->loc)) return EF_ENOMEM;
+    if (ef_system_set_count(d->loc, nloc)) return EF_ENOMEM;
     /* the halo updates carry x, y, theta: the counts once, for every step until the next exchange */
     for (int q = 0; q < k; q++) d->scount[q] = d->scount[q] / HALO_REC * MOVE_REC;
     for (int q = 0; q < k; q++) d->rcount[q] = d->rcount[q] / HALO_REC * MOVE_REC;
@@ -661,6 +661,7 @@ ef_decomp *ef_decomp_create(const ef_solver_def *def, ef_system *whole, const do
     }
     ef_system_set_threads(d->own, threads);
     ef_system_set_threads(d->loc, threads);
+    if (ef_system_prepare(d->loc)) goto nomem; /* it computes the forces: its counts are checked from now on */
     if (slabs_init(&d->sl, d->loc, y0, m->n, err)) {
         ef_decomp_free(d);
         return NULL;
@@ -922,7 +923,7 @@ static int share_drift(void *ctx, const double *y, double *ydot, unsigned flags)
     ef_share *h = ctx;
     if (!h->parted || share_moved(h, y)) {
         partition(h, y);
-        if (ef_system_set_count(h->loc, h->nloc) || ef_system_prepare(h->loc)) { /* the others wait in the gather below */
+        if (ef_system_set_count(h->loc, h->nloc)) { /* the others wait in the gather below */
             ef_err err = { 0 };
             return stop_job(h->sl.rank, h->sl.size, &err);
         }
@@ -974,6 +975,7 @@ ef_share *ef_share_create(ef_system *whole, const double *y0, int threads, ef_er
         return NULL;
     }
     ef_system_set_threads(h->loc, threads);
+    if (ef_system_prepare(h->loc)) goto nomem; /* as ef_decomp's local part */
     if (slabs_init(&h->sl, h->loc, y0, n, err)) {
         ef_share_free(h);
         return NULL;
