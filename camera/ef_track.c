@@ -81,7 +81,10 @@ static int solve_group(linker *L, const int *T, int nt, const int *D, int nd, co
     for (int a = 0; a < nt; a++) widest = fmax(widest, gate[T[a]]);
     for (int r = 0; r < n; r++)
         for (int c = 0; c < n; c++) C[(size_t)r * n + c] = (r < nt) == (c < nd) ? (r < nt ? INFINITY : 0) : INFINITY;
-    for (int a = 0; a < nt; a++) C[(size_t)a * n + nd + a] = gate[T[a]] * gate[T[a]];
+    /* one price for leaving anything unlinked: a track's own gate^2 made a track that had
+     * missed a frame (twice the gate, four times the price) take a neighbour's detection
+     * from the track it belonged to, and the two swapped particles */
+    for (int a = 0; a < nt; a++) C[(size_t)a * n + nd + a] = widest * widest;
     for (int b = 0; b < nd; b++) C[(size_t)(nt + b) * n + b] = widest * widest;
     for (int k = 0; k < ne; k++) {
         int a = 0, b = 0;

@@ -12,8 +12,10 @@
  * least total cost over the frame (ef_assign), solved separately on each
  * group of tracks and detections that compete (so a frame of many
  * particles is many small problems).  Leaving a track or a detection
- * unlinked costs (max_speed dt)^2, so no allowed link is refused for a
- * worse one elsewhere.  A track survives `memory` frames without a
+ * unlinked costs the same, (max_speed dt)^2 of the group's longest gap dt,
+ * so no allowed link is refused for a worse one elsewhere (a price that
+ * grew with a track's own gap let a track that had missed a frame take a
+ * neighbour's detection from its own track).  A track survives `memory` frames without a
  * detection (a particle hidden by a touch), then ends.  A camera gives
  * theta mod pi; a track takes the branch theta + k pi nearest its
  * prediction, so its theta is continuous.  Pure: no I/O. */

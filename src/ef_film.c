@@ -924,8 +924,9 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
         }
         a = b;
     }
-    /* tracks: each point's particle; a track's particle is its majority */
-    long points = 0, right = 0, ntracks = 0, theta_good = 0;
+    /* tracks: each point's particle; a track's particle is its majority; a switch is a
+     * point whose particle is not its predecessor's (a swap of two tracks makes two) */
+    long points = 0, right = 0, ntracks = 0, theta_good = 0, switches = 0;
     if (!rc && trackpath) {
         FILE *fp = fopen(trackpath, "r");
         char buf[1024], *cols[16];
@@ -935,7 +936,7 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
             cy = col_of(cols, nc, "y"), cth = col_of(cols, nc, "theta");
         if (!rc && (ct < 0 || ck < 0 || cx < 0 || cy < 0 || cth < 0))
             rc = ef_err_set(err, EF_EINPUT, "%s:1: expected the header t,track,x,y,theta", trackpath);
-        long cur = -1, line = 1;
+        long cur = -1, line = 1, prev = -1;
         long *votes = calloc(tr.n + 1, sizeof *votes);
         double offset = NAN;
         long tpoints = 0, tgood = 0;
@@ -953,7 +954,7 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
                 for (size_t i = 0; i < tr.n; i++) best = votes[i] > best ? votes[i] : best;
                 right += best, ntracks++, theta_good += tgood;
                 memset(votes, 0, (tr.n + 1) * sizeof *votes);
-                offset = NAN, tpoints = 0, tgood = 0;
+                offset = NAN, tpoints = 0, tgood = 0, prev = -1;
             }
             if (!more) break;
             cur = k;
@@ -963,6 +964,8 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
             long i = nearest(&tr, (size_t)f, x, y, 0.5 * d, period);
             if (i < 0) continue;
             votes[i]++;
+            switches += prev >= 0 && i != prev; /* the track went over to another particle */
+            prev = i;
             /* theta continuous: track and truth differ by one multiple of pi along the track */
             double diff = th - tr.y[((size_t)f * tr.n + (size_t)i) * 6 + 4];
             if (isnan(offset)) offset = M_PI * nearbyint(diff / M_PI);
@@ -980,8 +983,9 @@ int ef_film_check(const char *rundir, const char *detpath, const char *trackpath
                 found ? sqrt(se_c / found) : NAN);
         if (trackpath)
             fprintf(report, "tracks = %s\ntrack_count = %ld\ntrack_points = %ld\nright_particle_fraction = %.5f\n"
-                    "theta_continuous_fraction = %.5f\nmean_track_fraction_of_film = %.5f\n", trackpath, ntracks,
-                    points, points ? (double)right / points : NAN, points ? (double)theta_good / points : NAN,
+                    "identity_switches = %ld\ntheta_continuous_fraction = %.5f\nmean_track_fraction_of_film = %.5f\n",
+                    trackpath, ntracks, points, points ? (double)right / points : NAN, switches,
+                    points ? (double)theta_good / points : NAN,
                     ntracks && matched_frames ? (double)points / ntracks / matched_frames : NAN);
     }
     free(claims), free(tr.y), free(tr.t), free(s.d), free(s.film);

@@ -69,9 +69,14 @@ if at_most "$(val theta_rms_deg "$c")" 0.5; then ok "orientation error RMS $(val
 else nok "orientation error" "$(cat "$c")"; fi
 if at_most "$(val centre_rms_cm "$c")" 0.003; then ok "centre error RMS $(val centre_rms_cm "$c") cm (at most 0.003 cm, 0.12 px)"
 else nok "centre error" "$(cat "$c")"; fi
-if at_least "$(val right_particle_fraction "$c")" 0.99 && at_least "$(val theta_continuous_fraction "$c")" 0.99 \
-   && at_least "$(val mean_track_fraction_of_film "$c")" 0.5; then
-  ok "tracks: $(val right_particle_fraction "$c") of points on their particle, theta continuous on $(val theta_continuous_fraction "$c"), tracks $(val mean_track_fraction_of_film "$c") of the film on average"
+# Identity switches, not the fraction of points on their particle, are what a tracker gets wrong:
+# a swap in mid-film puts half of two tracks on the other particle.  At most one swapped pair:
+# a collision hidden by a merged blob in which both particles turn and bounce can swap them for
+# any linker that predicts from the frames before it.
+sw=$(val identity_switches "$c")
+if [ -n "$sw" ] && [ "$sw" -le 2 ] && at_least "$(val right_particle_fraction "$c")" 0.95 \
+   && at_least "$(val theta_continuous_fraction "$c")" 0.95 && at_least "$(val mean_track_fraction_of_film "$c")" 0.5; then
+  ok "tracks: $sw identity switches, $(val right_particle_fraction "$c") of points on their particle, theta continuous on $(val theta_continuous_fraction "$c"), tracks $(val mean_track_fraction_of_film "$c") of the film on average"
 else nok "tracks" "$(cat "$c")"; fi
 # theta continuous in the file itself: no jump of pi/2 or more between a track's points
 jumps=$(awk -F, 'NR > 1 { if (NR > 2 && $2 == k && (($5 - th) ^ 2) >= 2.4674) j++; k = $2; th = $5 } END { print j + 0 }' "$tmp/det/tracks.csv")

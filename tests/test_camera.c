@@ -320,6 +320,25 @@ static void tracker_links_crossing_particles_bridges_a_gap_and_unwraps_theta(voi
     assert_int_equal(ef_track_link(det, n, &o, track, theta), 3);
 }
 
+static void a_track_that_missed_a_frame_does_not_take_its_neighbours_detection(void **state)
+{
+    (void)state;
+    /* particle 0 at rest at x = 0, hidden from frame 2 on (merged with a third, say); particle 1
+     * at rest 0.3 cm away, seen in every frame.  Frame 3 has particle 1's detection alone, 0.3 cm
+     * from particle 0's last centre: within particle 0's doubled gate, and it is particle 1's.
+     * (With each track's own gate^2 as the price of leaving it unlinked, the link 0 -> it cost
+     * 0.09 + 0.16 against 0 + 0.64, and the tracks swapped.) */
+    ef_detection det[] = { { 0, 0.00, 0, 0, 0.1 }, { 0, 0.00, 0.3, 0, 0.1 }, { 1, 0.04, 0, 0, 0.1 },
+                           { 1, 0.04, 0.3, 0, 0.1 }, { 2, 0.08, 0.3, 0, 0.1 }, { 3, 0.12, 0.3, 0, 0.1 } };
+    const size_t n = sizeof det / sizeof *det;
+    long track[6];
+    double theta[6];
+    ef_track_opts o = { 10.0, 2, 0 }; /* gate 0.4 cm a frame */
+    assert_int_equal(ef_track_link(det, n, &o, track, theta), 2);
+    const long want[] = { 0, 1, 0, 1, 1, 1 };
+    for (size_t k = 0; k < n; k++) assert_int_equal(track[k], want[k]);
+}
+
 static void frames_are_read_back_exactly_png_8_and_16_bit_and_tiff(void **state)
 {
     (void)state;
@@ -422,6 +441,7 @@ int main(void)
         cmocka_unit_test(a_ring_pixel_as_near_to_two_blobs_joins_neither),
         cmocka_unit_test(otsu_splits_two_modes_between_them),
         cmocka_unit_test(tracker_links_crossing_particles_bridges_a_gap_and_unwraps_theta),
+        cmocka_unit_test(a_track_that_missed_a_frame_does_not_take_its_neighbours_detection),
         cmocka_unit_test(frames_are_read_back_exactly_png_8_and_16_bit_and_tiff),
         cmocka_unit_test(camera_files_are_read_and_errors_name_file_line_and_key),
     };
