@@ -72,11 +72,15 @@ runone() {
 for item in $plan; do
   n=${item%%:*} steps=${item#*:}
   echo "bench/scale: N = $n, $steps steps, 1 and 2 threads" >&2
+  short=$((steps / 8)); [ "$short" -ge 4 ] || short=4
   mkcase "$n" "$steps" 8 "$tmp/c$n.ini"
+  mkcase "$n" "$short" 8 "$tmp/s$n.ini"
   for rep in 1 2; do
     for t in 1 2; do
       set -- $(runone "$tmp/c$n.ini" $t "$tmp/r$n.$t.$rep")
-      echo "$n $steps $t $rep $1 $2 $3 $4" >>"$tmp/thr"
+      long="$1 $2 $3 $4"
+      set -- $(runone "$tmp/s$n.ini" $t "$tmp/q$n.$t.$rep")
+      echo "$n $steps $t $rep $long $short $1 $4" >>"$tmp/thr"
     done
   done
 done
@@ -167,21 +171,24 @@ done
   echo
   echo "baoab, B = 0.5, pairwise coupling (eps0 = 0.1 a pair, as the mean-field benchmark at N = 10,000),"
   echo "the lattice at area fraction 0.3 in a walled box"
-  echo "8 times wider than high, shear 1.3 1/s, step 2^-10 s. Wall is the run's own wall_time_s (set-up"
-  echo "and two frames included); the faster of two runs at each thread count, the runs taken in turn."
+  echo "8 times wider than high, shear 1.3 1/s, step 2^-10 s. A step's time is the difference of the"
+  echo "wall_time_s of a run of the table's steps and of one an eighth as long (at least 4 steps), over"
+  echo "the difference in steps: reading the case, the set-up and the frames cancel (the set-up column"
+  echo "is what they take, one thread). The faster of two pairs of runs at each thread count, in turn."
   echo
-  echo "| N | steps | wall, 1 thread (s) | particle-steps/s, 1 thread | wall, 2 threads (s) | particle-steps/s, 2 threads | speed-up | cost per particle-step vs N = first, 1 thread | peak RSS per particle, 2 threads (bytes) |"
-  echo "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+  echo "| N | steps | a step, 1 thread (ms) | particle-steps/s, 1 thread | a step, 2 threads (ms) | particle-steps/s, 2 threads | speed-up | cost per particle-step vs N = first, 1 thread | set-up and two frames, 1 thread (s) | peak RSS per particle, 2 threads (bytes) |"
+  echo "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
   awk '{ key = $1 " " $3
-         if ($8 != "ok") { bad[key] = 1; next }
-         if (!(key in w) || $5 < w[key]) w[key] = $5
+         if ($8 != "ok" || $11 != "ok") { bad[key] = 1; next }
+         st = ($5 - $10) / ($2 - $9)
+         if (!(key in w) || st < w[key]) { w[key] = st; su[key] = $10 - $9 * st }
          if ($3 == 2) rss[$1] = $7
          steps[$1] = $2; if (!($1 in seen)) { seen[$1] = 1; order[++k] = $1 } }
        END { for (i = 1; i <= k; i++) { n = order[i]; a = w[n " 1"]; b = w[n " 2"]
-               if (a == "" || b == "") { printf "| %d | %d | FAILED | | | | | | |\n", n, steps[n]; continue }
-               c = a / (n * steps[n]); if (i == 1) c0 = c
-               printf "| %d | %d | %.2f | %.3g | %.2f | %.3g | %.2f | %.2f | %.0f |\n", n, steps[n], a,
-                      n * steps[n] / a, b, n * steps[n] / b, a / b, c / c0, rss[n] * 1024 / n } }' "$tmp/thr"
+               if (a == "" || b == "" || a <= 0 || b <= 0) { printf "| %d | %d | FAILED | | | | | | | |\n", n, steps[n]; continue }
+               c = a / n; if (i == 1) c0 = c
+               printf "| %d | %d | %.3f | %.3g | %.3f | %.3g | %.2f | %.2f | %.2f | %.0f |\n", n, steps[n], 1e3 * a,
+                      n / a, 1e3 * b, n / b, a / b, c / c0, su[n " 1"], rss[n] * 1024 / n } }' "$tmp/thr"
   echo
   echo "## Frames on the disk"
   echo

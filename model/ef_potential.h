@@ -48,9 +48,10 @@ static inline int ef_bp_pair(const ef_bp_shape *s, double eps, double dx,
                              double dy, double ci, double si, double cj,
                              double sj, ef_pair *out)
 {
-    /* beyond the cutoff sqrt(2) l for any angles (q >= |D|^2 / (2 l^2)):
-     * the cheap test first */
-    if (!(dx * dx + dy * dy < 2.0 * (s->l2md2 + s->d2))) return 0;
+    /* No cheap |D| < sqrt(2) l test first: in a list of reach 1.2 sqrt(2) l
+     * it fails for a third of the pairs, at random, and the branch
+     * mispredicted cost more than the division it saved (7 % of a BAOAB
+     * step at N = 1e4). */
     double m11 = s->l2md2 * (ci * ci + cj * cj) + 2.0 * s->d2;
     double m12 = s->l2md2 * (ci * si + cj * sj);
     double m22 = s->l2md2 * (si * si + sj * sj) + 2.0 * s->d2;
@@ -64,16 +65,17 @@ static inline int ef_bp_pair(const ef_bp_shape *s, double eps, double dx,
     double C = ci * cj + si * sj; /* cos(theta_i - theta_j) */
     double S = si * cj - ci * sj; /* sin(theta_i - theta_j) */
     double den = 1.0 - s->lambda2 * C * C;
-    double a = eps / sqrt(den);
-    double omq = 1.0 - q;
-    double f = exp(-q / omq);
-    double fp = -f / (omq * omq);
+    double rden = 1.0 / sqrt(den); /* one division for a and da_i */
+    double a = eps * rden;
+    double romq = 1.0 / (1.0 - q); /* one for f and f' */
+    double f = exp(-q * romq);
+    double fp = -f * romq * romq;
 
     double wei = wx * ci + wy * si, wpi = -wx * si + wy * ci;
     double wej = wx * cj + wy * sj, wpj = -wx * sj + wy * cj;
     double dq_i = -2.0 * s->l2md2 * wpi * wei;
     double dq_j = -2.0 * s->l2md2 * wpj * wej;
-    double da_i = -a * s->lambda2 * C * S / den;
+    double da_i = -a * s->lambda2 * C * S * (rden * rden);
 
     out->U = a * f;
     out->fx = 2.0 * a * fp * wx;

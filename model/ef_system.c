@@ -20,12 +20,17 @@
 #include "ef_par.h"
 #include "ef_potential.h"
 #include "ef_shape.h"
+#include "ef_trig.h"
 #include "ef_verlet.h"
 
 /* Loops over the particles run as ranges (ef_par.h) on team(s) threads:
  * s->threads, or one below PAR_MIN particles, where a parallel region
  * costs more than it saves. */
 enum { PAR_MIN = 2048 };
+
+/* Loops that need the angles' cos and sin take them CHUNK particles at a
+ * time from ef_trig_cs, into a buffer on the stack. */
+enum { CHUNK = 64 };
 
 struct ef_system {
     ef_model model;  /* model.n: the model's N (the coupling's) */
@@ -39,9 +44,8 @@ struct ef_system {
     double *ghost;   /* (x, y, theta) */
     double *gcs;     /* ghost (cos, sin) */
     ef_verlet *verlet;
-    double *side;    /* 3 per listed pair: the partner's side (fx, fy, torque) */
-    unsigned char *hit; /* 1 per listed pair: 1 if inside the support */
-    size_t cap_side; /* pairs side and hit can hold */
+    double *side;    /* 3 per listed pair: the partner's side (fx, fy, torque), 0 outside the support */
+    size_t cap_side; /* pairs side can hold */
     double *energy;  /* scratch: each particle's U over its own pairs and ghosts */
     size_t *nhit;    /* scratch: each particle's contacts (2 per particle: pairs, ghosts) */
     int threads;     /* OpenMP threads of the per-particle loops */
@@ -167,7 +171,6 @@ void ef_system_free(ef_system *s)
     if (!s) return;
     ef_verlet_free(s->verlet);
     free(s->side);
-    free(s->hit);
     free(s->energy);
     free(s->nhit);
     free(s->ghost);
@@ -217,11 +220,7 @@ size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
 static void orientations_range(ef_system *s, const double *y, int k, size_t i0, size_t i1)
 {
     (void)k;
-    for (size_t i = i0; i < i1; i++) {
-        const double th = y[EF_NSTATE * i + 4]; /* read once: one sincos, not a cos and a sin */
-        s->cs[2 * i] = cos(th);
-        s->cs[2 * i + 1] = sin(th);
-    }
+    ef_trig_cs(y + EF_NSTATE * i0 + 4, EF_NSTATE, i1 - i0, s->cs + 2 * i0);
 }
 
 /* 0, or EF_ENOMEM if the scratch could not be allocated */
@@ -241,7 +240,8 @@ static void flow_at(const ef_system *s, const double *p, ef_flow_sample *f)
 }
 
 /* Pass 1 of the force loop over particles [i0, i1): each one's own pairs
- * (j > i) and ghosts, its side summed, the partner's side stored. */
+ * (j > i) and ghosts, its side summed, the partner's side stored (zeros
+ * outside the support, so that pass 2 adds without a test). */
 static void own_pairs(ef_system *s, const double *y, double *acc, int part, size_t i0, size_t i1)
 {
     (void)part;
@@ -250,7 +250,6 @@ static void own_pairs(ef_system *s, const double *y, double *acc, int part, size
     const double Lx = s->period[0], Ly = s->period[1];
     const double *cs = s->cs;
     double *side = s->side;
-    unsigned char *hit = s->hit;
     for (size_t i = i0; i < i1; i++) {
         const double xi = y[EF_NSTATE * i], yi = y[EF_NSTATE * i + 1], ci = cs[2 * i], si = cs[2 * i + 1];
         double ax = 0, ay = 0, at = 0, U = 0;
@@ -258,10 +257,12 @@ static void own_pairs(ef_system *s, const double *y, double *acc, int part, size
         ef_pair p;
         for (size_t k = v->start[i]; k < v->start[i + 1]; k++) {
             const size_t j = v->pj[k];
-            hit[k] = (unsigned char)ef_bp_pair(&s->shape, eps, ef_domain_min_image(y[EF_NSTATE * j] - xi, Lx),
-                                               ef_domain_min_image(y[EF_NSTATE * j + 1] - yi, Ly), ci, si,
-                                               cs[2 * j], cs[2 * j + 1], &p);
-            if (!hit[k]) continue;
+            if (!ef_bp_pair(&s->shape, eps, ef_domain_min_image(y[EF_NSTATE * j] - xi, Lx),
+                            ef_domain_min_image(y[EF_NSTATE * j + 1] - yi, Ly), ci, si, cs[2 * j], cs[2 * j + 1],
+                            &p)) {
+                side[3 * k] = side[3 * k + 1] = side[3 * k + 2] = 0;
+                continue;
+            }
             ax += p.fx, ay += p.fy, at += p.ti, U += p.U;
             side[3 * k] = -p.fx, side[3 * k + 1] = -p.fy, side[3 * k + 2] = p.tj;
             pairs++;
@@ -286,12 +287,15 @@ static void partner_sides(ef_system *s, double *acc, int part, size_t i0, size_t
 {
     (void)part;
     const ef_verlet *v = s->verlet;
-    for (size_t i = i0; i < i1; i++)
+    const double *side = s->side;
+    for (size_t i = i0; i < i1; i++) {
+        double ax = acc[3 * i], ay = acc[3 * i + 1], at = acc[3 * i + 2];
         for (size_t r = v->rstart[i]; r < v->rstart[i + 1]; r++) {
-            const size_t k = v->rk[r];
-            if (!s->hit[k]) continue;
-            acc[3 * i] += s->side[3 * k], acc[3 * i + 1] += s->side[3 * k + 1], acc[3 * i + 2] += s->side[3 * k + 2];
+            const double *e = side + 3 * v->rk[r];
+            ax += e[0], ay += e[1], at += e[2];
         }
+        acc[3 * i] = ax, acc[3 * i + 1] = ay, acc[3 * i + 2] = at;
+    }
 }
 
 /* Out of memory for the lists: NaN forces and energy, never stale or
@@ -315,9 +319,7 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
         size_t cap = np + np / 4 + 16;
         double *side = realloc(s->side, 3 * cap * sizeof *side);
         if (side) s->side = side;
-        unsigned char *hit = realloc(s->hit, cap);
-        if (hit) s->hit = hit;
-        if (!side || !hit) return no_forces(s, acc);
+        if (!side) return no_forces(s, acc);
         s->cap_side = cap;
     }
     EF_PAR_RANGES(team(s), n, own_pairs, s, y, acc);
@@ -429,14 +431,19 @@ static void targets_range(const ef_system *s, const double *y, double *target, d
 {
     (void)part;
     const ef_model *m = &s->model;
-    for (size_t i = i0; i < i1; i++) {
-        const double *p = y + EF_NSTATE * i;
-        double *q = target + 3 * i;
-        ef_flow_sample f;
-        flow_at(s, p, &f);
-        q[0] = kap > 0 ? m->gamma * f.u[0] / kap : 0;
-        q[1] = kap > 0 ? m->gamma * f.u[1] / kap : 0;
-        q[2] = kr > 0 ? m->gammabar * ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4])) / kr : 0;
+    double cs[2 * CHUNK];
+    for (size_t c0 = i0; c0 < i1; c0 += CHUNK) {
+        const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
+        ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs);
+        for (size_t i = c0; i < c1; i++) {
+            const double *p = y + EF_NSTATE * i, *e = cs + 2 * (i - c0);
+            double *q = target + 3 * i;
+            ef_flow_sample f;
+            flow_at(s, p, &f);
+            q[0] = kap > 0 ? m->gamma * f.u[0] / kap : 0;
+            q[1] = kap > 0 ? m->gamma * f.u[1] / kap : 0;
+            q[2] = kr > 0 ? m->gammabar * ef_flow_jeffery_rate(&f, s->lambda, e[0], e[1]) / kr : 0;
+        }
     }
 }
 
@@ -476,11 +483,15 @@ void ef_system_momentum(const ef_system *s, const double *y, double p[2], double
 static void jeffery_range(const ef_system *s, const double *y, double *omega, int part, size_t i0, size_t i1)
 {
     (void)part;
-    for (size_t i = i0; i < i1; i++) {
-        const double *p = y + EF_NSTATE * i;
-        ef_flow_sample f;
-        flow_at(s, p, &f);
-        omega[i] = ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]));
+    double cs[2 * CHUNK];
+    for (size_t c0 = i0; c0 < i1; c0 += CHUNK) {
+        const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
+        ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs);
+        for (size_t i = c0; i < c1; i++) {
+            ef_flow_sample f;
+            flow_at(s, y + EF_NSTATE * i, &f);
+            omega[i] = ef_flow_jeffery_rate(&f, s->lambda, cs[2 * (i - c0)], cs[2 * (i - c0) + 1]);
+        }
     }
 }
 
@@ -492,16 +503,20 @@ void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
 /* the largest speed of particles [i0, i1) into vmax[part] */
 static void speed_range(const ef_system *s, const double *y, double *vmax, int part, size_t i0, size_t i1)
 {
-    double best = 0.0;
-    for (size_t i = i0; i < i1; i++) {
-        const double *p = y + EF_NSTATE * i;
-        ef_flow_sample f;
-        flow_at(s, p, &f);
-        double om = s->model.rotation == EF_ROT_JEFFERY
-                        ? ef_flow_jeffery_rate(&f, s->lambda, cos(p[4]), sin(p[4]))
-                        : p[5];
-        double v = hypot(p[2], p[3]) + hypot(f.u[0], f.u[1]) + fabs(om) * 0.5 * s->model.l;
-        if (v > best) best = v;
+    double best = 0.0, cs[2 * CHUNK];
+    for (size_t c0 = i0; c0 < i1; c0 += CHUNK) {
+        const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
+        ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs);
+        for (size_t i = c0; i < c1; i++) {
+            const double *p = y + EF_NSTATE * i;
+            ef_flow_sample f;
+            flow_at(s, p, &f);
+            double om = s->model.rotation == EF_ROT_JEFFERY
+                            ? ef_flow_jeffery_rate(&f, s->lambda, cs[2 * (i - c0)], cs[2 * (i - c0) + 1])
+                            : p[5];
+            double v = hypot(p[2], p[3]) + hypot(f.u[0], f.u[1]) + fabs(om) * 0.5 * s->model.l;
+            if (v > best) best = v;
+        }
     }
     vmax[part] = best;
 }

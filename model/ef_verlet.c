@@ -1,10 +1,11 @@
 /* ef_verlet — see ef_verlet.h.
  *
- * A build is two passes over the particles, each particle on its own
- * (so any thread may do it): count what is within reach in the 3 x 3
- * cells around it, then, after a prefix sum, fill and sort its slice.
- * The reverse list is a counting sort of the pairs by their second index,
- * filled in pair order, hence ascending in the first. */
+ * A build scans each particle on its own (so any thread may do it): what
+ * is within reach in the 3 x 3 cells around it, sorted, appended to its
+ * thread range's buffer; after a prefix sum of the counts each range
+ * copies its buffer into place.  The reverse list is a counting sort of
+ * the pairs by their second index, filled in pair order, hence ascending
+ * in the first. */
 #include "ef_verlet.h"
 
 #include <math.h>
@@ -24,6 +25,7 @@ static void release(ef_verlet *v)
     ef_cells_free(v->cells);
     free(v->ref), free(v->start), free(v->pj), free(v->rstart), free(v->rk), free(v->gstart), free(v->gk);
     free(v->count);
+    for (int k = 0; k < EF_PAR_MAX; k++) free(v->rbuf[k]), v->rbuf[k] = NULL, v->rcap[k] = 0;
     v->cells = NULL, v->ref = NULL, v->start = v->rstart = v->gstart = NULL, v->pj = v->gk = NULL, v->rk = NULL;
     v->count = NULL, v->cap_n = v->cap_pairs = v->cap_ghosts = 0;
 }
@@ -172,35 +174,60 @@ static void sort_u32(uint32_t *a, size_t n)
     }
 }
 
-/* Particle i's mobile partners j > i (ghosts = 0) or ghosts (ghosts = 1)
- * within reach: counted, or written to out (then sorted).  Returns the
- * count. */
-static size_t scan(const ef_verlet *v, const double *y, size_t stride, size_t i, int ghosts, uint32_t *out)
+/* the cells around point i (itself and its 8 neighbours that exist) into
+ * cell[]; returns how many, and the items they hold into *items */
+static int around(const ef_verlet *v, const double *y, size_t stride, size_t i, int ghosts, size_t cell[9],
+                  size_t *items)
 {
     const ef_cells *c = v->cells;
-    const double xi = y[stride * i], yi = y[stride * i + 1], r2 = v->reach * v->reach;
-    const size_t cell = ef_cells_index(c, xi, yi);
-    const long nx = (long)c->nx, ny = (long)c->ny, cx = (long)(cell % c->nx), cy = (long)(cell / c->nx);
-    const size_t *start = ghosts ? c->gstart : c->start, *item = ghosts ? c->gitem : c->item;
-    size_t m = 0;
+    const size_t at = ef_cells_index(c, y[stride * i], y[stride * i + 1]);
+    const long nx = (long)c->nx, ny = (long)c->ny, cx = (long)(at % c->nx), cy = (long)(at / c->nx);
+    const size_t *start = ghosts ? c->gstart : c->start;
+    int m = 0;
+    *items = 0;
     for (long dy = -1; dy <= 1; dy++)
         for (long dx = -1; dx <= 1; dx++) {
             long ox = neighbour(cx + dx, nx, v->period[0] > 0), oy = neighbour(cy + dy, ny, v->period[1] > 0);
             if (ox < 0 || oy < 0) continue;
-            size_t other = (size_t)(oy * nx + ox);
-            for (size_t b = start[other]; b < start[other + 1]; b++) {
-                size_t j = item[b];
-                double px, py;
-                if (ghosts) px = v->ghost[3 * j], py = v->ghost[3 * j + 1];
-                else if (j <= i) continue;
-                else px = y[stride * j], py = y[stride * j + 1];
-                double ex = ef_domain_min_image(px - xi, v->period[0]), ey = ef_domain_min_image(py - yi, v->period[1]);
-                if (!(ex * ex + ey * ey < r2)) continue;
-                if (out) out[m] = (uint32_t)j;
-                m++;
+            cell[m] = (size_t)(oy * nx + ox);
+            *items += start[cell[m] + 1] - start[cell[m]];
+            m++;
+        }
+    return m;
+}
+
+/* Particle i's mobile partners j > i (ghosts = 0) or ghosts (ghosts = 1)
+ * within reach, from the ncell cells around it, into out (room for all
+ * their items), ascending; returns the count.  Branch-free: every item is
+ * written and the count advances only for the kept ones, since a test
+ * that fails at random costs more than the store. */
+static size_t scan(const ef_verlet *v, const double *y, size_t stride, size_t i, int ghosts, const size_t *cell,
+                   int ncell, uint32_t *out)
+{
+    const ef_cells *c = v->cells;
+    const double xi = y[stride * i], yi = y[stride * i + 1], r2 = v->reach * v->reach;
+    const double Lx = v->period[0], Ly = v->period[1];
+    size_t m = 0;
+    for (int q = 0; q < ncell; q++) {
+        if (ghosts) {
+            for (size_t b = c->gstart[cell[q]]; b < c->gstart[cell[q] + 1]; b++) {
+                const size_t j = c->gitem[b];
+                const double ex = ef_domain_min_image(v->ghost[3 * j] - xi, Lx);
+                const double ey = ef_domain_min_image(v->ghost[3 * j + 1] - yi, Ly);
+                out[m] = (uint32_t)j;
+                m += ex * ex + ey * ey < r2;
+            }
+        } else {
+            for (size_t b = c->start[cell[q]]; b < c->start[cell[q] + 1]; b++) {
+                const size_t j = c->item[b];
+                const double ex = ef_domain_min_image(y[stride * j] - xi, Lx);
+                const double ey = ef_domain_min_image(y[stride * j + 1] - yi, Ly);
+                out[m] = (uint32_t)j;
+                m += (j > i) & (ex * ex + ey * ey < r2);
             }
         }
-    if (out) sort_u32(out, m);
+    }
+    sort_u32(out, m);
     return m;
 }
 
@@ -230,29 +257,48 @@ static int grow(void **p, void **q, size_t size, size_t qsize, size_t *cap, size
     return 0;
 }
 
-/* counts (out = NULL) or fills the lists of particles [i0, i1) */
-static void scan_range(ef_verlet *v, const double *y, size_t stride, int ghosts, uint32_t *out, const size_t *start,
-                       int part, size_t i0, size_t i1)
+/* the lists of particles [i0, i1), back to back, into range part's buffer,
+ * and their counts; on out of memory fail[part] = 1 */
+static void scan_range(ef_verlet *v, const double *y, size_t stride, int ghosts, int *fail, int part, size_t i0,
+                       size_t i1)
 {
-    (void)part;
+    size_t used = 0;
+    fail[part] = 0;
     for (size_t i = i0; i < i1; i++) {
-        if (out) scan(v, y, stride, i, ghosts, out + start[i]);
-        else v->count[i] = scan(v, y, stride, i, ghosts, NULL);
+        size_t cell[9], items;
+        const int ncell = around(v, y, stride, i, ghosts, cell, &items);
+        if (grow((void **)&v->rbuf[part], NULL, sizeof *v->rbuf[part], 0, &v->rcap[part], used + items)) {
+            fail[part] = 1;
+            return;
+        }
+        v->count[i] = scan(v, y, stride, i, ghosts, cell, ncell, v->rbuf[part] + used);
+        used += v->count[i];
     }
 }
 
-/* one list (ghosts = 0: pairs, 1: ghosts) into start[], out[] */
+/* range part's buffer to its place in out */
+static void copy_range(const ef_verlet *v, uint32_t *out, const size_t *start, int part, size_t i0, size_t i1)
+{
+    memcpy(out + start[i0], v->rbuf[part], (start[i1] - start[i0]) * sizeof *out);
+}
+
+/* one list (ghosts = 0: pairs, 1: ghosts) into start[], out[]: each range
+ * scans its particles once into its own buffer, then, after the prefix
+ * sum, copies them to their place */
 static int build(ef_verlet *v, const double *y, size_t stride, int threads, int ghosts)
 {
     const size_t n = v->n;
-    const int nt = n >= PAR_MIN ? threads : 1;
+    const int nt = n >= PAR_MIN ? (threads < EF_PAR_MAX ? threads : EF_PAR_MAX) : 1;
     size_t *start = ghosts ? v->gstart : v->start;
-    EF_PAR_RANGES(nt, n, scan_range, v, y, stride, ghosts, NULL, start);
+    int fail[EF_PAR_MAX] = { 0 };
+    EF_PAR_RANGES(nt, n, scan_range, v, y, stride, ghosts, fail);
+    for (int k = 0; k < nt; k++)
+        if (fail[k]) return EF_ENOMEM;
     size_t total = prefix(v->count, n, start);
     int rc = ghosts ? grow((void **)&v->gk, NULL, sizeof *v->gk, 0, &v->cap_ghosts, total)
                     : grow((void **)&v->pj, (void **)&v->rk, sizeof *v->pj, sizeof *v->rk, &v->cap_pairs, total);
     if (rc) return rc;
-    EF_PAR_RANGES(nt, n, scan_range, v, y, stride, ghosts, ghosts ? v->gk : v->pj, start);
+    EF_PAR_RANGES(nt, n, copy_range, v, ghosts ? v->gk : v->pj, start);
     return 0;
 }
 

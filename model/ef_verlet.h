@@ -16,8 +16,13 @@
  * three cells (ef_cells' condition): 0 at a period of exactly 3 cutoffs,
  * which rebuilds at every call that moves anything.
  *
- * Memory: 4 + 8 bytes per listed pair (pj, rk), 4 per listed ghost, 48
- * per particle, and the cells' (ef_cells.h). */
+ * A build scans each particle's cells once: each thread range writes its
+ * particles' lists into its own buffer, which is then copied into place
+ * after the prefix sum of the counts.
+ *
+ * Memory: 4 + 8 bytes per listed pair (pj, rk) and 4 more in the build's
+ * buffers, 4 + 4 per listed ghost, 48 per particle, and the cells'
+ * (ef_cells.h). */
 #ifndef EF_VERLET_H
 #define EF_VERLET_H
 
@@ -26,6 +31,7 @@
 
 #include "ef_cells.h"
 #include "ef_err.h"
+#include "ef_par.h"
 
 typedef struct ef_verlet {
     size_t n, nghost;
@@ -50,6 +56,8 @@ typedef struct ef_verlet {
     uint32_t *gk;
     size_t cap_pairs, cap_ghosts; /* allocated entries of pj and rk, gk */
     size_t *count;                /* scratch, n */
+    uint32_t *rbuf[EF_PAR_MAX];   /* scratch of a build: each thread range's lists */
+    size_t rcap[EF_PAR_MAX];      /* entries rbuf[k] holds */
 } ef_verlet;
 
 /* As ef_cells_create; ghosts must outlive the lists.  At most 2^32 - 1

@@ -62,6 +62,8 @@ static int team(const stoch *s, int noisy)
  * drawn as dW / sqrt(tau). */
 static double xi(stoch *s, size_t i, int c, double t, double tau)
 {
+    /* the default stream's normal as drawn, not multiplied by sqrt(tau) and divided back */
+    if (s->noise.dW == stream_dW) return gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
     return s->noise.dW(s->noise.ctx, i, c, t, tau) / sqrt(tau);
 }
 
@@ -134,77 +136,108 @@ static void em_step(stoch *s)
     EF_PAR_RANGES(team(s, 1), s->n, em_noise_range, s);
 }
 
-/* A(tau) over particles [i0, i1): r += tau v; theta += tau omega (jeffery:
- * tau g, in s->f) */
+/* One particle's pieces of baoab.  Each pass over the particles does as
+ * many of them as it can (a pass costs about as much as its arithmetic),
+ * in the scheme's order, so the bits are those of one piece a pass. */
+
+/* A(tau): r += tau v; theta += tau omega (jeffery: tau g, in s->f) */
+static inline void drift_one(stoch *s, size_t i, double tau, int jeffery)
+{
+    double *p = s->y + EF_NSTATE * i;
+    p[0] += tau * p[2];
+    p[1] += tau * p[3];
+    p[4] += tau * (jeffery ? s->f[i] : p[5]);
+}
+
+/* B(tau): the potential kick */
+static inline void kick_one(stoch *s, size_t i, double tau, int jeffery)
+{
+    double *p = s->y + EF_NSTATE * i;
+    p[2] += tau * s->acc[3 * i];
+    p[3] += tau * s->acc[3 * i + 1];
+    if (!jeffery) p[5] += tau * s->acc[3 * i + 2];
+}
+
+/* O(h): toward the targets in s->f, e = e^{-kappa h}, er = e^{-kappa_r h},
+ * sA, sB the noise scales */
+static inline void ou_one(stoch *s, size_t i, double e, double er, double sA, double sB, int jeffery)
+{
+    const ef_model *m = s->m;
+    double *p = s->y + EF_NSTATE * i;
+    const double *q = s->f + 3 * i;
+    p[2] = q[0] + (p[2] - q[0]) * e;
+    p[3] = q[1] + (p[3] - q[1]) * e;
+    if (m->A > 0) {
+        p[2] += sA * xi(s, i, 0, s->t, s->h);
+        p[3] += sA * xi(s, i, 1, s->t, s->h);
+    }
+    if (jeffery) return;
+    p[5] = q[2] + (p[5] - q[2]) * er;
+    if (m->B > 0) p[5] += sB * xi(s, i, 2, s->t, s->h);
+}
+
 static void drift_range(stoch *s, double tau, int jeffery, int part, size_t i0, size_t i1)
 {
     (void)part;
-    for (size_t i = i0; i < i1; i++) {
-        double *p = s->y + EF_NSTATE * i;
-        p[0] += tau * p[2];
-        p[1] += tau * p[3];
-        p[4] += tau * (jeffery ? s->f[i] : p[5]);
-    }
+    for (size_t i = i0; i < i1; i++) drift_one(s, i, tau, jeffery);
 }
 
-/* A(tau): r += tau v; theta += tau omega (jeffery: tau g(theta, r)). */
-static void baoab_drift(stoch *s, double tau)
+static void kick_range(stoch *s, double tau, int jeffery, int part, size_t i0, size_t i1)
+{
+    (void)part;
+    for (size_t i = i0; i < i1; i++) kick_one(s, i, tau, jeffery);
+}
+
+/* B(tau) A(tau) */
+static void kick_drift_range(stoch *s, double tau, int jeffery, int part, size_t i0, size_t i1)
+{
+    (void)part;
+    for (size_t i = i0; i < i1; i++) kick_one(s, i, tau, jeffery), drift_one(s, i, tau, jeffery);
+}
+
+static void baoab_ou_range(stoch *s, double e, double er, double sA, double sB, int jeffery, int part, size_t i0,
+                           size_t i1)
+{
+    (void)part;
+    for (size_t i = i0; i < i1; i++) ou_one(s, i, e, er, sA, sB, jeffery);
+}
+
+/* O(h) A(tau), inertial rotation only (under jeffery s->f holds the
+ * targets, not the drift's g) */
+static void ou_drift_range(stoch *s, double e, double er, double sA, double sB, double tau, int part, size_t i0,
+                           size_t i1)
+{
+    (void)part;
+    for (size_t i = i0; i < i1; i++) ou_one(s, i, e, er, sA, sB, 0), drift_one(s, i, tau, 0);
+}
+
+/* B(tau) A(tau) over all particles (jeffery: g(theta, r) first, into s->f) */
+static void baoab_kick_drift(stoch *s, double tau)
 {
     const int jeffery = s->m->rotation == EF_ROT_JEFFERY;
     if (jeffery) ef_system_omega_jeffery(s->sys, s->y, s->f);
-    EF_PAR_RANGES(team(s, 0), s->n, drift_range, s, tau, jeffery);
+    EF_PAR_RANGES(team(s, 0), s->n, kick_drift_range, s, tau, jeffery);
 }
 
-/* B(tau) over particles [i0, i1): the potential kick */
-static void kick_range(stoch *s, double tau, int part, size_t i0, size_t i1)
+/* O(h) A(tau): O is the exact OU step of each velocity towards its target
+ * (ef_system_targets: drag, Jeffery's relaxation and the noise's damping),
+ * with r and theta frozen; only the OU algebra is here. */
+static void baoab_ou_drift(stoch *s, double tau)
 {
-    (void)part;
-    for (size_t i = i0; i < i1; i++) {
-        double *p = s->y + EF_NSTATE * i;
-        p[2] += tau * s->acc[3 * i];
-        p[3] += tau * s->acc[3 * i + 1];
-        if (s->m->rotation != EF_ROT_JEFFERY) p[5] += tau * s->acc[3 * i + 2];
-    }
-}
-
-static void baoab_kick(stoch *s, double tau)
-{
-    EF_PAR_RANGES(team(s, 0), s->n, kick_range, s, tau);
-}
-
-/* baoab's O over particles [i0, i1): toward the targets in s->f */
-static void baoab_ou_range(stoch *s, double e, double er, double sA, double sB, int part, size_t i0, size_t i1)
-{
-    (void)part;
     const ef_model *m = s->m;
     const int jeffery = m->rotation == EF_ROT_JEFFERY;
-    for (size_t i = i0; i < i1; i++) {
-        double *p = s->y + EF_NSTATE * i;
-        const double *q = s->f + 3 * i;
-        p[2] = q[0] + (p[2] - q[0]) * e;
-        p[3] = q[1] + (p[3] - q[1]) * e;
-        if (m->A > 0) {
-            p[2] += sA * xi(s, i, 0, s->t, s->h);
-            p[3] += sA * xi(s, i, 1, s->t, s->h);
-        }
-        if (jeffery) continue;
-        p[5] = q[2] + (p[5] - q[2]) * er;
-        if (m->B > 0) p[5] += sB * xi(s, i, 2, s->t, s->h);
-    }
-}
-
-/* O(h) of baoab: the exact OU step of each velocity towards its target
- * (ef_system_targets: drag, Jeffery's relaxation and the noise's damping),
- * with r and theta frozen.  Only the OU algebra is here. */
-static void baoab_ou(stoch *s)
-{
-    const ef_model *m = s->m;
     double kap, kr;
     ef_system_relaxation(s->sys, &kap, &kr);
     const double e = exp(-kap * s->h), er = exp(-kr * s->h);
     const double sA = m->A * ou_scale(kap, s->h), sB = m->B * ou_scale(kr, s->h);
     ef_system_targets(s->sys, s->y, s->f);
-    EF_PAR_RANGES(team(s, 1), s->n, baoab_ou_range, s, e, er, sA, sB);
+    if (!jeffery) {
+        EF_PAR_RANGES(team(s, 1), s->n, ou_drift_range, s, e, er, sA, sB, tau);
+        return;
+    }
+    EF_PAR_RANGES(team(s, 1), s->n, baoab_ou_range, s, e, er, sA, sB, 1);
+    ef_system_omega_jeffery(s->sys, s->y, s->f);
+    EF_PAR_RANGES(team(s, 0), s->n, drift_range, s, tau, 1);
 }
 
 /* the potential accelerations at s->y into s->acc: the whole model's, or a part's through its hook */
@@ -223,15 +256,13 @@ static int baoab_step(stoch *s, ef_err *err)
         int rc = forces(s, err);
         if (rc) return rc;
     }
-    baoab_kick(s, hh);
-    baoab_drift(s, hh);
-    baoab_ou(s);
-    baoab_drift(s, hh);
+    baoab_kick_drift(s, hh);
+    baoab_ou_drift(s, hh);
     s->acc_ok = 0;
     int rc = forces(s, err); /* reused by the next step's first kick */
     if (rc) return rc;
     s->acc_ok = 1;
-    baoab_kick(s, hh);
+    EF_PAR_RANGES(team(s, 0), s->n, kick_range, s, hh, s->m->rotation == EF_ROT_JEFFERY);
     return 0;
 }
 

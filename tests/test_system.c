@@ -10,7 +10,9 @@
  * periodic kinds: the same sums with every separation at its nearest image
  * (positions unwrapped, spread over several cells), placement overlapping
  * nothing across a seam, wrapping with image counts, and a period below
- * three cutoffs refused.  Links the model library alone. */
+ * three cutoffs refused.  The orientations' cos and sin, many at once,
+ * within 4 ulp of libm's and the same bits wherever a range starts.  Links
+ * the model library alone. */
 #include <math.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -27,6 +29,7 @@
 #include "ef_init.h"
 #include "ef_potential.h"
 #include "ef_system.h"
+#include "ef_trig.h"
 
 typedef struct fixture {
     ef_flow *flow;
@@ -74,7 +77,9 @@ static void pair_acceleration_is_the_force_over_m_n_and_two_thirds_of_it_beside_
     const double xi = 0.31, yi = 0.17, ti = 0.4, xj = 0.62, yj = 0.29, tj = 1.3;
     ef_bp_shape sh = ef_bp_shape_make(0.49, 0.25);
     ef_pair p;
-    assert_true(ef_bp_pair(&sh, 37.0, xj - xi, yj - yi, cos(ti), sin(ti), cos(tj), sin(tj), &p));
+    double th[2] = { ti, tj }, cs[4]; /* the orientations as the system takes them */
+    ef_trig_cs(th, 1, 2, cs);
+    assert_true(ef_bp_pair(&sh, 37.0, xj - xi, yj - yi, cs[0], cs[1], cs[2], cs[3], &p));
     assert_true(p.U > 1e-3);
     for (size_t n = 2; n <= 3; n++) {
         ef_model m = particles(n);
@@ -107,7 +112,9 @@ static void pairwise_coupling_gives_a_pair_the_same_force_at_any_n(void **state)
     const double xi = 0.31, yi = 0.17, ti = 0.4, xj = 0.62, yj = 0.29, tj = 1.3;
     ef_bp_shape sh = ef_bp_shape_make(0.49, 0.25);
     ef_pair p;
-    assert_true(ef_bp_pair(&sh, 37.0, xj - xi, yj - yi, cos(ti), sin(ti), cos(tj), sin(tj), &p));
+    double th[2] = { ti, tj }, cs[4]; /* the orientations as the system takes them */
+    ef_trig_cs(th, 1, 2, cs);
+    assert_true(ef_bp_pair(&sh, 37.0, xj - xi, yj - yi, cs[0], cs[1], cs[2], cs[3], &p));
     const size_t ns[3] = { 2, 3, 50 };
     double first[7] = { 0 };
     for (int k = 0; k < 3; k++) {
@@ -476,6 +483,51 @@ static void the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall(void **
     close_system(&f);
 }
 
+/* distance in units in the last place between two doubles of one sign */
+static uint64_t ulps(double a, double b)
+{
+    int64_t ia, ib;
+    memcpy(&ia, &a, sizeof ia);
+    memcpy(&ib, &b, sizeof ib);
+    if (ia < 0) ia = INT64_MIN - ia; /* the doubles' order on the integers */
+    if (ib < 0) ib = INT64_MIN - ib;
+    return ia > ib ? (uint64_t)(ia - ib) : (uint64_t)(ib - ia);
+}
+
+static void cos_and_sin_of_many_angles_are_within_4_ulp_and_the_same_bits_at_any_offset_or_count(void **state)
+{
+    (void)state;
+    enum { N = 1003, STRIDE = 6 };
+    double *th = malloc(STRIDE * N * sizeof *th), *cs = malloc(2 * N * sizeof *cs), *part = malloc(2 * N * sizeof *part);
+    assert_non_null(th), assert_non_null(cs), assert_non_null(part);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(r, 11);
+    for (size_t i = 0; i < N; i++) /* small angles, whole turns, and continuous angles far from 0 */
+        th[STRIDE * i] = i % 3 == 0 ? 7 * (gsl_rng_uniform(r) - 0.5)
+                         : i % 3 == 1 ? (double)(i % 40) * M_PI / 4
+                                      : 2e4 * (gsl_rng_uniform(r) - 0.5);
+    ef_trig_cs(th, STRIDE, N, cs);
+    uint64_t worst = 0;
+    for (size_t i = 0; i < N; i++) {
+        const double c = cos(th[STRIDE * i]), s = sin(th[STRIDE * i]);
+        /* 4 ulp of the value, or of 1 where the value is nearly 0 */
+        uint64_t uc = fabs(c) < 1e-3 ? (uint64_t)(fabs(cs[2 * i] - c) / 0x1p-52) : ulps(cs[2 * i], c);
+        uint64_t us = fabs(s) < 1e-3 ? (uint64_t)(fabs(cs[2 * i + 1] - s) / 0x1p-52) : ulps(cs[2 * i + 1], s);
+        if (uc > worst) worst = uc;
+        if (us > worst) worst = us;
+    }
+    assert_true(worst <= 4);
+    /* a thread's range or a rank's part starts anywhere and holds any count */
+    const size_t offs[] = { 1, 3, 7, 8, 13 }, counts[] = { 1, 5, 8, 9, 64, 500 };
+    for (size_t a = 0; a < sizeof offs / sizeof *offs; a++)
+        for (size_t b = 0; b < sizeof counts / sizeof *counts; b++) {
+            ef_trig_cs(th + STRIDE * offs[a], STRIDE, counts[b], part);
+            assert_memory_equal(part, cs + 2 * offs[a], 2 * counts[b] * sizeof *part);
+        }
+    gsl_rng_free(r);
+    free(th), free(cs), free(part);
+}
+
 static void the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099(void **state)
 {
     (void)state;
@@ -622,6 +674,7 @@ int main(void)
         cmocka_unit_test(forces_and_drift_are_the_same_bits_on_one_two_and_three_threads),
         cmocka_unit_test(a_slab_with_its_halo_in_model_order_gets_the_whole_systems_forces_bit_for_bit),
         cmocka_unit_test(the_channel_has_the_ghosts_of_spacing_l_over_2_on_every_wall),
+        cmocka_unit_test(cos_and_sin_of_many_angles_are_within_4_ulp_and_the_same_bits_at_any_offset_or_count),
         cmocka_unit_test(the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099),
         cmocka_unit_test(random_placement_overlaps_no_particle_and_no_wall),
         cmocka_unit_test(the_fluid_domain_ends_strictly_at_every_wall_and_at_the_divider),
