@@ -44,7 +44,7 @@ set -eu
 cd "$(dirname "$0")/.."
 bin=${SCALE_BIN:-bin/ellipflow}
 out=${SCALE_OUT:-bench/scale.md}
-plan=${SCALE_PLAN:-"1000:8192 10000:2048 100000:256 1000000:32"}
+plan=${SCALE_PLAN:-"1000:8192 10000:2048 100000:512 1000000:256"}
 walls=${SCALE_WALLS:-"10000"}
 chan=${SCALE_CHANNEL:-300}
 formats_n=${SCALE_FORMATS:-100000}
@@ -73,8 +73,8 @@ for item in $plan; do
   n=${item%%:*} steps=${item#*:}
   echo "bench/scale: N = $n, $steps steps, 1 and 2 threads" >&2
   short=$((steps / 8)); [ "$short" -ge 4 ] || short=4
-  mkcase "$n" "$steps" 8 "$tmp/c$n.ini"
-  mkcase "$n" "$short" 8 "$tmp/s$n.ini"
+  mkcase "$n" "$short" 8 "$tmp/s$n.ini" # (mkcase sets n and steps: the short one first)
+  mkcase "$n" "${item#*:}" 8 "$tmp/c$n.ini"
   for rep in 1 2; do
     for t in 1 2; do
       set -- $(runone "$tmp/c$n.ini" $t "$tmp/r$n.$t.$rep")

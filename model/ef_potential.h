@@ -56,11 +56,14 @@ static inline int ef_bp_pair(const ef_bp_shape *s, double eps, double dx,
     double m12 = s->l2md2 * (ci * si + cj * sj);
     double m22 = s->l2md2 * (si * si + sj * sj) + 2.0 * s->d2;
     double det = m11 * m22 - m12 * m12; /* >= 4 d^4 > 0 */
+    /* the support's test q < 1 as det q < det: no division before the
+     * branch, which then resolves sooner when it is mispredicted */
+    double ux = m22 * dx - m12 * dy, uy = m11 * dy - m12 * dx; /* det M^-1 D */
+    if (!(dx * ux + dy * uy < det)) return 0;
     double idet = 1.0 / det;
-    double wx = (m22 * dx - m12 * dy) * idet;
-    double wy = (m11 * dy - m12 * dx) * idet;
+    double wx = ux * idet, wy = uy * idet;
     double q = dx * wx + dy * wy;
-    if (!(q < 1.0)) return 0;
+    if (!(q < 1.0)) return 0; /* rounding at the edge, where U is below 1e-300 anyway */
 
     double C = ci * cj + si * sj; /* cos(theta_i - theta_j) */
     double S = si * cj - ci * sj; /* sin(theta_i - theta_j) */
