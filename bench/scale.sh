@@ -56,16 +56,21 @@ L=0.49 D=0.25 PHI=0.3 STEP=0.0009765625 SEED=20261215
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/ellipflow-scale.XXXXXX")
 trap 'rm -rf "$tmp"' EXIT INT TERM
 key() { sed -n "s/^$2 = //p" "$1" | head -n 1; }
+runkey() { sed -n "/^\[run\]/,\$ s/^$2 = //p" "$1" | head -n 1; } # a key of run.ini's [run] section
 
 # mkcase N STEPS ASPECT FILE: the lattice case (duration STEPS x 2^-10 s)
 . bench/lattice_case.sh
 
-# runone INI THREADS DIR: run, "wall force_s rss_kB status" on stdout
+# runone INI THREADS DIR: run, "wall force_s rss_kB status force_evals contacts" on stdout
+# (contacts: pairs and particle-ghost pairs inside the support, a frame's average)
 runone() {
   if /usr/bin/time -f '%M' -o "$3.mem" "$bin" run "$1" --threads "$2" --quiet --out "$3" 2>"$3.err"; then st=ok
   else st=failed; fi
-  if [ -f "$3/run.ini" ]; then echo "$(key "$3/run.ini" wall_time_s) $(key "$3/run.ini" force_time_s) $(tail -n 1 "$3.mem") $st"
-  else echo "- - $(tail -n 1 "$3.mem") $st"; fi
+  if [ -f "$3/run.ini" ]; then
+    c=$(awk -F' = ' '$1 == "pair_contacts_per_frame" || $1 == "wall_contacts_per_frame" { s += $2 } END { print s + 0 }' \
+          "$3/observables.ini" 2>/dev/null)
+    echo "$(key "$3/run.ini" wall_time_s) $(key "$3/run.ini" force_time_s) $(tail -n 1 "$3.mem") $st $(key "$3/run.ini" force_evals) ${c:-0}"
+  else echo "- - $(tail -n 1 "$3.mem") $st - -"; fi
 }
 
 : >"$tmp/thr"
@@ -78,7 +83,7 @@ for item in $plan; do
   for rep in 1 2; do
     for t in 1 2; do
       set -- $(runone "$tmp/c$n.ini" $t "$tmp/r$n.$t.$rep")
-      long="$1 $2 $3 $4"
+      long="$1 $2 $3 $4 $5 $6"
       set -- $(runone "$tmp/s$n.ini" $t "$tmp/q$n.$t.$rep")
       echo "$n $steps $t $rep $long $short $1 $4" >>"$tmp/thr"
     done
@@ -96,7 +101,7 @@ for rep in 1 2; do
     if "$bin" run "$tmp/f.ini" --threads 1 --quiet --out "$d" --set output.format=$fmt \
          --set output.compression=$lv 2>"$d.err"; then
       file=$d/frames.csv; [ "$fmt" = hdf5 ] && file=$d/frames.h5
-      echo "$fmt $lv $(key "$d/run.ini" wall_time_s) $(wc -c <"$file") $(key "$d/run.ini" frames)" >>"$tmp/fmt"
+      echo "$fmt $lv $(key "$d/run.ini" wall_time_s) $(wc -c <"$file") $(runkey "$d/run.ini" frames)" >>"$tmp/fmt"
     else
       echo "$fmt $lv failed" >>"$tmp/fmt"
     fi
@@ -175,20 +180,23 @@ done
   echo "wall_time_s of a run of the table's steps and of one an eighth as long (at least 4 steps), over"
   echo "the difference in steps: reading the case, the set-up and the frames cancel (the set-up column"
   echo "is what they take, one thread). The faster of two pairs of runs at each thread count, in turn."
+  echo "A force evaluation per contact: the long run's force_time_s over its force evaluations and the"
+  echo "contacts (pairs and particle-ghost pairs inside the support, observables.ini's average over"
+  echo "the two frames): what the lists, the orientations and the pair loop cost a pair that counts."
   echo
-  echo "| N | steps | a step, 1 thread (ms) | particle-steps/s, 1 thread | a step, 2 threads (ms) | particle-steps/s, 2 threads | speed-up | cost per particle-step vs N = first, 1 thread | set-up and two frames, 1 thread (s) | peak RSS per particle, 2 threads (bytes) |"
-  echo "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
+  echo "| N | steps | a step, 1 thread (ms) | particle-steps/s, 1 thread | a step, 2 threads (ms) | particle-steps/s, 2 threads | speed-up | cost per particle-step vs N = first, 1 thread | a force evaluation per contact, 1 thread (ns) | set-up and two frames, 1 thread (s) | peak RSS per particle, 2 threads (bytes) |"
+  echo "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
   awk '{ key = $1 " " $3
-         if ($8 != "ok" || $11 != "ok") { bad[key] = 1; next }
-         st = ($5 - $10) / ($2 - $9)
-         if (!(key in w) || st < w[key]) { w[key] = st; su[key] = $10 - $9 * st }
+         if ($8 != "ok" || $13 != "ok") { bad[key] = 1; next }
+         st = ($5 - $12) / ($2 - $11)
+         if (!(key in w) || st < w[key]) { w[key] = st; su[key] = $12 - $11 * st; pc[key] = $10 > 0 ? 1e9 * $6 / $9 / $10 : 0 }
          if ($3 == 2) rss[$1] = $7
          steps[$1] = $2; if (!($1 in seen)) { seen[$1] = 1; order[++k] = $1 } }
        END { for (i = 1; i <= k; i++) { n = order[i]; a = w[n " 1"]; b = w[n " 2"]
-               if (a == "" || b == "" || a <= 0 || b <= 0) { printf "| %d | %d | FAILED | | | | | | | |\n", n, steps[n]; continue }
+               if (a == "" || b == "" || a <= 0 || b <= 0) { printf "| %d | %d | FAILED | | | | | | | | |\n", n, steps[n]; continue }
                c = a / n; if (i == 1) c0 = c
-               printf "| %d | %d | %.3f | %.3g | %.3f | %.3g | %.2f | %.2f | %.2f | %.0f |\n", n, steps[n], 1e3 * a,
-                      n / a, 1e3 * b, n / b, a / b, c / c0, su[n " 1"], rss[n] * 1024 / n } }' "$tmp/thr"
+               printf "| %d | %d | %.3f | %.3g | %.3f | %.3g | %.2f | %.2f | %.0f | %.2f | %.0f |\n", n, steps[n], 1e3 * a,
+                      n / a, 1e3 * b, n / b, a / b, c / c0, pc[n " 1"], su[n " 1"], rss[n] * 1024 / n } }' "$tmp/thr"
   echo
   echo "## Frames on the disk"
   echo

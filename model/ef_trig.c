@@ -52,6 +52,11 @@ static block_fn *block_for_cpu(void)
     return block_scalar;
 }
 
+const char *ef_trig_path(void)
+{
+    return block_for_cpu() == block_scalar ? "libm, scalar" : "libmvec, AVX2";
+}
+
 void ef_trig_cs(const double *theta, size_t stride, size_t n, double *cs)
 {
     block_fn *block = block_for_cpu();

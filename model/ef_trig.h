@@ -18,4 +18,8 @@
  * theta_i = theta[stride * i] */
 void ef_trig_cs(const double *theta, size_t stride, size_t n, double *cs);
 
+/* which code ef_trig_cs runs on this CPU, for run.ini: the bytes of a run
+ * are reproducible on CPUs that take the same path */
+const char *ef_trig_path(void);
+
 #endif

@@ -34,6 +34,7 @@
 #include "ef_pool.h"
 #include "ef_shape.h"
 #include "ef_sim.h"
+#include "ef_trig.h"
 #include "ef_version.h"
 
 typedef struct run_state {
@@ -62,6 +63,8 @@ static void record(FILE *fp, void *ctx)
     ef_case_write(r->c, fp);
     fprintf(fp, "\n[run]\nprogram = ellipflow %s\ncase = %s\nseed = %llu\n", EF_VERSION,
             r->c->path, r->c->seed);
+    fprintf(fp, "orientations = %s ; the cos and sin of the angles: the same bytes where the CPU takes this path\n",
+            ef_trig_path());
     fprintf(fp, "lambda = %.17g\nghosts = %zu\nframes = %ld\nt_end = %.17g\n",
             ef_shape_lambda(r->c->length, r->c->width), r->nghost, frames, tend);
     fprintf(fp, "solver_steps = %ld\nsolver_attempts = %ld\nrhs_evals = %ld\n"
