@@ -61,14 +61,13 @@ runkey() { sed -n "/^\[run\]/,\$ s/^$2 = //p" "$1" | head -n 1; } # a key of run
 # mkcase N STEPS ASPECT FILE: the lattice case (duration STEPS x 2^-10 s)
 . bench/lattice_case.sh
 
-# runone INI THREADS DIR: run, "wall force_s rss_kB status force_evals contacts" on stdout
-# (contacts: pairs and particle-ghost pairs inside the support, a frame's average)
+# runone INI THREADS DIR: run, "wall force_s rss_kB status force_evals listed_pairs" on stdout
+# (listed_pairs: run.ini's neighbour_list_pairs, the lists' pairs and particle-ghost pairs at the end)
 runone() {
   if /usr/bin/time -f '%M' -o "$3.mem" "$bin" run "$1" --threads "$2" --quiet --out "$3" 2>"$3.err"; then st=ok
   else st=failed; fi
   if [ -f "$3/run.ini" ]; then
-    c=$(awk -F' = ' '$1 == "pair_contacts_per_frame" || $1 == "wall_contacts_per_frame" { s += $2 } END { print s + 0 }' \
-          "$3/observables.ini" 2>/dev/null)
+    c=$(runkey "$3/run.ini" neighbour_list_pairs | cut -d' ' -f1)
     echo "$(key "$3/run.ini" wall_time_s) $(key "$3/run.ini" force_time_s) $(tail -n 1 "$3.mem") $st $(key "$3/run.ini" force_evals) ${c:-0}"
   else echo "- - $(tail -n 1 "$3.mem") $st - -"; fi
 }
@@ -180,11 +179,11 @@ done
   echo "wall_time_s of a run of the table's steps and of one an eighth as long (at least 4 steps), over"
   echo "the difference in steps: reading the case, the set-up and the frames cancel (the set-up column"
   echo "is what they take, one thread). The faster of two pairs of runs at each thread count, in turn."
-  echo "A force evaluation per contact: the long run's force_time_s over its force evaluations and the"
-  echo "contacts (pairs and particle-ghost pairs inside the support, observables.ini's average over"
-  echo "the two frames): what the lists, the orientations and the pair loop cost a pair that counts."
+  echo "A force evaluation per listed pair: the long run's force_time_s over its force evaluations and"
+  echo "the pairs and particle-ghost pairs in its neighbour lists at the end (run.ini's"
+  echo "neighbour_list_pairs): the lists' rebuilds, the orientations and the pair loop, a pair."
   echo
-  echo "| N | steps | a step, 1 thread (ms) | particle-steps/s, 1 thread | a step, 2 threads (ms) | particle-steps/s, 2 threads | speed-up | cost per particle-step vs N = first, 1 thread | a force evaluation per contact, 1 thread (ns) | set-up and two frames, 1 thread (s) | peak RSS per particle, 2 threads (bytes) |"
+  echo "| N | steps | a step, 1 thread (ms) | particle-steps/s, 1 thread | a step, 2 threads (ms) | particle-steps/s, 2 threads | speed-up | cost per particle-step vs N = first, 1 thread | a force evaluation per listed pair, 1 thread (ns) | set-up and two frames, 1 thread (s) | peak RSS per particle, 2 threads (bytes) |"
   echo "| ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"
   awk '{ key = $1 " " $3
          if ($8 != "ok" || $13 != "ok") { bad[key] = 1; next }

@@ -32,6 +32,11 @@ enum { PAR_MIN = 2048 };
  * time from ef_trig_cs, into a buffer on the stack. */
 enum { CHUNK = 64 };
 
+/* The energy and the contacts are summed in fixed blocks of SUM_BLOCK
+ * particles, on threads, and the blocks' sums added in block order: the
+ * same bits whatever the threads. */
+enum { SUM_BLOCK = 4096 };
+
 struct ef_system {
     ef_model model;  /* model.n: the model's N (the coupling's) */
     size_t n, cap;   /* particles held (all N, or a sub-domain's part), room for cap */
@@ -47,6 +52,8 @@ struct ef_system {
     double *side;    /* 3 per listed pair: the partner's side (fx, fy, torque), 0 outside the support */
     size_t cap_side; /* pairs side can hold */
     double *energy;  /* scratch: each particle's U over its own pairs and ghosts */
+    double *usum;    /* scratch: U of each block of SUM_BLOCK particles */
+    size_t *csum;    /* scratch: contacts of each block (pairs, ghosts) */
     size_t *nhit;    /* scratch: each particle's contacts (2 per particle: pairs, ghosts) */
     int threads;     /* OpenMP threads of the per-particle loops */
     double *cs;      /* scratch: particle (cos, sin) */
@@ -91,6 +98,12 @@ void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds
     *list_builds = s->verlet->builds;
 }
 
+size_t ef_system_listed_pairs(const ef_system *s)
+{
+    const ef_verlet *v = s->verlet;
+    return ef_verlet_pairs(v) + (v->gstart ? v->gstart[v->n] : 0);
+}
+
 void ef_system_set_work(ef_system *s, long force_evals, double force_seconds, long list_builds)
 {
     s->force_evals = force_evals;
@@ -113,7 +126,12 @@ static int reserve(ef_system *s, size_t n)
     if (energy) s->energy = energy;
     size_t *nhit = realloc(s->nhit, (2 * n + 1) * sizeof *nhit);
     if (nhit) s->nhit = nhit;
-    if (!cs || !acc || !energy || !nhit) return EF_ENOMEM;
+    const size_t nb = n / SUM_BLOCK + 1;
+    double *usum = realloc(s->usum, nb * sizeof *usum);
+    if (usum) s->usum = usum;
+    size_t *csum = realloc(s->csum, 2 * nb * sizeof *csum);
+    if (csum) s->csum = csum;
+    if (!cs || !acc || !energy || !nhit || !usum || !csum) return EF_ENOMEM;
     s->cap = n;
     return 0;
 }
@@ -172,6 +190,8 @@ void ef_system_free(ef_system *s)
     ef_verlet_free(s->verlet);
     free(s->side);
     free(s->energy);
+    free(s->usum);
+    free(s->csum);
     free(s->nhit);
     free(s->ghost);
     free(s->gcs);
@@ -282,8 +302,9 @@ static void own_pairs(ef_system *s, const double *y, double *acc, int part, size
     }
 }
 
-/* Pass 2: the partner's side of every pair (i', i), i' < i. */
-static void partner_sides(ef_system *s, double *acc, int part, size_t i0, size_t i1)
+/* Pass 2: the partner's side of every pair (i', i), i' < i, and the sums
+ * made accelerations: force times fm = 1 / (m Nc), torque times fi. */
+static void partner_sides(ef_system *s, double *acc, double fm, double fi, int part, size_t i0, size_t i1)
 {
     (void)part;
     const ef_verlet *v = s->verlet;
@@ -294,7 +315,21 @@ static void partner_sides(ef_system *s, double *acc, int part, size_t i0, size_t
             const double *e = side + 3 * v->rk[r];
             ax += e[0], ay += e[1], at += e[2];
         }
-        acc[3 * i] = ax, acc[3 * i + 1] = ay, acc[3 * i + 2] = at;
+        acc[3 * i] = ax * fm, acc[3 * i + 1] = ay * fm, acc[3 * i + 2] = at * fi;
+    }
+}
+
+/* The energy and the contacts of blocks [b0, b1) of SUM_BLOCK particles
+ * into s->usum, s->csum */
+static void block_sums(ef_system *s, int part, size_t b0, size_t b1)
+{
+    (void)part;
+    for (size_t b = b0; b < b1; b++) {
+        const size_t i1 = (b + 1) * SUM_BLOCK < s->n ? (b + 1) * SUM_BLOCK : s->n;
+        double U = 0;
+        size_t c = 0, w = 0;
+        for (size_t i = b * SUM_BLOCK; i < i1; i++) U += s->energy[i], c += s->nhit[2 * i], w += s->nhit[2 * i + 1];
+        s->usum[b] = U, s->csum[2 * b] = c, s->csum[2 * b + 1] = w;
     }
 }
 
@@ -306,10 +341,10 @@ static double no_forces(const ef_system *s, double *acc)
     return NAN;
 }
 
-/* Raw forces and torques (not yet divided by m Nc, I Nc) into acc; returns
+/* Accelerations (forces and torques times fm, fi) into acc; returns
  * sum_{i<j} U_ij + sum U_ig (NaN, and NaN forces, if the lists could not
  * grow).  Needs s->cs current for y. */
-static double pair_sums(ef_system *s, const double *y, double *acc)
+static double pair_sums(ef_system *s, const double *y, double *acc, double fm, double fi)
 {
     const size_t n = s->n;
     ef_verlet *v = s->verlet;
@@ -323,14 +358,12 @@ static double pair_sums(ef_system *s, const double *y, double *acc)
         s->cap_side = cap;
     }
     EF_PAR_RANGES(team(s), n, own_pairs, s, y, acc);
-    EF_PAR_RANGES(team(s), n, partner_sides, s, acc);
-    /* in index order, whatever the threads */
+    EF_PAR_RANGES(team(s), n, partner_sides, s, acc, fm, fi);
+    const size_t nb = (n + SUM_BLOCK - 1) / SUM_BLOCK;
+    EF_PAR_RANGES(nb > 1 ? team(s) : 1, nb, block_sums, s);
     double U = 0;
     size_t contacts = 0, wall_contacts = 0;
-    for (size_t i = 0; i < n; i++) {
-        U += s->energy[i];
-        contacts += s->nhit[2 * i], wall_contacts += s->nhit[2 * i + 1];
-    }
+    for (size_t b = 0; b < nb; b++) U += s->usum[b], contacts += s->csum[2 * b], wall_contacts += s->csum[2 * b + 1];
     s->contacts = contacts;
     s->wall_contacts = wall_contacts;
     return U;
@@ -342,17 +375,12 @@ double ef_system_forces(ef_system *s, const double *y, double *acc)
     double t0 = ef_clock_s();
     double U = 0.0;
     if (orientations(s, y)) return no_forces(s, acc);
-    if (s->model.eps0 > 0 && (s->n > 1 || (s->nghost && s->model.wall_factor > 0)))
-        U = pair_sums(s, y, acc);
-    else
-        memset(acc, 0, 3 * n * sizeof *acc); /* no interaction at all */
     const double nc = ef_model_coupling_n(&s->model);
     const double fm = 1.0 / (s->model.m * nc), fi = 1.0 / (s->model.I * nc);
-    for (size_t i = 0; i < n; i++) {
-        acc[3 * i] *= fm;
-        acc[3 * i + 1] *= fm;
-        acc[3 * i + 2] *= fi;
-    }
+    if (s->model.eps0 > 0 && (s->n > 1 || (s->nghost && s->model.wall_factor > 0)))
+        U = pair_sums(s, y, acc, fm, fi);
+    else
+        memset(acc, 0, 3 * n * sizeof *acc); /* no interaction at all */
     s->force_evals++;
     s->force_seconds += ef_clock_s() - t0;
     return U / nc;
@@ -566,7 +594,7 @@ int ef_system_outside_error(long i, const double *p, double t, const char *when,
 size_t ef_system_contacts(ef_system *s, const double *y, size_t *wall_contacts)
 {
     if (orientations(s, y)) s->contacts = s->wall_contacts = 0; /* no scratch: none counted */
-    else pair_sums(s, y, s->acc);
+    else pair_sums(s, y, s->acc, 1.0, 1.0);
     if (wall_contacts) *wall_contacts = s->wall_contacts;
     return s->contacts;
 }

@@ -173,6 +173,9 @@ int ef_system_outside_error(long i, const double *p, double t, const char *when,
 void ef_system_work(const ef_system *sys, long *force_evals, double *force_seconds, long *list_builds);
 /* Set them (a resumed run continues its predecessor's counts). */
 void ef_system_set_work(ef_system *sys, long force_evals, double force_seconds, long list_builds);
+/* Pairs and particle-ghost pairs in the neighbour lists now (0 before the
+ * first force evaluation), for the benchmarks' cost per pair. */
+size_t ef_system_listed_pairs(const ef_system *sys);
 
 /* Count pairs (mobile-mobile, mobile-ghost) with q < 1 at y. */
 size_t ef_system_contacts(ef_system *sys, const double *y, size_t *wall_contacts);

@@ -133,6 +133,11 @@ void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long
     else ef_system_work(s->sys, force_evals, force_seconds, list_builds);
 }
 
+size_t ef_sim_listed_pairs(const ef_sim *s)
+{
+    return s->decomp || s->share ? 0 : ef_system_listed_pairs(s->sys);
+}
+
 int ef_sim_advance(ef_sim *s, double tout, ef_err *err)
 {
     if (s->decomp) { /* every step checks the domain */

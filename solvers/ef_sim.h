@@ -76,6 +76,9 @@ int ef_sim_contacts(ef_sim *s, size_t *pairs, size_t *walls, ef_err *err);
 /* The work counters of the force evaluations (ef_system_work; over MPI
  * ranks rank 0's, its neighbour-list builds the exchanges). */
 void ef_sim_work(const ef_sim *s, long *force_evals, double *force_seconds, long *list_builds);
+/* The pairs in the neighbour lists now (ef_system_listed_pairs), or 0
+ * where the forces are evaluated on other systems (over MPI ranks). */
+size_t ef_sim_listed_pairs(const ef_sim *s);
 /* The decomposition of a run over the MPI ranks, or NULL (ef_sim_def.decompose = 0). */
 const struct ef_decomp *ef_sim_decomp(const ef_sim *s);
 /* The shared drift of another kind over the MPI ranks, or NULL. */

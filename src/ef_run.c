@@ -71,6 +71,9 @@ static void record(FILE *fp, void *ctx)
                 "failed_steps = %ld\nnonlinear_failures = %ld\nwall_time_s = %.3f\n",
             st.steps, st.attempts, st.rhs_evals, st.failed_steps, st.nonlin_fails, r->wall_s);
     fprintf(fp, "force_evals = %ld\nforce_time_s = %.3f\nneighbour_list_builds = %ld\n", nforce, tforce, nbuild);
+    if (r->sim && ef_sim_listed_pairs(r->sim))
+        fprintf(fp, "neighbour_list_pairs = %zu ; pairs and particle-ghost pairs listed at the end\n",
+                ef_sim_listed_pairs(r->sim));
     if (r->sim)
         fprintf(fp, "threads = %d%s\n", ef_system_threads(ef_sim_system(r->sim)),
                 omp_get_dynamic() ? " ; at most: fewer while the machine is busy" : "");

@@ -247,7 +247,9 @@ rm -rf "$tmp/one"; mkdir -p "$tmp/one"; cp "$tmp/pairfilm/frames/frame_00000.png
 expect "a 1-frame film" "a 1-frame film: the median background needs 3 frames or more" detect "$tmp/one" --camera "$tmp/cam0.ini"
 rm -rf "$tmp/empty"; mkdir -p "$tmp/empty"
 expect "an empty folder" "empty: the folder holds no frames" detect "$tmp/empty" --camera "$tmp/cam0.ini"
-head -c 5000 /dev/urandom >"$tmp/noise.mkv"
+# noise, but the same bytes every run (from /dev/urandom, one run in many was probed as a
+# stream FFmpeg cannot decode, a different message)
+awk 'BEGIN { srand(7); for (i = 0; i < 5000; i++) printf "%c", 1 + int(rand() * 255) }' >"$tmp/noise.mkv"
 expect "a video that does not decode" "noise.mkv: neither a folder of frames nor a video FFmpeg can read" detect "$tmp/noise.mkv" --camera "$tmp/cam0.ini"
 # FFmpeg is opened when a video is read: a broken or missing library is named
 avutil=$(grep -ao 'libavutil[.]so[.][0-9]*' "$bin" | head -n 1) # the soname it was built against

@@ -185,7 +185,7 @@ msg3=$($mpirun -np 3 "$mpibin" run "$tmp/dc.ini" --quiet --threads 1 --out "$tmp
 rc=$?
 line=$(printf '%s\n' "$msg1" | grep 'left the fluid domain' | sed "s|$tmp/f1|DIR|")
 copies=$(printf '%s\n' "$msg3" | sed "s|$tmp/f3|DIR|" | grep -cF "$line")
-pat='^(wall_time_s|force_time_s|threads|mpi_[a-z_]*) = |^; one run over MPI'
+pat='^(wall_time_s|force_time_s|threads|neighbour_list_pairs|mpi_[a-z_]*) = |^; one run over MPI'
 if [ $rc -ne 0 ] && [ -n "$line" ] && [ "$copies" -eq 1 ] && cmp -s "$tmp/f1/frames.partial.csv" "$tmp/f3/frames.partial.csv" \
    && [ "$(grep -Ev "$pat" "$tmp/f1/run.failed.ini")" = "$(grep -Ev "$pat" "$tmp/f3/run.failed.ini")" ] && [ ! -e "$tmp/f3/run.ini" ]; then
   ok "a particle that leaves the box on one of 3 ranks: the one-process message once, partial frames and run.failed.ini"

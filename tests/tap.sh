@@ -27,7 +27,7 @@ expect_error() {
 # measure the process or name its MPI ranks (and those matching SKIP).
 # Prints the first file that differs.
 same_run() {
-  measured='^(wall_time_s|force_time_s|threads|neighbour_list_builds|resumed_at_frame|mpi_[a-z_]*) = |^; one run over MPI|^; drift of its slab'
+  measured='^(wall_time_s|force_time_s|threads|neighbour_list_builds|neighbour_list_pairs|resumed_at_frame|mpi_[a-z_]*) = |^; one run over MPI|^; drift of its slab'
   for f in "$1"/* "$1"/vtk/*; do
     [ -f "$f" ] || continue
     b=${f#"$1"/}
