@@ -24,6 +24,8 @@ struct kind_ops {
     const char *keys; /* the [domain] keys the kind reads, space-separated */
     int (*setup)(ef_domain *d, ef_err *err);
     int (*contains)(const ef_domain *d, double x, double y);
+    /* the first of points [0, n) (x, y at p[stride i]) outside, or -1 */
+    long (*first_outside)(const ef_domain *d, const double *p, size_t stride, size_t n);
     int (*detect)(const ef_domain *d, double x, double y);
     double (*area)(const ef_domain *d);
 };
@@ -73,6 +75,16 @@ static int box_contains(const ef_domain *d, double x, double y)
 {
     const double *b = d->box;
     return x > b[0] && x < b[1] && y > b[2] && y < b[3];
+}
+/* every step checks every particle: one branch a point, not four, and no call */
+static long box_first_outside(const ef_domain *d, const double *p, size_t stride, size_t n)
+{
+    const double x0 = d->box[0], x1 = d->box[1], y0 = d->box[2], y1 = d->box[3];
+    for (size_t i = 0; i < n; i++) {
+        const double x = p[stride * i], y = p[stride * i + 1];
+        if (!((x > x0) & (x < x1) & (y > y0) & (y < y1))) return (long)i;
+    }
+    return -1;
 }
 static double box_area(const ef_domain *d)
 {
@@ -144,12 +156,21 @@ static int pchannel_contains(const ef_domain *d, double x, double y)
     return isfinite(x) && y > d->box[2] && y < d->box[3];
 }
 
+/* the first outside by the kind's contains, point by point */
+static long any_first_outside(const ef_domain *d, const double *p, size_t stride, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!d->ops->contains(d, p[stride * i], p[stride * i + 1])) return (long)i;
+    return -1;
+}
+
 static const struct kind_ops kinds[] = {
-    { "none", "", none_setup, none_contains, none_contains, none_area },
-    { "box", "xmin xmax ymin ymax", box_setup, box_contains, box_contains, box_area },
-    { "channel", "", channel_setup, channel_contains, channel_detect, channel_area },
-    { "periodic", "xmin xmax ymin ymax", periodic_setup, none_contains, none_contains, box_area },
-    { "periodic-channel", "xmin xmax ymin ymax", pchannel_setup, pchannel_contains, pchannel_contains, box_area },
+    { "none", "", none_setup, none_contains, any_first_outside, none_contains, none_area },
+    { "box", "xmin xmax ymin ymax", box_setup, box_contains, box_first_outside, box_contains, box_area },
+    { "channel", "", channel_setup, channel_contains, any_first_outside, channel_detect, channel_area },
+    { "periodic", "xmin xmax ymin ymax", periodic_setup, none_contains, any_first_outside, none_contains, box_area },
+    { "periodic-channel", "xmin xmax ymin ymax", pchannel_setup, pchannel_contains, any_first_outside,
+      pchannel_contains, box_area },
 };
 enum { NKINDS = sizeof kinds / sizeof kinds[0] };
 
@@ -198,6 +219,11 @@ const char *ef_domain_kind(const ef_domain *dom) { return dom->ops->name; }
 int ef_domain_contains(const ef_domain *dom, double x, double y)
 {
     return dom->ops->contains(dom, x, y);
+}
+
+long ef_domain_first_outside(const ef_domain *dom, const double *p, size_t stride, size_t n)
+{
+    return dom->ops->first_outside(dom, p, stride, n);
 }
 
 int ef_domain_in_detection(const ef_domain *dom, double x, double y)

@@ -53,6 +53,9 @@ int ef_domain_kind_reads(const char *kind, const char *key);
 
 /* 1 if (x, y) lies in the open fluid domain (always 1 for none). */
 int ef_domain_contains(const ef_domain *dom, double x, double y);
+/* The first of the n points (x, y) = (p[stride i], p[stride i + 1]) that
+ * ef_domain_contains refuses, or -1: the same answers, in one call. */
+long ef_domain_first_outside(const ef_domain *dom, const double *p, size_t stride, size_t n);
 
 /* 1 if the point lies in the channel's detection region Omega_H (the
  * middle part x in [2.5, 26.5], divider excluded); for other kinds the

@@ -240,7 +240,7 @@ size_t ef_system_ghosts(const ef_system *s, const double **ghosts)
 static void orientations_range(ef_system *s, const double *y, int k, size_t i0, size_t i1)
 {
     (void)k;
-    ef_trig_cs(y + EF_NSTATE * i0 + 4, EF_NSTATE, i1 - i0, s->cs + 2 * i0);
+    if (i1 > i0) ef_trig_cs(y + EF_NSTATE * i0 + 4, EF_NSTATE, i1 - i0, s->cs + 2 * i0);
 }
 
 /* 0, or EF_ENOMEM if the scratch could not be allocated */
@@ -531,17 +531,16 @@ void ef_system_omega_jeffery(const ef_system *s, const double *y, double *omega)
 /* the largest speed of particles [i0, i1) into vmax[part] */
 static void speed_range(const ef_system *s, const double *y, double *vmax, int part, size_t i0, size_t i1)
 {
+    const int jeffery = s->model.rotation == EF_ROT_JEFFERY;
     double best = 0.0, cs[2 * CHUNK];
     for (size_t c0 = i0; c0 < i1; c0 += CHUNK) {
         const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
-        ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs);
+        if (jeffery) ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs); /* else unused */
         for (size_t i = c0; i < c1; i++) {
             const double *p = y + EF_NSTATE * i;
             ef_flow_sample f;
             flow_at(s, p, &f);
-            double om = s->model.rotation == EF_ROT_JEFFERY
-                            ? ef_flow_jeffery_rate(&f, s->lambda, cs[2 * (i - c0)], cs[2 * (i - c0) + 1])
-                            : p[5];
+            double om = jeffery ? ef_flow_jeffery_rate(&f, s->lambda, cs[2 * (i - c0)], cs[2 * (i - c0) + 1]) : p[5];
             double v = hypot(p[2], p[3]) + hypot(f.u[0], f.u[1]) + fabs(om) * 0.5 * s->model.l;
             if (v > best) best = v;
         }
@@ -560,12 +559,8 @@ double ef_system_speed_scale(const ef_system *s, const double *y)
 /* the first particle of [i0, i1) outside the domain, or -1, into first[part] */
 static void outside_range(const ef_system *s, const double *y, long *first, int part, size_t i0, size_t i1)
 {
-    first[part] = -1;
-    for (size_t i = i0; i < i1; i++)
-        if (!ef_domain_contains(s->dom, y[EF_NSTATE * i], y[EF_NSTATE * i + 1])) {
-            first[part] = (long)i;
-            return;
-        }
+    const long k = i1 > i0 ? ef_domain_first_outside(s->dom, y + EF_NSTATE * i0, EF_NSTATE, i1 - i0) : -1;
+    first[part] = k < 0 ? -1 : (long)i0 + k;
 }
 
 long ef_system_first_outside(const ef_system *s, const double *y)

@@ -41,13 +41,15 @@ static void block_avx2(const double *t, double *c, double *s)
 #pragma GCC pop_options
 #endif
 
-/* AVX2 where the CPU has it (libgcc fills __builtin_cpu_supports's table
- * at load).  AVX-512's 8 lanes measured no faster here (bench/scale.md's
- * N = 1e4 box: 1.617 s either way) and are not worth a third path. */
+/* AVX2 where the CPU has it, with FMA: glibc takes its own AVX2 code for
+ * _ZGVdN4v_cos only then (else a wrapper of the scalar functions), so this
+ * is also the path run.ini names.  (libgcc fills __builtin_cpu_supports's
+ * table at load.)  AVX-512's 8 lanes measured no faster here (the N = 1e4
+ * box: 1.617 s either way) and are not worth a third path. */
 static block_fn *block_for_cpu(void)
 {
 #ifdef TRIG_VECTOR
-    if (__builtin_cpu_supports("avx2")) return block_avx2;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return block_avx2;
 #endif
     return block_scalar;
 }

@@ -279,7 +279,8 @@ static void scan_range(ef_verlet *v, const double *y, size_t stride, int ghosts,
 /* range part's buffer to its place in out */
 static void copy_range(const ef_verlet *v, uint32_t *out, const size_t *start, int part, size_t i0, size_t i1)
 {
-    memcpy(out + start[i0], v->rbuf[part], (start[i1] - start[i0]) * sizeof *out);
+    const size_t m = start[i1] - start[i0];
+    if (m) memcpy(out + start[i0], v->rbuf[part], m * sizeof *out); /* (an empty range's buffer may be NULL) */
 }
 
 /* one list (ghosts = 0: pairs, 1: ghosts) into start[], out[]: each range

@@ -20,9 +20,9 @@
  * particles' lists into its own buffer, which is then copied into place
  * after the prefix sum of the counts.
  *
- * Memory: 4 + 8 bytes per listed pair (pj, rk) and 4 more in the build's
- * buffers, 4 + 4 per listed ghost, 48 per particle, and the cells'
- * (ef_cells.h). */
+ * Memory: 4 + 8 bytes per listed pair (pj, rk) and about 5 more in the
+ * build's buffers (which keep their largest size), 4 + 5 per listed
+ * ghost, 48 per particle, and the cells' (ef_cells.h). */
 #ifndef EF_VERLET_H
 #define EF_VERLET_H
 

@@ -58,11 +58,11 @@ static int team(const stoch *s, int noisy)
     return ef_system_threads(s->sys);
 }
 
-/* A standard normal for particle i, component c, over [t, t + tau],
- * drawn as dW / sqrt(tau). */
+/* A standard normal for particle i, component c, over [t, t + tau]: the
+ * default stream's as drawn (not multiplied by sqrt(tau) and divided back),
+ * a caller's noise as dW / sqrt(tau). */
 static double xi(stoch *s, size_t i, int c, double t, double tau)
 {
-    /* the default stream's normal as drawn, not multiplied by sqrt(tau) and divided back */
     if (s->noise.dW == stream_dW) return gsl_ran_gaussian_ziggurat(s->rng[i], 1.0);
     return s->noise.dW(s->noise.ctx, i, c, t, tau) / sqrt(tau);
 }

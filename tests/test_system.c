@@ -580,6 +580,43 @@ static void random_placement_overlaps_no_particle_and_no_wall(void **state)
     }
 }
 
+/* every kind's first_outside, the one-call check of every step, against its contains point by point */
+static void the_first_point_outside_is_the_first_that_contains_refuses_for_every_kind(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    const ef_domain_def defs[] = { { .kind = "none" }, { "box", -1.3, 2.1, 0.4, 1.9 }, { .kind = "channel" },
+                                   { "periodic", -1.3, 2.1, 0.4, 1.9 }, { "periodic-channel", -1.3, 2.1, 0.4, 1.9 } };
+    enum { N = 400 };
+    double p[3 * N];
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    for (size_t d = 0; d < sizeof defs / sizeof *defs; d++) {
+        ef_domain *dom = ef_domain_create(&defs[d], &err);
+        assert_non_null(dom);
+        int seen = 0; /* trials whose first refused point is not the first point */
+        for (int trial = 0; trial < 200; trial++) {
+            gsl_rng_set(r, 100 * d + (unsigned long)trial);
+            /* inside the domain's rectangle but for a few on its walls (x = xmin, y = ymax) or NaN,
+             * so that the first refused falls anywhere; the channel's divider refuses some too */
+            const int ch = d == 2;
+            const double x0 = ch ? 0 : -1.3, x1 = ch ? 29 : 2.1, y0 = ch ? 0 : 0.4, y1 = ch ? 5 : 1.9;
+            for (size_t i = 0; i < N; i++) {
+                const double u = gsl_rng_uniform(r);
+                p[3 * i] = u < 0.002 ? NAN : u < 0.004 ? x0 : x0 + 0.01 + (x1 - x0 - 0.02) * gsl_rng_uniform(r);
+                p[3 * i + 1] = u > 0.998 ? y1 : y0 + 0.01 + (y1 - y0 - 0.02) * gsl_rng_uniform(r);
+            }
+            long want = -1;
+            for (size_t i = 0; i < N && want < 0; i++)
+                if (!ef_domain_contains(dom, p[3 * i], p[3 * i + 1])) want = (long)i;
+            assert_int_equal(ef_domain_first_outside(dom, p, 3, N), want);
+            seen += want > 0;
+        }
+        assert_true(d == 0 || d == 3 || seen > 100); /* (none and periodic refuse NaN only) */
+        ef_domain_free(dom);
+    }
+    gsl_rng_free(r);
+}
+
 static void the_fluid_domain_ends_strictly_at_every_wall_and_at_the_divider(void **state)
 {
     (void)state;
@@ -678,6 +715,7 @@ int main(void)
         cmocka_unit_test(the_potential_vanishes_beyond_its_cutoff_for_any_angles_and_is_below_1e_40_at_q_099),
         cmocka_unit_test(random_placement_overlaps_no_particle_and_no_wall),
         cmocka_unit_test(the_fluid_domain_ends_strictly_at_every_wall_and_at_the_divider),
+        cmocka_unit_test(the_first_point_outside_is_the_first_that_contains_refuses_for_every_kind),
         cmocka_unit_test(wrapping_counts_whole_periods_and_a_period_below_three_cutoffs_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
