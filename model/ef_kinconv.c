@@ -5,7 +5,11 @@
  * x feels the partner at x' = x + D, and phi(x) = sum_D U(D) f(x + D) =
  * sum_p h(p) f(x - p).  In Fourier space phi^_k = sum_k' h^_kk' f^_k',
  * so one apply is nth forward transforms, nth^2 products of the
- * half-spectrum, and nth inverse transforms. */
+ * half-spectrum, and nth inverse transforms.
+ *
+ * U(D; a, b) = U(D; b, a) bit for bit (ef_bp_pair's M, q and cos(a - b)
+ * add the two particles' terms in either order), so h_kk' = h_k'k: only
+ * k <= k' is built and stored, nth (nth + 1) / 2 kernels. */
 #include "ef_kinconv.h"
 
 #include <math.h>
@@ -23,7 +27,7 @@ struct ef_kinconv {
     size_t ncell, pr, pc; /* a real plane's and a half-spectrum's stride (doubles, complexes) */
     size_t *pl;           /* fluid cell -> i py + j in the padded plane */
     fftw_plan fwd, bwd;
-    fftw_complex *H;      /* nt^2 half-spectra of the kernels, [k nt + k'] */
+    fftw_complex *H;      /* nt (nt + 1) / 2 half-spectra of the kernels, [tri(k, k')] */
     fftw_complex *F;      /* nt half-spectra of the density */
     fftw_complex *G;      /* per thread: one half-spectrum */
     double *R;            /* per thread: one real plane */
@@ -38,6 +42,13 @@ static int smooth(int n)
             while (m % p == 0) m /= p;
         if (m == 1) return n;
     }
+}
+
+/* kernel (k, k')'s place in H: row min(k, k') of the upper triangle */
+static size_t tri(size_t nt, size_t k, size_t kp)
+{
+    const size_t a = k < kp ? k : kp, b = k < kp ? kp : k;
+    return a * (2 * nt + 1 - a) / 2 + (b - a); /* the rows before a hold nt, nt - 1, ... */
 }
 
 /* strides rounded up to 64 bytes, so every plane has the alignment the
@@ -74,7 +85,7 @@ ef_kinconv *ef_kinconv_create(const ef_kinconv_def *def, ef_err *err)
     cv->pr = round8((size_t)cv->px * (size_t)cv->py);
     cv->pc = round8((size_t)cv->px * (size_t)(cv->py / 2 + 1));
     cv->pl = malloc(cv->ncell * sizeof *cv->pl);
-    cv->H = fftw_malloc(nt * nt * cv->pc * sizeof *cv->H);
+    cv->H = fftw_malloc(nt * (nt + 1) / 2 * cv->pc * sizeof *cv->H);
     cv->F = fftw_malloc(nt * cv->pc * sizeof *cv->F);
     cv->G = fftw_malloc(nthr * cv->pc * sizeof *cv->G);
     cv->R = fftw_malloc(nthr * cv->pr * sizeof *cv->R);
@@ -101,7 +112,7 @@ ef_kinconv *ef_kinconv_create(const ef_kinconv_def *def, ef_err *err)
     const double dth = M_PI / cv->nt, w = dx * dy * dth / ((double)cv->px * cv->py);
     double *h = cv->R;
     for (size_t k = 0; k < nt; k++)
-        for (size_t kp = 0; kp < nt; kp++) {
+        for (size_t kp = k; kp < nt; kp++) {
             const double tk = (k + 0.5) * dth, tp = (kp + 0.5) * dth;
             const double ck = cos(tk), sk = sin(tk), cp = cos(tp), sp = sin(tp);
             memset(h, 0, cv->pr * sizeof *h);
@@ -119,7 +130,7 @@ ef_kinconv *ef_kinconv_create(const ef_kinconv_def *def, ef_err *err)
                     const int a = ((i % cv->px) + cv->px) % cv->px, b = ((j % cv->py) + cv->py) % cv->py;
                     h[(size_t)a * cv->py + b] += sum / ((double)m * m * m * m) * w; /* every image, where periodic */
                 }
-            fftw_execute_dft_r2c(cv->fwd, h, cv->H + (k * nt + kp) * cv->pc);
+            fftw_execute_dft_r2c(cv->fwd, h, cv->H + tri(nt, k, kp) * cv->pc);
         }
     return cv;
 nomem:
@@ -154,7 +165,7 @@ static void backward(ef_kinconv *cv, double *phi, int k_, size_t a0, size_t a1)
     for (size_t k = a0; k < a1; k++) {
         memset(G, 0, cv->pc * sizeof *G);
         for (size_t kp = 0; kp < nt; kp++) {
-            fftw_complex *h = cv->H + (k * nt + kp) * cv->pc, *F = cv->F + kp * cv->pc;
+            fftw_complex *h = cv->H + tri(nt, k, kp) * cv->pc, *F = cv->F + kp * cv->pc;
             for (size_t q = 0; q < m; q++) {
                 G[q][0] += h[q][0] * F[q][0] - h[q][1] * F[q][1];
                 G[q][1] += h[q][0] * F[q][1] + h[q][1] * F[q][0];

@@ -10,14 +10,15 @@
 #include <math.h>
 #include <string.h>
 
-enum { BLOCK = 8 }; /* two AVX2 vectors */
+enum { BLOCK = 64 }; /* 16 AVX2 vectors: a call and a gather a block */
 
-/* block(t, c, s): c[k] = cos t[k], s[k] = sin t[k] for k < BLOCK */
-typedef void block_fn(const double *t, double *c, double *s);
+/* block(t, c, s, m): c[k] = cos t[k], s[k] = sin t[k] for k < m, m a
+ * multiple of 4 up to BLOCK */
+typedef void block_fn(const double *t, double *c, double *s, size_t m);
 
-static void block_scalar(const double *t, double *c, double *s)
+static void block_scalar(const double *t, double *c, double *s, size_t m)
 {
-    for (int k = 0; k < BLOCK; k++) c[k] = cos(t[k]), s[k] = sin(t[k]);
+    for (size_t k = 0; k < m; k++) c[k] = cos(t[k]), s[k] = sin(t[k]);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__)
@@ -27,9 +28,9 @@ static void block_scalar(const double *t, double *c, double *s)
 typedef double v4d __attribute__((vector_size(32)));
 v4d _ZGVdN4v_cos(v4d);
 v4d _ZGVdN4v_sin(v4d);
-static void block_avx2(const double *t, double *c, double *s)
+static void block_avx2(const double *t, double *c, double *s, size_t m)
 {
-    for (int h = 0; h < BLOCK; h += 4) {
+    for (size_t h = 0; h < m; h += 4) {
         v4d a, r;
         memcpy(&a, t + h, sizeof a);
         r = _ZGVdN4v_cos(a);
@@ -63,10 +64,11 @@ void ef_trig_cs(const double *theta, size_t stride, size_t n, double *cs)
 {
     block_fn *block = block_for_cpu();
     for (size_t i0 = 0; i0 < n; i0 += BLOCK) {
-        const size_t m = n - i0 < BLOCK ? n - i0 : BLOCK;
-        double t[BLOCK] = { 0 }, c[BLOCK], s[BLOCK];
+        const size_t m = n - i0 < BLOCK ? n - i0 : BLOCK, m4 = (m + 3) / 4 * 4;
+        double t[BLOCK], c[BLOCK], s[BLOCK];
         for (size_t k = 0; k < m; k++) t[k] = theta[stride * (i0 + k)];
-        block(t, c, s);
+        for (size_t k = m; k < m4; k++) t[k] = 0; /* the last vector's padding */
+        block(t, c, s, m4);
         for (size_t k = 0; k < m; k++) cs[2 * (i0 + k)] = c[k], cs[2 * (i0 + k) + 1] = s[k];
     }
 }

@@ -6,7 +6,7 @@
  * part of libc6: at most 4 ulp) through its AVX2 entry points where the CPU
  * has AVX2; elsewhere glibc's scalar cos and sin.  Every angle goes through
  * the same code whatever its position in the array (the loop runs in
- * padded blocks, never a scalar remainder), so a particle's cos and sin do
+ * padded vectors, never a scalar remainder), so a particle's cos and sin do
  * not depend on how the particles are split over threads or MPI ranks.
  * Pure: no state, no allocation, safe in any thread. */
 #ifndef EF_TRIG_H
