@@ -14,7 +14,8 @@
 # bench/scale.sh's lattice (baoab at 2^-10 s, B = 0.5, pairwise eps0 = 0.1);
 # a step's time is the difference between a LONG- and a SHORT-step run.
 # LAMMPS reports its own loop time over LONG steps after 200 to settle.
-# Each side runs three times in turn, the fastest kept.
+# Each side runs four times in turn, both on core 0, then both on core 1,
+# and so on (taskset): the fastest of each is kept.
 #
 # Settings (environment): LAMMPS_N (10000), LAMMPS_SHORT (64),
 # LAMMPS_LONG (2048), LAMMPS_BIN (bin/ellipflow), LAMMPS_LMP (lmp),
@@ -62,12 +63,14 @@ run $long
 LMP
 
 ws=9e9 wl=9e9 lt=9e9
-for rep in 1 2 3; do
-  "$bin" run "$tmp/s.ini" --threads 1 --quiet --out "$tmp/rs"
+for rep in 1 2 3 4; do
+  # both codes on the same core in a pass, the cores in turn (this host's two cores have differed by half)
+  pin="taskset -c $(( (rep - 1) % $(nproc) ))"
+  $pin "$bin" run "$tmp/s.ini" --threads 1 --quiet --out "$tmp/rs"
   ws=$(best "$ws" "$(key "$tmp/rs/run.ini" wall_time_s)")
-  "$bin" run "$tmp/l.ini" --threads 1 --quiet --out "$tmp/rl"
+  $pin "$bin" run "$tmp/l.ini" --threads 1 --quiet --out "$tmp/rl"
   wl=$(best "$wl" "$(key "$tmp/rl/run.ini" wall_time_s)")
-  (cd "$tmp" && "$lmp" -in in.gb -log none -screen screen.txt >/dev/null 2>&1) || { tail -n 5 "$tmp/screen.txt" >&2; exit 1; }
+  (cd "$tmp" && $pin "$lmp" -in in.gb -log none -screen screen.txt >/dev/null 2>&1) || { tail -n 5 "$tmp/screen.txt" >&2; exit 1; }
   t=$(awk '/^Loop time of/ { t = $4 } END { print t }' "$tmp/screen.txt")
   lt=$(best "$lt" "$t")
   neigh=$(awk '/^Ave neighs\/atom/ { v = $NF } END { print v }' "$tmp/screen.txt")
@@ -76,7 +79,7 @@ done
   echo "# ellipflow against LAMMPS, one core ($(date -u +%Y-%m-%d), \`sh bench/lammps.sh\`)"
   echo
   echo "ellipflow at commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown); $("$lmp" -h 2>/dev/null | sed -n 's/^Large-scale Atomic\/Molecular Massively Parallel Simulator - *//p' | head -n 1)."
-  echo "Load average (1, 5, 15 min) at the end: $(cut -d' ' -f1-3 /proc/loadavg). N = $n, one thread each, the fastest of three runs."
+  echo "Load average (1, 5, 15 min) at the end: $(cut -d' ' -f1-3 /proc/loadavg). N = $n, one thread each, the fastest of four runs, two on each core."
   echo "ellipflow: baoab on bench/scale.sh's lattice (area fraction 0.3, l/d = 1.96, pairwise); LAMMPS: Gay-Berne"
   echo "ellipses of axes 2 x 1 sigma at area fraction 0.3, nve/asphere + langevin (angmom), enforce2d, cutoff 2.83 sigma"
   echo "and skin 0.57 sigma, the same neighbour reach as ellipflow's lists in units of the long axis."

@@ -63,8 +63,9 @@ runkey() { sed -n "/^\[run\]/,\$ s/^$2 = //p" "$1" | head -n 1; } # a key of run
 
 # runone INI THREADS DIR: run, "wall force_s rss_kB status force_evals listed_pairs" on stdout
 # (listed_pairs: run.ini's neighbour_list_pairs, the lists' pairs and particle-ghost pairs at the end)
+# (PIN: a taskset prefix, or empty)
 runone() {
-  if /usr/bin/time -f '%M' -o "$3.mem" "$bin" run "$1" --threads "$2" --quiet --out "$3" 2>"$3.err"; then st=ok
+  if $PIN /usr/bin/time -f '%M' -o "$3.mem" "$bin" run "$1" --threads "$2" --quiet --out "$3" 2>"$3.err"; then st=ok
   else st=failed; fi
   if [ -f "$3/run.ini" ]; then
     c=$(runkey "$3/run.ini" neighbour_list_pairs | cut -d' ' -f1)
@@ -81,6 +82,8 @@ for item in $plan; do
   mkcase "$n" "${item#*:}" 8 "$tmp/c$n.ini"
   for rep in 1 2; do
     for t in 1 2; do
+      # one thread: on core 0, then on core 1 (the host's two cores can differ by half: the faster counts)
+      PIN=""; [ "$t" = 1 ] && PIN="taskset -c $(( (rep - 1) % $(nproc) ))"
       set -- $(runone "$tmp/c$n.ini" $t "$tmp/r$n.$t.$rep")
       long="$1 $2 $3 $4 $5 $6"
       set -- $(runone "$tmp/s$n.ini" $t "$tmp/q$n.$t.$rep")
@@ -178,7 +181,8 @@ done
   echo "8 times wider than high, shear 1.3 1/s, step 2^-10 s. A step's time is the difference of the"
   echo "wall_time_s of a run of the table's steps and of one an eighth as long (at least 4 steps), over"
   echo "the difference in steps: reading the case, the set-up and the frames cancel (the set-up column"
-  echo "is what they take, one thread). The faster of two pairs of runs at each thread count, in turn."
+  echo "is what they take, one thread). The faster of two pairs of runs at each thread count, in turn;"
+  echo "one thread runs on core 0, then on core 1 (taskset): this host's two cores have differed by half."
   echo "A force evaluation per listed pair: the long run's force_time_s over its force evaluations and"
   echo "the pairs and particle-ghost pairs in its neighbour lists at the end (run.ini's"
   echo "neighbour_list_pairs): the lists' rebuilds, the orientations and the pair loop, a pair."
