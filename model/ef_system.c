@@ -29,7 +29,7 @@
 enum { PAR_MIN = 2048 };
 
 /* Loops that need the angles' cos and sin take them CHUNK particles at a
- * time from ef_trig_cs, into a buffer on the stack. */
+ * time from ef_trig_cs, into a buffer on the stack (chunk_cs). */
 enum { CHUNK = 64 };
 
 /* The energy and the contacts are summed in fixed blocks of SUM_BLOCK
@@ -100,8 +100,7 @@ void ef_system_work(const ef_system *s, long *force_evals, double *force_seconds
 
 size_t ef_system_listed_pairs(const ef_system *s)
 {
-    const ef_verlet *v = s->verlet;
-    return ef_verlet_pairs(v) + (v->gstart ? v->gstart[v->n] : 0);
+    return ef_verlet_pairs(s->verlet) + ef_verlet_ghost_pairs(s->verlet);
 }
 
 void ef_system_set_work(ef_system *s, long force_evals, double force_seconds, long list_builds)
@@ -249,6 +248,15 @@ static int orientations(ef_system *s, const double *y)
     if (reserve(s, s->n)) return EF_ENOMEM;
     EF_PAR_RANGES(team(s), s->n, orientations_range, s, y);
     return 0;
+}
+
+/* cs[2 (i - c0)], cs[2 (i - c0) + 1] = cos, sin of theta_i for the chunk
+ * [c0, c1) of [c0, i1) that CHUNK allows; returns c1 */
+static size_t chunk_cs(const double *y, size_t c0, size_t i1, double cs[2 * CHUNK])
+{
+    const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
+    ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs);
+    return c1;
 }
 
 /* the flow at particle p's position, wrapped into the periodic cell */
@@ -461,8 +469,7 @@ static void targets_range(const ef_system *s, const double *y, double *target, d
     const ef_model *m = &s->model;
     double cs[2 * CHUNK];
     for (size_t c0 = i0; c0 < i1; c0 += CHUNK) {
-        const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
-        ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs);
+        const size_t c1 = chunk_cs(y, c0, i1, cs);
         for (size_t i = c0; i < c1; i++) {
             const double *p = y + EF_NSTATE * i, *e = cs + 2 * (i - c0);
             double *q = target + 3 * i;
@@ -513,8 +520,7 @@ static void jeffery_range(const ef_system *s, const double *y, double *omega, in
     (void)part;
     double cs[2 * CHUNK];
     for (size_t c0 = i0; c0 < i1; c0 += CHUNK) {
-        const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
-        ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs);
+        const size_t c1 = chunk_cs(y, c0, i1, cs);
         for (size_t i = c0; i < c1; i++) {
             ef_flow_sample f;
             flow_at(s, y + EF_NSTATE * i, &f);
@@ -534,8 +540,7 @@ static void speed_range(const ef_system *s, const double *y, double *vmax, int p
     const int jeffery = s->model.rotation == EF_ROT_JEFFERY;
     double best = 0.0, cs[2 * CHUNK];
     for (size_t c0 = i0; c0 < i1; c0 += CHUNK) {
-        const size_t c1 = i1 - c0 < CHUNK ? i1 : c0 + CHUNK;
-        if (jeffery) ef_trig_cs(y + EF_NSTATE * c0 + 4, EF_NSTATE, c1 - c0, cs); /* else unused */
+        const size_t c1 = chunk_cs(y, c0, i1, cs); /* (used under jeffery only; once an output interval) */
         for (size_t i = c0; i < c1; i++) {
             const double *p = y + EF_NSTATE * i;
             ef_flow_sample f;

@@ -207,26 +207,18 @@ static size_t scan(const ef_verlet *v, const double *y, size_t stride, size_t i,
     const ef_cells *c = v->cells;
     const double xi = y[stride * i], yi = y[stride * i + 1], r2 = v->reach * v->reach;
     const double Lx = v->period[0], Ly = v->period[1];
+    /* the candidates' positions: the ghosts' (x, y, theta), or the particles' (j > i only) */
+    const double *P = ghosts ? v->ghost : y;
+    const size_t ps = ghosts ? 3 : stride, jmin = ghosts ? 0 : i + 1;
+    const size_t *start = ghosts ? c->gstart : c->start, *item = ghosts ? c->gitem : c->item;
     size_t m = 0;
-    for (int q = 0; q < ncell; q++) {
-        if (ghosts) {
-            for (size_t b = c->gstart[cell[q]]; b < c->gstart[cell[q] + 1]; b++) {
-                const size_t j = c->gitem[b];
-                const double ex = ef_domain_min_image(v->ghost[3 * j] - xi, Lx);
-                const double ey = ef_domain_min_image(v->ghost[3 * j + 1] - yi, Ly);
-                out[m] = (uint32_t)j;
-                m += ex * ex + ey * ey < r2;
-            }
-        } else {
-            for (size_t b = c->start[cell[q]]; b < c->start[cell[q] + 1]; b++) {
-                const size_t j = c->item[b];
-                const double ex = ef_domain_min_image(y[stride * j] - xi, Lx);
-                const double ey = ef_domain_min_image(y[stride * j + 1] - yi, Ly);
-                out[m] = (uint32_t)j;
-                m += (j > i) & (ex * ex + ey * ey < r2);
-            }
+    for (int q = 0; q < ncell; q++)
+        for (size_t b = start[cell[q]]; b < start[cell[q] + 1]; b++) {
+            const size_t j = item[b];
+            const double ex = ef_domain_min_image(P[ps * j] - xi, Lx), ey = ef_domain_min_image(P[ps * j + 1] - yi, Ly);
+            out[m] = (uint32_t)j;
+            m += (j >= jmin) & (ex * ex + ey * ey < r2);
         }
-    }
     sort_u32(out, m);
     return m;
 }

@@ -88,7 +88,8 @@ int ef_verlet_prepare(ef_verlet *v);
 double ef_verlet_moved2(const double *ref, const double *y, size_t stride, size_t i0, size_t i1);
 static inline int ef_verlet_past_half_skin(double w, double skin) { return !(w <= 0.25 * skin * skin); }
 
-/* Pairs listed: v->start[v->n]. */
+/* Pairs listed, v->start[v->n], and particle-ghost pairs, v->gstart[v->n]. */
 static inline size_t ef_verlet_pairs(const ef_verlet *v) { return v->start ? v->start[v->n] : 0; }
+static inline size_t ef_verlet_ghost_pairs(const ef_verlet *v) { return v->gstart ? v->gstart[v->n] : 0; }
 
 #endif
