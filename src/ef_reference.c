@@ -50,14 +50,17 @@ static double film_seconds(film_time *ft, size_t n)
     double total = 0;
     for (size_t a = 0; a < n;) {
         size_t b = a, frames = 1;
-        double dt = INFINITY;
+        double dt = INFINITY, lo = ft[a].frame, hi = ft[a].frame;
         for (; b + 1 < n && ft[b + 1].film == ft[a].film; b++) {
             const film_time *p = &ft[b], *q = &ft[b + 1];
+            lo = fmin(lo, q->frame), hi = fmax(hi, q->frame);
             if (!(q->t > p->t)) continue;
             frames++;
             dt = fmin(dt, p->frame >= 0 && q->frame > p->frame ? (q->t - p->t) / (q->frame - p->frame) : q->t - p->t);
         }
-        if (ft[a].frame >= 0) frames = (size_t)(ft[b].frame - ft[a].frame) + 1;
+        /* the first to the last frame number, whatever order the times put them in (a file whose
+         * numbers go down as its times go up made the span negative: fuzz_reference) */
+        if (lo >= 0) frames = (size_t)(hi - lo) + 1;
         if (isfinite(dt)) total += (double)frames * dt;
         a = b + 1;
     }
