@@ -15,6 +15,7 @@
 
 /* Reserved stream ids beyond any particle id. */
 #define EF_STREAM_PLACEMENT 0xFFFFFFFFu
+#define EF_STREAM_CAMERA 0xFFFFFFFEu /* a fit replica's simulated camera error */
 
 /* The 32-bit GSL seed of stream `id` of a run seeded with `seed`. */
 unsigned long ef_rng_stream_seed(unsigned long long seed, uint32_t id);

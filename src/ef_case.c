@@ -183,6 +183,11 @@ static const param table[] = {
     { "fit", "refine_replicas", T_INT, F(fit_refine_replicas), "24", 0, EF_MAX_REPLICAS, 0, NULL, "",
       "the motion fit's second stage: this many more replicas at the points of the block around the best, "
       "whose surrogate the refinement fits (0: none; docs/fit.md)" },
+    { "fit", "angle_error", T_DOUBLE, F(fit_angle_error), "0", 0, 90, 0, NULL, "degrees",
+      "the motion fit: the film's angle measurement error (RMS), laid on the replicas' exact angles as "
+      "independent Gaussian noise per frame so that both sides are read alike (0: the camera is exact)" },
+    { "fit", "position_error", T_DOUBLE, F(fit_position_error), "0", 0, INF, 0, NULL, "cm",
+      "the motion fit: the film's centre measurement error (RMS per axis), laid on the replicas' positions" },
     { "fit", "replicas", T_INT, F(replicas), "8", 1, EF_MAX_REPLICAS, 0, NULL, "",
       "independent runs per grid point (seeds derived from [particles] seed)" },
     { "fit", "reference", T_STRING, F(reference), "", 0, 0, 0, NULL, "",

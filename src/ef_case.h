@@ -66,6 +66,7 @@ typedef struct ef_case {
     char fit_observables[256];
     int fit_stride;
     int fit_refine_replicas;
+    double fit_angle_error, fit_position_error; /* the replicas' simulated camera: degrees, cm */
     int replicas;
     char reference[EF_PATH_MAX];
     double reference_runs; /* 0: estimated by the fit */

@@ -71,17 +71,28 @@ typedef struct job {
     int R, ntasks;
     ef_fit_run *out;
     const ef_motion_def *md;                  /* NULL: no motion statistics */
+    double position_error, angle_error;       /* the simulated camera's (cm, rad) */
     int every;                                /* frames of the run per film frame */
     double *mot;                              /* ntasks x EF_MOTION_NSTATS */
     int *mok;
 } job;
 
-/* The motion statistics of one run's frames (buf: nf frames of 6 n). */
-static int run_motion(const job *j, const double *buf, long nf, size_t n, double *s)
+/* The motion statistics of one run's frames (buf: nf frames of 6 n), seen
+ * through the simulated camera (its own stream of the replica's seed:
+ * particle i's frames in turn, so the same seed gives the same noise). */
+static int run_motion(const job *j, double *buf, long nf, size_t n, unsigned long long seed, double *s)
 {
     ef_err err = { 0 };
     ef_motion *m = ef_motion_create(j->md, &err);
     int rc = m ? 0 : -1;
+    if (!rc && (j->position_error > 0 || j->angle_error > 0)) {
+        gsl_rng *r = ef_rng_stream(seed, EF_STREAM_CAMERA);
+        if (!r) rc = -1;
+        for (size_t i = 0; i < n && r; i++)
+            ef_motion_camera_error(nf, buf + 6 * i, buf + 6 * i + 1, buf + 6 * i + 4, 6 * n, j->position_error,
+                                   j->angle_error, r);
+        gsl_rng_free(r);
+    }
     for (size_t i = 0; i < n && !rc; i++)
         rc = ef_motion_add(m, nf, buf + 6 * i, buf + 6 * i + 1, buf + 6 * i + 4, 6 * n);
     if (!rc) ef_motion_summary(m, s);
@@ -123,7 +134,7 @@ static void run_task(void *ctx, int t)
         o->sigma = ef_observe_sigma(obs);
         o->mean = ef_observe_theta_mean(obs);
         o->n = ef_observe_histogram(obs, hist);
-        if (buf) j->mok[t] = !run_motion(j, buf, nf, n, j->mot + (size_t)t * EF_MOTION_NSTATS);
+        if (buf) j->mok[t] = !run_motion(j, buf, nf, n, def.seed, j->mot + (size_t)t * EF_MOTION_NSTATS);
     } else {
         snprintf(o->msg, sizeof o->msg, "%.190s", rc == 1 ? "no samples in the detection region" : err.msg);
     }
@@ -420,6 +431,7 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     const int motion = !rc && tracks && j.naxes > 0;
     const int P = ef_synlik_points(&res->grid), R = c->replicas;
     j.base = &base, j.ref = &ref, j.g = &res->grid, j.ntasks = P * R, j.md = motion ? &md : NULL;
+    j.position_error = c->fit_position_error, j.angle_error = c->fit_angle_error * M_PI / 180;
     j.out = rc ? NULL : calloc((size_t)j.ntasks, sizeof *j.out);
     j.mot = motion ? calloc((size_t)j.ntasks * EF_MOTION_NSTATS, sizeof *j.mot) : NULL;
     j.mok = motion ? calloc((size_t)j.ntasks, sizeof *j.mok) : NULL;

@@ -35,6 +35,8 @@ void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
                 "reference_runs = %.4g\ncovariance_shrinkage = %.4g\nconsistent_threshold = %.4g\n",
             fam, sl->nstats, res->film_dt, c->fit_stride, sl->ref_runs, sl->shrinkage, sl->threshold);
     fprintf(fp, "refine_replicas = %d\nsecond_stage_runs = %d\n", c->fit_refine_replicas, res->extra_runs);
+    fprintf(fp, "; the replicas' simulated camera error ([fit] angle_error, position_error): degrees, cm\n"
+                "camera_angle_error = %.6g\ncamera_position_error = %.6g\n", c->fit_angle_error, c->fit_position_error);
     for (int a = 0; a < g->naxes; a++) fprintf(fp, "best_%s = %.6g\n", g->name[a], g->v[a][ef_synlik_index(g, sl->best, a)]);
     fprintf(fp, "best_D = %.6g\nconsistent_points = %d\n", sl->D[sl->best], sl->nconsistent);
     for (int a = 0; a < g->naxes; a++)
@@ -137,6 +139,9 @@ void ef_fit_motion_report(FILE *fp, const ef_fit_result *res, const ef_case *c, 
         snprintf(shape + strlen(shape), sizeof shape - strlen(shape), "%s%d", a ? " x " : "", g->n[a]);
     fprintf(fp, "\nmotion fit: %s grid, %d replicas, %d statistics (%s) at %.4g s frames, stride %d; the reference "
                 "is worth %.3g runs\n", shape, R, sl->nstats, fam, res->film_dt, c->fit_stride, sl->ref_runs);
+    if (c->fit_angle_error > 0 || c->fit_position_error > 0)
+        fprintf(fp, "the replicas seen through a camera of %g degrees and %g cm RMS error ([fit] angle_error, "
+                    "position_error)\n", c->fit_angle_error, c->fit_position_error);
     if (res->extra_runs)
         fprintf(fp, "second stage: %d more replicas at each point of the block around the first best point (%d runs)\n",
                 c->fit_refine_replicas, res->extra_runs);

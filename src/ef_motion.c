@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <gsl/gsl_randist.h>
+
 enum { NOMEGA_LAGS = 4, NORIENT_LAGS = 5, NSLIP_LAGS = 4 };
 static const double omega_lags[NOMEGA_LAGS] = { 0.2, 0.5, 1, 2 };      /* s */
 static const double orient_lags[NORIENT_LAGS] = { 0.2, 0.5, 1, 2, 4 }; /* s */
@@ -86,6 +88,19 @@ void ef_motion_free(ef_motion *m)
     if (!m) return;
     free(m->in), free(m->f), free(m->w), free(m->vx), free(m->vy);
     free(m);
+}
+
+void ef_motion_camera_error(long n, double *x, double *y, double *theta, size_t step, double position_sd,
+                            double angle_sd, gsl_rng *r)
+{
+    for (long k = 0; k < n; k++) {
+        const size_t i = (size_t)k * step;
+        if (isnan(theta[i])) continue;
+        /* three draws a frame whatever is zero, so one error's stream does not depend on the other's s.d. */
+        double ex = gsl_ran_gaussian_ziggurat(r, 1), ey = gsl_ran_gaussian_ziggurat(r, 1),
+               et = gsl_ran_gaussian_ziggurat(r, 1);
+        x[i] += position_sd * ex, y[i] += position_sd * ey, theta[i] += angle_sd * et;
+    }
 }
 
 void ef_motion_clear(ef_motion *m) { memset(&m->s, 0, sizeof m->s); }

@@ -41,6 +41,8 @@
 #include "ef_flow.h"
 #include "ef_tracks.h"
 
+#include <gsl/gsl_rng.h>
+
 enum {
     EF_MOTION_HISTOGRAM, EF_MOTION_OMEGA, EF_MOTION_OMEGA_ACF, EF_MOTION_ORIENTATION, EF_MOTION_RELAXATION,
     EF_MOTION_SLIP, EF_MOTION_SLIP_ACF, EF_MOTION_TRANSLATION, EF_MOTION_NFAMILIES
@@ -68,6 +70,16 @@ void ef_motion_clear(ef_motion *m);
 int ef_motion_add(ef_motion *m, long n, const double *x, const double *y, const double *theta, size_t step);
 /* Every track of tr (tr->dt must be the definition's). */
 int ef_motion_add_tracks(ef_motion *m, const ef_tracks *tr);
+
+/* A camera's measurement error laid on exact tracks, so that a model's
+ * replicas are read as a real film is: every one of the n frames' x and y
+ * (at x[k * step], y[k * step]) gets independent Gaussian noise of s.d.
+ * position_sd, every theta of s.d. angle_sd (rad), drawn from r in frame
+ * order.  NaN frames stay NaN.  At stride s the measured omega's variance
+ * grows by 2 angle_sd^2 / h^2 (h = s dt), the slip's per axis by
+ * 2 position_sd^2 / h^2. */
+void ef_motion_camera_error(long n, double *x, double *y, double *theta, size_t step, double position_sd,
+                            double angle_sd, gsl_rng *r);
 
 /* The statistics (EF_MOTION_NSTATS; NaN where a family has too few
  * samples: fewer than 2, or a singular regression). */

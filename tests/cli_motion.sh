@@ -2,10 +2,10 @@
 # The motion fit end to end on a small sheared box (tests/data/fit_box.ini, 30 s runs):
 # a reference of 10 runs at (gammabar, B) = (0.6, 0.5) pooled as films, the
 # fit's best point and refined estimate against it, its files, threads, a
-# translation axis, analyze's motion.csv, and every bad input.  TAP, as
-# tests/cli.sh.
+# translation axis, the simulated camera error, analyze's motion.csv, and
+# every bad input.  TAP, as tests/cli.sh.
 set -u
-plan=12 # the number of tests below: add a test, raise it
+plan=14 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -63,6 +63,38 @@ if "$bin" fit "$fitcase" --quiet --reference "$tmp/ref.csv" --out "$tmp/tg" --se
    && grep -q '^refined_gamma_se = ' "$tmp/tg/fit.ini" && [ ! -e "$tmp/tg/fit.csv" ]; then
   ok "[fit] gamma as the one axis: the motion fit alone, best at the reference's gamma = 0.115"
 else nok "gamma axis" "$(cat "$tmp/tg.txt") $(cat "$tmp/tg/fit.ini" 2>/dev/null)"; fi
+
+# the simulated camera: 5 degrees of angle error on the replicas adds 2 sd^2 / h^2 to the
+# measured omega's variance (h = stride / fps = 0.4 s), compared at the same best point (gamma
+# changes omega by 3 % between 0.1 and 0.115, so its grid has a far second value)
+cam="--set fit.gammabar=0.6 --set fit.B=0.5 --set fit.gamma=0.115,0.3 --set fit.replicas=4 --set fit.truth=0.6,0.5,0.115"
+# shellcheck disable=SC2086
+"$bin" fit "$fitcase" --quiet $cam --reference "$tmp/ref.csv" --out "$tmp/c0" >/dev/null 2>&1
+# shellcheck disable=SC2086
+"$bin" fit "$fitcase" --quiet $cam --set fit.angle_error=5 --reference "$tmp/ref.csv" --out "$tmp/c5" >"$tmp/c5.txt" 2>&1
+sd0=$(awk -F, '$1 == "omega_sd" { print $5 }' "$tmp/c0/motion_stats.csv" 2>/dev/null)
+sd5=$(awk -F, '$1 == "omega_sd" { print $5 }' "$tmp/c5/motion_stats.csv" 2>/dev/null)
+if [ -n "$sd0" ] && [ -n "$sd5" ] && grep -q '^camera_angle_error = 5$' "$tmp/c5/fit.ini" \
+   && [ "$(val best_gamma "$tmp/c0/fit.ini")" = 0.115 ] && [ "$(val best_gamma "$tmp/c5/fit.ini")" = 0.115 ] \
+   && awk -v a="$sd0" -v b="$sd5" 'BEGIN { e = 5 * atan2(0, -1) / 180; w = sqrt(a * a + 2 * e * e / 0.16); exit !(b > 0.99 * w && b < 1.01 * w) }'; then
+  ok "[fit] angle_error = 5 degrees widens the replicas' measured omega by its exact share ($sd0 to $sd5 rad/s)"
+else nok "camera error" "$sd0 $sd5 $(cat "$tmp/c5.txt")"; fi
+
+# a film of that camera: the reference's angles with 5 degrees of Gaussian error (awk's seeded
+# generator).  Fitted as if exact, no replica can match it (B pushed to the grid's top, D in the
+# thousands for 27 statistics); with [fit] angle_error = 5 the truth comes back with D near 27
+awk -F, -v OFS=, 'BEGIN { srand(5); pi = atan2(0, -1) } NR == 1 { print; next }
+  { z = sqrt(-2 * log(1 - rand())) * cos(2 * pi * rand()); $6 += z * 5 * pi / 180; print }' "$tmp/ref.csv" >"$tmp/ref5.csv"
+grid="--set fit.gammabar=0.3,0.6,1.2 --set fit.B=0.25,0.5,0.75 --set fit.replicas=4"
+# shellcheck disable=SC2086
+"$bin" fit "$fitcase" --quiet $grid --reference "$tmp/ref5.csv" --out "$tmp/e0" >/dev/null 2>&1
+# shellcheck disable=SC2086
+"$bin" fit "$fitcase" --quiet $grid --set fit.angle_error=5 --reference "$tmp/ref5.csv" --out "$tmp/e5" >/dev/null 2>&1
+d0=$(val best_D "$tmp/e0/fit.ini" 2>/dev/null) d5=$(val best_D "$tmp/e5/fit.ini" 2>/dev/null)
+if [ "$(val best_B "$tmp/e0/fit.ini")" = 0.75 ] && [ "$(val best_gammabar "$tmp/e5/fit.ini")" = 0.6 ] \
+   && [ "$(val best_B "$tmp/e5/fit.ini")" = 0.5 ] && awk -v a="$d0" -v b="$d5" 'BEGIN { exit !(a > 1000 && b < 60) }'; then
+  ok "a film with 5 degrees of angle error: read as exact, best B = 0.75 at D = $d0; with [fit] angle_error = 5, (0.6, 0.5) at D = $d5"
+else nok "noisy film" "e0: $(val best_B "$tmp/e0/fit.ini") $d0; e5: $(val best_gammabar "$tmp/e5/fit.ini") $(val best_B "$tmp/e5/fit.ini") $d5"; fi
 
 # analyze: the motion statistics of a run as a camera sees them
 if "$bin" analyze "$tmp/r0" >/dev/null 2>&1 && [ "$(($(wc -l <"$tmp/r0/motion.csv") - 1))" -eq 27 ] \

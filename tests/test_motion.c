@@ -2,7 +2,8 @@
  * statistics of an exactly sampled Ornstein-Uhlenbeck angular velocity
  * (variance and autocorrelation of a finite difference), the relaxation
  * and translation regressions on deterministic orbits, their independence
- * of theta's offset by multiples of pi; the N-dimensional surrogate's
+ * of theta's offset by multiples of pi; a camera's error's exact share of
+ * the measured rates; the N-dimensional surrogate's
  * minimum of exactly quadratic families in 2, 3 and 4 dimensions; the
  * synthetic likelihood's estimate and standard error on Gaussian
  * statistics with a known mean, its coverage, and D at the true point
@@ -104,6 +105,46 @@ static void an_ou_angular_velocity_has_the_exact_variance_and_autocorrelation_of
      * the pair is singular and both are undefined, never made up */
     assert_true(isnan(s[stat_index("relaxation_g")]));
     free(th), free(x);
+}
+
+/* A camera's independent errors e_k on theta add 2 sd^2 / h^2 to the
+ * measured omega's variance and nothing to its covariance at lags beyond
+ * the stride (the differences share no frame): each autocorrelation falls
+ * by var / (var + 2 sd^2 / h^2).  Likewise a centre error on a particle at
+ * rest: slip s.d. sqrt(2) sd / h along and across.  NaN frames stay NaN. */
+static void a_cameras_error_adds_its_exact_variance_to_the_measured_rates(void **state)
+{
+    (void)state;
+    const double gammabar = 1, B = 1, G = gammabar + B * B / 2, dt = 0.04, sa = 0.02, sx = 0.001;
+    const int stride = 2;
+    const long n = 1000000;
+    double *th = malloc((size_t)n * sizeof *th), *x = calloc((size_t)n, sizeof *x), *y = calloc((size_t)n, sizeof *y);
+    double s0[EF_MOTION_NSTATS], s[EF_MOTION_NSTATS];
+    assert_non_null(th), assert_non_null(x), assert_non_null(y);
+    ou_track(G, B, dt, n, 7, th);
+    ef_motion_def md = { NULL, NULL, 0.5, dt, stride };
+    summary_of(&md, n, x, y, th, s0);
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
+    gsl_rng_set(r, 11);
+    ef_motion_camera_error(n, x, y, th, 1, sx, sa, r);
+    summary_of(&md, n, x, y, th, s);
+    const double h = stride * dt, gh = G * h, s2 = B * B / (2 * G);
+    const double var = s2 * 2 * (gh - 1 + exp(-gh)) / (gh * gh), add = 2 * sa * sa / (h * h);
+    assert_true(fabs(s[stat_index("omega_sd")] / sqrt(var + add) - 1) < 0.015);
+    assert_true(fabs(s[stat_index("omega_sd")] / s0[stat_index("omega_sd")] - sqrt(1 + add / var)) < 0.005);
+    const char *names[4] = { "omega_acf_0.2", "omega_acf_0.5", "omega_acf_1", "omega_acf_2" };
+    for (int q = 0; q < 4; q++)
+        assert_true(fabs(s[stat_index(names[q])] - s0[stat_index(names[q])] * var / (var + add)) < 0.005);
+    const double slip = sqrt(2) * sx / h;
+    assert_true(fabs(s[stat_index("slip_along_sd")] / slip - 1) < 0.01);
+    assert_true(fabs(s[stat_index("slip_across_sd")] / slip - 1) < 0.01);
+    assert_true(fabs(s[stat_index("slip_along_mean")]) < 0.01 * slip);
+    /* a missed frame stays missed */
+    double tx[3] = { 0, 0, 0 }, ty[3] = { 0, 0, 0 }, tt[3] = { 0, NAN, 0 };
+    ef_motion_camera_error(3, tx, ty, tt, 1, sx, sa, r);
+    assert_true(isnan(tt[1]) && tx[1] == 0 && ty[1] == 0 && tt[0] != 0 && tt[2] != 0);
+    gsl_rng_free(r);
+    free(th), free(x), free(y);
 }
 
 /* RK4 of the deterministic model in simple shear u = (G y, 0): v' = gamma
@@ -378,6 +419,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(an_ou_angular_velocity_has_the_exact_variance_and_autocorrelation_of_its_finite_difference),
+        cmocka_unit_test(a_cameras_error_adds_its_exact_variance_to_the_measured_rates),
         cmocka_unit_test(relaxation_and_translation_regressions_recover_the_frictions_on_a_deterministic_orbit),
         cmocka_unit_test(no_statistic_depends_on_thetas_offset_by_multiples_of_pi),
         cmocka_unit_test(the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3_and_4_dimensions),
