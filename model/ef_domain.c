@@ -231,6 +231,24 @@ int ef_domain_in_detection(const ef_domain *dom, double x, double y)
     return dom->ops->detect(dom, x, y);
 }
 
+double ef_domain_wall_distance(const ef_domain *dom, double x, double y, double *dir)
+{
+    const ef_domain_segment *w;
+    size_t n = ef_domain_walls(dom, &w);
+    double best = INFINITY; /* squared: one sqrt at the end, not a hypot a segment */
+    for (size_t k = 0; k < n; k++) {
+        double dx = w[k].x1 - w[k].x0, dy = w[k].y1 - w[k].y0;
+        double t = ((x - w[k].x0) * dx + (y - w[k].y0) * dy) / (dx * dx + dy * dy);
+        t = t < 0 ? 0 : (t > 1 ? 1 : t);
+        double ex = x - w[k].x0 - t * dx, ey = y - w[k].y0 - t * dy, d2 = ex * ex + ey * ey;
+        if (d2 < best) {
+            best = d2;
+            if (dir) *dir = atan2(dy, dx);
+        }
+    }
+    return sqrt(best);
+}
+
 int ef_domain_bounds(const ef_domain *dom, double box[4])
 {
     if (!dom->bounded) return 0;

@@ -94,6 +94,10 @@ double ef_domain_area(const ef_domain *dom);
 /* The wall segments; returns their count. */
 size_t ef_domain_walls(const ef_domain *dom, const ef_domain_segment **walls);
 
+/* Distance from (x, y) to the nearest wall segment, cm (INFINITY without
+ * walls); *dir (if not NULL) gets that segment's direction, rad. */
+double ef_domain_wall_distance(const ef_domain *dom, double x, double y, double *dir);
+
 /* The ghost spacing for particles of length l (MODEL.md, "Walls"): l/2,
  * so that neighbouring ghosts' supports overlap and a particle meets a
  * continuous wall. */

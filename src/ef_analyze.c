@@ -74,7 +74,8 @@ static int motion_of(ef_case *c, const char *dir, double l, double d, const ef_d
     int rc = ef_tracks_read(path, &tr, err);
     if (rc) return rc;
     ef_flow *flow = ef_case_flow(c, err);
-    ef_motion_def md = { flow, dom, (l * l - d * d) / (l * l + d * d), tr.dt, c->fit_stride };
+    ef_motion_def md = { flow, dom, (l * l - d * d) / (l * l + d * d), tr.dt, c->fit_stride,
+                         ef_motion_region_bits(c->fit_regions), l };
     ef_motion *mo = flow ? ef_motion_create(&md, err) : NULL;
     if (!mo) rc = err->code ? err->code : EF_ENOMEM;
     else if (ef_motion_add_tracks(mo, &tr)) rc = ef_err_set(err, EF_ENOMEM, "out of memory");
@@ -132,9 +133,13 @@ int ef_analyze(const char *dir, const char *reference, FILE *report, ef_err *err
         if (!rc && !fm) rc = err->code;
         if (fm) {
             fprintf(fm, "statistic,family,value\n");
-            for (int i = 0; i < EF_MOTION_NSTATS; i++)
-                fprintf(fm, "%s,%s,%.9g\n", ef_motion_stat_name(i), ef_motion_family_name(ef_motion_stat_family(i)),
-                        mot[i]);
+            const unsigned regions = ef_motion_region_bits(c.fit_regions);
+            char label[64];
+            for (int i = 0; i < EF_MOTION_NSTATS; i++) {
+                if (!(regions >> ef_motion_stat_region(i) & 1)) continue;
+                ef_motion_stat_label(i, label, sizeof label);
+                fprintf(fm, "%s,%s,%.9g\n", label, ef_motion_family_name(ef_motion_stat_family(i)), mot[i]);
+            }
         }
         int frc = finish(&w, rc == 0, err);
         if (!rc) rc = frc;

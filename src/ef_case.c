@@ -178,6 +178,10 @@ static const param table[] = {
     { "fit", "observables", T_STRING, F(fit_observables), "all", 0, 0, 0, NULL, "",
       "the motion fit's statistics: all, or families from histogram, omega, omega_acf, orientation, "
       "relaxation, slip, slip_acf, translation (comma-separated)" },
+    { "fit", "regions", T_STRING, F(fit_regions), "detection", 0, 0, 0, NULL, "",
+      "the regions the motion statistics are taken over, each its own set (comma-separated): detection (Omega_H; "
+      "elsewhere the domain), upper and lower (its halves: above and below the channel's divider, the domain's "
+      "mid-height elsewhere), walls (within a particle length of a wall)" },
     { "fit", "stride", T_INT, F(fit_stride), "2", 1, 1000, 0, NULL, "frames",
       "frames a finite difference of the motion statistics spans (h = stride / film fps)" },
     { "fit", "refine_replicas", T_INT, F(fit_refine_replicas), "24", 0, EF_MAX_REPLICAS, 0, NULL, "",

@@ -64,6 +64,7 @@ typedef struct ef_case {
     ef_case_list fit_gammabar, fit_B, fit_gamma, fit_A, fit_eps0; /* n = 0: the [model] value */
     ef_case_list fit_truth; /* n = 0: unset; else one value per fitted axis */
     char fit_observables[256];
+    char fit_regions[256];
     int fit_stride;
     int fit_refine_replicas;
     double fit_angle_error, fit_position_error; /* the replicas' simulated camera: degrees, cm */

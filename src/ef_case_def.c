@@ -67,6 +67,17 @@ int ef_case_validate(const ef_case *c, ef_err *err)
                                   "omega, omega_acf, orientation, relaxation, slip, slip_acf, translation)",
                                   WHERE("fit", "observables"), tok);
     }
+    {
+        char regs[sizeof c->fit_regions], *save = NULL;
+        snprintf(regs, sizeof regs, "%s", c->fit_regions);
+        int any = 0;
+        for (char *tok = strtok_r(regs, ", ", &save); tok; tok = strtok_r(NULL, ", ", &save), any = 1)
+            if (ef_motion_region(tok) < 0)
+                return ef_err_set(err, EF_EINPUT, "%s: unknown region '%s' (expected some of detection, upper, lower, "
+                                  "walls)", WHERE("fit", "regions"), tok);
+        if (!any) return ef_err_set(err, EF_EINPUT, "%s: expected one or more of detection, upper, lower, walls",
+                                    WHERE("fit", "regions"));
+    }
     if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
         return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",
                           WHERE("flow", "file"));

@@ -411,7 +411,9 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     for (int a = 0; a < NAXES; a++) /* a single value fixes its parameter */
         if (axis_list(c, a)->n == 1) *(double *)((char *)&base.model + axes[a].field) = axis_list(c, a)->v[0];
     const double l = base.model.l, d = base.model.d;
-    ef_motion_def md = { flow, dom, (l * l - d * d) / (l * l + d * d), 1 / c->fps, c->fit_stride };
+    ef_motion_def md = { flow, dom, (l * l - d * d) / (l * l + d * d), 1 / c->fps, c->fit_stride,
+                         ef_motion_region_bits(c->fit_regions), l };
+    res->regions = md.regions;
     double seconds = ref.seconds;
     int films = ref.films;
     observables(c, res->families);

@@ -62,6 +62,7 @@ typedef struct ef_fit_result {
     double truth[EF_SYNLIK_MAXAXES]; /* [fit] truth on each free axis (NaN: unset) */
     ef_synlik_result sl;
     int families[EF_MOTION_NFAMILIES];
+    unsigned regions;        /* [fit] regions as bits */
     double *mot_best;        /* the best point's replicas' statistics (R x EF_MOTION_NSTATS), */
     int *mok_best;           /* and which succeeded */
     double mot_ref[EF_MOTION_NSTATS];

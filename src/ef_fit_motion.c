@@ -34,6 +34,11 @@ void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
     fprintf(fp, "motion_fit = yes\nobservables = %s\nstatistics = %d\nframe_interval = %.6g\nstride = %d\n"
                 "reference_runs = %.4g\ncovariance_shrinkage = %.4g\nconsistent_threshold = %.4g\n",
             fam, sl->nstats, res->film_dt, c->fit_stride, sl->ref_runs, sl->shrinkage, sl->threshold);
+    char regs[64] = "";
+    for (int r = 0; r < EF_MOTION_NREGIONS; r++)
+        if (res->regions >> r & 1)
+            snprintf(regs + strlen(regs), sizeof regs - strlen(regs), "%s%s", regs[0] ? ", " : "", ef_motion_region_name(r));
+    fprintf(fp, "regions = %s\n", regs);
     fprintf(fp, "refine_replicas = %d\nsecond_stage_runs = %d\n", c->fit_refine_replicas, res->extra_runs);
     fprintf(fp, "; the replicas' simulated camera error ([fit] angle_error, position_error): degrees, cm\n"
                 "camera_angle_error = %.6g\ncamera_position_error = %.6g\n", c->fit_angle_error, c->fit_position_error);
@@ -112,13 +117,16 @@ int ef_fit_motion_write(const char *dir, const ef_fit_result *res, int R, ef_err
     int rc = done(fp, path, err);
     if (rc || !(fp = part(dir, "motion_stats.csv", path, sizeof path, err))) return rc ? rc : err->code;
     fputs("statistic,family,used,reference,best_mean,best_sd\n", fp);
+    char label[64];
     for (int i = 0; i < EF_MOTION_NSTATS; i++) {
+        if (!(res->regions >> ef_motion_stat_region(i) & 1)) continue;
         double v[EF_MAX_REPLICAS];
         int n = 0, used = 0;
         for (int r = 0; r < R && res->mot_best; r++)
             if (res->mok_best[r]) v[n++] = res->mot_best[(size_t)r * EF_MOTION_NSTATS + i];
         for (int q = 0; q < sl->nstats; q++) used |= sl->stat[q] == i;
-        fprintf(fp, "%s,%s,%d,%.9g,%.9g,%.9g\n", ef_motion_stat_name(i), ef_motion_family_name(ef_motion_stat_family(i)),
+        ef_motion_stat_label(i, label, sizeof label);
+        fprintf(fp, "%s,%s,%d,%.9g,%.9g,%.9g\n", label, ef_motion_family_name(ef_motion_stat_family(i)),
                 used, res->mot_ref[i], n ? gsl_stats_mean(v, 1, (size_t)n) : NAN,
                 n > 1 ? gsl_stats_sd(v, 1, (size_t)n) : NAN);
     }

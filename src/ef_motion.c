@@ -3,6 +3,7 @@
 #include "ef_motion.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,9 +17,10 @@ static const double slip_lags[NSLIP_LAGS] = { 0.2, 0.5, 1, 2 };        /* s */
 static const char *const family_names[EF_MOTION_NFAMILIES] = {
     "histogram", "omega", "omega_acf", "orientation", "relaxation", "slip", "slip_acf", "translation"
 };
-static const int family_of[EF_MOTION_NSTATS] = { 0, 0, 0, 0, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 3, 4, 4,
+static const char *const region_names[EF_MOTION_NREGIONS] = { "detection", "upper", "lower", "walls" };
+static const int family_of[EF_MOTION_NSTATS1] = { 0, 0, 0, 0, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 3, 4, 4,
                                                  5, 5, 5, 5, 6, 6, 6, 6, 7, 7 };
-static const char *const stat_names[EF_MOTION_NSTATS] = {
+static const char *const stat_names[EF_MOTION_NSTATS1] = {
     "cos2theta", "sin2theta", "cos4theta", "sin4theta",
     "omega_mean", "omega_sd",
     "omega_acf_0.2", "omega_acf_0.5", "omega_acf_1", "omega_acf_2",
@@ -51,9 +53,10 @@ typedef struct sums {
 struct ef_motion {
     ef_motion_def def;
     int lw[NOMEGA_LAGS], lo[NORIENT_LAGS], ls[NSLIP_LAGS]; /* lags in frames */
-    sums s;
+    double split_y;                /* upper | lower, cm */
+    sums s[EF_MOTION_NREGIONS];
     long cap;                      /* scratch capacity, frames */
-    unsigned char *in;             /* frame k valid and in the region */
+    unsigned char *in;             /* bit r: frame k valid and in region r */
     ef_flow_sample *f;             /* the flow at frame k */
     double *w, *vx, *vy;           /* omega_k and the slip v_k - u: NaN where undefined */
 };
@@ -77,6 +80,20 @@ ef_motion *ef_motion_create(const ef_motion_def *def, ef_err *err)
         return NULL;
     }
     m->def = *def;
+    if (!m->def.regions) m->def.regions = 1u << EF_REGION_DETECTION;
+    m->def.regions &= (1u << EF_MOTION_NREGIONS) - 1;
+    const ef_domain_segment *w;
+    if ((m->def.regions >> EF_REGION_WALLS & 1) && (!def->dom || !ef_domain_walls(def->dom, &w) || !(def->wall_reach > 0))) {
+        ef_err_set(err, EF_EINPUT, "the walls region needs a domain with walls and a reach > 0 (domain %s, reach %g cm)",
+                   def->dom ? ef_domain_kind(def->dom) : "none", def->wall_reach);
+        free(m);
+        return NULL;
+    }
+    double box[4];
+    if (def->dom && !strcmp(ef_domain_kind(def->dom), "channel")) {
+        const ef_domain_channel *g = ef_domain_channel_geometry();
+        m->split_y = 0.5 * (g->div_y0 + g->div_y1);
+    } else if (def->dom && ef_domain_bounds(def->dom, box)) m->split_y = 0.5 * (box[2] + box[3]);
     for (int k = 0; k < NOMEGA_LAGS; k++) m->lw[k] = lag_frames(omega_lags[k], def->dt);
     for (int k = 0; k < NORIENT_LAGS; k++) m->lo[k] = lag_frames(orient_lags[k], def->dt);
     for (int k = 0; k < NSLIP_LAGS; k++) m->ls[k] = lag_frames(slip_lags[k], def->dt);
@@ -103,7 +120,7 @@ void ef_motion_camera_error(long n, double *x, double *y, double *theta, size_t 
     }
 }
 
-void ef_motion_clear(ef_motion *m) { memset(&m->s, 0, sizeof m->s); }
+void ef_motion_clear(ef_motion *m) { memset(m->s, 0, sizeof m->s); }
 
 static int reserve(ef_motion *m, long n)
 {
@@ -169,34 +186,37 @@ static void lsq_solve(const lsq *l, double *p, double *q)
     *q = (l->y2 * l->x11 - l->y1 * l->x12) / det;
 }
 
-int ef_motion_add(ef_motion *m, long n, const double *x, const double *y, const double *theta, size_t step)
+/* the regions (x, y) lies in, as bits */
+static unsigned regions_at(const ef_motion *m, double x, double y)
 {
-    if (n < 1) return 0;
-    if (reserve(m, n)) return -1;
-    sums *S = &m->s;
-    const int s = m->def.stride;
-    const double h = s * m->def.dt;
-    for (long k = 0; k < n; k++) {
-        double px = x[k * step], py = y[k * step];
-        m->in[k] = isfinite(theta[k * step]) && isfinite(px) && isfinite(py);
-        if (!m->in[k]) continue;
-        if (m->def.dom) {
-            ef_domain_wrap(m->def.dom, &px, &py, NULL);
-            m->in[k] = ef_domain_in_detection(m->def.dom, px, py);
-        }
-        if (m->in[k]) flow_at(m, px, py, &m->f[k]);
-    }
+    const ef_domain *dom = m->def.dom;
+    if (dom && !ef_domain_in_detection(dom, x, y)) return 0;
+    unsigned r = 1u << EF_REGION_DETECTION;
+    r |= 1u << (y > m->split_y ? EF_REGION_UPPER : EF_REGION_LOWER);
+    if ((m->def.regions >> EF_REGION_WALLS & 1) && ef_domain_wall_distance(dom, x, y, NULL) < m->def.wall_reach)
+        r |= 1u << EF_REGION_WALLS;
+    return r & m->def.regions;
+}
+
 #define TH(k) theta[(size_t)(k) * step]
 #define X(k) x[(size_t)(k) * step]
 #define Y(k) y[(size_t)(k) * step]
+#define IN(k) (m->in[k] >> reg & 1)
+
+/* One track's samples in region reg into its sums. */
+static void add_region(ef_motion *m, int reg, long n, const double *x, const double *y, const double *theta, size_t step)
+{
+    sums *S = &m->s[reg];
+    const int s = m->def.stride;
+    const double h = s * m->def.dt;
     for (long k = 0; k < n; k++) {
         m->w[k] = m->vx[k] = m->vy[k] = NAN;
-        if (!m->in[k]) continue;
+        if (!IN(k)) continue;
         const double t = TH(k);
         S->nh++, S->c2 += cos(2 * t), S->s2 += sin(2 * t), S->c4 += cos(4 * t), S->s4 += sin(4 * t);
         for (int q = 0; q < NORIENT_LAGS; q++)
-            if (k + m->lo[q] < n && m->in[k + m->lo[q]]) S->no[q]++, S->co[q] += cos(2 * (TH(k + m->lo[q]) - t));
-        if (k + s >= n || !m->in[k + s]) continue;
+            if (k + m->lo[q] < n && IN(k + m->lo[q])) S->no[q]++, S->co[q] += cos(2 * (TH(k + m->lo[q]) - t));
+        if (k + s >= n || !IN(k + s)) continue;
         const double w = (TH(k + s) - t) / h, vx = (X(k + s) - X(k)) / h, vy = (Y(k + s) - Y(k)) / h;
         S->nw++, S->w += w, S->ww += w * w;
         m->w[k] = w;
@@ -210,7 +230,7 @@ int ef_motion_add(ef_motion *m, long n, const double *x, const double *y, const 
         const double al = sx * ex + sy * ey, ac = -sx * ey + sy * ex;
         S->ns++, S->al += al, S->aal += al * al, S->ac += ac, S->aac += ac * ac;
         m->vx[k] = sx, m->vy[k] = sy;
-        if (k + 2 * s >= n || !m->in[k + 2 * s]) continue;
+        if (k + 2 * s >= n || !IN(k + 2 * s)) continue;
         const double tm = TH(k + s), h2 = h * h;
         const double alpha = (TH(k + 2 * s) - 2 * tm + t) / h2, wbar = (TH(k + 2 * s) - t) / (2 * h);
         lsq_add(&S->relax, ef_flow_jeffery_rate(&m->f[k + s], m->def.lambda, cos(tm), sin(tm)), wbar, alpha);
@@ -231,11 +251,28 @@ int ef_motion_add(ef_motion *m, long n, const double *x, const double *y, const 
             corr_add(&S->sacf[q], 2, a, b);
         }
     }
+}
+
+int ef_motion_add(ef_motion *m, long n, const double *x, const double *y, const double *theta, size_t step)
+{
+    if (n < 1) return 0;
+    if (reserve(m, n)) return -1;
+    for (long k = 0; k < n; k++) {
+        double px = X(k), py = Y(k);
+        m->in[k] = 0;
+        if (!isfinite(TH(k)) || !isfinite(px) || !isfinite(py)) continue;
+        if (m->def.dom) ef_domain_wrap(m->def.dom, &px, &py, NULL);
+        m->in[k] = (unsigned char)regions_at(m, px, py);
+        if (m->in[k]) flow_at(m, px, py, &m->f[k]);
+    }
+    for (int reg = 0; reg < EF_MOTION_NREGIONS; reg++)
+        if (m->def.regions >> reg & 1) add_region(m, reg, n, x, y, theta, step);
+    return 0;
+}
 #undef TH
 #undef X
 #undef Y
-    return 0;
-}
+#undef IN
 
 int ef_motion_add_tracks(ef_motion *m, const ef_tracks *tr)
 {
@@ -255,9 +292,8 @@ static double sd_of(double sum, double sq, double n)
     return sqrt(fmax(v, 0));
 }
 
-void ef_motion_summary(const ef_motion *m, double *s)
+static void summary1(const sums *S, double *s)
 {
-    const sums *S = &m->s;
     int i = 0;
     s[i++] = mean_of(S->c2, S->nh), s[i++] = mean_of(S->s2, S->nh);
     s[i++] = mean_of(S->c4, S->nh), s[i++] = mean_of(S->s4, S->nh);
@@ -273,11 +309,45 @@ void ef_motion_summary(const ef_motion *m, double *s)
     i += 2;
 }
 
-size_t ef_motion_samples(const ef_motion *m) { return (size_t)m->s.nh; }
+void ef_motion_summary(const ef_motion *m, double *s)
+{
+    for (int r = 0; r < EF_MOTION_NREGIONS; r++) {
+        double *sr = s + r * EF_MOTION_NSTATS1;
+        if (m->def.regions >> r & 1) summary1(&m->s[r], sr);
+        else
+            for (int i = 0; i < EF_MOTION_NSTATS1; i++) sr[i] = NAN;
+    }
+}
 
-const char *ef_motion_stat_name(int i) { return i >= 0 && i < EF_MOTION_NSTATS ? stat_names[i] : NULL; }
-int ef_motion_stat_family(int i) { return i >= 0 && i < EF_MOTION_NSTATS ? family_of[i] : -1; }
+const char *ef_motion_stat_name(int i) { return i >= 0 && i < EF_MOTION_NSTATS ? stat_names[i % EF_MOTION_NSTATS1] : NULL; }
+int ef_motion_stat_family(int i) { return i >= 0 && i < EF_MOTION_NSTATS ? family_of[i % EF_MOTION_NSTATS1] : -1; }
+int ef_motion_stat_region(int i) { return i >= 0 && i < EF_MOTION_NSTATS ? i / EF_MOTION_NSTATS1 : -1; }
 const char *ef_motion_family_name(int f) { return f >= 0 && f < EF_MOTION_NFAMILIES ? family_names[f] : NULL; }
+const char *ef_motion_region_name(int r) { return r >= 0 && r < EF_MOTION_NREGIONS ? region_names[r] : NULL; }
+
+void ef_motion_stat_label(int i, char *buf, size_t size)
+{
+    const int r = ef_motion_stat_region(i);
+    if (r <= 0) snprintf(buf, size, "%s", i < 0 ? "?" : ef_motion_stat_name(i));
+    else snprintf(buf, size, "%s.%s", region_names[r], ef_motion_stat_name(i));
+}
+
+unsigned ef_motion_region_bits(const char *list)
+{
+    unsigned bits = 0;
+    char buf[256], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", list);
+    for (char *t = strtok_r(buf, ", ", &save); t; t = strtok_r(NULL, ", ", &save))
+        if (ef_motion_region(t) >= 0) bits |= 1u << ef_motion_region(t);
+    return bits;
+}
+
+int ef_motion_region(const char *name)
+{
+    for (int r = 0; r < EF_MOTION_NREGIONS; r++)
+        if (!strcmp(name, region_names[r])) return r;
+    return -1;
+}
 
 int ef_motion_family(const char *name)
 {

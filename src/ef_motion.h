@@ -8,7 +8,7 @@
  * span `stride` frames, h = stride dt:
  *   omega_k = (theta_{k+s} - theta_k) / h,  v_k = (r_{k+s} - r_k) / h,
  *   alpha_k = (theta_{k+2s} - 2 theta_{k+s} + theta_k) / h^2 (likewise a_k).
- * A sample counts when every frame it uses lies in the detection region.
+ * A sample counts when every frame it uses lies in the region (below).
  *
  * The statistics, by family (the names of [fit] observables):
  *   histogram    <cos 2 theta>, <sin 2 theta>, <cos 4 theta>, <sin 4 theta>:
@@ -47,7 +47,20 @@ enum {
     EF_MOTION_HISTOGRAM, EF_MOTION_OMEGA, EF_MOTION_OMEGA_ACF, EF_MOTION_ORIENTATION, EF_MOTION_RELAXATION,
     EF_MOTION_SLIP, EF_MOTION_SLIP_ACF, EF_MOTION_TRANSLATION, EF_MOTION_NFAMILIES
 };
-enum { EF_MOTION_NSTATS = 27 };
+/* The regions a statistic is taken over (the names of [fit] regions), each
+ * a part of the detection region:
+ *   detection  all of it (Omega_H in the channel; elsewhere the domain)
+ *   upper      above the divider's middle (2.5 cm) in the channel, above
+ *              the domain's mid-height elsewhere (y > 0 unbounded)
+ *   lower      below it
+ *   walls      within wall_reach of a wall
+ * The channel's upper and lower halves shear in opposite senses, so
+ * statistics odd in the shear (<sin 2 theta>, the mean omega) cancel in
+ * the pooled region and survive in the halves. */
+enum { EF_REGION_DETECTION, EF_REGION_UPPER, EF_REGION_LOWER, EF_REGION_WALLS, EF_MOTION_NREGIONS };
+/* Statistic i is statistic i % EF_MOTION_NSTATS1 of the list above over
+ * region i / EF_MOTION_NSTATS1. */
+enum { EF_MOTION_NSTATS1 = 27, EF_MOTION_NSTATS = EF_MOTION_NSTATS1 * EF_MOTION_NREGIONS };
 
 typedef struct ef_motion_def {
     const ef_flow *flow;     /* borrowed */
@@ -55,6 +68,8 @@ typedef struct ef_motion_def {
     double lambda;           /* shape factor (l^2 - d^2) / (l^2 + d^2) */
     double dt;               /* frame interval, s */
     int stride;              /* frames a difference spans, >= 1 */
+    unsigned regions;        /* bit r: region r's statistics (0: the detection region's alone) */
+    double wall_reach;       /* the walls region's depth, cm */
 } ef_motion_def;
 
 typedef struct ef_motion ef_motion;
@@ -81,17 +96,26 @@ int ef_motion_add_tracks(ef_motion *m, const ef_tracks *tr);
 void ef_motion_camera_error(long n, double *x, double *y, double *theta, size_t step, double position_sd,
                             double angle_sd, gsl_rng *r);
 
-/* The statistics (EF_MOTION_NSTATS; NaN where a family has too few
- * samples: fewer than 2, or a singular regression). */
+/* The statistics (EF_MOTION_NSTATS; NaN in the regions not asked for,
+ * and where a family has too few samples: fewer than 2, or a singular
+ * regression). */
 void ef_motion_summary(const ef_motion *m, double *s);
-/* Samples of theta in the region (histogram family). */
-size_t ef_motion_samples(const ef_motion *m);
 
-/* Statistic i's name ("omega_acf_0.5") and family; family f's name
- * ("omega_acf"); -1 for an unknown family name. */
+/* Statistic i's name ("omega_acf_0.5", over region i / EF_MOTION_NSTATS1
+ * alike), family and region; its label, the name with the region before
+ * a dot except in the detection region ("upper.omega_acf_0.5"); family
+ * f's name ("omega_acf"), region r's ("upper"); -1 for an unknown family
+ * or region name. */
 const char *ef_motion_stat_name(int i);
 int ef_motion_stat_family(int i);
+int ef_motion_stat_region(int i);
+void ef_motion_stat_label(int i, char *buf, size_t size);
 const char *ef_motion_family_name(int f);
 int ef_motion_family(const char *name);
+const char *ef_motion_region_name(int r);
+int ef_motion_region(const char *name);
+/* A comma- or space-separated list of region names as bits (unknown names
+ * are skipped: the case checks them). */
+unsigned ef_motion_region_bits(const char *list);
 
 #endif

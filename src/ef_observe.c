@@ -88,26 +88,6 @@ void ef_observe_free(ef_observe *o)
     free(o);
 }
 
-/* distance from (x, y) to the nearest wall segment; *dir (if not NULL)
- * the segment's direction, rad */
-static double wall_distance(const ef_domain *dom, double x, double y, double *dir)
-{
-    const ef_domain_segment *w;
-    size_t n = ef_domain_walls(dom, &w);
-    double best = INFINITY; /* squared: one sqrt at the end, not a hypot a segment */
-    for (size_t k = 0; k < n; k++) {
-        double dx = w[k].x1 - w[k].x0, dy = w[k].y1 - w[k].y0;
-        double t = ((x - w[k].x0) * dx + (y - w[k].y0) * dy) / (dx * dx + dy * dy);
-        t = t < 0 ? 0 : (t > 1 ? 1 : t);
-        double ex = x - w[k].x0 - t * dx, ey = y - w[k].y0 - t * dy, d2 = ex * ex + ey * ey;
-        if (d2 < best) {
-            best = d2;
-            if (dir) *dir = atan2(dy, dx);
-        }
-    }
-    return sqrt(best);
-}
-
 /* the profile's bands (detection region, walls present): the largest
  * distance from a wall on a coarse grid (40,000 points: a sample beyond
  * it counts in the last band) */
@@ -122,7 +102,7 @@ static int make_bands(ef_observe *o, const double box[4])
     for (size_t j = 0; j < ny; j++)
         for (size_t i = 0; i < nx; i++) {
             double x = box[0] + (i + 0.5) * W / (double)nx, y = box[2] + (j + 0.5) * H / (double)ny;
-            if (ef_domain_in_detection(o->dom, x, y)) dmax = fmax(dmax, wall_distance(o->dom, x, y, NULL));
+            if (ef_domain_in_detection(o->dom, x, y)) dmax = fmax(dmax, ef_domain_wall_distance(o->dom, x, y, NULL));
         }
     if (!(dmax > 0)) return 0;
     memcpy(o->box, box, sizeof o->box);
@@ -152,7 +132,7 @@ static double band_areas(const ef_observe *o, double *area)
         for (size_t i = 0; i < nx; i++) {
             double x = box[0] + (i + 0.5) * h, y = box[2] + (j + 0.5) * h;
             if (!ef_domain_in_detection(o->dom, x, y)) continue;
-            double dist = wall_distance(o->dom, x, y, NULL);
+            double dist = ef_domain_wall_distance(o->dom, x, y, NULL);
             size_t b = (size_t)(dist / o->band_w);
             area[b < o->nband ? b : o->nband - 1] += h * h;
             dmax = fmax(dmax, dist);
@@ -225,7 +205,7 @@ void ef_observe_frame_contacts(ef_observe *o, const double *y, size_t pairs, siz
         double speed = hypot(p[2], p[3]), c2 = cos(2.0 * p[4]);
         add_region(o, R_ALL, speed, t, c2);
         if (o->channel) add_region(o, p[1] > o->divide ? R_UPPER : R_LOWER, speed, t, c2);
-        double dir = 0, dist = wall_distance(o->dom, x, yy, &dir); /* INFINITY without walls */
+        double dir = 0, dist = ef_domain_wall_distance(o->dom, x, yy, &dir); /* INFINITY without walls */
         if (dist < o->l) add_region(o, R_WALL, speed, t, c2);
         if (o->nband) {
             size_t b = (size_t)(dist / o->band_w);

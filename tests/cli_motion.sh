@@ -5,7 +5,7 @@
 # translation axis, the simulated camera error, analyze's motion.csv, and
 # every bad input.  TAP, as tests/cli.sh.
 set -u
-plan=14 # the number of tests below: add a test, raise it
+plan=16 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -96,6 +96,16 @@ if [ "$(val best_B "$tmp/e0/fit.ini")" = 0.75 ] && [ "$(val best_gammabar "$tmp/
   ok "a film with 5 degrees of angle error: read as exact, best B = 0.75 at D = $d0; with [fit] angle_error = 5, (0.6, 0.5) at D = $d5"
 else nok "noisy film" "e0: $(val best_B "$tmp/e0/fit.ini") $d0; e5: $(val best_gammabar "$tmp/e5/fit.ini") $(val best_B "$tmp/e5/fit.ini") $d5"; fi
 
+# [fit] regions: each region's statistics their own set; the box's lower half and its walls
+# layer beside the whole (a walls row is the same statistic over fewer samples)
+# shellcheck disable=SC2086
+"$bin" fit "$fitcase" --quiet $cam --set fit.regions=detection,lower,walls --reference "$tmp/ref.csv" --out "$tmp/rg" >"$tmp/rg.txt" 2>&1
+if [ "$(val regions "$tmp/rg/fit.ini")" = "detection, lower, walls" ] && [ "$(($(wc -l <"$tmp/rg/motion_stats.csv") - 1))" -eq 81 ] \
+   && grep -q '^lower.omega_sd,omega,1,' "$tmp/rg/motion_stats.csv" && grep -q '^walls.slip_along_sd,slip,1,' "$tmp/rg/motion_stats.csv" \
+   && [ "$(val statistics "$tmp/rg/fit.ini")" -gt 54 ]; then
+  ok "[fit] regions = detection, lower, walls: 81 statistics in motion_stats.csv, $(val statistics "$tmp/rg/fit.ini") of them used"
+else nok "regions" "$(cat "$tmp/rg.txt") $(head -3 "$tmp/rg/motion_stats.csv" 2>&1)"; fi
+
 # analyze: the motion statistics of a run as a camera sees them
 if "$bin" analyze "$tmp/r0" >/dev/null 2>&1 && [ "$(($(wc -l <"$tmp/r0/motion.csv") - 1))" -eq 27 ] \
    && head -1 "$tmp/r0/motion.csv" | grep -q '^statistic,family,value$'; then
@@ -105,6 +115,8 @@ else nok "analyze motion.csv" "$(head -3 "$tmp/r0/motion.csv" 2>&1)"; fi
 # bad input
 expect_error "gamma fitted against a histogram" "needs the motion statistics of a tracks reference" \
   fit "$fitcase" --reference "$tmp/r0/histogram.csv" --set fit.gamma=0.1,0.2 --set fit.truth=0.6,0.5,0.1
+expect_error "an unknown region" "fit.regions: unknown region 'middle' (expected some of detection, upper, lower, walls)" \
+  fit "$fitcase" --reference "$tmp/ref.csv" --set fit.regions=upper,middle
 expect_error "an unknown observable" "fit.observables: unknown observable 'spin'" \
   fit "$fitcase" --reference "$tmp/ref.csv" --set fit.observables=omega,spin
 expect_error "[fit] truth with too few values" "expected 3 values, one per [fit] axis (gammabar, B, gamma), got 2" \

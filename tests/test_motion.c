@@ -22,6 +22,7 @@
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 
+#include "ef_domain.h"
 #include "ef_flow.h"
 #include "ef_motion.h"
 #include "ef_synlik.h"
@@ -79,7 +80,7 @@ static void an_ou_angular_velocity_has_the_exact_variance_and_autocorrelation_of
     double *th = malloc((size_t)n * sizeof *th), *x = calloc((size_t)n, sizeof *x), s[EF_MOTION_NSTATS];
     assert_non_null(th), assert_non_null(x);
     ou_track(G, B, dt, n, 7, th);
-    ef_motion_def md = { NULL, NULL, 0.5, dt, stride };
+    ef_motion_def md = { NULL, NULL, 0.5, dt, stride, 0, 0 };
     summary_of(&md, n, x, x, th, s);
     const double h = stride * dt, gh = G * h, s2 = B * B / (2 * G);
     const double var = s2 * 2 * (gh - 1 + exp(-gh)) / (gh * gh);
@@ -122,7 +123,7 @@ static void a_cameras_error_adds_its_exact_variance_to_the_measured_rates(void *
     double s0[EF_MOTION_NSTATS], s[EF_MOTION_NSTATS];
     assert_non_null(th), assert_non_null(x), assert_non_null(y);
     ou_track(G, B, dt, n, 7, th);
-    ef_motion_def md = { NULL, NULL, 0.5, dt, stride };
+    ef_motion_def md = { NULL, NULL, 0.5, dt, stride, 0, 0 };
     summary_of(&md, n, x, y, th, s0);
     gsl_rng *r = gsl_rng_alloc(gsl_rng_taus2);
     gsl_rng_set(r, 11);
@@ -185,7 +186,7 @@ static void relaxation_and_translation_regressions_recover_the_frictions_on_a_de
     ef_flow_def fd = { .kind = "shear", .rate = G };
     ef_flow *f = ef_flow_create(&fd, &err);
     assert_non_null(f);
-    ef_motion_def md = { f, NULL, lambda, dt, 1 };
+    ef_motion_def md = { f, NULL, lambda, dt, 1, 0, 0 };
     summary_of(&md, n, x, y, th, s);
     assert_true(fabs(s[stat_index("relaxation_g")] / gammabar - 1) < 1e-3);
     assert_true(fabs(s[stat_index("relaxation_omega")] / -gammabar - 1) < 1e-3);
@@ -203,19 +204,73 @@ static void no_statistic_depends_on_thetas_offset_by_multiples_of_pi(void **stat
     double *th = malloc(2 * n * sizeof *th), *th2 = th + n, *x = calloc((size_t)n, sizeof *x);
     double *y = calloc((size_t)n, sizeof *y), a[EF_MOTION_NSTATS], b[EF_MOTION_NSTATS];
     ou_track(1.5, 1, 0.04, n, 11, th);
-    for (long k = 0; k < n; k++) x[k] = 0.01 * (double)k, y[k] = 0.5 + 0.1 * sin(th[k]), th2[k] = th[k] - 7 * M_PI;
+    for (long k = 0; k < n; k++) x[k] = 0.01 * (double)k, y[k] = 0.1 * sin(th[k]), th2[k] = th[k] - 7 * M_PI;
     ef_err err = { 0 };
     ef_flow_def fd = { .kind = "shear", .rate = 0.8 };
     ef_flow *f = ef_flow_create(&fd, &err);
-    ef_motion_def md = { f, NULL, 0.5, 0.04, 2 };
+    /* every region but the walls (no domain): the upper and lower halves y > 0 and y < 0 */
+    const unsigned regions = 1u << EF_REGION_DETECTION | 1u << EF_REGION_UPPER | 1u << EF_REGION_LOWER;
+    ef_motion_def md = { f, NULL, 0.5, 0.04, 2, regions, 0 };
     summary_of(&md, n, x, y, th, a);
     summary_of(&md, n, x, y, th2, b);
-    for (int i = 0; i < EF_MOTION_NSTATS; i++) {
+    for (int i = 0; i < EF_MOTION_NREGIONS * EF_MOTION_NSTATS1; i++) {
+        if (ef_motion_stat_region(i) == EF_REGION_WALLS) {
+            assert_true(isnan(a[i]));
+            continue;
+        }
         assert_true(isfinite(a[i]));
         assert_true(fabs(a[i] - b[i]) <= 1e-9 * fmax(1, fabs(a[i])));
     }
     ef_flow_free(f);
     free(th), free(x), free(y);
+}
+
+/* Three particles turning at fixed rates in a 10 x 4 cm box at rest:
+ * 0.3 rad/s at y = 0.2 (within the walls' reach of 0.5 cm), 0.5 at
+ * y = 3 (upper half), -0.7 at y = 1.2 (lower).  Each region's mean omega
+ * is the mean over its own particles' samples alone; the walls region
+ * also drops a sample the moment it leaves the reach. */
+static void each_region_takes_its_own_samples_alone(void **state)
+{
+    (void)state;
+    ef_err err = { 0 };
+    ef_domain *dom = ef_domain_create(&(ef_domain_def){ "box", 0, 10, 0, 4 }, &err);
+    assert_non_null(dom);
+    const unsigned all = (1u << EF_MOTION_NREGIONS) - 1;
+    ef_motion_def md = { NULL, dom, 0.5, 0.1, 1, all, 0.5 };
+    ef_motion *m = ef_motion_create(&md, &err);
+    assert_non_null(m);
+    enum { N = 50 };
+    const double rate[3] = { 0.3, 0.5, -0.7 }, y0[3] = { 0.2, 3, 1.2 };
+    double x[N], y[N], th[N];
+    for (int p = 0; p < 3; p++) {
+        for (int k = 0; k < N; k++) x[k] = 5, y[k] = y0[p], th[k] = rate[p] * 0.1 * k;
+        assert_int_equal(ef_motion_add(m, N, x, y, th, 1), 0);
+    }
+    /* a fourth leaves the walls' reach half-way: only its differences inside count there */
+    for (int k = 0; k < N; k++) x[k] = 2, y[k] = k < N / 2 ? 0.3 : 0.7, th[k] = 0.9 * 0.1 * k;
+    assert_int_equal(ef_motion_add(m, N, x, y, th, 1), 0);
+    double s[EF_MOTION_NSTATS];
+    ef_motion_summary(m, s);
+    const int w = stat_index("omega_mean");
+    const double n = N - 1, half = N / 2 - 1; /* differences of one frame */
+    assert_true(fabs(s[EF_REGION_DETECTION * EF_MOTION_NSTATS1 + w] - (0.3 + 0.5 - 0.7 + 0.9) / 4) < 1e-12);
+    assert_true(fabs(s[EF_REGION_UPPER * EF_MOTION_NSTATS1 + w] - 0.5) < 1e-12);
+    assert_true(fabs(s[EF_REGION_LOWER * EF_MOTION_NSTATS1 + w] - (0.3 - 0.7 + 0.9) / 3) < 1e-12);
+    assert_true(fabs(s[EF_REGION_WALLS * EF_MOTION_NSTATS1 + w] - (0.3 * n + 0.9 * half) / (n + half)) < 1e-12);
+    char label[64];
+    ef_motion_stat_label(EF_REGION_WALLS * EF_MOTION_NSTATS1 + w, label, sizeof label);
+    assert_string_equal(label, "walls.omega_mean");
+    ef_motion_stat_label(w, label, sizeof label);
+    assert_string_equal(label, "omega_mean");
+    ef_motion_free(m);
+    /* the walls region of a domain without walls is refused */
+    ef_domain *open = ef_domain_create(&(ef_domain_def){ "periodic", 0, 10, 0, 4 }, &err);
+    assert_non_null(open);
+    md.dom = open;
+    assert_null(ef_motion_create(&md, &err));
+    assert_non_null(strstr(err.msg, "the walls region needs a domain with walls"));
+    ef_domain_free(open), ef_domain_free(dom);
 }
 
 /* mu_i(u) = a_i + b_i . u + u^T Q_i u on the 3^n lattice: the surrogate is
@@ -422,6 +477,7 @@ int main(void)
         cmocka_unit_test(a_cameras_error_adds_its_exact_variance_to_the_measured_rates),
         cmocka_unit_test(relaxation_and_translation_regressions_recover_the_frictions_on_a_deterministic_orbit),
         cmocka_unit_test(no_statistic_depends_on_thetas_offset_by_multiples_of_pi),
+        cmocka_unit_test(each_region_takes_its_own_samples_alone),
         cmocka_unit_test(the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3_and_4_dimensions),
         cmocka_unit_test(the_synthetic_likelihood_recovers_a_known_parameter_with_its_standard_error),
         cmocka_unit_test(bad_tracks_are_refused_with_file_and_line),
