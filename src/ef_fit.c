@@ -283,7 +283,7 @@ static int second_stage(ef_fit_result *res, job *j, int extra, const ef_fit_opts
     int *pts = malloc((size_t)P * sizeof *pts);
     *S2 = calloc((size_t)P * R2 * EF_MOTION_NSTATS, sizeof **S2);
     *ok2 = calloc((size_t)P * R2, sizeof **ok2);
-    const int np = pts ? ef_synlik_block(&res->grid, res->sl.best, pts) : 0;
+    const int np = pts ? ef_synlik_block(&res->grid, res->sl.refined ? res->sl.centre : res->sl.best, pts) : 0;
     ef_fit_run *out = calloc((size_t)np * extra, sizeof *out);
     double *mot = calloc((size_t)np * extra * EF_MOTION_NSTATS, sizeof *mot);
     int *mok = calloc((size_t)np * extra, sizeof *mok), rc = -1;

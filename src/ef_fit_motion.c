@@ -57,6 +57,7 @@ void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
         fprintf(fp, "refined_%s_determined = %s\n", g->name[a], ax->determined ? "yes" : "no");
         if (ax->why[0]) fprintf(fp, "refined_%s_why = %s\n", g->name[a], ax->why);
         fprintf(fp, "refined_%s_block = [%.6g, %.6g]\n", g->name[a], ax->block[0], ax->block[1]);
+        if (sl->refined) fprintf(fp, "refined_%s_bootstrap_in_block = %.3f\n", g->name[a], ax->boot_in_block);
         all &= ax->determined;
     }
     fprintf(fp, "refined_determined = %s\n", all ? "yes" : "no");
@@ -163,13 +164,13 @@ void ef_fit_motion_report(FILE *fp, const ef_fit_result *res, const ef_case *c, 
     fputc('\n', fp);
     if (!sl->refined) fprintf(fp, "no refinement: too few grid points around the best, or the minimiser did not converge\n");
     else {
-        fprintf(fp, "refined (quadratic surrogate of every statistic, GSL simplex; bootstrap s.e., %d resamples, %.0f %% "
-                    "of them best inside the block), D = %.2f:\n", sl->boot_ok, 100 * sl->boot_in_block, sl->D_hat);
+        fprintf(fp, "refined (quadratic surrogate of every statistic over the block centred on its minimum, GSL "
+                    "simplex; bootstrap s.e., %d resamples), D = %.2f:\n", sl->boot_ok, sl->D_hat);
         for (int a = 0; a < g->naxes; a++) {
             const ef_synlik_axis *ax = &sl->axis[a];
-            fprintf(fp, "  %-8s = %.4g +- %.2g: %s within the block [%g, %g]%s%s%s\n", g->name[a], ax->hat, ax->se,
-                    ax->determined ? "determined" : "NOT determined", ax->block[0], ax->block[1], ax->why[0] ? " (" : "",
-                    ax->why, ax->why[0] ? ")" : "");
+            fprintf(fp, "  %-8s = %.4g +- %.2g: %s within the block [%g, %g] (%.0f %% of the resamples there)%s%s%s\n",
+                    g->name[a], ax->hat, ax->se, ax->determined ? "determined" : "NOT determined", ax->block[0],
+                    ax->block[1], 100 * ax->boot_in_block, ax->why[0] ? ": " : "", ax->why, "");
         }
         for (int a = 0; a < g->naxes; a++)
             for (int b = a + 1; b < g->naxes; b++)

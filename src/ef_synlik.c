@@ -450,23 +450,11 @@ typedef struct scratch {
 } scratch;
 
 
-static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const int *ok, const int *cnt,
-                         const int *sel, const double *z, const ef_synlik_result *res, int best, scratch *w,
-                         estimate *e)
+/* The surrogate of the block around grid point `best` and its minimum. */
+static int fit_block(const ef_synlik_grid *g, int R, const double *Z, const int *ok, const int *cnt, const double *z,
+                     const ef_synlik_result *res, int best, scratch *w, estimate *e)
 {
-    const int n = g->naxes, m = res->nstats, P = ef_synlik_points(g);
-    double d[EF_MOTION_NSTATS];
-    if (best < 0) { /* the best point of these replicas (of sel's, the first stage's) */
-        double Db = INFINITY;
-        for (int k = 0; k < P; k++) {
-            int nr = weighted_mean(Z, ok, R, k, m, w->id, sel ? sel : cnt, w->mu);
-            if (nr < 2) continue;
-            for (int i = 0; i < m; i++) d[i] = z[i] - w->mu[i];
-            double D = quad(NULL, m, d) / (1 / res->ref_runs + 1.0 / nr);
-            if (D < Db) Db = D, best = k;
-        }
-        if (best < 0) return -1;
-    }
+    const int n = g->naxes, m = res->nstats;
     e->best = best;
     int np = block_of(g, best, w->pts, e->i0, e->i1), nu = 0, nrb = 0;
     for (int a = 0; a < n; a++) {
@@ -500,6 +488,57 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const 
     return 0;
 }
 
+/* The best grid point of these replicas (of sel's, the first stage's, if
+ * given), then the block that centres the surrogate's minimum: the block
+ * moves to the grid point nearest the minimum and fits again, until that
+ * point is its centre.  The grid's best point is noisy (8 chaotic
+ * replicas); a block around the wrong one censors the estimate at its
+ * edge, or leaves it near an edge where the quadratic is least true.  A
+ * cycle keeps the visited block of the lowest D.  The data and every
+ * bootstrap resample take the same path. */
+static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const int *ok, const int *cnt,
+                         const int *sel, const double *z, const ef_synlik_result *res, int best, scratch *w,
+                         estimate *e)
+{
+    enum { MAXMOVES = 16 };
+    const int n = g->naxes, m = res->nstats, P = ef_synlik_points(g);
+    double d[EF_MOTION_NSTATS];
+    if (best < 0) {
+        double Db = INFINITY;
+        for (int k = 0; k < P; k++) {
+            int nr = weighted_mean(Z, ok, R, k, m, w->id, sel ? sel : cnt, w->mu);
+            if (nr < 2) continue;
+            for (int i = 0; i < m; i++) d[i] = z[i] - w->mu[i];
+            double D = quad(NULL, m, d) / (1 / res->ref_runs + 1.0 / nr);
+            if (D < Db) Db = D, best = k;
+        }
+        if (best < 0) return -1;
+    }
+    int visited[MAXMOVES], nv = 0, have = 0;
+    estimate t;
+    while (nv < MAXMOVES) {
+        visited[nv++] = best;
+        if (fit_block(g, R, Z, ok, cnt, z, res, best, w, &t)) break;
+        *e = t, have = 1; /* the newest block stands, unless it closes a cycle (below) */
+        int next = 0;
+        for (int a = 0; a < n; a++) { /* the grid point nearest the estimate */
+            int ia = 0;
+            for (int i = 1; i < g->n[a]; i++)
+                if (fabs(g->v[a][i] - t.hat[a]) < fabs(g->v[a][ia] - t.hat[a])) ia = i;
+            next = next * g->n[a] + ia;
+        }
+        if (next == best) return 0;
+        for (int v = 0; v < nv; v++)
+            if (visited[v] == next) { /* a cycle: the lowest D of the blocks on it */
+                for (int u = v; u < nv; u++)
+                    if (!fit_block(g, R, Z, ok, cnt, z, res, visited[u], w, &t) && t.D < e->D) *e = t;
+                return 0;
+            }
+        best = next;
+    }
+    return have ? 0 : -1;
+}
+
 /* The refined estimate, then its bootstrap: the model's noise by
  * resampling replicas (the same picks at every point: they share seeds),
  * the reference's by adding to it the deviation of K resampled runs at the
@@ -524,14 +563,17 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
     if (estimate_once(g, R, Z, ok, NULL, NULL, z, res, res->best, &w, &e)) goto done;
     res->refined = 1;
     res->D_hat = e.D;
+    res->centre = e.best;
     /* the bootstrap */
     const int kref = (int)fmin(fmax(round(res->ref_runs), 1), EF_MAX_BOOT_R);
     int okb[EF_MAX_BOOT_R], nokb = 0, *cnt = calloc((size_t)R, sizeof *cnt), *kcnt = calloc((size_t)R, sizeof *kcnt);
     int *sel = calloc((size_t)R, sizeof *sel);
     const int R1 = res->R1;
+    /* the reference's noise: runs at the block's centre (the second stage's
+     * replicas are there; C is common to all points) */
     for (int r = 0; r < R; r++)
-        if (ok[res->best * R + r]) okb[nokb++] = r;
-    weighted_mean(Z, ok, R, res->best, m, w.id, NULL, mub);
+        if (ok[e.best * R + r]) okb[nokb++] = r;
+    weighted_mean(Z, ok, R, e.best, m, w.id, NULL, mub);
     gsl_rng_set(rng, 12345);
     int nb = 0, nin = 0;
     for (int it = 0; it < NBOOT && cnt && kcnt && sel && nokb >= 2; it++) {
@@ -542,7 +584,7 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
         for (int a = R1; a < R; a++) cnt[R1 + gsl_rng_uniform_int(rng, (unsigned long)(R - R1))]++;
         for (int r = 0; r < R; r++) sel[r] = r < R1 ? cnt[r] : 0;
         for (int a = 0; a < kref; a++) kcnt[okb[gsl_rng_uniform_int(rng, (unsigned long)nokb)]]++;
-        weighted_mean(Z, ok, R, res->best, m, w.id, kcnt, muk);
+        weighted_mean(Z, ok, R, e.best, m, w.id, kcnt, muk);
         for (int i = 0; i < m; i++) sb[i] = z[i] + muk[i] - mub[i];
         estimate eb;
         if (estimate_once(g, R, Z, ok, cnt, R1 < R ? sel : NULL, sb, res, -1, &w, &eb)) continue;
@@ -563,13 +605,19 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
         ax->block[0] = g->v[a][e.i0[a]], ax->block[1] = g->v[a][e.i1[a]];
         for (int b = 0; b < n; b++)
             res->corr[a][b] = nb > 2 ? gsl_stats_correlation(boot + a, (size_t)n, boot + b, (size_t)n, (size_t)nb) : NAN;
+        int nin_a = 0;
+        for (int b = 0; b < nb; b++) nin_a += boot[b * n + a] >= ax->block[0] && boot[b * n + a] <= ax->block[1];
+        ax->boot_in_block = nb ? (double)nin_a / nb : NAN;
         /* determined: curvature on the axis, the grid reaching beyond the
-         * block on both sides, the minimum off the block's edge, the best
-         * point of 95 % of the resamples inside the block (a pointwise test
-         * of D against the best's is swamped by the replica noise of D at
-         * R = 8: docs/fit.md), and the s.e. below half a grid step */
+         * block on both sides, the minimum off the block's edge, 95 % of
+         * the resamples' estimates inside the block (the data's quadratic
+         * covers where the estimate may be; a pointwise test of D against
+         * the best's is swamped by the replica noise of D at R = 8, and
+         * which grid point a resample finds best is not the question once
+         * its block follows its minimum: docs/fit.md), and the s.e. below
+         * half a grid step */
         const int curved = e.i1[a] - e.i0[a] >= 2, beyond = e.i0[a] > 0 && e.i1[a] < g->n[a] - 1;
-        const int inside = res->boot_in_block >= 0.95;
+        const int inside = ax->boot_in_block >= 0.95;
         const double step = (ax->block[1] - ax->block[0]) / (e.i1[a] - e.i0[a] > 0 ? e.i1[a] - e.i0[a] : 1);
         const int pinned = ax->se < 0.5 * step;
         res->edge |= e.edge[a];
@@ -579,7 +627,7 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
                  : !curved ? "the block has fewer than 3 values on this axis: no curvature"
                  : !beyond ? "the grid has no value beyond the block on one side, so the consistent set cannot be tested"
                  : e.edge[a] ? "the minimum lies on the block's edge"
-                 : !inside ? "over 5 % of the bootstrap's resamples find their best point outside the block"
+                 : !inside ? "over 5 % of the bootstrap's estimates fall outside the block"
                  : !(nb > 1) ? "the bootstrap failed: no standard error"
                  : "the bootstrap spreads it over half a grid step or more");
     }

@@ -46,6 +46,7 @@ typedef struct ef_synlik_axis {
     double se_curvature;               /* the s.e. from the surrogate's curvature alone (a diagnostic) */
     double lo, hi;                     /* span of the points consistent with the best */
     double block[2];                   /* the refinement's block on this axis */
+    double boot_in_block;              /* the share of the bootstrap's estimates inside it */
     int determined;
     char why[160];                     /* why not ("" if determined) */
 } ef_synlik_axis;
@@ -61,9 +62,11 @@ typedef struct ef_synlik_result {
     double ref_runs;                    /* K */
     int R1;                             /* the first stage's replicas */
     int refined, edge;                  /* edge: the minimum on the block's edge */
+    int centre;                         /* the refinement's block is around this point: the best, or where
+                                           the block followed the surrogate's minimum */
     double D_hat;                       /* the surrogate's D at the minimum */
     int boot_ok;                        /* bootstrap resamples that refined */
-    double boot_in_block;               /* the share of them whose best point lies in the data's block */
+    double boot_in_block;               /* the share of them whose block centre lies in the data's block */
     ef_synlik_axis axis[EF_SYNLIK_MAXAXES];
     double corr[EF_SYNLIK_MAXAXES][EF_SYNLIK_MAXAXES];
     double D_check;                     /* the check run's D (NaN before ef_synlik_check) */

@@ -434,6 +434,61 @@ static void expect_refused(const char *text, const char *want)
     remove(path);
 }
 
+/* Means linear in two parameters whose columns are nearly parallel,
+ * A_i = (a_i, -3 a_i + 0.05 b_i): D has a narrow valley along (3, 1), and
+ * the grid point nearest the true minimum in D's metric can lie several
+ * steps away, so that the 3 x 3 block around it does not hold the
+ * minimum.  The block must follow the surrogate's minimum to it. */
+static void the_refinement_block_follows_a_minimum_outside_the_best_points_block(void **state)
+{
+    (void)state;
+    enum { NG = 7, R = 8 };
+    const int m = EF_MOTION_NSTATS;
+    double gv[NG], a[EF_MOTION_NSTATS], b[EF_MOTION_NSTATS];
+    for (int k = 0; k < NG; k++) gv[k] = k;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 5);
+    for (int i = 0; i < m; i++) a[i] = gsl_ran_gaussian(r, 1), b[i] = gsl_ran_gaussian(r, 1);
+    ef_synlik_grid g = { 2, { NG, NG }, { gv, gv }, { "a", "b" } };
+    double *S = malloc((size_t)NG * NG * R * m * sizeof *S), sref[EF_MOTION_NSTATS];
+    int *ok = malloc((size_t)NG * NG * R * sizeof *ok), fam[EF_MOTION_NFAMILIES];
+    for (int f = 0; f < EF_MOTION_NFAMILIES; f++) fam[f] = 1;
+    const double truth[2][2] = { { 1.8, 2.4 }, { 2.8, 3.4 } }; /* the best grid points (4, 3) and (5, 4) */
+    for (int c = 0; c < 2; c++) {
+        const double *ts = truth[c];
+        for (int k = 0; k < NG * NG; k++)
+            for (int rr = 0; rr < R; rr++) {
+                ok[k * R + rr] = 1;
+                double t0 = gv[k / NG], t1 = gv[k % NG];
+                for (int i = 0; i < m; i++)
+                    S[((size_t)k * R + rr) * m + i] = a[i] * t0 + (-3 * a[i] + 0.05 * b[i]) * t1 + gsl_ran_gaussian(r, 1e-4);
+            }
+        for (int i = 0; i < m; i++) sref[i] = a[i] * ts[0] + (-3 * a[i] + 0.05 * b[i]) * ts[1];
+        ef_synlik_result res;
+        char msg[200];
+        assert_int_equal(ef_synlik_fit(&g, R, R, S, ok, sref, 8, fam, &res, msg, sizeof msg), 0);
+        /* the premise: the best grid point's block misses the truth */
+        int pts[NG * NG], in = 0;
+        const int np = ef_synlik_block(&g, res.best, pts);
+        double lo[2] = { 1e9, 1e9 }, hi[2] = { -1e9, -1e9 };
+        for (int p = 0; p < np; p++)
+            for (int ax = 0; ax < 2; ax++) {
+                double v = gv[ef_synlik_index(&g, pts[p], ax)];
+                lo[ax] = fmin(lo[ax], v), hi[ax] = fmax(hi[ax], v);
+            }
+        in = ts[0] >= lo[0] && ts[0] <= hi[0] && ts[1] >= lo[1] && ts[1] <= hi[1];
+        assert_false(in);
+        assert_true(res.refined);
+        for (int ax = 0; ax < 2; ax++) {
+            assert_true(fabs(res.axis[ax].hat - ts[ax]) < 1e-2);
+            assert_true(res.axis[ax].block[0] <= ts[ax] && ts[ax] <= res.axis[ax].block[1]);
+        }
+        ef_synlik_free(&res);
+    }
+    free(S), free(ok);
+    gsl_rng_free(r);
+}
+
 static void bad_tracks_are_refused_with_file_and_line(void **state)
 {
     (void)state;
@@ -480,6 +535,7 @@ int main(void)
         cmocka_unit_test(each_region_takes_its_own_samples_alone),
         cmocka_unit_test(the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3_and_4_dimensions),
         cmocka_unit_test(the_synthetic_likelihood_recovers_a_known_parameter_with_its_standard_error),
+        cmocka_unit_test(the_refinement_block_follows_a_minimum_outside_the_best_points_block),
         cmocka_unit_test(bad_tracks_are_refused_with_file_and_line),
         cmocka_unit_test(tracks_lay_out_films_and_gaps_on_the_frame_grid),
     };
