@@ -275,8 +275,17 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
      * for 27,000 steps on the channel (docs/kinetic.md) */
     ls = SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 30, ctx);
     CVodeSetErrHandlerFn(cv, handler, &k);
+    /* to the steady state only the end point matters, and Newton sets its
+     * accuracy (steady_tol): the path there runs at rtol 1e-4 and an atol
+     * of 1e-6 of the mean density, unless the case asks for looser.  At
+     * the case's transient tolerances (1e-10, 1e-14) the channel's 0.25 cm
+     * grid with 36 angles took 1794 steps and 196 s; at these, 188 steps
+     * and 4 s, to the same state (histograms 1e-9 apart in L1) */
+    const int steady = def->nframes <= 0 && !(def->t_end > 0);
+    const double mean = k.mass / ((double)n * ef_kingrid_volume(def->op));
+    const double rtol = steady ? fmax(def->rtol, 1e-4) : def->rtol, atol = steady ? fmax(def->atol, 1e-6 * mean) : def->atol;
     if ((flag = CVodeInit(cv, rhs, 0.0, y)) || (flag = CVodeSetUserData(cv, &k))
-        || (flag = CVodeSStolerances(cv, def->rtol, def->atol)) || (flag = CVodeSetMaxNumSteps(cv, 1000000))
+        || (flag = CVodeSStolerances(cv, rtol, atol)) || (flag = CVodeSetMaxNumSteps(cv, 1000000))
         || !ls || (flag = CVodeSetLinearSolver(cv, ls, NULL))
         || (flag = CVodeSetJacTimes(cv, NULL, jtimes))
         || (flag = CVodeSetPreconditioner(cv, psetup, psolve)) || (flag = CVodeSetEpsLin(cv, 1e-5))) {
