@@ -84,8 +84,8 @@ ef_motion *ef_motion_create(const ef_motion_def *def, ef_err *err)
     m->def.regions &= (1u << EF_MOTION_NREGIONS) - 1;
     const ef_domain_segment *w;
     if ((m->def.regions >> EF_REGION_WALLS & 1) && (!def->dom || !ef_domain_walls(def->dom, &w) || !(def->wall_reach > 0))) {
-        ef_err_set(err, EF_EINPUT, "the walls region needs a domain with walls and a reach > 0 (domain %s, reach %g cm)",
-                   def->dom ? ef_domain_kind(def->dom) : "none", def->wall_reach);
+        ef_err_set(err, EF_EINPUT, "[fit] regions: walls needs a domain with walls and a reach > 0 ([domain] kind = %s, "
+                   "reach %g cm)", def->dom ? ef_domain_kind(def->dom) : "none", def->wall_reach);
         free(m);
         return NULL;
     }

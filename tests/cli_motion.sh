@@ -5,7 +5,7 @@
 # translation axis, the simulated camera error, analyze's motion.csv, and
 # every bad input.  TAP, as tests/cli.sh.
 set -u
-plan=16 # the number of tests below: add a test, raise it
+plan=17 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 here=$(cd "$(dirname "$0")/.." && pwd)
@@ -117,6 +117,8 @@ expect_error "gamma fitted against a histogram" "needs the motion statistics of 
   fit "$fitcase" --reference "$tmp/r0/histogram.csv" --set fit.gamma=0.1,0.2 --set fit.truth=0.6,0.5,0.1
 expect_error "an unknown region" "fit.regions: unknown region 'middle' (expected some of detection, upper, lower, walls)" \
   fit "$fitcase" --reference "$tmp/ref.csv" --set fit.regions=upper,middle
+expect_error "the walls region of a domain without walls" "mean_field.ini: [fit] regions: walls needs a domain with walls, and [domain] kind = periodic has none" \
+  fit "$here/cases/mean_field/mean_field.ini" --reference "$tmp/ref.csv" --set fit.regions=walls --set fit.gammabar=0.3,0.6
 expect_error "an unknown observable" "fit.observables: unknown observable 'spin'" \
   fit "$fitcase" --reference "$tmp/ref.csv" --set fit.observables=omega,spin
 expect_error "[fit] truth with too few values" "expected 3 values, one per [fit] axis (gammabar, B, gamma), got 2" \

@@ -269,7 +269,7 @@ static void each_region_takes_its_own_samples_alone(void **state)
     assert_non_null(open);
     md.dom = open;
     assert_null(ef_motion_create(&md, &err));
-    assert_non_null(strstr(err.msg, "the walls region needs a domain with walls"));
+    assert_non_null(strstr(err.msg, "[fit] regions: walls needs a domain with walls"));
     ef_domain_free(open), ef_domain_free(dom);
 }
 
