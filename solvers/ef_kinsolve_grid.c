@@ -279,8 +279,8 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
      * accuracy (steady_tol): the path there runs at rtol 1e-4 and an atol
      * of 1e-6 of the mean density, unless the case asks for looser.  At
      * the case's transient tolerances (1e-10, 1e-14) the channel's 0.25 cm
-     * grid with 36 angles took 1794 steps and 196 s; at these, 188 steps
-     * and 4 s, to the same state (histograms 1e-9 apart in L1) */
+     * grid with 36 angles took 1794 steps and 196 s; at these, 339 steps
+     * and 8.3 s, to the same state (histograms 1.2e-10 apart in L1) */
     const int steady = def->nframes <= 0 && !(def->t_end > 0);
     const double mean = k.mass / ((double)n * ef_kingrid_volume(def->op));
     const double rtol = steady ? fmax(def->rtol, 1e-4) : def->rtol, atol = steady ? fmax(def->atol, 1e-6 * mean) : def->atol;

@@ -228,7 +228,7 @@ static const param table[] = {
       "t_end = 0: the steady state is reached when no mode has more than this left to change" },
     { "kinetic", "rtol", T_DOUBLE, F(kin_rtol), "1e-10", 0, 1, LO_OPEN | HI_OPEN, NULL, "",
       "CVODE's relative tolerance (space = grid, to the steady state: the path there runs at 1e-4 or this if "
-      "looser, the end point's accuracy is steady_tol)" },
+      "looser, the end point's accuracy is steady_tol; a steady state not reached by t_max is an error)" },
     { "kinetic", "atol", T_DOUBLE, F(kin_atol), "1e-14", 0, INF, LO_OPEN, NULL, "",
       "CVODE's absolute tolerance (on the Fourier coefficients; space = grid: on the density, 1/(cm^2 rad); "
       "to the steady state at least 1e-6 of the mean density)" },

@@ -77,6 +77,17 @@ int ef_case_validate(const ef_case *c, ef_err *err)
                                   "walls)", WHERE("fit", "regions"), tok);
         if (!any) return ef_err_set(err, EF_EINPUT, "%s: expected one or more of detection, upper, lower, walls",
                                     WHERE("fit", "regions"));
+        if (ef_motion_region_bits(c->fit_regions) >> EF_REGION_WALLS & 1) {
+            ef_domain_def dd = { c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax };
+            ef_err quiet = { 0 }; /* a domain that does not build is refused below, with its own message */
+            ef_domain *dom = ef_domain_create(&dd, &quiet);
+            const ef_domain_segment *sw;
+            const int none = dom && !ef_domain_walls(dom, &sw);
+            ef_domain_free(dom);
+            if (none)
+                return ef_err_set(err, EF_EINPUT, "%s: walls needs a domain with walls, and [domain] kind = %s has none",
+                                  WHERE("fit", "regions"), c->domain_kind);
+        }
     }
     if (!strcmp(c->flow_kind, "grid") && !c->flow_file[0])
         return ef_err_set(err, EF_EINPUT, "%s: [flow] kind = grid needs a file",

@@ -414,10 +414,6 @@ int ef_fit(ef_case *c, const ef_fit_opts *o, ef_fit_result *res, FILE *report, e
     ef_motion_def md = { flow, dom, (l * l - d * d) / (l * l + d * d), 1 / c->fps, c->fit_stride,
                          ef_motion_region_bits(c->fit_regions), l };
     res->regions = md.regions;
-    const ef_domain_segment *walls;
-    if (!rc && (md.regions >> EF_REGION_WALLS & 1) && !ef_domain_walls(dom, &walls))
-        rc = ef_err_set(err, EF_EINPUT, "%s: [fit] regions: walls needs a domain with walls, and [domain] kind = %s has none",
-                        c->path, ef_domain_kind(dom));
     double seconds = ref.seconds;
     int films = ref.films;
     observables(c, res->families);

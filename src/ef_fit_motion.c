@@ -152,7 +152,7 @@ void ef_fit_motion_report(FILE *fp, const ef_fit_result *res, const ef_case *c, 
         fprintf(fp, "the replicas seen through a camera of %g degrees and %g cm RMS error ([fit] angle_error, "
                     "position_error)\n", c->fit_angle_error, c->fit_position_error);
     if (res->extra_runs)
-        fprintf(fp, "second stage: %d more replicas at each point of the block around the first best point (%d runs)\n",
+        fprintf(fp, "second stage: %d more replicas at each point of the first stage's refinement block (%d runs)\n",
                 c->fit_refine_replicas, res->extra_runs);
     fprintf(fp, "best grid point:");
     for (int a = 0; a < g->naxes; a++) fprintf(fp, "%s %s = %g", a ? "," : "", g->name[a], g->v[a][ef_synlik_index(g, sl->best, a)]);

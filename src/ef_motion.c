@@ -328,7 +328,8 @@ const char *ef_motion_region_name(int r) { return r >= 0 && r < EF_MOTION_NREGIO
 void ef_motion_stat_label(int i, char *buf, size_t size)
 {
     const int r = ef_motion_stat_region(i);
-    if (r <= 0) snprintf(buf, size, "%s", i < 0 ? "?" : ef_motion_stat_name(i));
+    if (r < 0) snprintf(buf, size, "?");
+    else if (r == 0) snprintf(buf, size, "%s", ef_motion_stat_name(i));
     else snprintf(buf, size, "%s.%s", region_names[r], ef_motion_stat_name(i));
 }
 

@@ -439,6 +439,8 @@ static int distances(const ef_synlik_grid *g, int R, const double *S, const int 
 typedef struct estimate {
     int best, i0[MAXA], i1[MAXA], edge[MAXA], covok;
     double centre[MAXA], half[MAXA], uhat[MAXA], hat[MAXA], D, cov[MAXA * MAXA];
+    double Dq;                           /* D before the scale of the centre's replica count: the same metric
+                                            in every block */
     double lo[MAXA], hi[MAXA];           /* the surrogate's box, in offsets */
 } estimate;
 
@@ -477,6 +479,7 @@ static int fit_block(const ef_synlik_grid *g, int R, const double *Z, const int 
     memset(q, 0, sizeof *q);
     q->n = n, q->m = m, q->s = z;
     if (!surrogate_fit(q, nu, w->u, w->mu) || !surrogate_minimise(q, e->uhat, &e->D)) return -1;
+    e->Dq = e->D;
     e->D /= scale;
     e->covok = !surrogate_cov(q, e->uhat, e->cov);
     for (int a = 0; a < n * n; a++) e->cov[a] *= scale;
@@ -494,8 +497,10 @@ static int fit_block(const ef_synlik_grid *g, int R, const double *Z, const int 
  * point is its centre.  The grid's best point is noisy (8 chaotic
  * replicas); a block around the wrong one censors the estimate at its
  * edge, or leaves it near an edge where the quadratic is least true.  A
- * cycle keeps the visited block of the lowest D.  The data and every
- * bootstrap resample take the same path. */
+ * cycle keeps the visited block of the lowest D (unscaled: the centres'
+ * replica counts differ after a second stage).  A block that fails to fit
+ * or 16 moves end the walk at the last block that fitted.  The data and
+ * every bootstrap resample take the same path. */
 static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const int *ok, const int *cnt,
                          const int *sel, const double *z, const ef_synlik_result *res, int best, scratch *w,
                          estimate *e)
@@ -531,7 +536,7 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const 
         for (int v = 0; v < nv; v++)
             if (visited[v] == next) { /* a cycle: the lowest D of the blocks on it */
                 for (int u = v; u < nv; u++)
-                    if (!fit_block(g, R, Z, ok, cnt, z, res, visited[u], w, &t) && t.D < e->D) *e = t;
+                    if (!fit_block(g, R, Z, ok, cnt, z, res, visited[u], w, &t) && t.Dq < e->Dq) *e = t;
                 return 0;
             }
         best = next;
@@ -571,7 +576,7 @@ static void refine(const ef_synlik_grid *g, int R, const double *Z, const int *o
     const int R1 = res->R1;
     /* the reference's noise: runs at the block's centre (the second stage's
      * replicas are there; C is common to all points) */
-    for (int r = 0; r < R; r++)
+    for (int r = 0; r < R && nokb < EF_MAX_BOOT_R; r++)
         if (ok[e.best * R + r]) okb[nokb++] = r;
     weighted_mean(Z, ok, R, e.best, m, w.id, NULL, mub);
     gsl_rng_set(rng, 12345);

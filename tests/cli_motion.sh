@@ -45,15 +45,17 @@ else
   nok "motion fit" "$(cat "$tmp/fit.txt")"; nok "motion fit truth" "no fit"; nok "motion fit files" "no fit"
 fi
 
-# threads: a 1 x 3 grid of 4 replicas and a second stage of 3 more at each, on 1 and on 3 threads
+# threads: a 1 x 3 grid of 4 replicas and a second stage of 3 more at each, on 1 and on 3 threads,
+# through a simulated camera (its noise from each replica's own stream)
 small="--set fit.gammabar=0.6 --set fit.B=0.25,0.5,0.75 --set fit.replicas=4 --set fit.refine_replicas=3"
+small="$small --set fit.angle_error=2 --set fit.position_error=0.005"
 # shellcheck disable=SC2086
 "$bin" fit "$fitcase" --quiet --threads 1 $small --reference "$tmp/ref.csv" --out "$tmp/t1" >/dev/null 2>&1
 # shellcheck disable=SC2086
 "$bin" fit "$fitcase" --quiet --threads 3 $small --reference "$tmp/ref.csv" --out "$tmp/t3" >/dev/null 2>&1
 if [ -s "$tmp/t1/fit_motion.csv" ] && cmp -s "$tmp/t1/fit.ini" "$tmp/t3/fit.ini" && cmp -s "$tmp/t1/fit_motion.csv" "$tmp/t3/fit_motion.csv" \
    && cmp -s "$tmp/t1/motion_stats.csv" "$tmp/t3/motion_stats.csv" && grep -q '^second_stage_runs = 9$' "$tmp/t1/fit.ini"; then
-  ok "the motion fit's files, its second stage's included (9 runs), do not depend on the number of threads (1 and 3)"
+  ok "the motion fit's files, its second stage's and its camera noise included (9 runs), do not depend on the number of threads (1 and 3)"
 else nok "motion fit threads" "$(diff "$tmp/t1/fit.ini" "$tmp/t3/fit.ini" | head -5)"; fi
 
 # a translation axis: gamma alone (gammabar, B fixed); no histogram fit then
@@ -117,7 +119,7 @@ expect_error "gamma fitted against a histogram" "needs the motion statistics of 
   fit "$fitcase" --reference "$tmp/r0/histogram.csv" --set fit.gamma=0.1,0.2 --set fit.truth=0.6,0.5,0.1
 expect_error "an unknown region" "fit.regions: unknown region 'middle' (expected some of detection, upper, lower, walls)" \
   fit "$fitcase" --reference "$tmp/ref.csv" --set fit.regions=upper,middle
-expect_error "the walls region of a domain without walls" "mean_field.ini: [fit] regions: walls needs a domain with walls, and [domain] kind = periodic has none" \
+expect_error "the walls region of a domain without walls" "fit.regions: walls needs a domain with walls, and [domain] kind = periodic has none" \
   fit "$here/cases/mean_field/mean_field.ini" --reference "$tmp/ref.csv" --set fit.regions=walls --set fit.gammabar=0.3,0.6
 expect_error "an unknown observable" "fit.observables: unknown observable 'spin'" \
   fit "$fitcase" --reference "$tmp/ref.csv" --set fit.observables=omega,spin
