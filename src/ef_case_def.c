@@ -78,9 +78,8 @@ int ef_case_validate(const ef_case *c, ef_err *err)
         if (!any) return ef_err_set(err, EF_EINPUT, "%s: expected one or more of detection, upper, lower, walls",
                                     WHERE("fit", "regions"));
         if (ef_motion_region_bits(c->fit_regions) >> EF_REGION_WALLS & 1) {
-            ef_domain_def dd = { c->domain_kind, c->xmin, c->xmax, c->ymin, c->ymax };
             ef_err quiet = { 0 }; /* a domain that does not build is refused below, with its own message */
-            ef_domain *dom = ef_domain_create(&dd, &quiet);
+            ef_domain *dom = ef_case_domain(c, &quiet);
             const ef_domain_segment *sw;
             const int none = dom && !ef_domain_walls(dom, &sw);
             ef_domain_free(dom);

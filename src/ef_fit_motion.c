@@ -7,16 +7,22 @@
 
 #include <gsl/gsl_statistics_double.h>
 
+/* the names of the set bits of `bits` (of n), comma-separated */
+static void join_names(unsigned bits, int n, const char *(*name)(int), char *buf, size_t size)
+{
+    buf[0] = 0;
+    for (int k = 0; k < n; k++)
+        if (bits >> k & 1) {
+            if (buf[0]) strncat(buf, ", ", size - strlen(buf) - 1);
+            strncat(buf, name(k), size - strlen(buf) - 1);
+        }
+}
+
 static void families_used(const ef_fit_result *res, char *buf, size_t size)
 {
-    int used[EF_MOTION_NFAMILIES] = { 0 };
-    for (int i = 0; i < res->sl.nstats; i++) used[ef_motion_stat_family(res->sl.stat[i])] = 1;
-    buf[0] = 0;
-    for (int f = 0; f < EF_MOTION_NFAMILIES; f++)
-        if (used[f]) {
-            if (buf[0]) strncat(buf, ", ", size - strlen(buf) - 1);
-            strncat(buf, ef_motion_family_name(f), size - strlen(buf) - 1);
-        }
+    unsigned used = 0;
+    for (int i = 0; i < res->sl.nstats; i++) used |= 1u << ef_motion_stat_family(res->sl.stat[i]);
+    join_names(used, EF_MOTION_NFAMILIES, ef_motion_family_name, buf, size);
 }
 
 void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
@@ -34,10 +40,8 @@ void ef_fit_motion_ini(FILE *fp, const ef_fit_result *res, const ef_case *c)
     fprintf(fp, "motion_fit = yes\nobservables = %s\nstatistics = %d\nframe_interval = %.6g\nstride = %d\n"
                 "reference_runs = %.4g\ncovariance_shrinkage = %.4g\nconsistent_threshold = %.4g\n",
             fam, sl->nstats, res->film_dt, c->fit_stride, sl->ref_runs, sl->shrinkage, sl->threshold);
-    char regs[64] = "";
-    for (int r = 0; r < EF_MOTION_NREGIONS; r++)
-        if (res->regions >> r & 1)
-            snprintf(regs + strlen(regs), sizeof regs - strlen(regs), "%s%s", regs[0] ? ", " : "", ef_motion_region_name(r));
+    char regs[64];
+    join_names(res->regions, EF_MOTION_NREGIONS, ef_motion_region_name, regs, sizeof regs);
     fprintf(fp, "regions = %s\n", regs);
     fprintf(fp, "refine_replicas = %d\nsecond_stage_runs = %d\n", c->fit_refine_replicas, res->extra_runs);
     fprintf(fp, "; the replicas' simulated camera error ([fit] angle_error, position_error): degrees, cm\n"
@@ -168,9 +172,9 @@ void ef_fit_motion_report(FILE *fp, const ef_fit_result *res, const ef_case *c, 
                     "simplex; bootstrap s.e., %d resamples), D = %.2f:\n", sl->boot_ok, sl->D_hat);
         for (int a = 0; a < g->naxes; a++) {
             const ef_synlik_axis *ax = &sl->axis[a];
-            fprintf(fp, "  %-8s = %.4g +- %.2g: %s within the block [%g, %g] (%.0f %% of the resamples there)%s%s%s\n",
+            fprintf(fp, "  %-8s = %.4g +- %.2g: %s within the block [%g, %g] (%.0f %% of the resamples there)%s%s\n",
                     g->name[a], ax->hat, ax->se, ax->determined ? "determined" : "NOT determined", ax->block[0],
-                    ax->block[1], 100 * ax->boot_in_block, ax->why[0] ? ": " : "", ax->why, "");
+                    ax->block[1], 100 * ax->boot_in_block, ax->why[0] ? ": " : "", ax->why);
         }
         for (int a = 0; a < g->naxes; a++)
             for (int b = a + 1; b < g->naxes; b++)

@@ -519,29 +519,28 @@ static int estimate_once(const ef_synlik_grid *g, int R, const double *Z, const 
         }
         if (best < 0) return -1;
     }
-    int visited[MAXMOVES], nv = 0, have = 0;
-    estimate t;
-    while (nv < MAXMOVES) {
-        visited[nv++] = best;
-        if (fit_block(g, R, Z, ok, cnt, z, res, best, w, &t)) break;
-        *e = t, have = 1; /* the newest block stands, unless it closes a cycle (below) */
+    estimate tried[MAXMOVES]; /* the blocks fitted so far, tried[k].best their centres */
+    int nt = 0;
+    while (nt < MAXMOVES && !fit_block(g, R, Z, ok, cnt, z, res, best, w, &tried[nt])) {
+        const estimate *t = &tried[nt++];
+        *e = *t; /* the newest block stands, unless it closes a cycle (below) */
         int next = 0;
         for (int a = 0; a < n; a++) { /* the grid point nearest the estimate */
             int ia = 0;
             for (int i = 1; i < g->n[a]; i++)
-                if (fabs(g->v[a][i] - t.hat[a]) < fabs(g->v[a][ia] - t.hat[a])) ia = i;
+                if (fabs(g->v[a][i] - t->hat[a]) < fabs(g->v[a][ia] - t->hat[a])) ia = i;
             next = next * g->n[a] + ia;
         }
         if (next == best) return 0;
-        for (int v = 0; v < nv; v++)
-            if (visited[v] == next) { /* a cycle: the lowest D of the blocks on it */
-                for (int u = v; u < nv; u++)
-                    if (!fit_block(g, R, Z, ok, cnt, z, res, visited[u], w, &t) && t.Dq < e->Dq) *e = t;
+        for (int v = 0; v < nt; v++)
+            if (tried[v].best == next) { /* a cycle: the lowest D of the blocks on it */
+                for (int u = v; u < nt; u++)
+                    if (tried[u].Dq < e->Dq) *e = tried[u];
                 return 0;
             }
         best = next;
     }
-    return have ? 0 : -1;
+    return nt ? 0 : -1;
 }
 
 /* The refined estimate, then its bootstrap: the model's noise by
