@@ -39,7 +39,9 @@ HDF5_LIBS   = $(shell pkg-config --libs hdf5-serial 2>/dev/null || echo -L/usr/l
 OPENMP    = -fopenmp
 # The kinetic model's interaction convolution: FFTW.
 FFTW_LIBS = $(shell pkg-config --libs fftw3 2>/dev/null || echo -lfftw3)
-LIBS      = $(SUNDIALS_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) $(HDF5_LIBS) $(FFTW_LIBS) -linih -lm -pthread
+# The kinetic steady state's direct preconditioner: UMFPACK (SuiteSparse).
+UMFPACK_LIBS = -lumfpack
+LIBS      = $(SUNDIALS_LIBS) $(UMFPACK_LIBS) $(GSL_LIBS) $(CAMERA_LIBS) $(HDF5_LIBS) $(FFTW_LIBS) -linih -lm -pthread
 SANITIZE  = -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 BUILD    ?= build

@@ -815,6 +815,73 @@ void ef_kingrid_precond(const ef_kingrid *g, double s, const double *r, double *
     ef_kingrid_solve(g, EF_KG_Y, s, z);
 }
 
+size_t ef_kingrid_triplets_max(const ef_kingrid *g)
+{
+    const size_t n = ef_kingrid_size(g);
+    return 4 * (n + (g->dir[0].start[g->dir[0].n] + g->dir[1].start[g->dir[1].n]) * (size_t)g->nth);
+}
+
+/* a face from unknown a to unknown b carries al f_a - be f_b over h: out
+ * of a, into b */
+#define FACE(a, b, al, be, ih)                                                                                      \
+    do {                                                                                                           \
+        row[e] = (int64_t)(a), col[e] = (int64_t)(a), val[e++] = -(al) * (ih);                                     \
+        row[e] = (int64_t)(b), col[e] = (int64_t)(a), val[e++] = (al) * (ih);                                      \
+        row[e] = (int64_t)(a), col[e] = (int64_t)(b), val[e++] = (be) * (ih);                                      \
+        row[e] = (int64_t)(b), col[e] = (int64_t)(b), val[e++] = -(be) * (ih);                                     \
+    } while (0)
+
+size_t ef_kingrid_triplets(const ef_kingrid *g, int64_t *row, int64_t *col, double *val)
+{
+    const size_t nt = (size_t)g->nth;
+    size_t e = 0;
+    for (size_t c = 0; c < g->ncell; c++)
+        for (size_t k = 0; k < nt; k++) {
+            const size_t i = c * nt + k, j = c * nt + (k + 1) % nt;
+            FACE(i, j, g->tal[i], g->tbe[i], 1.0 / g->dth);
+        }
+    for (int d = 0; d < 2; d++) {
+        const lines *l = &g->dir[d];
+        const double ih = 1.0 / l->h;
+        for (size_t r = 0; r < l->n; r++) {
+            const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
+            for (size_t m = 0; m < nf; m++) {
+                const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
+                for (size_t k = 0; k < nt; k++) {
+                    const size_t f = (l->fa ? k * l->fa : 0) + o + m;
+                    FACE(a + k, b + k, l->al[f], l->be[f], ih);
+                }
+            }
+        }
+    }
+    return e;
+}
+#undef FACE
+
+static size_t root(size_t *up, size_t a)
+{
+    while (up[a] != a) a = up[a] = up[up[a]]; /* path halving */
+    return a;
+}
+
+int ef_kingrid_pieces(const ef_kingrid *g)
+{
+    size_t *up = malloc(g->ncell * sizeof *up);
+    if (!up) return -1;
+    for (size_t c = 0; c < g->ncell; c++) up[c] = c;
+    int pieces = (int)g->ncell;
+    for (int d = 0; d < 2; d++) {
+        const lines *l = &g->dir[d];
+        for (size_t r = 0; r < l->n; r++) /* a line's cells are one piece */
+            for (size_t m = l->start[r] + 1; m < l->start[r + 1]; m++) {
+                const size_t a = root(up, l->cell[m - 1]), b = root(up, l->cell[m]);
+                if (a != b) up[a] = b, pieces--;
+            }
+    }
+    free(up);
+    return pieces;
+}
+
 int ef_kingrid_banded(const ef_kingrid *g) { return g->AB != NULL; }
 
 /* ---- what the density shows ------------------------------------------------ */

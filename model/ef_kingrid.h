@@ -25,6 +25,7 @@
 #define EF_KINGRID_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "ef_domain.h"
 #include "ef_err.h"
@@ -129,6 +130,19 @@ int ef_kingrid_factor(ef_kingrid *g, double s, ef_err *err);
  * Exact where the band holds every face (a domain periodic in both x and
  * y leaves the x seam out: then a start, not the answer). */
 int ef_kingrid_steady_density(ef_kingrid *g, double *f, double *change, ef_err *err);
+
+/* The operator A (its coefficients as they are: with a potential, the
+ * potential's) as triplets: entry e is A(row[e], col[e]) += val[e],
+ * duplicates adding, every face of every direction (the periodic seams
+ * too) as 4 entries.  ef_kingrid_triplets_max bounds the count; returns
+ * the count written.  For a direct solve of A's systems. */
+size_t ef_kingrid_triplets_max(const ef_kingrid *g);
+size_t ef_kingrid_triplets(const ef_kingrid *g, int64_t *row, int64_t *col, double *val);
+
+/* The fluid cells' connected pieces (neighbours along x and y, across
+ * periodic seams): with D_t > 0 and D_r > 0 and one piece the operator is
+ * irreducible, and its steady state is unique (one null vector). */
+int ef_kingrid_pieces(const ef_kingrid *g);
 
 /* 1 if the grid has the banded factor (else line solves). */
 int ef_kingrid_banded(const ef_kingrid *g);

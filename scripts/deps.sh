@@ -12,6 +12,12 @@ build="$build libpng-dev libtiff-dev libavformat-dev libavcodec-dev libavutil-de
 build="$build libhdf5-dev hdf5-tools"
 # the kinetic model's interaction term: FFTs over x, y (FFTW)
 build="$build libfftw3-dev"
+# the kinetic steady state's sparse LU (UMFPACK, with METIS's ordering)
+build="$build libsuitesparse-dev"
+# and its dense kernels' BLAS: OpenBLAS (Debian's OpenMP build); the
+# channel's LU at 0.25 cm, 36 angles took 2.3 s with it, 5.1 s with the
+# reference BLAS
+build="$build libopenblas0-openmp"
 # fits over MPI ranks (make mpi: bin/ellipflow-mpi) and their tests
 build="$build libopenmpi-dev openmpi-bin"
 plot="gnuplot-nox"

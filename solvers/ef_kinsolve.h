@@ -31,6 +31,8 @@ typedef struct ef_kinsolve_stats {
     int steady;      /* the steady test was met */
     long steps, rhs_evals, lin_iters, prec_evals, prec_solves, err_fails, conv_fails;
     long newton_steps, gmres_iters; /* the steady solve's */
+    int lu_factors, lu_failed; /* grid, direct: the sparse LU's factorisations; 1 if its memory was not there */
+    double lu_seconds, lu_bytes; /* their time, the factor's memory */
     double moving;   /* grid: the share of the mass moving per second at the end, ||df/dt||_1 / mass (1/s) */
 } ef_kinsolve_stats;
 
@@ -65,6 +67,7 @@ typedef struct ef_kinsolve_grid_def {
      * NULL: the grid's own potential, fixed (linear). */
     void (*phi)(void *ctx, const double *f, double *out);
     void *phi_ctx;
+    int direct; /* to the steady state: Newton from the start, preconditioned by the whole operator's sparse LU (ef_sparse) */
 } ef_kinsolve_grid_def;
 
 int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_stats *st, ef_err *err);

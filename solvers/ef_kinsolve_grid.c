@@ -20,6 +20,7 @@
 #include <sunlinsol/sunlinsol_spgmr.h>
 
 #include "ef_nvec.h"
+#include "ef_sparse.h"
 
 typedef struct kg {
     ef_kingrid *op;
@@ -30,8 +31,38 @@ typedef struct kg {
     double *pbuf;     /* the potential at the last rate's state */
     N_Vector yn, fn;  /* the steady Newton's state and rate there (its difference quotients) */
     N_Vector wn;      /* and their work vector */
+    /* the steady solve's direct preconditioner: the sparse LU of I - s A
+     * at the frozen potential (NULL: the split one) and its triplets */
+    ef_sparse_lu *lu;
+    double *pnull;    /* (I - s A)^-1 y of unit sum: the steady mode at the frozen potential */
+    int64_t *trow, *tcol;
+    double *tval;
+    size_t tnz;
     char msg[512];
 } kg;
+
+/* the sparse LU of I - s A, A as the grid's coefficients are now (its
+ * triplets scaled by -s, then the identity's); the pattern's analysis
+ * kept across calls */
+static int lu_factor(kg *k, double s, ef_err *err)
+{
+    const size_t n = ef_kingrid_size(k->op);
+    if (!k->trow) {
+        const size_t m = ef_kingrid_triplets_max(k->op) + n;
+        k->trow = malloc(m * sizeof *k->trow), k->tcol = malloc(m * sizeof *k->tcol), k->tval = malloc(m * sizeof *k->tval);
+        if (!k->trow || !k->tcol || !k->tval)
+            return ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve's sparse matrix (%zu unknowns)", n);
+    }
+    const size_t e = ef_kingrid_triplets(k->op, k->trow, k->tcol, k->tval);
+    for (size_t i = 0; i < e; i++) k->tval[i] *= -s;
+    for (size_t i = 0; i < n; i++) k->trow[e + i] = k->tcol[e + i] = (int64_t)i, k->tval[e + i] = 1.0;
+    k->gamma = s;
+    if (k->lu && e + n == k->tnz) return ef_sparse_lu_refactor(k->lu, k->tval, err);
+    ef_sparse_lu_free(k->lu);
+    k->tnz = e + n;
+    k->lu = ef_sparse_lu_create(n, k->tnz, k->trow, k->tcol, k->tval, err);
+    return k->lu ? 0 : -1;
+}
 
 /* the potential at f into the grid's coefficients: the preconditioner's
  * (frozen until the next set-up) */
@@ -169,8 +200,29 @@ static double rate(kg *k, N_Vector y, N_Vector work)
 static int pnewton(void *user, N_Vector r, N_Vector z, sunrealtype tol, int lr)
 {
     (void)tol, (void)lr;
-    const kg *k = user;
-    ef_kingrid_precond(k->op, k->gamma, N_VGetArrayPointer(r), N_VGetArrayPointer(z));
+    kg *k = user;
+    if (k->lu) {
+        /* (I - s A)^-1 multiplies the steady mode by 1 and every other
+         * mode by 1 / (1 + s |lambda|), and -s then makes whatever lands
+         * on the steady mode a mass change: r's rounding away from a zero
+         * sum, the solve's, s |A| eps of z.  Newton's every r is a rate,
+         * of zero sum (J's columns add to zero), and so must its every
+         * step be: z's steady mode is taken out, a multiple of pnull
+         * making its sum zero exactly */
+        ef_err err = { 0 };
+        double *zz = N_VGetArrayPointer(z);
+        if (ef_sparse_lu_solve(k->lu, N_VGetArrayPointer(r), zz, &err)) {
+            snprintf(k->msg, sizeof k->msg, "%.500s", err.msg);
+            return -1;
+        }
+        const size_t n = ef_kingrid_size(k->op);
+        double sz = 0;
+        for (size_t i = 0; i < n; i++) sz += zz[i];
+        for (size_t i = 0; i < n; i++) zz[i] = -k->gamma * (zz[i] - sz * k->pnull[i]);
+        return 0;
+    } else {
+        ef_kingrid_precond(k->op, k->gamma, N_VGetArrayPointer(r), N_VGetArrayPointer(z));
+    }
     keep_sum(N_VGetArrayPointer(r), N_VGetArrayPointer(z), ef_kingrid_size(k->op));
     N_VScale(-k->gamma, z, z);
     return 0;
@@ -199,7 +251,10 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
         rhs(0, y, b, k);
         if (k->phi) { /* the difference quotients' base point */
             N_VScale(1.0, y, k->yn), N_VScale(1.0, b, k->fn);
-            if ((rc = freeze(k, N_VGetArrayPointer(y), err)) || (rc = ef_kingrid_factor(k->op, k->gamma, err))) break;
+            /* the LU stays as it was factored: a preconditioner, GMRES makes up
+             * for the potential's change */
+            if ((rc = freeze(k, N_VGetArrayPointer(y), err)) || (!k->lu && (rc = ef_kingrid_factor(k->op, k->gamma, err))))
+                break;
         }
         N_VScale(-1.0, b, b);
         N_VConst(0.0, d);
@@ -237,6 +292,36 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     return rc;
 }
 
+/* the LU of I - s A at the potential of y, s = 1e9 over the operator's
+ * fastest rate: -s (I - s A)^-1 is then A's inverse on every mode slower
+ * than the fastest by up to 1e9 (the steady mode, the mass, is left out
+ * by GMRES's zero-sum vectors).  0; 0 without the LU (k->lu NULL) where
+ * its memory is not there; or an error. */
+static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
+{
+    double fastest = 0;
+    for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
+    int rc = freeze(k, N_VGetArrayPointer(y), err);
+    if (!rc) rc = lu_factor(k, 1e9 / (fastest > 0 ? fastest : 1.0), err);
+    if (rc && err->code == EF_ENOMEM) { /* the path instead */
+        ef_sparse_lu_free(k->lu), k->lu = NULL;
+        st->lu_failed = 1;
+        return 0;
+    }
+    const size_t n = ef_kingrid_size(k->op);
+    if (!rc && !k->pnull && !(k->pnull = malloc(n * sizeof *k->pnull)))
+        rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve (%zu unknowns)", n);
+    if (!rc) rc = ef_sparse_lu_solve(k->lu, N_VGetArrayPointer(y), k->pnull, err);
+    if (!rc) {
+        double sum = 0;
+        for (size_t i = 0; i < n; i++) sum += k->pnull[i];
+        for (size_t i = 0; i < n; i++) k->pnull[i] /= sum;
+        const ef_sparse_info in = ef_sparse_lu_info(k->lu);
+        st->lu_factors++, st->lu_seconds += in.seconds, st->lu_bytes = in.factor_bytes;
+    }
+    return rc;
+}
+
 static void handler(int code, const char *module, const char *function, char *msg, void *user)
 {
     kg *k = user;
@@ -247,7 +332,7 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
 {
     const size_t n = ef_kingrid_size(def->op);
     memset(st, 0, sizeof *st);
-    kg k = { def->op, 0.0, ef_kingrid_mass(def->op, f), def->phi, def->phi_ctx, NULL, NULL, NULL, NULL, "" };
+    kg k = { .op = def->op, .mass = ef_kingrid_mass(def->op, f), .phi = def->phi, .phi_ctx = def->phi_ctx };
     if (!(k.mass > 0) || !isfinite(k.mass))
         return ef_err_set(err, EF_EINPUT, "the kinetic grid's initial density has mass %g (needs > 0)", k.mass);
     SUNContext ctx = NULL;
@@ -310,7 +395,36 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
          * of 3 of CVODE's last steps (the preconditioner's splitting is
          * good there: CVODE's own solves converged with it) */
         double tout = def->t_first;
-        while (flag >= 0) {
+        if (def->direct) {
+            /* the direct way from the start.  The whole operator's LU at a
+             * pseudo-time long against its every time: one solve is an
+             * inverse iteration's step to the steady state (with a
+             * potential of f: of the potential frozen at the start), and
+             * Newton, preconditioned by the LU, finishes it.  If Newton
+             * does not get there (a potential of f too strong), CVODE's
+             * path goes on from that state; a machine without the memory
+             * for the LU takes the path from the start */
+            int p = direct_factor(&k, y, st, err);
+            if (!p && k.lu) {
+                double *yy = N_VGetArrayPointer(y);
+                const double c = k.mass / ef_kingrid_mass(k.op, k.pnull); /* compensated: the mass to rounding */
+                for (size_t i = 0; i < n; i++) yy[i] = c * k.pnull[i];
+                p = polish(&k, ctx, y, def->steady_tol, st, err);
+                if (p == 0 && (flag = CVodeReInit(cv, 0.0, y))) {
+                    rc = ef_err_set(err, EF_ESOLVER, "the kinetic solver's restart failed (CVODE flag %d)", flag);
+                    goto done;
+                }
+            }
+            if (p < 0) {
+                rc = p;
+                goto done;
+            }
+            if (p == 1) {
+                st->steady = 1;
+                st->moving = rate(&k, y, work);
+            }
+        }
+        while (!st->steady && flag >= 0) {
             tout = fmin(tout, def->t_max);
             flag = CVode(cv, tout, y, &t, CV_NORMAL);
             if (flag < 0) break;
@@ -318,9 +432,12 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
             if (st->residual * t <= 1e-2) {
                 double h = 0;
                 CVodeGetLastStep(cv, &h);
-                k.gamma = 3 * h;
-                int p = freeze(&k, N_VGetArrayPointer(y), err);
-                if (!p) p = ef_kingrid_factor(k.op, k.gamma, err);
+                int p = def->direct && !st->lu_failed ? direct_factor(&k, y, st, err) : 0;
+                if (!p && !k.lu) { /* the split preconditioner, at 3 steps */
+                    k.gamma = 3 * h;
+                    p = freeze(&k, N_VGetArrayPointer(y), err);
+                    if (!p) p = ef_kingrid_factor(k.op, k.gamma, err);
+                }
                 if (!p) p = polish(&k, ctx, y, def->steady_tol, st, err);
                 if (p < 0) {
                     rc = p;
@@ -352,5 +469,7 @@ done:
     if (work) N_VDestroy(work);
     SUNContext_Free(&ctx);
     free(k.pbuf);
+    ef_sparse_lu_free(k.lu);
+    free(k.pnull), free(k.trow), free(k.tcol), free(k.tval);
     return rc;
 }

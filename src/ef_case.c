@@ -58,6 +58,7 @@ static const char *outside_name(int i) { return i == 0 ? "error" : i == 1 ? "zer
 /* the kinetic model's spaces and interactions built so far */
 static const char *kin_space_name(int i) { return i == 0 ? "none" : i == 1 ? "grid" : NULL; }
 static const char *kin_interactions_name(int i) { return i == 0 ? "no" : i == 1 ? "walls" : i == 2 ? "yes" : NULL; }
+static const char *kin_steady_name(int i) { return i == 0 ? "lu" : i == 1 ? "path" : NULL; }
 
 /* 1 if some kind of family f reads key */
 static int kind_specific(const family *f, const char *key)
@@ -226,6 +227,10 @@ static const param table[] = {
       "t_end = 0: give up the steady state here (an error)" },
     { "kinetic", "steady_tol", T_DOUBLE, F(kin_steady_tol), "1e-11", 0, 1, LO_OPEN, NULL, "",
       "t_end = 0: the steady state is reached when no mode has more than this left to change" },
+    { "kinetic", "steady_solver", T_CHOICE, F(kin_steady_solver), "lu", 0, 0, 0, kin_steady_name, "",
+      "space = grid, t_end = 0: lu = Newton on the steady equations from the start, preconditioned by the sparse LU "
+      "of the whole operator (UMFPACK; where its memory is not there, path); path = CVODE's steps toward the steady "
+      "state first, then Newton preconditioned by the product of the x, y and angle solves" },
     { "kinetic", "rtol", T_DOUBLE, F(kin_rtol), "1e-10", 0, 1, LO_OPEN | HI_OPEN, NULL, "",
       "CVODE's relative tolerance (space = grid, to the steady state: the path there runs at 1e-4 or this if "
       "looser, the end point's accuracy is steady_tol; a steady state not reached by t_max is an error)" },

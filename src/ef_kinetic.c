@@ -141,6 +141,11 @@ static void ini_stats(FILE *o, const ef_kinsolve_stats *st, const char *prec, do
                "gmres_iters = %ld\nwall_time_s = %.3f\n",
             prec, st->steps, st->rhs_evals, st->lin_iters, st->prec_evals, st->prec_solves, st->err_fails,
             st->conv_fails, st->newton_steps, st->gmres_iters, ef_clock_s() - t0);
+    if (st->lu_factors || st->lu_failed)
+        fprintf(o, "; steady_solver = lu: Newton's preconditioner, the sparse LU of I - s A (UMFPACK, METIS ordering)%s\n"
+                   "lu_factorisations = %d\nlu_seconds = %.3f\nlu_factor_mb = %.1f\n",
+                st->lu_failed ? "; its memory was not there: the path was taken" : "", st->lu_factors, st->lu_seconds,
+                st->lu_bytes / 1048576.0);
 }
 
 /* ---- space = none: the Fourier series --------------------------------------- */
@@ -439,6 +444,8 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     ef_kinsolve_stats st = { 0 };
     double m0 = 0, m1 = 0;
     double rho_change = NAN;
+    int direct = 0;
+    char why_path[160] = "";
     const int steady = c->kin_t_end == 0 && !c->kin_frames;
     /* frames = yes: the particle runs' frames, t = warmup + k / fps */
     const int nframes = c->kin_frames ? (int)nearbyint(c->duration * c->fps) + 1 : 0;
@@ -460,9 +467,20 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         /* the first look at the steady state: after the slowest crossing of a cell */
         double fastest = 0;
         for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(g, p));
+        /* the sparse LU's steady state is the operator's one null vector:
+         * with a diffusion of zero or the fluid in pieces there are more
+         * (a steady state per piece, its mass where the start put it),
+         * and -s (I - s A)^-1 would blow up the solves' rounding along
+         * them: the path then */
+        const int pieces = ef_kingrid_pieces(g);
+        direct = steady && !strcmp(c->kin_steady_solver, "lu") && r->D_t > 0 && r->D_r > 0 && pieces == 1;
+        if (steady && !strcmp(c->kin_steady_solver, "lu") && !direct)
+            snprintf(why_path, sizeof why_path, "; steady_solver = lu needs one steady state: here %s, so CVODE's path was taken",
+                     !(r->D_t > 0) ? "D_t = 0" : !(r->D_r > 0) ? "D_r = 0" : "the fluid is in pieces");
         ef_kinsolve_grid_def sd = { g, c->kin_frames ? 0 : c->kin_t_end, c->kin_t_max, fastest > 0 ? 10.0 / fastest : 1.0,
                                     c->kin_steady_tol, c->kin_rtol, c->kin_atol, threads,
-                                    nframes, frame_t, frames_add, &avg, mf.cv ? mean_field_phi : NULL, &mf };
+                                    nframes, frame_t, frames_add, &avg, mf.cv ? mean_field_phi : NULL, &mf,
+                                    direct };
         rc = ef_kinsolve_grid(&sd, f, &st, err);
     }
     if (!rc) m1 = ef_kingrid_mass(g, f);
@@ -535,6 +553,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
                      "; the share of the mass in the detection region (the histogram's)\nmass_detection = %.9g\n",
                 fabs(m1 - m0) / m0, least, most, mH / m1);
         ini_stats(ini, &st, ef_kingrid_banded(g) ? "the angle lines and the banded x, y LU as preconditioner" : "the angle, x and y line solves as preconditioner", t0);
+        if (why_path[0]) fprintf(ini, "%s\n", why_path);
     }
     rc = outset_close(&o, rc, err);
     if (!rc && !quiet)

@@ -135,7 +135,7 @@ fi
 for t in 1 3; do
   # shellcheck disable=SC2086
   "$bin" kinetic "$ch" $fast --threads $t --quiet --out "$tmp/th$t" 2>>"$tmp/err"
-  grep -v '^wall_time_s' "$tmp/th$t/kinetic.ini" >"$tmp/th$t/ini" 2>/dev/null
+  grep -v '^wall_time_s\|^lu_seconds' "$tmp/th$t/kinetic.ini" >"$tmp/th$t/ini" 2>/dev/null
 done
 why=""
 for f in kinetic_histogram.csv kinetic_orientation.csv kinetic_density.csv kinetic_density.vtk ini; do
@@ -223,7 +223,7 @@ for t in 1 3; do
   # shellcheck disable=SC2086
   "$bin" kinetic "$mf" $strong --threads $t --quiet \
       --out "$tmp/mf$t" 2>>"$tmp/err"
-  grep -v '^wall_time_s' "$tmp/mf$t/kinetic.ini" >"$tmp/mf$t/ini" 2>/dev/null
+  grep -v '^wall_time_s\|^lu_seconds' "$tmp/mf$t/kinetic.ini" >"$tmp/mf$t/ini" 2>/dev/null
 done
 why=""
 for f in kinetic_histogram.csv kinetic_density.csv kinetic_density.vtk ini; do

@@ -116,7 +116,7 @@ static void a_wall_leaks_nothing_and_the_mass_is_kept_to_1e12_with_the_flow_driv
     /* 20 s of the flow: everything ends against the walls, nothing leaves */
     ef_kingrid_uniform(x.g, f);
     const double m0 = ef_kingrid_mass(x.g, f);
-    ef_kinsolve_grid_def def = { x.g, 20.0, 0, 0, 1e-9, 1e-6, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, 20.0, 0, 0, 1e-9, 1e-6, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL, 0 };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     assert_int_equal(ef_kinsolve_grid(&def, f, &st, &err), 0);
@@ -201,6 +201,68 @@ static void the_preconditioner_is_the_exact_inverse_of_its_line_factors_on_open_
     fixture c = make("channel", CHANNEL, &jet, 29, 10, 8, 0.7, 0.02, 0.5, 0.01, 2);
     for (double s = 0.01; s < 2e4; s *= 10) inverts(&a, s), inverts(&b, s), inverts(&c, s);
     fixture_free(&a), fixture_free(&b), fixture_free(&c);
+}
+
+/* The operator's triplets (for the steady solve's sparse LU) are the
+ * operator: summed into A f they give ef_kingrid_apply's A f to rounding,
+ * on walled and periodic grids (the seams' faces), with and without the
+ * walls' potential (a set of faces per angle). */
+static void triplets_apply(const fixture *x, const char *what)
+{
+    const size_t n = ef_kingrid_size(x->g), m = ef_kingrid_triplets_max(x->g);
+    int64_t *row = malloc(m * sizeof *row), *col = malloc(m * sizeof *col);
+    double *val = malloc(m * sizeof *val), *f = malloc(n * sizeof *f), *a = malloc(n * sizeof *a),
+           *b = calloc(n, sizeof *b);
+    const size_t e = ef_kingrid_triplets(x->g, row, col, val);
+    assert_true(e <= m);
+    fill_random(f, n, 5);
+    ef_kingrid_apply(x->g, EF_KG_ALL, f, a);
+    for (size_t i = 0; i < e; i++) {
+        assert_true(row[i] >= 0 && (size_t)row[i] < n && col[i] >= 0 && (size_t)col[i] < n);
+        b[row[i]] += val[i] * f[col[i]];
+    }
+    double d = 0, big = 0;
+    for (size_t i = 0; i < n; i++) d = fmax(d, fabs(a[i] - b[i])), big = fmax(big, fabs(a[i]));
+    print_message("%s: %zu triplets of at most %zu, max |A f - T f| = %.2e of %.2e\n", what, e, m, d, big);
+    assert_true(d < 1e-13 * big);
+    free(row), free(col), free(val), free(f), free(a), free(b);
+}
+
+static void the_operators_triplets_are_the_operator_walled_periodic_and_in_a_potential(void **state)
+{
+    (void)state;
+    ef_flow_def pois = { .kind = "poiseuille", .umax = 2.0, .y0 = 0, .height = 2 };
+    ef_flow_def jet = { .kind = "uniform", .ux = 4.0, .uy = 1.0 };
+    const double box[4] = { 0, 4, 0, 2 };
+    fixture a = make("periodic-channel", box, &pois, 20, 8, 12, 0.9, 0.05, 0.5, 0.01, 1);
+    fixture c = make("channel", CHANNEL, &jet, 29, 10, 8, 0.7, 0.02, 0.5, 0.01, 2);
+    triplets_apply(&a, "periodic channel");
+    triplets_apply(&c, "channel");
+    free(add_walls(&a, 50.0));
+    free(add_walls(&c, 50.0));
+    triplets_apply(&a, "periodic channel, walls' potential");
+    triplets_apply(&c, "channel, walls' potential");
+    fixture_free(&a), fixture_free(&c);
+}
+
+/* The fluid's pieces (the direct steady solve needs one): the channel is
+ * one piece, the loop around its divider, and so is the periodic channel;
+ * two cells across (14.5 cm wide, both centres beside the divider) leave
+ * no way round its ends: two pieces, above and below it. */
+static void the_fluid_is_counted_in_its_connected_pieces(void **state)
+{
+    (void)state;
+    ef_flow_def still = { .kind = "uniform" };
+    const double box[4] = { 0, 4, 0, 2 };
+    fixture a = make("periodic-channel", box, &still, 20, 8, 3, 0, 0.05, 0, 0.01, 1);
+    fixture c = make("channel", CHANNEL, &still, 58, 10, 3, 0, 0.05, 0, 0.01, 1);
+    fixture m = make("channel", CHANNEL, &still, 2, 10, 3, 0, 0.05, 0, 0.01, 1);
+    print_message("pieces: periodic channel %d, channel %d, the channel two cells across %d\n", ef_kingrid_pieces(a.g),
+                  ef_kingrid_pieces(c.g), ef_kingrid_pieces(m.g));
+    assert_int_equal(ef_kingrid_pieces(a.g), 1);
+    assert_int_equal(ef_kingrid_pieces(c.g), 1);
+    assert_int_equal(ef_kingrid_pieces(m.g), 2);
+    fixture_free(&a), fixture_free(&c), fixture_free(&m);
 }
 
 /* With the walls' potential x, y transport depends on the angle: a factor
@@ -492,9 +554,8 @@ static void selfpot_phi(void *ctx, const double *f, double *phi)
  * (every face's flux vanishes on it), here found by the nonlinear solver
  * (difference-quotient Jacobian, the potential frozen per set-up); its
  * residual to 1e-8, and the mean field changes the density by far more. */
-static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_density(void **state)
+static void mean_field(int direct)
 {
-    (void)state;
     const double kT = BOX_KT;
     double *phiw;
     fixture x = boltzmann_box(&phiw);
@@ -505,12 +566,14 @@ static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_
     assert_non_null(sp.cv);
     double *f = malloc(n * sizeof *f), *phi = malloc(n * sizeof *phi), *w = malloc(n * sizeof *w);
     ef_kingrid_uniform(x.g, f);
-    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL, selfpot_phi, &sp };
+    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL, selfpot_phi, &sp, direct };
     ef_kinsolve_stats st;
     const int rc = ef_kinsolve_grid(&def, f, &st, &err);
     if (rc) print_message("%s\n", err.msg);
     assert_int_equal(rc, 0);
     assert_true(st.steady);
+    assert_int_equal(st.lu_factors > 0, direct);
+    print_message("%s: ", direct ? "the sparse LU from the start" : "CVODE's path");
     /* the residual of the fixed point, and the walls-alone density's distance */
     selfpot_phi(&sp, f, phi);
     for (size_t i = 0; i < n; i++) w[i] = exp(-phi[i] / kT);
@@ -531,13 +594,19 @@ static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_
     fixture_free(&x);
 }
 
+static void with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_density(void **state)
+{
+    (void)state;
+    mean_field(0);
+    mean_field(1);
+}
+
 /* No flow, the walls' potential only, D_t / mu_t = D_r / mu_r = kT: the
  * steady state is the Boltzmann density exp(-phi / kT) / Z, exactly for
  * the discrete scheme (every face's Scharfetter-Gummel flux vanishes on
  * it), to the solver's tolerance; the mass kept, f >= 0. */
-static void with_walls_alone_the_steady_state_is_the_boltzmann_density(void **state)
+static void walls_alone(int direct)
 {
-    (void)state;
     const double kT = BOX_KT;
     double *phi;
     fixture x = boltzmann_box(&phi);
@@ -547,13 +616,15 @@ static void with_walls_alone_the_steady_state_is_the_boltzmann_density(void **st
     const double Z = ef_kingrid_mass(x.g, w);
     for (size_t i = 0; i < n; i++) w[i] /= Z;
     ef_kingrid_uniform(x.g, f);
-    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, 0, 1e6, 1.0, 1e-12, 1e-8, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL, direct };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     const int rc = ef_kinsolve_grid(&def, f, &st, &err);
     if (rc) print_message("%s\n", err.msg);
     assert_int_equal(rc, 0);
     assert_true(st.steady);
+    assert_int_equal(st.lu_factors > 0, direct);
+    print_message("%s: ", direct ? "the sparse LU from the start" : "CVODE's path");
     double l1 = 0, least = 0;
     for (size_t i = 0; i < n; i++) l1 += fabs(f[i] - w[i]), least = fmin(least, f[i]);
     l1 *= ef_kingrid_volume(x.g);
@@ -566,6 +637,13 @@ static void with_walls_alone_the_steady_state_is_the_boltzmann_density(void **st
     assert_true(least >= -1e-14);
     free(phi), free(f), free(w);
     fixture_free(&x);
+}
+
+static void with_walls_alone_the_steady_state_is_the_boltzmann_density(void **state)
+{
+    (void)state;
+    walls_alone(0);
+    walls_alone(1);
 }
 
 /* The steady density of a spatially uniform suspension in a linear flow,
@@ -585,7 +663,7 @@ static void homogeneous_order(const ef_flow_def *fd, const char *what, double *o
         const size_t n = ef_kingrid_size(x.g);
         double *f = malloc(n * sizeof *f);
         ef_kingrid_uniform(x.g, f);
-        ef_kinsolve_grid_def def = { x.g, 0, 1e5, 0.1, 1e-12, 1e-8, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL };
+        ef_kinsolve_grid_def def = { x.g, 0, 1e5, 0.1, 1e-12, 1e-8, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL, 1 };
         ef_kinsolve_stats st;
         ef_err err = { 0 };
         if (ef_kinsolve_grid(&def, f, &st, &err)) print_message("%s\n", err.msg);
@@ -649,7 +727,7 @@ static double taylor_aris_deff(int nx, int ny)
         ef_kingrid_centre(x.g, c, &cx, &cy);
         for (int k = 0; k < 3; k++) f[c * 3 + k] = exp(-0.5 * (cx - x0) * (cx - x0));
     }
-    ef_kinsolve_grid_def def = { x.g, t1, 0, 0, 1e-9, 1e-7, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, t1, 0, 0, 1e-9, 1e-7, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL, 0 };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     for (int i = 0; i < 2; i++) {
@@ -696,7 +774,7 @@ static void a_nan_in_the_operator_stops_cvode_with_its_flag(void **state)
     fixture x = make("box", box, &fd, 3, 3, 6, 1.0, 0.1, 0.5, 0.01, 1);
     double f[54];
     ef_kingrid_uniform(x.g, f);
-    ef_kinsolve_grid_def def = { x.g, 1.0, 0, 0, 1e-9, 1e-6, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL };
+    ef_kinsolve_grid_def def = { x.g, 1.0, 0, 0, 1e-9, 1e-6, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL, 0 };
     ef_kinsolve_stats st;
     ef_err err = { 0 };
     assert_int_not_equal(ef_kinsolve_grid(&def, f, &st, &err), 0);
@@ -711,6 +789,8 @@ int main(void)
         cmocka_unit_test(a_wall_leaks_nothing_and_the_mass_is_kept_to_1e12_with_the_flow_driving_into_it),
         cmocka_unit_test(the_preconditioner_is_the_exact_inverse_of_its_line_factors_on_open_broken_and_cyclic_lines),
         cmocka_unit_test(with_a_potential_every_angle_s_factor_is_the_exact_inverse),
+        cmocka_unit_test(the_operators_triplets_are_the_operator_walled_periodic_and_in_a_potential),
+        cmocka_unit_test(the_fluid_is_counted_in_its_connected_pieces),
         cmocka_unit_test(the_walls_potential_is_the_particle_models_ghost_energy),
         cmocka_unit_test(the_walls_free_energy_is_the_cells_mean_boltzmann_weight),
         cmocka_unit_test(with_walls_alone_the_steady_state_is_the_boltzmann_density),

@@ -1,0 +1,136 @@
+/* ef_sparse — see ef_sparse.h.  UMFPACK's long-index interface
+ * (umfpack_dl_*): the channel's factors pass 2^31 entries' worth of
+ * memory units on fine grids. */
+#include "ef_sparse.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <omp.h>
+#include <suitesparse/umfpack.h>
+
+_Static_assert(sizeof(SuiteSparse_long) == sizeof(int64_t), "SuiteSparse_long is 64 bits");
+
+struct ef_sparse_lu {
+    SuiteSparse_long n, nz;
+    SuiteSparse_long *Ap, *Ai, *map; /* compressed columns; triplet e -> entry map[e] */
+    double *Ax;
+    void *symbolic, *numeric;
+    double control[UMFPACK_CONTROL];
+    ef_sparse_info info;
+};
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static const char *status_name(SuiteSparse_long st)
+{
+    switch (st) {
+    case UMFPACK_WARNING_singular_matrix: return "the matrix is singular";
+    case UMFPACK_ERROR_out_of_memory: return "out of memory";
+    case UMFPACK_ERROR_invalid_matrix: return "an invalid matrix";
+    default: return "UMFPACK failed";
+    }
+}
+
+/* UMFPACK's dense kernels are BLAS's, and OpenBLAS (Debian's OpenMP
+ * build, which takes OpenMP's thread count at every call) splits their
+ * sums by thread: the bits would follow the thread count.  One thread,
+ * then: on the channel's 0.125 cm grid two gave 16.6 s against 17.3. */
+static int blas_one_thread(void)
+{
+    const int was = omp_get_max_threads();
+    omp_set_num_threads(1);
+    return was;
+}
+
+static int factor(ef_sparse_lu *lu, ef_err *err)
+{
+    const double t0 = now();
+    double info[UMFPACK_INFO];
+    if (lu->numeric) umfpack_dl_free_numeric(&lu->numeric);
+    SuiteSparse_long st = UMFPACK_OK;
+    const int threads = blas_one_thread();
+    if (!lu->symbolic) st = umfpack_dl_symbolic(lu->n, lu->n, lu->Ap, lu->Ai, lu->Ax, &lu->symbolic, lu->control, info);
+    if (st == UMFPACK_OK) st = umfpack_dl_numeric(lu->Ap, lu->Ai, lu->Ax, lu->symbolic, &lu->numeric, lu->control, info);
+    omp_set_num_threads(threads);
+    if (st != UMFPACK_OK) {
+        if (lu->numeric) umfpack_dl_free_numeric(&lu->numeric);
+        lu->numeric = NULL;
+        return ef_err_set(err, st == UMFPACK_ERROR_out_of_memory ? EF_ENOMEM : EF_ESOLVER,
+                          "the sparse LU of %ld unknowns failed (UMFPACK status %ld: %s)", (long)lu->n, (long)st,
+                          status_name(st));
+    }
+    lu->info.factor_bytes = info[UMFPACK_NUMERIC_SIZE] * info[UMFPACK_SIZE_OF_UNIT];
+    lu->info.flops = info[UMFPACK_FLOPS];
+    lu->info.rcond = info[UMFPACK_RCOND];
+    lu->info.seconds = now() - t0;
+   
+    return 0;
+}
+
+void ef_sparse_lu_free(ef_sparse_lu *lu)
+{
+    if (!lu) return;
+    if (lu->numeric) umfpack_dl_free_numeric(&lu->numeric);
+    if (lu->symbolic) umfpack_dl_free_symbolic(&lu->symbolic);
+    free(lu->Ap), free(lu->Ai), free(lu->map), free(lu->Ax), free(lu);
+}
+
+ef_sparse_lu *ef_sparse_lu_create(size_t n, size_t nz, const int64_t *row, const int64_t *col, const double *val,
+                                  ef_err *err)
+{
+    ef_sparse_lu *lu = calloc(1, sizeof *lu);
+    if (!lu || !(lu->Ap = malloc((n + 1) * sizeof *lu->Ap)) || !(lu->Ai = malloc((nz + 1) * sizeof *lu->Ai))
+        || !(lu->Ax = malloc((nz + 1) * sizeof *lu->Ax)) || !(lu->map = malloc((nz + 1) * sizeof *lu->map))) {
+        ef_sparse_lu_free(lu);
+        ef_err_set(err, EF_ENOMEM, "out of memory for the sparse LU of %zu unknowns", n);
+        return NULL;
+    }
+    lu->n = (SuiteSparse_long)n, lu->nz = (SuiteSparse_long)nz;
+    umfpack_dl_defaults(lu->control);
+    /* nested dissection: the kinetic grid is a 3D mesh (x, y, angle),
+     * where AMD's fill grows faster */
+    lu->control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+    SuiteSparse_long st = umfpack_dl_triplet_to_col(lu->n, lu->n, lu->nz, (const SuiteSparse_long *)row,
+                                                    (const SuiteSparse_long *)col, val, lu->Ap, lu->Ai, lu->Ax, lu->map);
+    if (st != UMFPACK_OK) {
+        ef_err_set(err, EF_ESOLVER, "the sparse matrix of %zu unknowns is not valid (UMFPACK status %ld: %s)", n,
+                   (long)st, status_name(st));
+        ef_sparse_lu_free(lu);
+        return NULL;
+    }
+    if (factor(lu, err)) {
+        ef_sparse_lu_free(lu);
+        return NULL;
+    }
+    return lu;
+}
+
+int ef_sparse_lu_refactor(ef_sparse_lu *lu, const double *val, ef_err *err)
+{
+    memset(lu->Ax, 0, (size_t)lu->Ap[lu->n] * sizeof *lu->Ax);
+    for (SuiteSparse_long e = 0; e < lu->nz; e++) lu->Ax[lu->map[e]] += val[e];
+    return factor(lu, err);
+}
+
+int ef_sparse_lu_solve(const ef_sparse_lu *lu, const double *b, double *x, ef_err *err)
+{
+    double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+    memcpy(control, lu->control, sizeof control);
+    control[UMFPACK_IRSTEP] = 0;
+    const int threads = blas_one_thread();
+    const SuiteSparse_long st = umfpack_dl_solve(UMFPACK_A, lu->Ap, lu->Ai, lu->Ax, x, b, lu->numeric, control, info);
+    omp_set_num_threads(threads);
+    if (st != UMFPACK_OK && st != UMFPACK_WARNING_singular_matrix)
+        return ef_err_set(err, EF_ESOLVER, "the sparse LU's solve failed (UMFPACK status %ld: %s)", (long)st,
+                          status_name(st));
+    return 0;
+}
+
+ef_sparse_info ef_sparse_lu_info(const ef_sparse_lu *lu) { return lu->info; }
