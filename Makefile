@@ -161,6 +161,7 @@ bench: deps
 	@sh bench/run.sh
 	@sh bench/camera.sh
 	@sh bench/fit.sh
+	@sh bench/kinetic.sh
 	@sh bench/scale.sh
 	@sh bench/mpi.sh
 	@sh bench/decomp.sh

@@ -322,6 +322,27 @@ static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
     return rc;
 }
 
+/* The steady state the direct way, from y: the LU, the inverse
+ * iteration's step M^-1 y scaled to y's mass, and Newton preconditioned
+ * by the LU.  1 steady (y updated), 0 not (y as it was; also without the
+ * LU's memory), or an error.  Linear only: with a potential of f, 0 (the
+ * path first).  Measured on the channel (0.25 cm, 18 angles, interactions
+ * = yes): Newton from the start did not converge, nor did a continuation
+ * in the pairs' strength from 0, even at its first 1/64: the walls-alone
+ * steady state packs the mass into the outlet's corner cell, and the
+ * pairs' field there moved 40 % of the mass in one Newton step. */
+static int direct_steady(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_stats *st, ef_err *err)
+{
+    if (k->phi) return 0;
+    int p = direct_factor(k, y, st, err);
+    if (p || !k->lu) return p;
+    const size_t n = ef_kingrid_size(k->op);
+    double *yy = N_VGetArrayPointer(y);
+    const double c = k->mass / ef_kingrid_mass(k->op, k->pnull); /* compensated: the mass to rounding */
+    for (size_t i = 0; i < n; i++) yy[i] = c * k->pnull[i];
+    return polish(k, ctx, y, tol, st, err);
+}
+
 static void handler(int code, const char *module, const char *function, char *msg, void *user)
 {
     kg *k = user;
@@ -396,25 +417,7 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
          * good there: CVODE's own solves converged with it) */
         double tout = def->t_first;
         if (def->direct) {
-            /* the direct way from the start.  The whole operator's LU at a
-             * pseudo-time long against its every time: one solve is an
-             * inverse iteration's step to the steady state (with a
-             * potential of f: of the potential frozen at the start), and
-             * Newton, preconditioned by the LU, finishes it.  If Newton
-             * does not get there (a potential of f too strong), CVODE's
-             * path goes on from that state; a machine without the memory
-             * for the LU takes the path from the start */
-            int p = direct_factor(&k, y, st, err);
-            if (!p && k.lu) {
-                double *yy = N_VGetArrayPointer(y);
-                const double c = k.mass / ef_kingrid_mass(k.op, k.pnull); /* compensated: the mass to rounding */
-                for (size_t i = 0; i < n; i++) yy[i] = c * k.pnull[i];
-                p = polish(&k, ctx, y, def->steady_tol, st, err);
-                if (p == 0 && (flag = CVodeReInit(cv, 0.0, y))) {
-                    rc = ef_err_set(err, EF_ESOLVER, "the kinetic solver's restart failed (CVODE flag %d)", flag);
-                    goto done;
-                }
-            }
+            const int p = direct_steady(&k, ctx, y, def->steady_tol, st, err);
             if (p < 0) {
                 rc = p;
                 goto done;

@@ -573,7 +573,7 @@ static void mean_field(int direct)
     assert_int_equal(rc, 0);
     assert_true(st.steady);
     assert_int_equal(st.lu_factors > 0, direct);
-    print_message("%s: ", direct ? "the sparse LU from the start" : "CVODE's path");
+    print_message("%s: ", direct ? "steady_solver = lu" : "steady_solver = path");
     /* the residual of the fixed point, and the walls-alone density's distance */
     selfpot_phi(&sp, f, phi);
     for (size_t i = 0; i < n; i++) w[i] = exp(-phi[i] / kT);
@@ -624,7 +624,7 @@ static void walls_alone(int direct)
     assert_int_equal(rc, 0);
     assert_true(st.steady);
     assert_int_equal(st.lu_factors > 0, direct);
-    print_message("%s: ", direct ? "the sparse LU from the start" : "CVODE's path");
+    print_message("%s: ", direct ? "steady_solver = lu" : "steady_solver = path");
     double l1 = 0, least = 0;
     for (size_t i = 0; i < n; i++) l1 += fabs(f[i] - w[i]), least = fmin(least, f[i]);
     l1 *= ef_kingrid_volume(x.g);
