@@ -13,6 +13,23 @@
 #include "ef_solver.h"
 #include "ef_system.h"
 
+/* The names of a [fit] list (comma- or space-separated), each known to
+ * index() (>= 0) or equal to also: their count, or -1 and the error naming
+ * the key's place, the name and those expected. */
+static int check_names(const char *list, int (*index)(const char *), const char *also, const char *where,
+                       const char *what, const char *expected, ef_err *err)
+{
+    char buf[EF_PATH_MAX], *save = NULL;
+    snprintf(buf, sizeof buf, "%s", list);
+    int count = 0;
+    for (char *tok = strtok_r(buf, ", ", &save); tok; tok = strtok_r(NULL, ", ", &save), count++)
+        if (!(also && !strcmp(tok, also)) && index(tok) < 0) {
+            ef_err_set(err, EF_EINPUT, "%s: unknown %s '%s' (expected %s)", where, what, tok, expected);
+            return -1;
+        }
+    return count;
+}
+
 int ef_case_validate(const ef_case *c, ef_err *err)
 {
     char w[EF_PATH_MAX + 64];
@@ -58,23 +75,14 @@ int ef_case_validate(const ef_case *c, ef_err *err)
         return ef_err_set(err, EF_EINPUT, "%s: expected %d values, one per [fit] axis (gammabar, B%s%s%s), got %d",
                           WHERE("fit", "truth"), naxes, c->fit_gamma.n ? ", gamma" : "", c->fit_A.n ? ", A" : "",
                           c->fit_eps0.n ? ", eps0" : "", c->fit_truth.n);
+    if (check_names(c->fit_observables, ef_motion_family, "all", WHERE("fit", "observables"), "observable",
+                    "all, or some of histogram, omega, omega_acf, orientation, relaxation, slip, slip_acf, translation",
+                    err) < 0)
+        return err->code;
     {
-        char obs[sizeof c->fit_observables], *save = NULL;
-        snprintf(obs, sizeof obs, "%s", c->fit_observables);
-        for (char *tok = strtok_r(obs, ", ", &save); tok; tok = strtok_r(NULL, ", ", &save))
-            if (strcmp(tok, "all") && ef_motion_family(tok) < 0)
-                return ef_err_set(err, EF_EINPUT, "%s: unknown observable '%s' (expected all, or some of histogram, "
-                                  "omega, omega_acf, orientation, relaxation, slip, slip_acf, translation)",
-                                  WHERE("fit", "observables"), tok);
-    }
-    {
-        char regs[sizeof c->fit_regions], *save = NULL;
-        snprintf(regs, sizeof regs, "%s", c->fit_regions);
-        int any = 0;
-        for (char *tok = strtok_r(regs, ", ", &save); tok; tok = strtok_r(NULL, ", ", &save), any = 1)
-            if (ef_motion_region(tok) < 0)
-                return ef_err_set(err, EF_EINPUT, "%s: unknown region '%s' (expected some of detection, upper, lower, "
-                                  "walls)", WHERE("fit", "regions"), tok);
+        const int any = check_names(c->fit_regions, ef_motion_region, NULL, WHERE("fit", "regions"), "region",
+                                    "some of detection, upper, lower, walls", err);
+        if (any < 0) return err->code;
         if (!any) return ef_err_set(err, EF_EINPUT, "%s: expected one or more of detection, upper, lower, walls",
                                     WHERE("fit", "regions"));
         if (ef_motion_region_bits(c->fit_regions) >> EF_REGION_WALLS & 1) {
