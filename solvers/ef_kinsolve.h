@@ -33,6 +33,7 @@ typedef struct ef_kinsolve_stats {
     long newton_steps, gmres_iters; /* the steady solve's */
     int lu_factors, lu_failed; /* grid, direct: the sparse LU's factorisations; 1 if its memory was not there */
     double lu_seconds, lu_bytes; /* their time, the factor's memory */
+    const char *lu_ordering;     /* the fill-reducing ordering UMFPACK used */
     double moving;   /* grid: the share of the mass moving per second at the end, ||df/dt||_1 / mass (1/s) */
 } ef_kinsolve_stats;
 
@@ -67,7 +68,10 @@ typedef struct ef_kinsolve_grid_def {
      * NULL: the grid's own potential, fixed (linear). */
     void (*phi)(void *ctx, const double *f, double *out);
     void *phi_ctx;
-    int direct; /* to the steady state: Newton from the start, preconditioned by the whole operator's sparse LU (ef_sparse) */
+    /* to the steady state: Newton preconditioned by the whole operator's
+     * sparse LU (ef_sparse), from the start (with phi: after CVODE's path);
+     * the operator must have one steady state (ef_kingrid_pieces) */
+    int direct;
 } ef_kinsolve_grid_def;
 
 int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_stats *st, ef_err *err);

@@ -1,13 +1,17 @@
 /* ef_kinsolve_grid — see ef_kinsolve.h: the kinetic density in space
  * (ef_kingrid) on CVODE's BDF with SPGMR.  The operator is linear, so
- * CVODE's Jacobian times a vector is the operator itself.  The
+ * CVODE's Jacobian times a vector is the operator itself.  CVODE's
  * preconditioner is ef_kingrid's product of line solves, one factor per
  * direction (angle, x, y): each inverts its direction's drift and
  * diffusion exactly, so GMRES is left with what the product misses, the
  * directions' coupling, which is O(gamma^2).  Every preconditioner factor
  * keeps a vector's sum and the operator's columns add to zero, so every
  * vector in the Krylov space keeps the mass, and CVODE's steps keep it to
- * rounding: the mass error reported is a measurement, not a claim. */
+ * rounding: the mass error reported is a measurement, not a claim.  The
+ * steady state's Newton can instead be preconditioned by the whole
+ * operator's sparse LU (def->direct, ef_sparse), which keeps the
+ * directions' coupling; its vectors keep the mass by a projection
+ * (pnewton). */
 #include "ef_kinsolve.h"
 
 #include <math.h>
@@ -56,12 +60,17 @@ static int lu_factor(kg *k, double s, ef_err *err)
     const size_t e = ef_kingrid_triplets(k->op, k->trow, k->tcol, k->tval);
     for (size_t i = 0; i < e; i++) k->tval[i] *= -s;
     for (size_t i = 0; i < n; i++) k->trow[e + i] = k->tcol[e + i] = (int64_t)i, k->tval[e + i] = 1.0;
-    k->gamma = s;
-    if (k->lu && e + n == k->tnz) return ef_sparse_lu_refactor(k->lu, k->tval, err);
-    ef_sparse_lu_free(k->lu);
-    k->tnz = e + n;
-    k->lu = ef_sparse_lu_create(n, k->tnz, k->trow, k->tcol, k->tval, err);
-    return k->lu ? 0 : -1;
+    int rc = 0;
+    if (k->lu && e + n == k->tnz) {
+        rc = ef_sparse_lu_refactor(k->lu, k->tval, err);
+    } else {
+        ef_sparse_lu_free(k->lu);
+        k->tnz = e + n;
+        k->lu = ef_sparse_lu_create(n, k->tnz, k->trow, k->tcol, k->tval, err);
+        rc = k->lu ? 0 : err->code;
+    }
+    if (!rc) k->gamma = s;
+    return rc;
 }
 
 /* the potential at f into the grid's coefficients: the preconditioner's
@@ -207,8 +216,8 @@ static int pnewton(void *user, N_Vector r, N_Vector z, sunrealtype tol, int lr)
          * on the steady mode a mass change: r's rounding away from a zero
          * sum, the solve's, s |A| eps of z.  Newton's every r is a rate,
          * of zero sum (J's columns add to zero), and so must its every
-         * step be: z's steady mode is taken out, a multiple of pnull
-         * making its sum zero exactly */
+         * step be: z's steady mode is taken out, the multiple of pnull
+         * that makes its sum zero (to rounding) */
         ef_err err = { 0 };
         double *zz = N_VGetArrayPointer(z);
         if (ef_sparse_lu_solve(k->lu, N_VGetArrayPointer(r), zz, &err)) {
@@ -293,39 +302,52 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
 }
 
 /* the LU of I - s A at the potential of y, s = 1e9 over the operator's
- * fastest rate: -s (I - s A)^-1 is then A's inverse on every mode slower
- * than the fastest by up to 1e9 (the steady mode, the mass, is left out
- * by GMRES's zero-sum vectors).  0; 0 without the LU (k->lu NULL) where
+ * fastest rate, and pnull = (I - s A)^-1 y of unit sum: -s (I - s A)^-1
+ * is A^-1 (1 + 1 / (s lambda))^-1 on a mode of rate lambda, A's inverse to
+ * within 1e-3 on every mode up to 1e6 times slower than the fastest (the
+ * steady mode is projected out, pnewton).  Linear, a second call keeps
+ * the LU and makes pnull alone.  0; 0 without the LU (k->lu NULL) where
  * its memory is not there; or an error. */
 static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
 {
-    double fastest = 0;
-    for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
-    int rc = freeze(k, N_VGetArrayPointer(y), err);
-    if (!rc) rc = lu_factor(k, 1e9 / (fastest > 0 ? fastest : 1.0), err);
-    if (rc && err->code == EF_ENOMEM) { /* the path instead */
+    const size_t n = ef_kingrid_size(k->op);
+    int rc = 0;
+    if (!k->pnull && !(k->pnull = malloc(n * sizeof *k->pnull))) rc = EF_ENOMEM;
+    /* linear: the operator does not change, nor its LU */
+    const int again = k->lu && !k->phi;
+    if (!rc && !again) {
+        double fastest = 0;
+        for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
+        rc = freeze(k, N_VGetArrayPointer(y), err);
+        if (!rc) rc = lu_factor(k, 1e9 / (fastest > 0 ? fastest : 1.0), err);
+    }
+    if (rc == EF_ENOMEM) { /* the path instead, its memory given back */
         ef_sparse_lu_free(k->lu), k->lu = NULL;
+        free(k->pnull), free(k->trow), free(k->tcol), free(k->tval);
+        k->pnull = NULL, k->trow = k->tcol = NULL, k->tval = NULL;
         st->lu_failed = 1;
+        *err = (ef_err){ 0 };
         return 0;
     }
-    const size_t n = ef_kingrid_size(k->op);
-    if (!rc && !k->pnull && !(k->pnull = malloc(n * sizeof *k->pnull)))
-        rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve (%zu unknowns)", n);
     if (!rc) rc = ef_sparse_lu_solve(k->lu, N_VGetArrayPointer(y), k->pnull, err);
     if (!rc) {
         double sum = 0;
         for (size_t i = 0; i < n; i++) sum += k->pnull[i];
         for (size_t i = 0; i < n; i++) k->pnull[i] /= sum;
-        const ef_sparse_info in = ef_sparse_lu_info(k->lu);
-        st->lu_factors++, st->lu_seconds += in.seconds, st->lu_bytes = in.factor_bytes;
+        if (!again) {
+            const ef_sparse_info in = ef_sparse_lu_info(k->lu);
+            st->lu_factors++, st->lu_seconds += in.seconds, st->lu_bytes = in.factor_bytes;
+            st->lu_ordering = ef_sparse_ordering_name(in.ordering);
+        }
     }
     return rc;
 }
 
 /* The steady state the direct way, from y: the LU, the inverse
  * iteration's step M^-1 y scaled to y's mass, and Newton preconditioned
- * by the LU.  1 steady (y updated), 0 not (y as it was; also without the
- * LU's memory), or an error.  Linear only: with a potential of f, 0 (the
+ * by the LU.  1 steady (y updated), 0 not (y then the inverse iteration's
+ * step, which CVODE's path, from its own start, ignores; or y as it was
+ * without the LU's memory), or an error.  Linear only: with a potential of f, 0 (the
  * path first).  Measured on the channel (0.25 cm, 18 angles, interactions
  * = yes): Newton from the start did not converge, nor did a continuation
  * in the pairs' strength from 0, even at its first 1/64: the walls-alone

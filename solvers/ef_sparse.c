@@ -3,9 +3,11 @@
  * memory units on fine grids. */
 #include "ef_sparse.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <omp.h>
 #include <suitesparse/umfpack.h>
@@ -17,6 +19,7 @@ struct ef_sparse_lu {
     SuiteSparse_long *Ap, *Ai, *map; /* compressed columns; triplet e -> entry map[e] */
     double *Ax;
     void *symbolic, *numeric;
+    int numeric_checked; /* the peak memory's estimate set against the free memory */
     double control[UMFPACK_CONTROL];
     ef_sparse_info info;
 };
@@ -49,6 +52,23 @@ static int blas_one_thread(void)
     return was;
 }
 
+/* the memory the system can give, bytes: /proc/meminfo's MemAvailable
+ * (free memory and the caches it can drop), else the free pages; 0 unknown */
+static double memory_available(void)
+{
+    FILE *f = fopen("/proc/meminfo", "r");
+    double kb = 0;
+    if (f) {
+        char line[128];
+        while (fgets(line, sizeof line, f))
+            if (sscanf(line, "MemAvailable: %lf kB", &kb) == 1) break;
+        fclose(f);
+    }
+    if (kb > 0) return kb * 1024;
+    const long pages = sysconf(_SC_AVPHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    return pages > 0 && size > 0 ? (double)pages * (double)size : 0;
+}
+
 static int factor(ef_sparse_lu *lu, ef_err *err)
 {
     const double t0 = now();
@@ -57,6 +77,19 @@ static int factor(ef_sparse_lu *lu, ef_err *err)
     SuiteSparse_long st = UMFPACK_OK;
     const int threads = blas_one_thread();
     if (!lu->symbolic) st = umfpack_dl_symbolic(lu->n, lu->n, lu->Ap, lu->Ai, lu->Ax, &lu->symbolic, lu->control, info);
+    if (st == UMFPACK_OK && !lu->numeric_checked) {
+        /* Linux lends memory it does not have and kills the process when
+         * the factorisation touches it: the symbolic step's estimate of
+         * the peak is set against the memory available first */
+        const double need = info[UMFPACK_PEAK_MEMORY_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
+        const double have = memory_available();
+        lu->numeric_checked = 1;
+        if (have > 0 && need > have) {
+            omp_set_num_threads(threads);
+            return ef_err_set(err, EF_ENOMEM, "the sparse LU of %ld unknowns would need %.0f MB, and %.0f MB are free",
+                              (long)lu->n, need / 1048576, have / 1048576);
+        }
+    }
     if (st == UMFPACK_OK) st = umfpack_dl_numeric(lu->Ap, lu->Ai, lu->Ax, lu->symbolic, &lu->numeric, lu->control, info);
     omp_set_num_threads(threads);
     if (st != UMFPACK_OK) {
@@ -69,6 +102,7 @@ static int factor(ef_sparse_lu *lu, ef_err *err)
     lu->info.factor_bytes = info[UMFPACK_NUMERIC_SIZE] * info[UMFPACK_SIZE_OF_UNIT];
     lu->info.flops = info[UMFPACK_FLOPS];
     lu->info.rcond = info[UMFPACK_RCOND];
+    if (info[UMFPACK_ORDERING_USED] >= 0) lu->info.ordering = (int)info[UMFPACK_ORDERING_USED];
     lu->info.seconds = now() - t0;
    
     return 0;
@@ -100,8 +134,9 @@ ef_sparse_lu *ef_sparse_lu_create(size_t n, size_t nz, const int64_t *row, const
     SuiteSparse_long st = umfpack_dl_triplet_to_col(lu->n, lu->n, lu->nz, (const SuiteSparse_long *)row,
                                                     (const SuiteSparse_long *)col, val, lu->Ap, lu->Ai, lu->Ax, lu->map);
     if (st != UMFPACK_OK) {
-        ef_err_set(err, EF_ESOLVER, "the sparse matrix of %zu unknowns is not valid (UMFPACK status %ld: %s)", n,
-                   (long)st, status_name(st));
+        ef_err_set(err, st == UMFPACK_ERROR_out_of_memory ? EF_ENOMEM : EF_ESOLVER,
+                   "the sparse matrix of %zu unknowns could not be assembled (UMFPACK status %ld: %s)", n, (long)st,
+                   status_name(st));
         ef_sparse_lu_free(lu);
         return NULL;
     }
@@ -134,3 +169,15 @@ int ef_sparse_lu_solve(const ef_sparse_lu *lu, const double *b, double *x, ef_er
 }
 
 ef_sparse_info ef_sparse_lu_info(const ef_sparse_lu *lu) { return lu->info; }
+
+const char *ef_sparse_ordering_name(int ordering)
+{
+    switch (ordering) {
+    case UMFPACK_ORDERING_AMD: return "AMD";
+    case UMFPACK_ORDERING_METIS: return "METIS";
+    case UMFPACK_ORDERING_CHOLMOD: return "CHOLMOD";
+    case UMFPACK_ORDERING_GIVEN: return "given";
+    case UMFPACK_ORDERING_NONE: return "none";
+    default: return "other";
+    }
+}

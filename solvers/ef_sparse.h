@@ -21,11 +21,15 @@ typedef struct ef_sparse_info {
     double flops;        /* the numeric factorisation's */
     double rcond;        /* UMFPACK's estimate of the reciprocal condition number */
     double seconds;      /* wall time of the last factorisation (analysis included on the first) */
+    int ordering;        /* the fill-reducing ordering UMFPACK used (ef_sparse_ordering_name) */
 } ef_sparse_info;
 
+const char *ef_sparse_ordering_name(int ordering);
+
 /* The n x n matrix M(row[e], col[e]) += val[e], e < nz (duplicates add),
- * analysed and factored.  NULL and an error naming UMFPACK's status
- * (out of memory, a singular matrix). */
+ * analysed and factored.  NULL and an error naming UMFPACK's status (a
+ * singular matrix), or EF_ENOMEM where the memory is not there (also when
+ * the analysis's estimate of the peak exceeds the free memory). */
 ef_sparse_lu *ef_sparse_lu_create(size_t n, size_t nz, const int64_t *row, const int64_t *col, const double *val,
                                   ef_err *err);
 void ef_sparse_lu_free(ef_sparse_lu *lu);

@@ -228,9 +228,11 @@ static const param table[] = {
     { "kinetic", "steady_tol", T_DOUBLE, F(kin_steady_tol), "1e-11", 0, 1, LO_OPEN, NULL, "",
       "t_end = 0: the steady state is reached when no mode has more than this left to change" },
     { "kinetic", "steady_solver", T_CHOICE, F(kin_steady_solver), "lu", 0, 0, 0, kin_steady_name, "",
-      "space = grid, t_end = 0: lu = Newton on the steady equations from the start, preconditioned by the sparse LU "
-      "of the whole operator (UMFPACK; where its memory is not there, path); path = CVODE's steps toward the steady "
-      "state first, then Newton preconditioned by the product of the x, y and angle solves" },
+      "space = grid, to the steady state (t_end = 0, frames = no): lu = the sparse LU of the whole operator (UMFPACK) "
+      "preconditions Newton on the steady equations, from the start; with interactions = yes, after CVODE's path; "
+      "where D_t = 0, the fluid is in pieces (more than one steady state) or the LU's memory is not there, path; "
+      "path = CVODE's steps toward the steady state first, then Newton preconditioned by the product of the x, y and "
+      "angle solves" },
     { "kinetic", "rtol", T_DOUBLE, F(kin_rtol), "1e-10", 0, 1, LO_OPEN | HI_OPEN, NULL, "",
       "CVODE's relative tolerance (space = grid, to the steady state: the path there runs at 1e-4 or this if "
       "looser, the end point's accuracy is steady_tol; a steady state not reached by t_max is an error)" },

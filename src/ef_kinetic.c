@@ -137,15 +137,15 @@ static void ini_stats(FILE *o, const ef_kinsolve_stats *st, const char *prec, do
 {
     fprintf(o, "; CVODE BDF, SPGMR with %s\nsteps = %ld\nrhs_evals = %ld\nlin_iters = %ld\n"
                "prec_evals = %ld\nprec_solves = %ld\nerr_test_fails = %ld\nconv_fails = %ld\n"
-               "; the steady solve: Newton steps with SPGMR from where CVODE left it\nnewton_steps = %ld\n"
+               "; the steady solve: Newton steps with SPGMR (from the start with steady_solver = lu, else from where CVODE left it)\nnewton_steps = %ld\n"
                "gmres_iters = %ld\nwall_time_s = %.3f\n",
             prec, st->steps, st->rhs_evals, st->lin_iters, st->prec_evals, st->prec_solves, st->err_fails,
             st->conv_fails, st->newton_steps, st->gmres_iters, ef_clock_s() - t0);
     if (st->lu_factors || st->lu_failed)
-        fprintf(o, "; steady_solver = lu: Newton's preconditioner, the sparse LU of I - s A (UMFPACK, METIS ordering)%s\n"
+        fprintf(o, "; steady_solver = lu: Newton's preconditioner, the sparse LU of I - s A (UMFPACK, %s ordering)%s\n"
                    "lu_factorisations = %d\nlu_seconds = %.3f\nlu_factor_mb = %.1f\n",
-                st->lu_failed ? "; its memory was not there: the path was taken" : "", st->lu_factors, st->lu_seconds,
-                st->lu_bytes / 1048576.0);
+                st->lu_ordering ? st->lu_ordering : "no", st->lu_failed ? "; its memory was not there: the path was taken" : "",
+                st->lu_factors, st->lu_seconds, st->lu_bytes / 1048576.0);
 }
 
 /* ---- space = none: the Fourier series --------------------------------------- */
@@ -472,16 +472,17 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
          * (a steady state per piece, its mass where the start put it),
          * and -s (I - s A)^-1 would blow up the solves' rounding along
          * them: the path then */
-        const int pieces = ef_kingrid_pieces(g);
-        direct = steady && !strcmp(c->kin_steady_solver, "lu") && r->D_t > 0 && r->D_r > 0 && pieces == 1;
+        const int pieces = ef_kingrid_pieces(g); /* D_r > 0 is the reduction's check (reduce) */
+        if (pieces < 0) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid's pieces");
+        direct = steady && !strcmp(c->kin_steady_solver, "lu") && r->D_t > 0 && pieces == 1;
         if (steady && !strcmp(c->kin_steady_solver, "lu") && !direct)
             snprintf(why_path, sizeof why_path, "; steady_solver = lu needs one steady state: here %s, so CVODE's path was taken",
-                     !(r->D_t > 0) ? "D_t = 0" : !(r->D_r > 0) ? "D_r = 0" : "the fluid is in pieces");
+                     !(r->D_t > 0) ? "D_t = 0" : "the fluid is in pieces");
         ef_kinsolve_grid_def sd = { g, c->kin_frames ? 0 : c->kin_t_end, c->kin_t_max, fastest > 0 ? 10.0 / fastest : 1.0,
                                     c->kin_steady_tol, c->kin_rtol, c->kin_atol, threads,
                                     nframes, frame_t, frames_add, &avg, mf.cv ? mean_field_phi : NULL, &mf,
                                     direct };
-        rc = ef_kinsolve_grid(&sd, f, &st, err);
+        if (!rc) rc = ef_kinsolve_grid(&sd, f, &st, err);
     }
     if (!rc) m1 = ef_kingrid_mass(g, f);
     if (!rc && nframes > 0) memcpy(f, avg.sum, n * sizeof *f); /* the outputs show the frames' average */

@@ -624,6 +624,7 @@ static void walls_alone(int direct)
     assert_int_equal(rc, 0);
     assert_true(st.steady);
     assert_int_equal(st.lu_factors > 0, direct);
+    if (direct) assert_int_equal(st.steps, 0); /* linear: no CVODE step */
     print_message("%s: ", direct ? "steady_solver = lu" : "steady_solver = path");
     double l1 = 0, least = 0;
     for (size_t i = 0; i < n; i++) l1 += fabs(f[i] - w[i]), least = fmin(least, f[i]);
@@ -663,7 +664,7 @@ static void homogeneous_order(const ef_flow_def *fd, const char *what, double *o
         const size_t n = ef_kingrid_size(x.g);
         double *f = malloc(n * sizeof *f);
         ef_kingrid_uniform(x.g, f);
-        ef_kinsolve_grid_def def = { x.g, 0, 1e5, 0.1, 1e-12, 1e-8, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL, 1 };
+        ef_kinsolve_grid_def def = { x.g, 0, 1e5, 0.1, 1e-12, 1e-8, 1e-14, 1, 0, NULL, NULL, NULL, NULL, NULL, 0 }; /* D_t = 0: cells apart, the path */
         ef_kinsolve_stats st;
         ef_err err = { 0 };
         if (ef_kinsolve_grid(&def, f, &st, &err)) print_message("%s\n", err.msg);
