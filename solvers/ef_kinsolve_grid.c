@@ -38,6 +38,7 @@ typedef struct kg {
     /* the steady solve's direct preconditioner: the sparse LU of I - s A
      * at the frozen potential (NULL: the split one) and its triplets */
     ef_sparse_lu *lu;
+    double lu_s;      /* its s (gamma is CVODE's between the steady attempts) */
     double *pnull;    /* (I - s A)^-1 y of unit sum: the steady mode at the frozen potential */
     int64_t *trow, *tcol;
     double *tval;
@@ -69,7 +70,7 @@ static int lu_factor(kg *k, double s, ef_err *err)
         k->lu = ef_sparse_lu_create(n, k->tnz, k->trow, k->tcol, k->tval, err);
         rc = k->lu ? 0 : err->code;
     }
-    if (!rc) k->gamma = s;
+    if (!rc) k->lu_s = s;
     return rc;
 }
 
@@ -227,7 +228,7 @@ static int pnewton(void *user, N_Vector r, N_Vector z, sunrealtype tol, int lr)
         const size_t n = ef_kingrid_size(k->op);
         double sz = 0;
         for (size_t i = 0; i < n; i++) sz += zz[i];
-        for (size_t i = 0; i < n; i++) zz[i] = -k->gamma * (zz[i] - sz * k->pnull[i]);
+        for (size_t i = 0; i < n; i++) zz[i] = -k->lu_s * (zz[i] - sz * k->pnull[i]);
         return 0;
     } else {
         ef_kingrid_precond(k->op, k->gamma, N_VGetArrayPointer(r), N_VGetArrayPointer(z));
