@@ -439,18 +439,9 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
          * of 3 of CVODE's last steps (the preconditioner's splitting is
          * good there: CVODE's own solves converged with it) */
         double tout = def->t_first;
-        if (def->direct) {
-            const int p = direct_steady(&k, ctx, y, def->steady_tol, st, err);
-            if (p < 0) {
-                rc = p;
-                goto done;
-            }
-            if (p == 1) {
-                st->steady = 1;
-                st->moving = rate(&k, y, work);
-            }
-        }
-        while (!st->steady && flag >= 0) {
+        /* 1 steady, 0 not yet, or an error: the direct way first, then the path */
+        int p = def->direct ? direct_steady(&k, ctx, y, def->steady_tol, st, err) : 0;
+        while (p == 0 && flag >= 0) {
             tout = fmin(tout, def->t_max);
             flag = CVode(cv, tout, y, &t, CV_NORMAL);
             if (flag < 0) break;
@@ -458,25 +449,24 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
             if (st->residual * t <= 1e-2) {
                 double h = 0;
                 CVodeGetLastStep(cv, &h);
-                int p = def->direct && !st->lu_failed ? direct_factor(&k, y, st, err) : 0;
+                p = def->direct && !st->lu_failed ? direct_factor(&k, y, st, err) : 0;
                 if (!p && !k.lu) { /* the split preconditioner, at 3 steps */
                     k.gamma = 3 * h;
                     p = freeze(&k, N_VGetArrayPointer(y), err);
                     if (!p) p = ef_kingrid_factor(k.op, k.gamma, err);
                 }
                 if (!p) p = polish(&k, ctx, y, def->steady_tol, st, err);
-                if (p < 0) {
-                    rc = p;
-                    goto done;
-                }
-                if (p == 1) {
-                    st->steady = 1;
-                    st->moving = rate(&k, y, work);
-                    break;
-                }
             }
-            if (tout >= def->t_max) break;
+            if (p || tout >= def->t_max) break;
             tout *= 1.5;
+        }
+        if (p < 0) {
+            rc = p;
+            goto done;
+        }
+        if (p == 1) {
+            st->steady = 1;
+            st->moving = rate(&k, y, work);
         }
     }
     if (flag < 0) {
