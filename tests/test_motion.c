@@ -418,6 +418,76 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
     gsl_rng_free(r);
 }
 
+/* "determined" needs 95 % of the bootstrap's estimates inside the data's
+ * block (docs/fit.md).  Noise set so that the bootstrap's s.e. is about
+ * 0.3 of a grid step: the s.e. alone would pass (below half a step), and
+ * a minimum near its block's edge sends 5-20 % of the resamples outside.  Every axis
+ * below 95 % must be refused for that reason, some must be (the rule is
+ * exercised), some must pass, and those claimed determined must hold the
+ * truth within 2 s.e. */
+static void determined_needs_95_percent_of_the_bootstraps_estimates_inside_the_block(void **state)
+{
+    (void)state;
+    enum { NG = 7, R = 8, NREF = 40 };
+    const int m = EF_MOTION_NSTATS;
+    const double K = 8, theta0[2] = { 3.2, 2.8 };
+    double gv[NG], A[EF_MOTION_NSTATS][2], sd[EF_MOTION_NSTATS];
+    for (int k = 0; k < NG; k++) gv[k] = k;
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(r, 2026);
+    for (int i = 0; i < m; i++) {
+        A[i][0] = gsl_ran_gaussian(r, 1), A[i][1] = gsl_ran_gaussian(r, 1);
+        sd[i] = 2 + gsl_rng_uniform(r) * 3;
+    }
+    double F[2][2] = { { 0 } };
+    for (int i = 0; i < m; i++)
+        for (int p = 0; p < 2; p++)
+            for (int q = 0; q < 2; q++) F[p][q] += A[i][p] * A[i][q] / (sd[i] * sd[i]);
+    const double det = F[0][0] * F[1][1] - F[0][1] * F[0][1], sc = 1 / K + 1.0 / R;
+    const double worst = sqrt(fmax(F[1][1], F[0][0]) / det * sc);
+    for (int i = 0; i < m; i++) sd[i] *= 0.2 / worst; /* the larger ideal s.e. 0.2 steps, the bootstrap's 0.3 */
+    ef_synlik_grid g = { 2, { NG, NG }, { gv, gv }, { "a", "b" } };
+    double *S = malloc((size_t)NG * NG * R * m * sizeof *S), sref[EF_MOTION_NSTATS];
+    int *ok = malloc((size_t)NG * NG * R * sizeof *ok), fam[EF_MOTION_NFAMILIES];
+    for (int f = 0; f < EF_MOTION_NFAMILIES; f++) fam[f] = 1;
+    int refused_inside = 0, claimed = 0, claimed_near = 0, claimed_hold = 0;
+    for (int it = 0; it < NREF; it++) {
+        for (int k = 0; k < NG * NG; k++)
+            for (int rr = 0; rr < R; rr++) {
+                ok[k * R + rr] = 1;
+                const double t0 = gv[k / NG], t1 = gv[k % NG];
+                for (int i = 0; i < m; i++)
+                    S[((size_t)k * R + rr) * m + i] = A[i][0] * t0 + A[i][1] * t1 + gsl_ran_gaussian(r, sd[i]);
+            }
+        for (int i = 0; i < m; i++)
+            sref[i] = A[i][0] * theta0[0] + A[i][1] * theta0[1] + gsl_ran_gaussian(r, sd[i] / sqrt(K));
+        ef_synlik_result res;
+        char msg[200];
+        assert_int_equal(ef_synlik_fit(&g, R, R, S, ok, sref, K, fam, &res, msg, sizeof msg), 0);
+        for (int a = 0; a < 2 && res.refined; a++) {
+            const ef_synlik_axis *ax = &res.axis[a];
+            if (ax->boot_in_block < 0.95) {
+                assert_false(ax->determined);
+                refused_inside += !strcmp(ax->why, "over 5 % of the bootstrap's estimates fall outside the block");
+            }
+            if (ax->determined) {
+                claimed++;
+                claimed_near += ax->boot_in_block < 0.99;
+                claimed_hold += fabs(ax->hat - theta0[a]) < 2 * ax->se;
+            }
+        }
+        ef_synlik_free(&res);
+    }
+    /* seed 2026 gives 12 refused by the rule, 68 of 80 claimed (13 of them
+     * at 95-99 % inside), 66 of them holding the truth */
+    assert_true(refused_inside >= 5);
+    assert_true(claimed >= 50);
+    assert_true(claimed_near >= 5); /* 13 claimed at 95-99 %: the threshold is not stricter */
+    assert_true(claimed_hold >= 0.9 * claimed);
+    free(S), free(ok);
+    gsl_rng_free(r);
+}
+
 static void expect_refused(const char *text, const char *want)
 {
     char path[] = "/tmp/ef_tracks_XXXXXX";
@@ -536,6 +606,7 @@ int main(void)
         cmocka_unit_test(the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3_and_4_dimensions),
         cmocka_unit_test(the_synthetic_likelihood_recovers_a_known_parameter_with_its_standard_error),
         cmocka_unit_test(the_refinement_block_follows_a_minimum_outside_the_best_points_block),
+        cmocka_unit_test(determined_needs_95_percent_of_the_bootstraps_estimates_inside_the_block),
         cmocka_unit_test(bad_tracks_are_refused_with_file_and_line),
         cmocka_unit_test(tracks_lay_out_films_and_gaps_on_the_frame_grid),
     };
