@@ -331,6 +331,25 @@ static void the_surrogate_finds_an_off_grid_minimum_of_a_quadratic_family_in_2_3
     }
 }
 
+/* A linear design for the synthetic-likelihood tests: each statistic's
+ * mean slopes A_i and noise s.d. sd_i drawn from r, and the efficient
+ * s.e. of the two parameters, sqrt(diag((A^T C^-1 A)^-1) sc), C diagonal,
+ * sc = 1/K + 1/R */
+static void linear_design(gsl_rng *r, double A[][2], double *sd, double sc, double se[2])
+{
+    const int m = EF_MOTION_NSTATS;
+    for (int i = 0; i < m; i++) {
+        A[i][0] = gsl_ran_gaussian(r, 1), A[i][1] = gsl_ran_gaussian(r, 1);
+        sd[i] = 2 + gsl_rng_uniform(r) * 3;
+    }
+    double F[2][2] = { { 0 } };
+    for (int i = 0; i < m; i++)
+        for (int p = 0; p < 2; p++)
+            for (int q = 0; q < 2; q++) F[p][q] += A[i][p] * A[i][q] / (sd[i] * sd[i]);
+    const double det = F[0][0] * F[1][1] - F[0][1] * F[0][1];
+    se[0] = sqrt(F[1][1] / det * sc), se[1] = sqrt(F[0][0] / det * sc);
+}
+
 /* Gaussian statistics with mean mu(theta) = A theta + small curvature on
  * a 5 x 5 grid, R replicas a point and a reference worth K of them: the
  * fit's error over 80 references is near the efficient one,
@@ -347,17 +366,9 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
     for (int k = 0; k < NG; k++) gv[k] = k;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(r, 99);
-    for (int i = 0; i < m; i++) {
-        A[i][0] = gsl_ran_gaussian(r, 1), A[i][1] = gsl_ran_gaussian(r, 1);
-        sd[i] = 2 + gsl_rng_uniform(r) * 3;
-    }
-    /* analytic s.e.: C diagonal */
-    double F[2][2] = { { 0 } };
-    for (int i = 0; i < m; i++)
-        for (int p = 0; p < 2; p++)
-            for (int q = 0; q < 2; q++) F[p][q] += A[i][p] * A[i][q] / (sd[i] * sd[i]);
-    const double det = F[0][0] * F[1][1] - F[0][1] * F[0][1], sc = 1 / K + 1.0 / R;
-    const double se0 = sqrt(F[1][1] / det * sc), se1 = sqrt(F[0][0] / det * sc);
+    double ideal_se[2];
+    linear_design(r, A, sd, 1 / K + 1.0 / R, ideal_se);
+    const double se0 = ideal_se[0], se1 = ideal_se[1];
     ef_synlik_grid g = { 2, { NG, NG }, { gv, gv }, { "a", "b" } };
     double *S = malloc((size_t)NG * NG * R * m * sizeof *S), sref[EF_MOTION_NSTATS];
     int *ok = malloc((size_t)NG * NG * R * sizeof *ok), fam[EF_MOTION_NFAMILIES], hold[2] = { 0 }, runs = 0;
@@ -421,10 +432,11 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
 /* "determined" needs 95 % of the bootstrap's estimates inside the data's
  * block (docs/fit.md).  Noise set so that the bootstrap's s.e. is about
  * 0.3 of a grid step: the s.e. alone would pass (below half a step), and
- * a minimum near its block's edge sends 5-20 % of the resamples outside.  Every axis
- * below 95 % must be refused for that reason, some must be (the rule is
- * exercised), some must pass, and those claimed determined must hold the
- * truth within 2 s.e. */
+ * a minimum near its block's edge sends 5-20 % of the resamples
+ * outside.  Every axis below 95 % must be refused, some for that reason
+ * alone (the rule is exercised), some must pass (also between 95 and
+ * 99 %: the threshold is not stricter), and those claimed determined must
+ * hold the truth within 2 s.e. */
 static void determined_needs_95_percent_of_the_bootstraps_estimates_inside_the_block(void **state)
 {
     (void)state;
@@ -435,16 +447,9 @@ static void determined_needs_95_percent_of_the_bootstraps_estimates_inside_the_b
     for (int k = 0; k < NG; k++) gv[k] = k;
     gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
     gsl_rng_set(r, 2026);
-    for (int i = 0; i < m; i++) {
-        A[i][0] = gsl_ran_gaussian(r, 1), A[i][1] = gsl_ran_gaussian(r, 1);
-        sd[i] = 2 + gsl_rng_uniform(r) * 3;
-    }
-    double F[2][2] = { { 0 } };
-    for (int i = 0; i < m; i++)
-        for (int p = 0; p < 2; p++)
-            for (int q = 0; q < 2; q++) F[p][q] += A[i][p] * A[i][q] / (sd[i] * sd[i]);
-    const double det = F[0][0] * F[1][1] - F[0][1] * F[0][1], sc = 1 / K + 1.0 / R;
-    const double worst = sqrt(fmax(F[1][1], F[0][0]) / det * sc);
+    double ideal_se[2];
+    linear_design(r, A, sd, 1 / K + 1.0 / R, ideal_se);
+    const double worst = fmax(ideal_se[0], ideal_se[1]);
     for (int i = 0; i < m; i++) sd[i] *= 0.2 / worst; /* the larger ideal s.e. 0.2 steps, the bootstrap's 0.3 */
     ef_synlik_grid g = { 2, { NG, NG }, { gv, gv }, { "a", "b" } };
     double *S = malloc((size_t)NG * NG * R * m * sizeof *S), sref[EF_MOTION_NSTATS];
