@@ -6,6 +6,8 @@
 #   scripts/figures.sh fit FITDIR OUT.png                the fit's error over the grid, best point (and truth) marked
 #   scripts/figures.sh motion-fit FITDIR OUT.png         the motion fit's D over a 2-axis grid, the refined point and its 2 s.e. ellipse
 #   scripts/figures.sh motion-stats FITDIR OUT.png       each motion statistic: the reference against the best point's replicas
+#   scripts/figures.sh film-se TABLE.csv OUT.png         s.e. and rms error against the films (docs/figures/fit_films.csv),
+#                                                        with the law s.e. = c sqrt(1/films + 1/R) and the target
 #   scripts/figures.sh residence RUNDIR OUT.png          the residence density over the domain (a kinetic
 #                                                        run's folder: its kinetic_density.csv)
 #   scripts/figures.sh profile RUNDIR OUT.png            order, speed and density against the distance from the wall
@@ -338,7 +340,32 @@ plot "$frames/$png" binary filetype=png dx=1.0/$sc dy=1.0/$sc origin=($x0 + 0.5/
      "$tmp/ell.dat" using 1:2:3:4:5:6 with ellipses lw 1.5 lc palette
 EOP
   finish "$out" ;;
+film-se)
+  table=$2 out=$3
+  awk -F, '!/^#/ && NR > 2 {print $1, $3, $4, $5, $6}' "$table" >"$tmp/se.dat"
+  [ -s "$tmp/se.dat" ] || { echo "figures.sh: $table has no rows (films,references,gammabar_se,gammabar_rms,B_se,B_rms)" >&2; exit 1; }
+  gnuplot <<EOP
+set terminal pngcairo noenhanced size 1200,520 font ",11"
+set output "$tmp/out.png"
+set multiplot layout 1,2 title "The motion fit's s.e. against the number of 10 s films (channel, 8 + 24 replicas)"
+set logscale xy
+set xrange [0.8:20]; set xtics (1, 2, 4, 8, 16)
+set xlabel "films"; set ylabel "standard error"
+set key top right
+set title "gammabar (truth 0.36)"
+plot "$tmp/se.dat" using 1:2 with linespoints pt 7 lw 2 lc rgb "#2171b5" title "mean bootstrap s.e.", \
+     "" using 1:3 with points pt 6 ps 1.5 lc rgb "#2171b5" title "rms error", \
+     0.044 * sqrt(1 / x + 1 / 8.0) with lines dt 2 lc rgb "black" title "0.044 sqrt(1/films + 1/8)", \
+     0.02 with lines lc rgb "#de2d26" title "target 0.02"
+set title "B (truth 0.5)"
+plot "$tmp/se.dat" using 1:4 with linespoints pt 7 lw 2 lc rgb "#31a354" title "mean bootstrap s.e.", \
+     "" using 1:5 with points pt 6 ps 1.5 lc rgb "#31a354" title "rms error", \
+     0.20 * sqrt(1 / x + 1 / 32.0) with lines dt 2 lc rgb "black" title "0.20 sqrt(1/films + 1/32)", \
+     0.125 with lines lc rgb "#de2d26" title "target 0.125"
+unset multiplot
+EOP
+  finish "$out" ;;
 *)
-  sed -n '2,14p' "$0" >&2
+  sed -n '2,16p' "$0" >&2
   exit 2 ;;
 esac
