@@ -4,7 +4,7 @@
 # TAP (tests/tap.sh): the plan "1..N" first, then "ok N - name" / "not ok N
 # - name"; the exit status is the number of failures.
 set -u
-plan=72 # the number of tests below: add a test, raise it
+plan=73 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 base="$tmp/base.ini"
@@ -244,6 +244,15 @@ if ELLIPFLOW="$bin" sh scripts/figures.sh profile "$tmp/per" "$tmp/profile.png" 
   ok "figures: the profile, and maps sized by the domain's aspect ratio (200 x 3 cm: 1600 x 423 px)"
 else
   nok "figures" "$(cat "$tmp/err"; png_size "$tmp/long.png"; png_size "$tmp/square.png")"
+fi
+printf '# no rows\nfilms,references,gammabar_se,gammabar_rms,B_se,B_rms\n' >"$tmp/nofilms.csv"
+if sh scripts/figures.sh film-se docs/figures/fit_films.csv "$tmp/films.png" >/dev/null 2>"$tmp/err" \
+   && [ "$(png_size "$tmp/films.png")" = 1200x520 ] \
+   && ! sh scripts/figures.sh film-se "$tmp/nofilms.csv" "$tmp/nofilms.png" >/dev/null 2>>"$tmp/err" \
+   && grep -q "nofilms.csv has no rows" "$tmp/err" && [ ! -e "$tmp/nofilms.png" ]; then
+  ok "figures: docs/fit.md's film-count plot is drawn from its table; a table without rows is refused, no PNG left"
+else
+  nok "figures film-se" "$(cat "$tmp/err")"
 fi
 expect_error "a flow that does not repeat over the period is refused (shear across a periodic y)" \
   "kind = shear does not repeat along y over the periodic domain's period, y in [0, 3] cm: between the period's two ends u differs by 100 %" \
