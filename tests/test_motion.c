@@ -350,6 +350,16 @@ static void linear_design(gsl_rng *r, double A[][2], double *sd, double sc, doub
     se[0] = sqrt(F[1][1] / det * sc), se[1] = sqrt(F[0][0] / det * sc);
 }
 
+/* one draw of the design's statistics at (t0, t1): the linear mean, a
+ * curvature curv A_i0 t0 t1, and noise sd_i / sqrt(worth) (a reference
+ * worth that many replicas; 1 for a replica) */
+static void linear_draw(gsl_rng *r, double A[][2], const double *sd, double curv, double t0, double t1,
+                        double worth, double *out)
+{
+    for (int i = 0; i < EF_MOTION_NSTATS; i++)
+        out[i] = A[i][0] * t0 + A[i][1] * t1 + curv * A[i][0] * t0 * t1 + gsl_ran_gaussian(r, sd[i] / sqrt(worth));
+}
+
 /* Gaussian statistics with mean mu(theta) = A theta + small curvature on
  * a 5 x 5 grid, R replicas a point and a reference worth K of them: the
  * fit's error over 80 references is near the efficient one,
@@ -378,21 +388,15 @@ static void the_synthetic_likelihood_recovers_a_known_parameter_with_its_standar
         for (int k = 0; k < NG * NG; k++)
             for (int rr = 0; rr < R; rr++) {
                 ok[k * R + rr] = 1;
-                double t0 = gv[k / NG], t1 = gv[k % NG];
-                for (int i = 0; i < m; i++)
-                    S[((size_t)k * R + rr) * m + i] = A[i][0] * t0 + A[i][1] * t1 + 0.02 * A[i][0] * t0 * t1
-                                                       + gsl_ran_gaussian(r, sd[i]);
+                linear_draw(r, A, sd, 0.02, gv[k / NG], gv[k % NG], 1, S + ((size_t)k * R + rr) * m);
             }
-        for (int i = 0; i < m; i++)
-            sref[i] = A[i][0] * theta0[0] + A[i][1] * theta0[1] + 0.02 * A[i][0] * theta0[0] * theta0[1]
-                      + gsl_ran_gaussian(r, sd[i] / sqrt(K));
+        linear_draw(r, A, sd, 0.02, theta0[0], theta0[1], K, sref);
         ef_synlik_result res;
         char msg[200];
         /* a reference at the grid point (2, 2): there s_ref - mu has
          * covariance C (1/K + 1/R), so D is chi-square with m degrees */
         double s33[EF_MOTION_NSTATS];
-        for (int i = 0; i < m; i++)
-            s33[i] = A[i][0] * 2 + A[i][1] * 2 + 0.02 * A[i][0] * 4 + gsl_ran_gaussian(r, sd[i] / sqrt(K));
+        linear_draw(r, A, sd, 0.02, 2, 2, K, s33);
         assert_int_equal(ef_synlik_fit(&g, R, R, S, ok, s33, K, fam, &res, msg, sizeof msg), 0);
         D33 += res.D[2 * NG + 2];
         ef_synlik_free(&res);
@@ -460,12 +464,9 @@ static void determined_needs_95_percent_of_the_bootstraps_estimates_inside_the_b
         for (int k = 0; k < NG * NG; k++)
             for (int rr = 0; rr < R; rr++) {
                 ok[k * R + rr] = 1;
-                const double t0 = gv[k / NG], t1 = gv[k % NG];
-                for (int i = 0; i < m; i++)
-                    S[((size_t)k * R + rr) * m + i] = A[i][0] * t0 + A[i][1] * t1 + gsl_ran_gaussian(r, sd[i]);
+                linear_draw(r, A, sd, 0, gv[k / NG], gv[k % NG], 1, S + ((size_t)k * R + rr) * m);
             }
-        for (int i = 0; i < m; i++)
-            sref[i] = A[i][0] * theta0[0] + A[i][1] * theta0[1] + gsl_ran_gaussian(r, sd[i] / sqrt(K));
+        linear_draw(r, A, sd, 0, theta0[0], theta0[1], K, sref);
         ef_synlik_result res;
         char msg[200];
         assert_int_equal(ef_synlik_fit(&g, R, R, S, ok, sref, K, fam, &res, msg, sizeof msg), 0);
