@@ -342,7 +342,7 @@ EOP
   finish "$out" ;;
 film-se)
   table=$2 out=$3
-  awk -F, '!/^#/ && NR > 2 {print $1, $3, $4, $5, $6}' "$table" >"$tmp/se.dat"
+  awk -F, '!/^#/ && $1 != "films" {print $1, $3, $4, $5, $6}' "$table" >"$tmp/se.dat"
   [ -s "$tmp/se.dat" ] || { echo "figures.sh: $table has no rows (films,references,gammabar_se,gammabar_rms,B_se,B_rms)" >&2; exit 1; }
   gnuplot <<EOP
 set terminal pngcairo noenhanced size 1200,520 font ",11"
