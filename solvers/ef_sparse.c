@@ -69,6 +69,23 @@ static double memory_available(void)
     return pages > 0 && size > 0 ? (double)pages * (double)size : 0;
 }
 
+/* The factorisation's peak memory, bytes, from the symbolic step's info.
+ * UMFPACK's PEAK_MEMORY_ESTIMATE is an upper bound for any pivoting: on
+ * the kinetic grids (a 3D mesh in x, y and the angle, where UMFPACK takes
+ * its symmetric strategy and diagonal pivots) it was 13 to 16 times the
+ * peak reached (0.25 cm, 36 angles: 2,600 MB for 207 MB; 0.1 cm: 43 GB,
+ * refusing a factorisation that peaks at 3.7 GB).  With the symmetric
+ * strategy the symmetric analysis's fill (SYMMETRIC_LUNZ, within 11 % of
+ * the factors' actual entries there) at 16 bytes an entry (a value and an
+ * index: the factors took 9), and the matrix three times over (its copy
+ * and the workspace), is the estimate; otherwise UMFPACK's bound. */
+static double need_bytes(const double *info, SuiteSparse_long nz)
+{
+    if (info[UMFPACK_STRATEGY_USED] == UMFPACK_STRATEGY_SYMMETRIC && info[UMFPACK_SYMMETRIC_LUNZ] > 0)
+        return 16.0 * info[UMFPACK_SYMMETRIC_LUNZ] + 3.0 * 16.0 * (double)nz;
+    return info[UMFPACK_PEAK_MEMORY_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
+}
+
 static int factor(ef_sparse_lu *lu, ef_err *err)
 {
     const double t0 = now();
@@ -81,8 +98,9 @@ static int factor(ef_sparse_lu *lu, ef_err *err)
         /* Linux lends memory it does not have and kills the process when
          * the factorisation touches it: the symbolic step's estimate of
          * the peak is set against the memory available first */
-        const double need = info[UMFPACK_PEAK_MEMORY_ESTIMATE] * info[UMFPACK_SIZE_OF_UNIT];
+        const double need = need_bytes(info, lu->nz);
         const double have = memory_available();
+        lu->info.need_bytes = need;
         lu->numeric_checked = 1;
         if (have > 0 && need > have) {
             omp_set_num_threads(threads);
@@ -100,6 +118,7 @@ static int factor(ef_sparse_lu *lu, ef_err *err)
                           status_name(st));
     }
     lu->info.factor_bytes = info[UMFPACK_NUMERIC_SIZE] * info[UMFPACK_SIZE_OF_UNIT];
+    lu->info.peak_bytes = info[UMFPACK_PEAK_MEMORY] * info[UMFPACK_SIZE_OF_UNIT];
     lu->info.flops = info[UMFPACK_FLOPS];
     lu->info.rcond = info[UMFPACK_RCOND];
     if (info[UMFPACK_ORDERING_USED] >= 0) lu->info.ordering = (int)info[UMFPACK_ORDERING_USED];

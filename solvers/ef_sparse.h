@@ -18,6 +18,8 @@ typedef struct ef_sparse_lu ef_sparse_lu;
 
 typedef struct ef_sparse_info {
     double factor_bytes; /* the factors' memory */
+    double need_bytes;   /* the first factorisation's peak as estimated before it (set against the memory free) */
+    double peak_bytes;   /* and as it was */
     double flops;        /* the numeric factorisation's */
     double rcond;        /* UMFPACK's estimate of the reciprocal condition number */
     double seconds;      /* wall time of the last factorisation (analysis included on the first) */
