@@ -31,6 +31,12 @@ typedef struct ef_kinsolve_stats {
     int steady;      /* the steady test was met */
     long steps, rhs_evals, lin_iters, prec_evals, prec_solves, err_fails, conv_fails;
     long newton_steps, gmres_iters; /* the steady solve's */
+    long ptc_steps;  /* grid, direct, with a mean field: the continuation's implicit Euler steps */
+    /* with a mean field, the steady state's stability: the growth per step
+     * of the linearised implicit Euler at stability_tau (s), > 1 unstable;
+     * ptc_mu the continuation's state's (> 1: the path was taken) */
+    double stability_mu, stability_tau, ptc_mu;
+    int unstable; /* the steady state returned is unstable (stability_mu > 1) */
     int lu_factors, lu_failed; /* grid, direct: the sparse LU's factorisations; 1 if its memory was not there */
     double lu_seconds, lu_bytes; /* their time, the factor's memory */
     const char *lu_ordering;     /* the fill-reducing ordering UMFPACK used */
@@ -69,8 +75,9 @@ typedef struct ef_kinsolve_grid_def {
     void (*phi)(void *ctx, const double *f, double *out);
     void *phi_ctx;
     /* to the steady state: Newton preconditioned by the whole operator's
-     * sparse LU (ef_sparse), from the start (with phi: after CVODE's path);
-     * the operator must have one steady state (ef_kingrid_pieces) */
+     * sparse LU (ef_sparse), from the start (with phi: after a
+     * pseudo-transient continuation on the same LU; CVODE's path if that
+     * fails); the operator must have one steady state (ef_kingrid_pieces) */
     int direct;
 } ef_kinsolve_grid_def;
 

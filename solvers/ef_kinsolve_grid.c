@@ -43,6 +43,7 @@ typedef struct kg {
     int64_t *trow, *tcol;
     double *tval;
     size_t tnz;
+    double ptc; /* > 0: the pseudo-time step of the continuation (ptc_steady) */
     char msg[512];
 } kg;
 
@@ -154,7 +155,9 @@ static int atimes(void *user, N_Vector v, N_Vector z)
         ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(v), N_VGetArrayPointer(z));
         return 0;
     }
-    return dq(k, v, z, k->yn, k->fn, k->wn);
+    const int r = dq(k, v, z, k->yn, k->fn, k->wn);
+    if (k->ptc > 0) N_VLinearSum(1.0 / k->ptc, v, -1.0, z, z); /* (I / tau - J) v */
+    return r;
 }
 
 static int jtimes(N_Vector v, N_Vector Jv, sunrealtype t, N_Vector y, N_Vector fy, void *user, N_Vector tmp)
@@ -226,6 +229,10 @@ static int pnewton(void *user, N_Vector r, N_Vector z, sunrealtype tol, int lr)
             return -1;
         }
         const size_t n = ef_kingrid_size(k->op);
+        if (k->ptc > 0) { /* s (I - s A)^-1 ~ (I / tau - J)^-1 for s near tau: no steady mode to take out */
+            N_VScale(k->lu_s, z, z);
+            return 0;
+        }
         double sz = 0;
         for (size_t i = 0; i < n; i++) sz += zz[i];
         for (size_t i = 0; i < n; i++) zz[i] = -k->lu_s * (zz[i] - sz * k->pnull[i]);
@@ -302,6 +309,18 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     return rc;
 }
 
+/* The LU's memory was not there: given back, and the path taken instead
+ * (st->lu_failed says so).  0. */
+static int lu_drop(kg *k, ef_kinsolve_stats *st, ef_err *err)
+{
+    ef_sparse_lu_free(k->lu), k->lu = NULL;
+    free(k->pnull), free(k->trow), free(k->tcol), free(k->tval);
+    k->pnull = NULL, k->trow = k->tcol = NULL, k->tval = NULL;
+    st->lu_failed = 1;
+    *err = (ef_err){ 0 };
+    return 0;
+}
+
 /* the LU of I - s A at the potential of y, s = 1e9 over the operator's
  * fastest rate, and pnull = (I - s A)^-1 y of unit sum: -s (I - s A)^-1
  * is A^-1 (1 + 1 / (s lambda))^-1 on a mode of rate lambda, A's inverse to
@@ -322,14 +341,7 @@ static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
         rc = freeze(k, N_VGetArrayPointer(y), err);
         if (!rc) rc = lu_factor(k, 1e9 / (fastest > 0 ? fastest : 1.0), err);
     }
-    if (rc == EF_ENOMEM) { /* the path instead, its memory given back */
-        ef_sparse_lu_free(k->lu), k->lu = NULL;
-        free(k->pnull), free(k->trow), free(k->tcol), free(k->tval);
-        k->pnull = NULL, k->trow = k->tcol = NULL, k->tval = NULL;
-        st->lu_failed = 1;
-        *err = (ef_err){ 0 };
-        return 0;
-    }
+    if (rc == EF_ENOMEM) return lu_drop(k, st, err); /* the path instead */
     if (!rc) rc = ef_sparse_lu_solve(k->lu, N_VGetArrayPointer(y), k->pnull, err);
     if (!rc) {
         double sum = 0;
@@ -344,19 +356,219 @@ static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
     return rc;
 }
 
+/* Toward the steady state with a mean field: pseudo-transient
+ * continuation (Kelley & Keyes, SIAM J. Numer. Anal. 35, 1998).  Implicit
+ * Euler steps (f - f_k) / tau = F(f), one Newton step each: (I / tau - J)
+ * d = F(f_k), J v by the difference quotient at f_k, GMRES preconditioned
+ * by s (I - s A(phi))^-1, the sparse LU at a frozen potential, which
+ * is (I / s - J)^-1 but for the potential's own change with f.  tau grows
+ * as the rate falls (switched evolution relaxation, tau F fixed) and by
+ * at least 1.3 a step, so the steps become Newton's on F = 0.  CVODE's
+ * path holds each step to an accuracy (1,524 steps on the channel at
+ * 0.25 cm, 18 angles); here only Newton's reach and positivity limit tau
+ * (18 steps there, to the same steady state: docs/kinetic.md).
+ * - The first step moves a tenth of the mass (tau = 0.1 / rate).
+ * - A step that leaves a density below -1e-3 of the largest, or GMRES
+ *   short of its tolerance, is retried at tau / 2; one within that has its
+ *   negative values, Newton's linearisation's undershoot, set to 0 (the
+ *   mass put back).
+ * - The LU is refactored when tau leaves a factor 3 of its own, after more
+ *   than 12 GMRES iterations, or after a retry: it only preconditions.
+ * Returns 1 once a step changes less than `hand` of the mass (L1), the
+ * hand-over to Newton (direct_steady); 0 if tau falls 1e6 below its start
+ * or 400 steps pass (the path then; y somewhere along this one, which the
+ * path, from its own start, ignores); or an error. */
+static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolve_stats *st, ef_err *err)
+{
+    enum { MAXSTEPS = 400 };
+    const double first = 0.1, grow = 1.3, shrink = 2, clip = 1e-3;
+    const size_t n = ef_kingrid_size(k->op);
+    const double scale = k->mass / ef_kingrid_volume(k->op); /* the L1 norm of the unit mass */
+    double fastest = 0;
+    for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
+    const double tau_max = 1e9 / (fastest > 0 ? fastest : 1.0);
+    N_Vector b = N_VClone(y), d = N_VClone(y), y1 = N_VClone(y);
+    k->yn = N_VClone(y), k->fn = N_VClone(y), k->wn = N_VClone(y);
+    SUNLinearSolver gm = b && d && y1 && k->yn && k->fn && k->wn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
+    int rc = 0, flag = 0, refactor = 1, nolu = 0;
+    if (!gm) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve's GMRES");
+    else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
+             || (flag = SUNLinSol_SPGMRSetMaxRestarts(gm, 4)) || (flag = SUNLinSolInitialize(gm))
+             || (flag = SUNLinSolSetup(gm, NULL)))
+        rc = ef_err_set(err, EF_ESOLVER, "the steady solve's GMRES set-up failed (SUNLinSol flag %d)", flag);
+    double tau = 0, tau_min = 0, Fprev = 0;
+    for (int it = 0; it < MAXSTEPS && !rc; it++) {
+        rhs(0, y, b, k);
+        double Fn = 0; /* the rate: the share of the mass moving per second */
+        const double *bb = N_VGetArrayPointer(b);
+        for (size_t i = 0; i < n; i++) Fn += fabs(bb[i]);
+        Fn /= scale;
+        if (!(Fn > 0)) break; /* steady already (or not finite: the path reports it) */
+        if (it == 0) tau = fmin(tau_max, first / Fn), tau_min = 1e-6 * tau;
+        else tau = fmin(tau_max, tau * fmax(grow, fmin(10.0, Fprev / Fn)));
+        Fprev = Fn;
+        N_VScale(1.0, y, k->yn), N_VScale(1.0, b, k->fn);
+        double change = -1;
+        while (tau >= tau_min) {
+            if (refactor || tau > 3 * k->lu_s || tau < k->lu_s / 3) {
+                if ((rc = freeze(k, N_VGetArrayPointer(y), err))) break;
+                if ((rc = lu_factor(k, tau, err))) {
+                    if (rc == EF_ENOMEM) rc = lu_drop(k, st, err), nolu = 1;
+                    break;
+                }
+                const ef_sparse_info in = ef_sparse_lu_info(k->lu);
+                st->lu_factors++, st->lu_seconds += in.seconds, st->lu_bytes = in.factor_bytes;
+                st->lu_ordering = ef_sparse_ordering_name(in.ordering);
+                refactor = 0;
+            }
+            k->ptc = tau;
+            N_VConst(0.0, d);
+            flag = SUNLinSolSolve(gm, NULL, d, b, 1e-3 * Fn * scale / sqrt((double)n));
+            st->gmres_iters += SUNLinSolNumIters(gm);
+            k->ptc = 0;
+            if (flag < 0) {
+                rc = ef_err_set(err, EF_ESOLVER, "the steady solve's GMRES failed (SUNLinSol flag %d)", flag);
+                break;
+            }
+            refactor = SUNLinSolNumIters(gm) > 12;
+            N_VLinearSum(1.0, y, 1.0, d, y1);
+            double *yy = N_VGetArrayPointer(y1), lo = 0, hi = 0;
+            for (size_t i = 0; i < n; i++) lo = fmin(lo, yy[i]), hi = fmax(hi, yy[i]);
+            if (flag == 0 && lo >= -clip * hi) {
+                for (size_t i = 0; i < n; i++) yy[i] = fmax(yy[i], 0.0);
+                put_sum(k->mass / ef_kingrid_volume(k->op), yy, n);
+                change = 0;
+                const double *yo = N_VGetArrayPointer(y);
+                for (size_t i = 0; i < n; i++) change += fabs(yy[i] - yo[i]);
+                change /= scale;
+                N_VScale(1.0, y1, y);
+                st->ptc_steps++;
+                break;
+            }
+            tau /= shrink, refactor = 1;
+        }
+        if (rc || nolu || change < 0) break; /* an error, no memory for the LU, or tau gone below tau_min */
+        if (change <= hand) {
+            rc = 1;
+            break;
+        }
+    }
+    if (gm) SUNLinSolFree(gm);
+    if (b) N_VDestroy(b);
+    if (d) N_VDestroy(d);
+    if (y1) N_VDestroy(y1);
+    if (k->yn) N_VDestroy(k->yn);
+    if (k->fn) N_VDestroy(k->fn);
+    if (k->wn) N_VDestroy(k->wn);
+    k->yn = k->fn = k->wn = NULL;
+    return rc;
+}
+
+/* Newton and the continuation converge to any steady state, an unstable
+ * one too; time does not.  Measured: the mean-field case at eps0 = 5000
+ * (0.4 cm, 18 angles) gave a steady state that, perturbed by 1e-3, left
+ * it after 100-250 s for the path's (docs/kinetic.md).  So the state is
+ * tested: power iteration on the linearised implicit Euler propagator
+ * P = (I - tau J)^-1 at y, on zero-sum vectors (J's other eigenvectors:
+ * the steady mode is left out), J v by difference quotients, each
+ * application a GMRES solve preconditioned by the LU of I - tau A at y's
+ * potential.  P's eigenvalues are 1 / (1 - tau lambda): inside the unit
+ * disc for every Re lambda < 0, outside it for lambda in the disc
+ * |1 - tau lambda| < 1 (centre and radius 1 / tau), so a growing iterate
+ * is an unstable mode there.  tau = 10 s (growth rates up to 0.2 /s; the
+ * case above's is about 0.02 /s, P's 1.25); 30 iterations, and the growth
+ * per iteration over the last 5 is st->stability_mu.  0 (st set), or an
+ * error. */
+static int stability(kg *k, SUNContext ctx, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
+{
+    enum { ITERS = 30, LAST = 5 };
+    const double tau = 10.0;
+    const size_t n = ef_kingrid_size(k->op);
+    N_Vector v = N_VClone(y), w = N_VClone(y);
+    k->yn = N_VClone(y), k->fn = N_VClone(y), k->wn = N_VClone(y);
+    SUNLinearSolver gm = v && w && k->yn && k->fn && k->wn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
+    int rc = 0, flag = 0;
+    if (!gm) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the stability test's GMRES");
+    else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
+             || (flag = SUNLinSol_SPGMRSetMaxRestarts(gm, 4)) || (flag = SUNLinSolInitialize(gm))
+             || (flag = SUNLinSolSetup(gm, NULL)))
+        rc = ef_err_set(err, EF_ESOLVER, "the stability test's GMRES set-up failed (SUNLinSol flag %d)", flag);
+    if (!rc) rc = freeze(k, N_VGetArrayPointer(y), err);
+    if (!rc) rc = lu_factor(k, tau, err);
+    if (!rc) {
+        const ef_sparse_info in = ef_sparse_lu_info(k->lu);
+        st->lu_factors++, st->lu_seconds += in.seconds;
+        rhs(0, y, k->fn, k), N_VScale(1.0, y, k->yn);
+        /* the start: y's own shape times a fixed pseudo-random sign, its sum taken out */
+        double *vv = N_VGetArrayPointer(v), sv = 0;
+        const double *yy = N_VGetArrayPointer(y);
+        for (size_t i = 0; i < n; i++) vv[i] = yy[i] * sin(12.9898 * (double)i + 1.0), sv += vv[i];
+        for (size_t i = 0; i < n; i++) vv[i] -= sv / k->mass * ef_kingrid_volume(k->op) * yy[i];
+        N_VScale(1.0 / sqrt(N_VDotProd(v, v)), v, v);
+        double logg = 0;
+        k->ptc = tau;
+        for (int it = 0; it < ITERS && !rc; it++) {
+            N_VScale(1.0 / tau, v, w); /* (I / tau - J) x = v / tau: x = P v */
+            N_VConst(0.0, v);
+            flag = SUNLinSolSolve(gm, NULL, v, w, 1e-6); /* the power iteration forgives an inexact solve */
+            st->gmres_iters += SUNLinSolNumIters(gm);
+            if (flag < 0) {
+                rc = ef_err_set(err, EF_ESOLVER, "the stability test's GMRES failed (SUNLinSol flag %d)", flag);
+                break;
+            }
+            put_sum(0.0, N_VGetArrayPointer(v), n);
+            const double g = sqrt(N_VDotProd(v, v));
+            if (!(g > 0) || !isfinite(g)) {
+                rc = ef_err_set(err, EF_ESOLVER, "the stability test's iterate is %g", g);
+                break;
+            }
+            N_VScale(1.0 / g, v, v);
+            if (it >= ITERS - LAST) logg += log(g);
+        }
+        k->ptc = 0;
+        st->stability_mu = exp(logg / LAST);
+        st->stability_tau = tau;
+    }
+    if (gm) SUNLinSolFree(gm);
+    if (v) N_VDestroy(v);
+    if (w) N_VDestroy(w);
+    if (k->yn) N_VDestroy(k->yn);
+    if (k->fn) N_VDestroy(k->fn);
+    if (k->wn) N_VDestroy(k->wn);
+    k->yn = k->fn = k->wn = NULL;
+    return rc;
+}
+
 /* The steady state the direct way, from y: the LU, the inverse
  * iteration's step M^-1 y scaled to y's mass, and Newton preconditioned
  * by the LU.  1 steady (y updated), 0 not (y then the inverse iteration's
  * step, which CVODE's path, from its own start, ignores; or y as it was
- * without the LU's memory), or an error.  Linear only: with a potential of f, 0 (the
- * path first).  Measured on the channel (0.25 cm, 18 angles, interactions
- * = yes): Newton from the start did not converge, nor did a continuation
- * in the pairs' strength from 0, even at its first 1/64: the walls-alone
- * steady state packs the mass into the outlet's corner cell, and the
- * pairs' field there moved 40 % of the mass in one Newton step. */
+ * without the LU's memory), or an error.  With a potential of f, the
+ * continuation (ptc_steady) takes the place of the inverse iteration:
+ * on the channel (0.25 cm, 18 angles, interactions = yes) Newton from the
+ * start did not converge, nor did a continuation in the pairs' strength
+ * from 0, even at its first 1/64 (the walls-alone steady state packs the
+ * mass into the outlet's corner cell, and the pairs' field there moved
+ * 40 % of the mass in one Newton step). */
 static int direct_steady(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_stats *st, ef_err *err)
 {
-    if (k->phi) return 0;
+    if (k->phi) { /* nonlinear: the continuation first, then Newton; a hand-over that
+                   * Newton cannot finish goes on with a stricter one */
+        for (double hand = 1e-3; hand >= 1e-9; hand *= 1e-2) {
+            int p = ptc_steady(k, ctx, y, hand, st, err);
+            if (p != 1) return p;
+            if ((p = direct_factor(k, y, st, err)) || !k->lu) return p;
+            if ((p = polish(k, ctx, y, tol, st, err)) != 1) {
+                if (p) return p;
+                continue;
+            }
+            if ((p = stability(k, ctx, y, st, err))) return p;
+            st->ptc_mu = st->stability_mu;
+            if (st->stability_mu <= 1) return 1;
+            return 0; /* unstable: the path, from the start */
+        }
+        return 0;
+    }
     int p = direct_factor(k, y, st, err);
     if (p || !k->lu) return p;
     const size_t n = ef_kingrid_size(k->op);
@@ -441,6 +653,7 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
         double tout = def->t_first;
         /* 1 steady, 0 not yet, or an error: the direct way first, then the path */
         int p = def->direct ? direct_steady(&k, ctx, y, def->steady_tol, st, err) : 0;
+        const int direct_done = p == 1;
         while (p == 0 && flag >= 0) {
             tout = fmin(tout, def->t_max);
             flag = CVode(cv, tout, y, &t, CV_NORMAL);
@@ -464,8 +677,11 @@ int ef_kinsolve_grid(const ef_kinsolve_grid_def *def, double *f, ef_kinsolve_sta
             rc = p;
             goto done;
         }
+        /* the path's end is Newton's too, and tested the same way (where the LU is there) */
+        if (p == 1 && !direct_done && k.phi && k.lu && (rc = stability(&k, ctx, y, st, err))) goto done;
         if (p == 1) {
             st->steady = 1;
+            st->unstable = st->stability_mu > 1;
             st->moving = rate(&k, y, work);
         }
     }

@@ -229,7 +229,8 @@ static const param table[] = {
       "t_end = 0: the steady state is reached when no mode has more than this left to change" },
     { "kinetic", "steady_solver", T_CHOICE, F(kin_steady_solver), "lu", 0, 0, 0, kin_steady_name, "",
       "space = grid, to the steady state (t_end = 0, frames = no): lu = the sparse LU of the whole operator (UMFPACK) "
-      "preconditions Newton on the steady equations, from the start; with interactions = yes, after CVODE's path; "
+      "preconditions Newton on the steady equations, from the start; with interactions = yes, after a pseudo-transient "
+      "continuation (implicit Euler steps of growing size) on the same LU, and CVODE's path if that fails; "
       "where D_t = 0, the fluid is in pieces (more than one steady state) or the LU's memory is not there, path; "
       "path = CVODE's steps toward the steady state first, then Newton preconditioned by the product of the x, y and "
       "angle solves" },

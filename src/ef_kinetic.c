@@ -141,6 +141,16 @@ static void ini_stats(FILE *o, const ef_kinsolve_stats *st, const char *prec, do
                "gmres_iters = %ld\nwall_time_s = %.3f\n",
             prec, st->steps, st->rhs_evals, st->lin_iters, st->prec_evals, st->prec_solves, st->err_fails,
             st->conv_fails, st->newton_steps, st->gmres_iters, ef_clock_s() - t0);
+    if (st->ptc_steps)
+        fprintf(o, "; with the mean field, before Newton: pseudo-transient continuation, implicit Euler steps of one "
+                   "Newton step each on the same LU; the growth of its steady state (below; above 1 it was unstable, "
+                   "and CVODE's path was taken from the start)\ncontinuation_steps = %ld\ncontinuation_growth = %.6f\n",
+                st->ptc_steps, st->ptc_mu);
+    if (st->stability_tau > 0)
+        fprintf(o, "; the steady state's stability: the growth per step of the linearised implicit Euler at "
+                   "stability_tau (s) over zero-sum perturbations, below 1 if stable\nstability_tau = %g\n"
+                   "stability_growth = %.6f\n",
+                st->stability_tau, st->stability_mu);
     if (st->lu_factors || st->lu_failed)
         fprintf(o, "; steady_solver = lu: Newton's preconditioner, the sparse LU of I - s A (UMFPACK, %s ordering)%s\n"
                    "lu_factorisations = %d\nlu_seconds = %.3f\nlu_factor_mb = %.1f\n",
@@ -489,6 +499,10 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     if (!rc && steady && !st.steady)
         rc = ef_err_set(err, EF_ESOLVER, "no steady state by [kinetic] t_max = %g s (still %.3g of the mass moving per "
                         "second): raise t_max", c->kin_t_max, st.residual);
+    if (!rc && steady && st.unstable)
+        rc = ef_err_set(err, EF_ESOLVER, "the steady state found is unstable (a perturbation grows %.3g times a %g s "
+                        "implicit Euler step): the density need not settle; follow it in time instead ([kinetic] t_end "
+                        "or frames = yes)", st.stability_mu, st.stability_tau);
     double least = 0, most = 0;
     if (!rc) {
         least = most = f[0];

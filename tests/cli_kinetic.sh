@@ -12,7 +12,7 @@
 # grid's cells), and the frames' average runs; bad grid keys are refused
 # and leave no output.  TAP, like tests/cli.sh.
 set -u
-plan=19 # the number of tests below: add a test, raise it
+plan=21 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 awk 'BEGIN { srand(5); print "x,y,vx,vy,theta,omega"
@@ -243,6 +243,35 @@ if awk -v d="${dm:-0}" 'BEGIN { exit !(d > 0.03) }'; then
   ok "the mean field moves the orientation histogram (L1 $dm from interactions = no)"
 else
   nok "the mean field's effect" "$(cat "$tmp/err") L1 $dm"
+fi
+# the steady state with the mean field: the continuation (steady_solver =
+# lu) reaches the path's steady state where it is stable (0.5 cm, 12
+# angles); where it finds an unstable one (0.4 cm: perturbed, the state
+# leaves it), its stability test sends the solve down CVODE's path, which
+# ends in a stable one
+distg() { paste -d, "$1" "$2" | awk -F, -v a="$3" -v b="$4" 'NR > 1 { d = $a - $b; s += d < 0 ? -d : d } END { printf "%.3g", s }'; }
+for run in "0.5 lu" "0.5 path" "0.4 lu"; do
+  set -- $run
+  "$bin" kinetic "$mf" --set model.eps0=5000 --set kinetic.dx="$1" --set kinetic.angles=12 \
+      --set kinetic.steady_solver="$2" --quiet --out "$tmp/st_$1_$2" 2>>"$tmp/err"
+done
+si="$tmp/st_0.5_lu/kinetic.ini"
+dl=$(distg "$tmp/st_0.5_lu/kinetic_histogram.csv" "$tmp/st_0.5_path/kinetic_histogram.csv" 3 6)
+dd=$(distg "$tmp/st_0.5_lu/kinetic_density.csv" "$tmp/st_0.5_path/kinetic_density.csv" 6 12)
+if [ -s "$tmp/st_0.5_path/kinetic_density.csv" ] && [ "$(key "$si" steps)" = 0 ] && [ "$(key "$si" continuation_steps)" -gt 0 ] 2>/dev/null \
+   && awk -v h="${dl:-1}" -v d="${dd:-1}" -v g="$(key "$si" stability_growth)" -v m="$(key "$si" mass_error)" \
+          -v lo="$(key "$si" min_density)" 'BEGIN { exit !(h < 1e-9 && d < 1e-9 && g < 1 && m < 1e-12 && lo >= 0) }'; then
+  ok "the mean field's steady state by continuation ($(key "$si" continuation_steps) steps, no CVODE step): the path's to $dl (histogram) and $dd (density) in L1, stable (growth $(key "$si" stability_growth) < 1), mass error $(key "$si" mass_error)"
+else
+  nok "the continuation's steady state" "$(cat "$tmp/err") L1 $dl $dd; $(grep -E '^steps|continuation|stability|mass_error|min_density' "$si" 2>/dev/null)"
+fi
+ui="$tmp/st_0.4_lu/kinetic.ini"
+if [ "$(key "$ui" steps)" -gt 0 ] 2>/dev/null \
+   && awk -v c="$(key "$ui" continuation_growth)" -v g="$(key "$ui" stability_growth)" -v r="$(key "$ui" moving_rate)" \
+          'BEGIN { exit !(c > 1.1 && g < 1 && r < 1e-10) }'; then
+  ok "an unstable steady state found by continuation (growth $(key "$ui" continuation_growth) > 1) is left for CVODE's path, which ends in a stable one (growth $(key "$ui" stability_growth), moving rate $(key "$ui" moving_rate) /s)"
+else
+  nok "the stability test" "$(cat "$tmp/err") $(grep -E '^steps|continuation|stability|moving_rate' "$ui" 2>/dev/null)"
 fi
 expect_error "interactions with space = none are refused" "interactions = walls needs space = grid" \
   kinetic "$tmp/kin.ini" --set kinetic.interactions=walls
