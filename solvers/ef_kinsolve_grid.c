@@ -372,8 +372,10 @@ static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
  *   short of its tolerance, is retried at tau / 2; one within that has its
  *   negative values, Newton's linearisation's undershoot, set to 0 (the
  *   mass put back).
- * - The LU is refactored when tau leaves a factor 3 of its own, after more
- *   than 12 GMRES iterations, or after a retry: it only preconditions.
+ * - The LU is refactored when tau leaves a factor 10 of its own, after more
+ *   than 25 GMRES iterations, or after a retry: it only preconditions (a
+ *   factor 3 and 12 took 10 factorisations at 0.2 cm, 36 angles, and 60 s;
+ *   these 6 and 52 s).
  * Returns 1 once a step changes less than `hand` of the mass (L1), the
  * hand-over to Newton (direct_steady); 0 if tau falls 1e6 below its start
  * or 400 steps pass (the path then; y somewhere along this one, which the
@@ -410,7 +412,7 @@ static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolv
         N_VScale(1.0, y, k->yn), N_VScale(1.0, b, k->fn);
         double change = -1;
         while (tau >= tau_min) {
-            if (refactor || tau > 3 * k->lu_s || tau < k->lu_s / 3) {
+            if (refactor || tau > 10 * k->lu_s || tau < k->lu_s / 10) {
                 if ((rc = freeze(k, N_VGetArrayPointer(y), err))) break;
                 if ((rc = lu_factor(k, tau, err))) {
                     if (rc == EF_ENOMEM) rc = lu_drop(k, st, err), nolu = 1;
@@ -430,7 +432,7 @@ static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolv
                 rc = ef_err_set(err, EF_ESOLVER, "the steady solve's GMRES failed (SUNLinSol flag %d)", flag);
                 break;
             }
-            refactor = SUNLinSolNumIters(gm) > 12;
+            refactor = SUNLinSolNumIters(gm) > 25;
             N_VLinearSum(1.0, y, 1.0, d, y1);
             double *yy = N_VGetArrayPointer(y1), lo = 0, hi = 0;
             for (size_t i = 0; i < n; i++) lo = fmin(lo, yy[i]), hi = fmax(hi, yy[i]);
