@@ -245,6 +245,36 @@ static int pnewton(void *user, N_Vector r, N_Vector z, sunrealtype tol, int lr)
     return 0;
 }
 
+/* The steady solve's GMRES (60 vectors, 4 restarts; atimes, pnewton) and
+ * the difference quotients' base point, rate and work vector (k->yn, fn,
+ * wn), shared by Newton, the continuation and the stability test.  NULL
+ * with err set (naming what, and SUNDIALS's flag) if it cannot be had. */
+static void gmres_close(kg *k, SUNLinearSolver gm)
+{
+    if (gm) SUNLinSolFree(gm);
+    if (k->yn) N_VDestroy(k->yn);
+    if (k->fn) N_VDestroy(k->fn);
+    if (k->wn) N_VDestroy(k->wn);
+    k->yn = k->fn = k->wn = NULL;
+}
+
+static SUNLinearSolver gmres_open(kg *k, N_Vector y, SUNContext ctx, const char *what, ef_err *err)
+{
+    k->yn = N_VClone(y), k->fn = N_VClone(y), k->wn = N_VClone(y);
+    SUNLinearSolver gm = k->yn && k->fn && k->wn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
+    int flag = 0;
+    if (!gm) {
+        ef_err_set(err, EF_ENOMEM, "out of memory for %s's GMRES", what);
+    } else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
+               || (flag = SUNLinSol_SPGMRSetMaxRestarts(gm, 4)) || (flag = SUNLinSolInitialize(gm))
+               || (flag = SUNLinSolSetup(gm, NULL))) {
+        ef_err_set(err, EF_ESOLVER, "%s's GMRES set-up failed (SUNLinSol flag %d)", what, flag);
+        SUNLinSolFree(gm), gm = NULL;
+    }
+    if (!gm) gmres_close(k, NULL);
+    return gm;
+}
+
 /* Newton steps from y: J d = -F(y), y += d, until a step changes less than
  * tol of the mass (L1).  Linear (no potential of f), J = A and one step is
  * exact up to GMRES's tolerance; with one, J v is the difference quotient
@@ -255,14 +285,10 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     const size_t n = ef_kingrid_size(k->op);
     const double scale = k->mass / ef_kingrid_volume(k->op); /* the L1 norm of the unit mass */
     N_Vector b = N_VClone(y), d = N_VClone(y), y0 = N_VClone(y);
-    k->yn = N_VClone(y), k->fn = N_VClone(y), k->wn = N_VClone(y);
-    SUNLinearSolver gm = b && d && y0 && k->yn && k->fn && k->wn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
     int rc = 0, flag = 0;
-    if (!gm) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve's GMRES");
-    else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
-             || (flag = SUNLinSol_SPGMRSetMaxRestarts(gm, 4)) || (flag = SUNLinSolInitialize(gm))
-             || (flag = SUNLinSolSetup(gm, NULL)))
-        rc = ef_err_set(err, EF_ESOLVER, "the steady solve's GMRES set-up failed (SUNLinSol flag %d)", flag);
+    SUNLinearSolver gm = NULL;
+    if (!b || !d || !y0) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve's GMRES");
+    else if (!(gm = gmres_open(k, y, ctx, "the steady solve", err))) rc = err->code;
     if (!rc) N_VScale(1.0, y, y0);
     for (int it = 0; it < 6 && !rc; it++) {
         rhs(0, y, b, k);
@@ -298,14 +324,10 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
         /* CVODE goes on from y: the preconditioner's potential too */
         rc = freeze(k, N_VGetArrayPointer(y), err);
     }
-    if (gm) SUNLinSolFree(gm);
+    gmres_close(k, gm);
     if (b) N_VDestroy(b);
     if (d) N_VDestroy(d);
     if (y0) N_VDestroy(y0);
-    if (k->yn) N_VDestroy(k->yn);
-    if (k->fn) N_VDestroy(k->fn);
-    if (k->wn) N_VDestroy(k->wn);
-    k->yn = k->fn = k->wn = NULL;
     return rc;
 }
 
@@ -390,14 +412,10 @@ static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolv
     for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
     const double tau_max = 1e9 / (fastest > 0 ? fastest : 1.0);
     N_Vector b = N_VClone(y), d = N_VClone(y), y1 = N_VClone(y);
-    k->yn = N_VClone(y), k->fn = N_VClone(y), k->wn = N_VClone(y);
-    SUNLinearSolver gm = b && d && y1 && k->yn && k->fn && k->wn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
     int rc = 0, flag = 0, refactor = 1, nolu = 0;
-    if (!gm) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the steady solve's GMRES");
-    else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
-             || (flag = SUNLinSol_SPGMRSetMaxRestarts(gm, 4)) || (flag = SUNLinSolInitialize(gm))
-             || (flag = SUNLinSolSetup(gm, NULL)))
-        rc = ef_err_set(err, EF_ESOLVER, "the steady solve's GMRES set-up failed (SUNLinSol flag %d)", flag);
+    SUNLinearSolver gm = NULL;
+    if (!b || !d || !y1) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the continuation's GMRES");
+    else if (!(gm = gmres_open(k, y, ctx, "the continuation", err))) rc = err->code;
     double tau = 0, tau_min = 0, Fprev = 0;
     for (int it = 0; it < MAXSTEPS && !rc; it++) {
         rhs(0, y, b, k);
@@ -455,14 +473,10 @@ static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolv
             break;
         }
     }
-    if (gm) SUNLinSolFree(gm);
+    gmres_close(k, gm);
     if (b) N_VDestroy(b);
     if (d) N_VDestroy(d);
     if (y1) N_VDestroy(y1);
-    if (k->yn) N_VDestroy(k->yn);
-    if (k->fn) N_VDestroy(k->fn);
-    if (k->wn) N_VDestroy(k->wn);
-    k->yn = k->fn = k->wn = NULL;
     return rc;
 }
 
@@ -487,14 +501,10 @@ static int stability(kg *k, SUNContext ctx, N_Vector y, ef_kinsolve_stats *st, e
     const double tau = 10.0;
     const size_t n = ef_kingrid_size(k->op);
     N_Vector v = N_VClone(y), w = N_VClone(y);
-    k->yn = N_VClone(y), k->fn = N_VClone(y), k->wn = N_VClone(y);
-    SUNLinearSolver gm = v && w && k->yn && k->fn && k->wn ? SUNLinSol_SPGMR(y, SUN_PREC_LEFT, 60, ctx) : NULL;
     int rc = 0, flag = 0;
-    if (!gm) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the stability test's GMRES");
-    else if ((flag = SUNLinSolSetATimes(gm, k, atimes)) || (flag = SUNLinSolSetPreconditioner(gm, k, NULL, pnewton))
-             || (flag = SUNLinSol_SPGMRSetMaxRestarts(gm, 4)) || (flag = SUNLinSolInitialize(gm))
-             || (flag = SUNLinSolSetup(gm, NULL)))
-        rc = ef_err_set(err, EF_ESOLVER, "the stability test's GMRES set-up failed (SUNLinSol flag %d)", flag);
+    SUNLinearSolver gm = NULL;
+    if (!v || !w) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the stability test's GMRES");
+    else if (!(gm = gmres_open(k, y, ctx, "the stability test", err))) rc = err->code;
     if (!rc) rc = freeze(k, N_VGetArrayPointer(y), err);
     if (!rc) rc = lu_factor(k, tau, err);
     if (!rc) {
@@ -531,13 +541,9 @@ static int stability(kg *k, SUNContext ctx, N_Vector y, ef_kinsolve_stats *st, e
         st->stability_mu = exp(logg / LAST);
         st->stability_tau = tau;
     }
-    if (gm) SUNLinSolFree(gm);
+    gmres_close(k, gm);
     if (v) N_VDestroy(v);
     if (w) N_VDestroy(w);
-    if (k->yn) N_VDestroy(k->yn);
-    if (k->fn) N_VDestroy(k->fn);
-    if (k->wn) N_VDestroy(k->wn);
-    k->yn = k->fn = k->wn = NULL;
     return rc;
 }
 
