@@ -492,7 +492,7 @@ static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolv
  * disc for every Re lambda < 0, outside it for lambda in the disc
  * |1 - tau lambda| < 1 (centre and radius 1 / tau), so a growing iterate
  * is an unstable mode there.  tau = 10 s (growth rates up to 0.2 /s; the
- * case above's is about 0.02 /s, P's 1.25); 30 iterations, and the growth
+ * case above's is about 0.03 /s, P's 1.38); 30 iterations, and the growth
  * per iteration over the last 5 is st->stability_mu.  0 (st set), or an
  * error. */
 static int stability(kg *k, SUNContext ctx, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
