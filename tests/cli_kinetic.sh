@@ -10,7 +10,10 @@
 # the mass kept to 1e-12, every output complete and consistent (the
 # histogram's and the density's shares add to 1, ParaView's image has the
 # grid's cells), and the frames' average runs; bad grid keys are refused
-# and leave no output.  TAP, like tests/cli.sh.
+# and leave no output.  With the mean field: the same bytes on 1 and 3
+# threads, and the steady state by continuation is the path's where it is
+# stable, while an unstable one it finds is left for the path.  TAP, like
+# tests/cli.sh.
 set -u
 plan=21 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
@@ -251,6 +254,7 @@ fi
 # ends in a stable one
 distg() { paste -d, "$1" "$2" | awk -F, -v a="$3" -v b="$4" 'NR > 1 { d = $a - $b; s += d < 0 ? -d : d } END { printf "%.3g", s }'; }
 for run in "0.5 lu" "0.5 path" "0.4 lu"; do
+  # shellcheck disable=SC2086
   set -- $run
   "$bin" kinetic "$mf" --set model.eps0=5000 --set kinetic.dx="$1" --set kinetic.angles=12 \
       --set kinetic.steady_solver="$2" --quiet --out "$tmp/st_$1_$2" 2>>"$tmp/err"
