@@ -331,6 +331,22 @@ static int polish(kg *k, SUNContext ctx, N_Vector y, double tol, ef_kinsolve_sta
     return rc;
 }
 
+/* The steady solve's pseudo-time: 1e9 over the operator's fastest rate */
+static double steady_s(const kg *k)
+{
+    double fastest = 0;
+    for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
+    return 1e9 / (fastest > 0 ? fastest : 1.0);
+}
+
+/* a factorisation done: counted, its time, memory and ordering into st */
+static void count_factor(const kg *k, ef_kinsolve_stats *st)
+{
+    const ef_sparse_info in = ef_sparse_lu_info(k->lu);
+    st->lu_factors++, st->lu_seconds += in.seconds, st->lu_bytes = in.factor_bytes;
+    st->lu_ordering = ef_sparse_ordering_name(in.ordering);
+}
+
 /* The LU's memory was not there: given back, and the path taken instead
  * (st->lu_failed says so).  0. */
 static int lu_drop(kg *k, ef_kinsolve_stats *st, ef_err *err)
@@ -358,10 +374,8 @@ static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
     /* linear: the operator does not change, nor its LU */
     const int again = k->lu && !k->phi;
     if (!rc && !again) {
-        double fastest = 0;
-        for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
         rc = freeze(k, N_VGetArrayPointer(y), err);
-        if (!rc) rc = lu_factor(k, 1e9 / (fastest > 0 ? fastest : 1.0), err);
+        if (!rc) rc = lu_factor(k, steady_s(k), err);
     }
     if (rc == EF_ENOMEM) return lu_drop(k, st, err); /* the path instead */
     if (!rc) rc = ef_sparse_lu_solve(k->lu, N_VGetArrayPointer(y), k->pnull, err);
@@ -369,11 +383,7 @@ static int direct_factor(kg *k, N_Vector y, ef_kinsolve_stats *st, ef_err *err)
         double sum = 0;
         for (size_t i = 0; i < n; i++) sum += k->pnull[i];
         for (size_t i = 0; i < n; i++) k->pnull[i] /= sum;
-        if (!again) {
-            const ef_sparse_info in = ef_sparse_lu_info(k->lu);
-            st->lu_factors++, st->lu_seconds += in.seconds, st->lu_bytes = in.factor_bytes;
-            st->lu_ordering = ef_sparse_ordering_name(in.ordering);
-        }
+        if (!again) count_factor(k, st);
     }
     return rc;
 }
@@ -408,9 +418,7 @@ static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolv
     const double first = 0.1, grow = 1.3, shrink = 2, clip = 1e-3;
     const size_t n = ef_kingrid_size(k->op);
     const double scale = k->mass / ef_kingrid_volume(k->op); /* the L1 norm of the unit mass */
-    double fastest = 0;
-    for (int p = 0; p < 3; p++) fastest = fmax(fastest, ef_kingrid_rate(k->op, p));
-    const double tau_max = 1e9 / (fastest > 0 ? fastest : 1.0);
+    const double tau_max = steady_s(k);
     N_Vector b = N_VClone(y), d = N_VClone(y), y1 = N_VClone(y);
     int rc = 0, flag = 0, refactor = 1, nolu = 0;
     SUNLinearSolver gm = NULL;
@@ -436,9 +444,7 @@ static int ptc_steady(kg *k, SUNContext ctx, N_Vector y, double hand, ef_kinsolv
                     if (rc == EF_ENOMEM) rc = lu_drop(k, st, err), nolu = 1;
                     break;
                 }
-                const ef_sparse_info in = ef_sparse_lu_info(k->lu);
-                st->lu_factors++, st->lu_seconds += in.seconds, st->lu_bytes = in.factor_bytes;
-                st->lu_ordering = ef_sparse_ordering_name(in.ordering);
+                count_factor(k, st);
                 refactor = 0;
             }
             k->ptc = tau;
@@ -508,8 +514,7 @@ static int stability(kg *k, SUNContext ctx, N_Vector y, ef_kinsolve_stats *st, e
     if (!rc) rc = freeze(k, N_VGetArrayPointer(y), err);
     if (!rc) rc = lu_factor(k, tau, err);
     if (!rc) {
-        const ef_sparse_info in = ef_sparse_lu_info(k->lu);
-        st->lu_factors++, st->lu_seconds += in.seconds;
+        count_factor(k, st);
         rhs(0, y, k->fn, k), N_VScale(1.0, y, k->yn);
         /* the start: y's own shape times a fixed pseudo-random sign, its sum taken out */
         double *vv = N_VGetArrayPointer(v), sv = 0;
