@@ -36,6 +36,7 @@ typedef struct lines {
     double *al, *be;  /* face m of a line (cyclic: also the closing face); with a
                        * potential one set per angle, angle k's at k fa */
     double *vel;      /* the flow's drift a_t u across each face, cm/s */
+    double *ex;       /* limited: each face's diffusion to take back (velocity units), laid out as al */
     size_t fa;        /* 0: one set for every angle; else the faces' count */
     double h;         /* cm */
 } lines;
@@ -51,6 +52,8 @@ struct ef_kingrid {
     lines dir[2];      /* x, y */
     double *tal, *tbe; /* angle faces: [c nth + k] between angle cells k and k + 1 (mod nth) */
     double *tvel;      /* the angle faces' drift a_r g, rad/s */
+    int limited;       /* the faces' fluxes limited toward second order */
+    double *tex;       /* limited: the angle faces' diffusion to take back, rad/s */
     double *work;      /* per thread: 4 maxlen, the line solves' factors */
     /* the preconditioner's x, y factor I - s (A_x + A_y) over the whole
      * grid (solid cells as identity rows), y fastest: bandwidth ny; GSL's
@@ -77,15 +80,46 @@ static void sg(double a, double D, double h, double *al, double *be)
     }
 }
 
+/* The diffusion a face's flow drift vel adds beyond D/h (velocity
+ * units), capped by the face's own (al, be) beyond D/h: what the limiter
+ * may take back.  A potential's drift adds none, so its exponential
+ * fitting stays. */
+static double excess(double al, double be, double vel, double D, double h)
+{
+    double fa, fb;
+    sg(vel, D, h, &fa, &fb);
+    const double d0 = D > 0 ? D / h : 0;
+    return fmax(0.0, fmin(0.5 * (fa + fb), 0.5 * (al + be)) - d0);
+}
+
+/* van Leer's limited difference: the harmonic mean of the face's
+ * difference d and the upwind cell's du where they agree in sign, else 0
+ * (phi(r) d, phi(r) = (r + |r|) / (1 + |r|), r = du / d) */
+static double vanleer(double d, double du)
+{
+    const double p = d * du;
+    return p > 0 ? 2.0 * p / (d + du) : 0.0;
+}
+
+/* The limited correction of face a|b, to add to its flux al f_a - be f_b
+ * (indices into f; am the cell before a, bp the one after b, SIZE_MAX
+ * where a wall is): e phi(r) (f_b - f_a), upwind by the face's drift. */
+static double correction(double al, double be, double e, const double *f, size_t am, size_t a, size_t b, size_t bp)
+{
+    if (!(e > 0)) return 0;
+    if (al >= be) return am == SIZE_MAX ? 0 : e * vanleer(f[b] - f[a], f[a] - f[am]);
+    return bp == SIZE_MAX ? 0 : e * vanleer(f[b] - f[a], f[bp] - f[b]);
+}
+
 static void lines_free(lines *l)
 {
-    free(l->start), free(l->cyclic), free(l->cell), free(l->al), free(l->be), free(l->vel);
+    free(l->start), free(l->cyclic), free(l->cell), free(l->al), free(l->be), free(l->vel), free(l->ex);
 }
 
 /* The lines of direction d (0: x, 1: y) over the fluid map (grid index ->
  * cell, SIZE_MAX for solid), and their faces' flow drifts. */
 static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, const ef_flow *flow, double a_t,
-                       ef_err *err)
+                       double lag_t, ef_err *err)
 {
     lines *l = &g->dir[d];
     const int along = d ? g->ny : g->nx, across = d ? g->nx : g->ny;
@@ -97,7 +131,8 @@ static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, co
     l->al = malloc((g->ncell + 1) * sizeof *l->al);
     l->be = malloc((g->ncell + 1) * sizeof *l->be);
     l->vel = malloc((g->ncell + 1) * sizeof *l->vel);
-    if (!l->start || !l->cyclic || !l->cell || !l->al || !l->be || !l->vel) return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid");
+    if (g->limited) l->ex = malloc((g->ncell + 1) * sizeof *l->ex);
+    if (!l->start || !l->cyclic || !l->cell || !l->al || !l->be || !l->vel || (g->limited && !l->ex)) return ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid");
 #define AT(p, q) (d ? map[(size_t)(p) * g->nx + (q)] : map[(size_t)(q) * g->nx + (p)])
     size_t nl = 0, nc = 0;
     for (int q = 0; q < across; q++) {
@@ -141,7 +176,8 @@ static int lines_build(ef_kingrid *g, int d, const size_t *map, int periodic, co
             if (y > g->box[3] - 0.25 * g->dy) y = g->box[2];
             ef_flow_sample s;
             ef_flow_eval(flow, x, y, &s);
-            l->vel[o + m] = a_t * s.u[d];
+            /* the lag: -lag_t (u . grad) u_d */
+            l->vel[o + m] = a_t * s.u[d] - lag_t * (s.u[0] * s.J[d][0] + s.u[1] * s.J[d][1]);
         }
     }
     return 0;
@@ -170,18 +206,24 @@ static void coefficients(ef_kingrid *g, const double *phi)
             const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
             for (size_t m = 0; m < nf; m++) {
                 const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
-                for (size_t k = 0; k < sets; k++)
-                    sg(drift(l->vel[o + m], g->mu_t, phi, a + k, b + k, l->h), g->D_t, l->h, &l->al[k * l->fa + o + m],
-                       &l->be[k * l->fa + o + m]);
+                for (size_t k = 0; k < sets; k++) {
+                    const size_t i = k * l->fa + o + m;
+                    sg(drift(l->vel[o + m], g->mu_t, phi, a + k, b + k, l->h), g->D_t, l->h, &l->al[i], &l->be[i]);
+                    if (g->limited) l->ex[i] = excess(l->al[i], l->be[i], l->vel[o + m], g->D_t, l->h);
+                }
             }
             if (!l->cyclic[r]) /* an open line's last slot: no face */
-                for (size_t k = 0; k < sets; k++) l->al[k * l->fa + o + n - 1] = l->be[k * l->fa + o + n - 1] = 0;
+                for (size_t k = 0; k < sets; k++) {
+                    l->al[k * l->fa + o + n - 1] = l->be[k * l->fa + o + n - 1] = 0;
+                    if (g->limited) l->ex[k * l->fa + o + n - 1] = 0;
+                }
         }
     }
     for (size_t c = 0; c < g->ncell; c++)
         for (size_t k = 0; k < nt; k++) {
             const size_t i = c * nt + k, j = c * nt + (k + 1) % nt;
             sg(drift(g->tvel[i], g->mu_r, phi, i, j, g->dth), g->D_r, g->dth, &g->tal[i], &g->tbe[i]);
+            if (g->limited) g->tex[i] = excess(g->tal[i], g->tbe[i], g->tvel[i], g->D_r, g->dth);
         }
 }
 
@@ -220,7 +262,7 @@ void ef_kingrid_free(ef_kingrid *g)
     lines_free(&g->dir[0]), lines_free(&g->dir[1]);
     band_free(g);
     free(g->gidx), free(g->bwork);
-    free(g->cx), free(g->cy), free(g->place), free(g->tal), free(g->tbe), free(g->tvel), free(g->work), free(g);
+    free(g->cx), free(g->cy), free(g->place), free(g->tal), free(g->tbe), free(g->tvel), free(g->tex), free(g->work), free(g);
 }
 
 ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
@@ -248,6 +290,7 @@ ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
     g->dth = M_PI / def->nth;
     g->period[0] = (per & EF_PERIODIC_X) ? period[0] : 0, g->period[1] = (per & EF_PERIODIC_Y) ? period[1] : 0;
     g->D_t = def->D_t, g->D_r = def->D_r, g->mu_t = def->mu_t, g->mu_r = def->mu_r;
+    g->limited = def->limited != 0;
     for (size_t q = 0; q < ngrid; q++) {
         const double x = def->box[0] + (q % def->nx + 0.5) * g->dx, y = def->box[2] + (q / def->nx + 0.5) * g->dy;
         map[q] = ef_domain_contains(def->dom, x, y) ? g->ncell++ : SIZE_MAX;
@@ -261,19 +304,48 @@ ef_kingrid *ef_kingrid_create(const ef_kingrid_def *def, ef_err *err)
     g->cx = malloc(g->ncell * sizeof *g->cx), g->cy = malloc(g->ncell * sizeof *g->cy);
     g->tal = malloc(n * sizeof *g->tal), g->tbe = malloc(n * sizeof *g->tbe), g->tvel = malloc(n * sizeof *g->tvel);
     g->place = malloc(g->ncell * sizeof *g->place);
+    if (g->limited && !(g->tex = malloc(n * sizeof *g->tex))) goto nomem;
     if (!g->cx || !g->cy || !g->tal || !g->tbe || !g->tvel || !g->place) goto nomem;
     for (size_t q = 0; q < ngrid; q++)
         if (map[q] != SIZE_MAX)
             g->place[map[q]] = q, g->cx[map[q]] = def->box[0] + (q % def->nx + 0.5) * g->dx, g->cy[map[q]] = def->box[2] + (q / def->nx + 0.5) * g->dy;
     for (int d = 0; d < 2; d++)
-        if (lines_build(g, d, map, per & (d ? EF_PERIODIC_Y : EF_PERIODIC_X), def->flow, def->a_t, err)) goto fail;
-    /* the angle faces at (k + 1) dth, with the cell centre's gradient */
+        if (lines_build(g, d, map, per & (d ? EF_PERIODIC_Y : EF_PERIODIC_X), def->flow, def->a_t, def->lag_t, err))
+            goto fail;
+    /* the angle faces at (k + 1) dth, with the cell centre's gradient;
+     * the lag's (u . grad) g by differences over the cell (its
+     * neighbours' gradients where they are fluid: a piecewise-linear
+     * flow's gradient jumps within a CFD cell) */
     for (size_t c = 0; c < g->ncell; c++) {
-        ef_flow_sample s;
+        ef_flow_sample s, sp[2][2];
         ef_flow_eval(def->flow, g->cx[c], g->cy[c], &s);
+        double span[2] = { 0, 0 };
+        if (def->lag_r != 0)
+            for (int d = 0; d < 2; d++) {
+                const double h = d ? g->dy : g->dx;
+                for (int side = 0; side < 2; side++) {
+                    const double x = g->cx[c] + (d ? 0 : (side ? h : -h)), y = g->cy[c] + (d ? (side ? h : -h) : 0);
+                    const int in = ef_domain_contains(def->dom, x, y);
+                    if (in) ef_flow_eval(def->flow, x, y, &sp[d][side]);
+                    else sp[d][side] = s;
+                    span[d] += in ? h : 0;
+                }
+            }
+        const double J00 = s.J[0][0], J11 = s.J[1][1], e12 = 0.5 * (s.J[0][1] + s.J[1][0]);
         for (int k = 0; k < g->nth; k++) {
-            const double th = (k + 1) * g->dth;
-            g->tvel[c * g->nth + k] = def->a_r * ef_flow_jeffery_rate(&s, def->lambda, cos(th), sin(th));
+            const double th = (k + 1) * g->dth, cs = cos(th), sn = sin(th);
+            const double gr = ef_flow_jeffery_rate(&s, def->lambda, cs, sn);
+            double v = def->a_r * gr;
+            if (def->lag_r != 0) {
+                double ugrad = 0; /* (u . grad) g */
+                for (int d = 0; d < 2; d++)
+                    if (span[d] > 0)
+                        ugrad += s.u[d] * (ef_flow_jeffery_rate(&sp[d][1], def->lambda, cs, sn)
+                                           - ef_flow_jeffery_rate(&sp[d][0], def->lambda, cs, sn)) / span[d];
+                const double dgdth = def->lambda * (-2 * e12 * (2 * sn * cs) + (J11 - J00) * (cs * cs - sn * sn));
+                v -= def->lag_r * (def->a_t * ugrad + def->a_r * gr * dgdth);
+            }
+            g->tvel[c * g->nth + k] = v;
         }
     }
     coefficients(g, NULL);
@@ -339,15 +411,16 @@ double ef_kingrid_mass(const ef_kingrid *g, const double *f)
 
 /* the coefficients of cell c's angle face k (between angle cells k and
  * k + 1): the stored ones, or with phi those of the potential phi */
-static void theta_face(const ef_kingrid *g, const double *phi, size_t c, int k, double *al, double *be)
+static void theta_face(const ef_kingrid *g, const double *phi, size_t c, int k, double *al, double *be, double *e)
 {
     const size_t i = c * (size_t)g->nth + (size_t)k;
     if (!phi) {
-        *al = g->tal[i], *be = g->tbe[i];
+        *al = g->tal[i], *be = g->tbe[i], *e = g->limited ? g->tex[i] : 0;
         return;
     }
     sg(drift(g->tvel[i], g->mu_r, phi, i, c * (size_t)g->nth + (size_t)((k + 1) % g->nth), g->dth), g->D_r, g->dth,
        al, be);
+    *e = g->limited ? excess(*al, *be, g->tvel[i], g->D_r, g->dth) : 0;
 }
 
 /* the angle part of cells [c0, c1): written (phi as theta_face's) */
@@ -359,15 +432,20 @@ static void theta_range(const ef_kingrid *g, const double *phi, const double *f,
     const double ih = 1.0 / g->dth;
     for (size_t c = c0; c < c1; c++) {
         const double *fc = f + c * nt;
-        double *dc = df + c * nt, al, be;
-        theta_face(g, phi, c, nt - 1, &al, &be);
-        double in = al * fc[nt - 1] - be * fc[0]; /* the flux into angle cell 0 */
+        double *dc = df + c * nt, al, be, e;
+        /* face k's flux, from angle cell k to k + 1 (cyclic: nt >= 3) */
+#define THETA_FLUX(k)                                                                                                   \
+    (theta_face(g, phi, c, (k), &al, &be, &e),                                                                         \
+     al * fc[(k)] - be * fc[((k) + 1) % nt]                                                                            \
+         + correction(al, be, e, fc, (size_t)(((k) + nt - 1) % nt), (size_t)(k), (size_t)(((k) + 1) % nt),             \
+                      (size_t)(((k) + 2) % nt)))
+        double in = THETA_FLUX(nt - 1); /* the flux into angle cell 0 */
         for (int k = 0; k < nt; k++) {
-            theta_face(g, phi, c, k, &al, &be);
-            const double out = al * fc[k] - be * fc[(k + 1) % nt];
+            const double out = THETA_FLUX(k);
             dc[k] = (in - out) * ih;
             in = out;
         }
+#undef THETA_FLUX
     }
 }
 
@@ -384,29 +462,40 @@ static void line_range(const ef_kingrid *g, int d, const double *phi, const doub
         const size_t o = l->start[r], n = l->start[r + 1] - o, nf = l->cyclic[r] ? n : n - 1;
         for (size_t m = 0; m < nf; m++) {
             const size_t a = l->cell[o + m] * nt, b = l->cell[o + (m + 1) % n] * nt;
+            /* limited: the cells before a and after b on the line, SIZE_MAX at a wall */
+            size_t am = SIZE_MAX, bp = SIZE_MAX;
+            if (g->limited) {
+                if (m > 0 || l->cyclic[r]) am = l->cell[o + (m + n - 1) % n] * nt;
+                if (m + 2 < n || l->cyclic[r]) bp = l->cell[o + (m + 2) % n] * nt;
+            }
+#define LIMITED(al, be, e, k) (g->limited ? correction((al), (be), (e), f, am == SIZE_MAX ? am : am + (k), a + (k), \
+                                                       b + (k), bp == SIZE_MAX ? bp : bp + (k)) * ih : 0.0)
             if (phi) {
                 for (int k = 0; k < nt; k++) {
                     double al, be;
                     sg(drift(l->vel[o + m], g->mu_t, phi, a + k, b + k, l->h), g->D_t, l->h, &al, &be);
-                    const double F = al * ih * f[a + k] - be * ih * f[b + k];
+                    const double e = g->limited ? excess(al, be, l->vel[o + m], g->D_t, l->h) : 0;
+                    const double F = al * ih * f[a + k] - be * ih * f[b + k] + LIMITED(al, be, e, k);
                     df[a + k] -= F;
                     df[b + k] += F;
                 }
             } else if (!l->fa) {
-                const double al = l->al[o + m] * ih, be = l->be[o + m] * ih;
+                const double al = l->al[o + m] * ih, be = l->be[o + m] * ih, e = g->limited ? l->ex[o + m] : 0;
                 for (int k = 0; k < nt; k++) {
-                    const double F = al * f[a + k] - be * f[b + k];
+                    const double F = al * f[a + k] - be * f[b + k] + LIMITED(al, be, e, k);
                     df[a + k] -= F;
                     df[b + k] += F;
                 }
             } else {
-                const double *al = l->al + o + m, *be = l->be + o + m;
+                const double *al = l->al + o + m, *be = l->be + o + m, *ex = g->limited ? l->ex + o + m : NULL;
                 for (int k = 0; k < nt; k++) {
-                    const double F = al[k * l->fa] * ih * f[a + k] - be[k * l->fa] * ih * f[b + k];
+                    const double F = al[k * l->fa] * ih * f[a + k] - be[k * l->fa] * ih * f[b + k]
+                                     + LIMITED(al[k * l->fa], be[k * l->fa], ex[k * l->fa], k);
                     df[a + k] -= F;
                     df[b + k] += F;
                 }
             }
+#undef LIMITED
         }
     }
 }
@@ -416,6 +505,8 @@ void ef_kingrid_apply_in(const ef_kingrid *g, const double *phi, const double *f
     EF_PAR_RANGES(g->threads, g->ncell, theta_range, g, phi, f, df);
     for (int d = 0; d < 2; d++) EF_PAR_RANGES(g->threads, g->dir[d].n, line_range, g, d, phi, f, df);
 }
+
+int ef_kingrid_limited(const ef_kingrid *g) { return g->limited; }
 
 void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df)
 {
@@ -442,7 +533,9 @@ int ef_kingrid_set_potential(ef_kingrid *g, const double *phi, ef_err *err)
             if (al) l->al = al;
             double *be = realloc(l->be, (nf + 1) * nt * sizeof *be);
             if (be) l->be = be;
-            if (!al || !be) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid's potential");
+            double *ex = l->ex;
+            if (g->limited && (ex = realloc(l->ex, (nf + 1) * nt * sizeof *ex))) l->ex = ex;
+            if (!al || !be || (g->limited && !ex)) rc = ef_err_set(err, EF_ENOMEM, "out of memory for the kinetic grid's potential");
         }
         if (rc) return rc; /* the grid as it was: one set, no potential */
         for (int d = 0; d < 2; d++) g->dir[d].fa = g->dir[d].start[g->dir[d].n];

@@ -18,6 +18,19 @@
  * box's edge carries nothing: walls leak nothing.  Every flux leaves one
  * cell and enters the other, so the mass sum f dV is conserved to rounding.
  *
+ * Limited (def->limited): at high Peclet numbers the flux above is upwind,
+ * and its numerical diffusion |a| h / 2 swamps D (the channel: 0.4 cm^2/s
+ * against D_t = 0.005 at 0.25 cm).  Each face then takes back the share e
+ * of its diffusion beyond D/h that the flow's drift causes, limited:
+ *
+ *   F += e phi(r) (f_R - f_L),   phi = van Leer's, r the upwind cell's difference over the face's,
+ *
+ * (no correction where the upwind cell is a wall).  This is the standard
+ * TVD flux in the upwind limit, second order where f is smooth, and the
+ * semi-discrete system still keeps f >= 0 and the mass.  A potential's
+ * own drift keeps Scharfetter-Gummel's exponential fitting: e is at most
+ * the flow's share, so the discrete Boltzmann density stays exact.
+ *
  * The unknowns: f[c nth + k], c a fluid cell (in grid order, x fastest),
  * k the angle cell [k pi / nth, (k + 1) pi / nth): a density per cm^2 rad.
  * Units: cm, s, rad. */
@@ -41,6 +54,12 @@ typedef struct ef_kingrid_def {
     double lambda;        /* Jeffery's shape factor */
     int threads;          /* the most threads an operation may use */
     double mu_t, mu_r;    /* mobilities: a force's drift (cm/s per g cm/s^2), a torque's (rad/s per g cm^2/s^2) */
+    int limited;          /* 1: every face's flux limited toward second order (below); the operator is then nonlinear */
+    /* the particles' lag behind the flow, to first order in 1/Gamma (0:
+     * the small-inertia limit): the drifts become
+     *   a_t u - lag_t (u . grad) u,                       lag_t = a_t^2 / Gamma_t (s),
+     *   a_r g - lag_r (a_t (u . grad) g + a_r g dg/dtheta), lag_r = a_r / Gamma (s) */
+    double lag_t, lag_r;
 } ef_kingrid_def;
 
 typedef struct ef_kingrid ef_kingrid;
@@ -69,10 +88,15 @@ void ef_kingrid_uniform(const ef_kingrid *g, double *f);
  * any thread count, and good to rounding of the result). */
 double ef_kingrid_mass(const ef_kingrid *g, const double *f);
 
-/* The operator's parts: df = A f (A = A_x + A_y + A_theta, linear), or one
+/* The operator's parts: df = A f (A = A_x + A_y + A_theta, linear unless
+ * limited), or one
  * part alone (EF_KG_X, EF_KG_Y, EF_KG_THETA).  df is written, not added to. */
 enum { EF_KG_X, EF_KG_Y, EF_KG_THETA, EF_KG_ALL };
 void ef_kingrid_apply(const ef_kingrid *g, int part, const double *f, double *df);
+
+/* 1 when the faces are limited: A f is then not linear in f (the
+ * preconditioner and ef_kingrid_triplets still give the unlimited A). */
+int ef_kingrid_limited(const ef_kingrid *g);
 
 /* df = A(phi) f, the whole operator in the potential phi (as
  * ef_kingrid_set_potential would make it, to the bit), its coefficients

@@ -146,12 +146,13 @@ static int dq(kg *k, N_Vector v, N_Vector Jv, N_Vector y, N_Vector fy, N_Vector 
 }
 
 /* J v.  Linear: the operator itself, for CVODE's Jacobian times v (jtimes)
- * and the steady solve's GMRES product (atimes).  With a potential of f:
- * the difference quotient, at the Newton state yn for atimes */
+ * and the steady solve's GMRES product (atimes).  With a potential of f
+ * or limited faces: the difference quotient, at the Newton state yn for
+ * atimes */
 static int atimes(void *user, N_Vector v, N_Vector z)
 {
     kg *k = user;
-    if (!k->phi) {
+    if (!k->phi && !ef_kingrid_limited(k->op)) {
         ef_kingrid_apply(k->op, EF_KG_ALL, N_VGetArrayPointer(v), N_VGetArrayPointer(z));
         return 0;
     }
@@ -164,7 +165,7 @@ static int jtimes(N_Vector v, N_Vector Jv, sunrealtype t, N_Vector y, N_Vector f
 {
     (void)t;
     kg *k = user;
-    return k->phi ? dq(k, v, Jv, y, fy, tmp) : atimes(user, v, Jv);
+    return k->phi || ef_kingrid_limited(k->op) ? dq(k, v, Jv, y, fy, tmp) : atimes(user, v, Jv);
 }
 
 static int psetup(sunrealtype t, N_Vector y, N_Vector fy, sunbooleantype jok, sunbooleantype *jcur,

@@ -110,6 +110,14 @@ static int reduce(ef_case *c, reduced *r, ef_err *err)
     if (c->kin_frames && strcmp(c->kin_space, "grid"))
         return ef_err_set(err, EF_EINPUT, "[kinetic] frames = yes averages over the case's frames in space: it needs "
                           "space = grid (space = %s)", c->kin_space);
+    if (!strcmp(c->kin_flux, "limited") && (strcmp(c->kin_space, "grid") || (c->kin_t_end == 0 && !c->kin_frames)))
+        return ef_err_set(err, EF_EINPUT, "[kinetic] flux = limited is for the density in space over time: it needs "
+                          "space = grid and t_end > 0 or frames = yes (space = %s, t_end = %g, frames = %s); the "
+                          "steady solvers take the operator as linear", c->kin_space, c->kin_t_end,
+                          c->kin_frames ? "yes" : "no");
+    if (!strcmp(c->kin_inertia, "lag") && strcmp(c->kin_space, "grid"))
+        return ef_err_set(err, EF_EINPUT, "[kinetic] inertia = lag is the lag behind a flow that varies in space: it "
+                          "needs space = grid (space = %s)", c->kin_space);
     if (!(r->D_r > 0) && c->kin_t_end == 0 && !c->kin_frames)
         return ef_err_set(err, EF_EINPUT, "[model] B = 0 gives no rotational diffusion: there is no steady density "
                           "(set [kinetic] t_end > 0 for the transient)");
@@ -417,9 +425,12 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     /* the forces' drifts: velocity relaxes at Gamma_t, so a force F drifts
      * at F / (m Gamma_t); a torque at T / (I Gamma) */
     const double mu_t = 1.0 / (c->mass * r->Gam_t), mu_r = 1.0 / (c->inertia * r->Gam);
+    const int lag = !strcmp(c->kin_inertia, "lag");
     if (!rc) {
         ef_kingrid_def gd = { dom, flow, { box[0], box[1], box[2], box[3] }, nx, ny, c->kin_angles,
-                              r->a_t, r->D_t, r->a_r, r->D_r, r->lambda, threads, mu_t, mu_r };
+                              r->a_t, r->D_t, r->a_r, r->D_r, r->lambda, threads, mu_t, mu_r,
+                              !strcmp(c->kin_flux, "limited"), lag ? r->a_t * r->a_t / r->Gam_t : 0,
+                              lag ? r->a_r / r->Gam : 0 };
         if (!(g = ef_kingrid_create(&gd, err))) rc = err->code;
     }
     walls wl = { 0 };
@@ -547,6 +558,10 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         ini_head(ini, c, r);
         fprintf(ini, "; and x' = (gamma / Gamma_t) u + sqrt(2 D_t) dW, Gamma_t = gamma + A^2 / 2\n"
                      "Gamma_t = %.17g\ndrift_factor_t = %.17g\nD_t = %.17g\n", r->Gam_t, r->a_t, r->D_t);
+        if (lag)
+            fprintf(ini, "; inertia = lag: the drifts lag the flow by lag_t (u . grad) u and lag_r (a_t (u . grad) g + "
+                         "drift_factor g dg/dtheta)\nlag_t = %.17g\nlag_r = %.17g\n", r->a_t * r->a_t / r->Gam_t,
+                    r->a_r / r->Gam);
         if (wl.nghost)
             fprintf(ini, "; interactions = walls: the ghosts' potential, a force drifting at F / (m Gamma_t), a torque at T / (I Gamma)\n"
                          "ghosts = %zu\nghost_eps = %.17g\nwall_potential_max = %.6g\nmobility_t = %.17g\nmobility_r = %.17g\n"

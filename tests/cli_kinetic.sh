@@ -10,12 +10,13 @@
 # the mass kept to 1e-12, every output complete and consistent (the
 # histogram's and the density's shares add to 1, ParaView's image has the
 # grid's cells), and the frames' average runs; bad grid keys are refused
-# and leave no output.  With the mean field: the same bytes on 1 and 3
+# and leave no output; limited faces and the lag keep the mass, and are
+# refused where they do not apply.  With the mean field: the same bytes on 1 and 3
 # threads, and the steady state by continuation is the path's where it is
 # stable, while an unstable one it finds is left for the path.  TAP, like
 # tests/cli.sh.
 set -u
-plan=21 # the number of tests below: add a test, raise it
+plan=24 # the number of tests below: add a test, raise it
 . "$(dirname "$0")/tap.sh"
 
 awk 'BEGIN { srand(5); print "x,y,vx,vy,theta,omega"
@@ -196,6 +197,28 @@ else
 fi
 expect_error "frames = yes with space = none is refused" "frames = yes averages over the case's frames in space" \
   kinetic "$tmp/kin.ini" --set kinetic.frames=yes
+
+# limited faces and the lag, over the first second (t1 above: sg, no lag):
+# the mass kept, the lags a_t^2 / Gamma_t and a_r / Gamma recorded, and
+# the histogram moved: the limiter takes back sg's numerical diffusion in
+# angle, 0.057 in L1 at 18 angles (the lag alone: 0.003)
+# shellcheck disable=SC2086
+"$bin" kinetic "$ch" $fast --set kinetic.t_end=1 --set kinetic.flux=limited --set kinetic.inertia=lag --quiet \
+  --out "$tmp/lim" 2>"$tmp/err"
+lim=$(paste -d, "$tmp/lim/kinetic_histogram.csv" "$tmp/t1/kinetic_histogram.csv" 2>/dev/null \
+      | awk -F, 'NR > 1 { d = $3 - $6; s += d < 0 ? -d : d } END { printf "%.3g", s }')
+if awk -v m="$(key "$tmp/lim/kinetic.ini" mass_error)" -v lt="$(key "$tmp/lim/kinetic.ini" lag_t)" \
+       -v lr="$(key "$tmp/lim/kinetic.ini" lag_r)" -v d="${lim:-0}" \
+       'BEGIN { exit !(m != "" && m < 1e-12 && lt == 0.0025 && lr == 0.005 && d > 0.01 && d < 0.2) }'; then
+  ok "flux = limited, inertia = lag: mass error $(key "$tmp/lim/kinetic.ini" mass_error), lag_t 0.0025 s, lag_r 0.005 s; the histogram at t = 1 s moves by $lim in L1"
+else
+  nok "limited and lag" "$(cat "$tmp/err") L1 $lim; $(grep -E 'mass_error|lag_' "$tmp/lim/kinetic.ini" 2>/dev/null)"
+fi
+# shellcheck disable=SC2086
+expect_error "flux = limited to the steady state is refused naming the key" "flux = limited is for the density in space over time" \
+  kinetic "$ch" $fast --set kinetic.flux=limited
+expect_error "inertia = lag with space = none is refused" "inertia = lag is the lag behind a flow that varies in space" \
+  kinetic "$tmp/kin.ini" --set kinetic.inertia=lag
 
 # ---- interactions ----------------------------------------------------------
 # walls: the particle model's own ghosts (as many as a particle run's

@@ -44,8 +44,9 @@ static void fixture_free(fixture *x)
     ef_kingrid_free(x->g), ef_flow_free(x->flow), ef_domain_free(x->dom);
 }
 
-static fixture make_mu(const char *domain, const double box[4], const ef_flow_def *flow, int nx, int ny, int nth,
-                       double a_t, double D_t, double a_r, double D_r, int threads, double mu_t, double mu_r)
+static fixture make_lim(const char *domain, const double box[4], const ef_flow_def *flow, int nx, int ny, int nth,
+                        double a_t, double D_t, double a_r, double D_r, int threads, double mu_t, double mu_r,
+                        int limited, double lag_t)
 {
     fixture x = { 0 };
     ef_err err = { 0 };
@@ -57,11 +58,17 @@ static fixture make_mu(const char *domain, const double box[4], const ef_flow_de
     double b[4];
     if (!ef_domain_bounds(x.dom, b)) memcpy(b, box, sizeof b);
     ef_kingrid_def def = { x.dom, x.flow, { b[0], b[1], b[2], b[3] }, nx, ny, nth, a_t, D_t, a_r, D_r, LAMBDA, threads,
-                           mu_t, mu_r };
+                           mu_t, mu_r, limited, lag_t, 0 };
     x.g = ef_kingrid_create(&def, &err);
     if (!x.g) print_message("%s\n", err.msg);
     assert_non_null(x.g);
     return x;
+}
+
+static fixture make_mu(const char *domain, const double box[4], const ef_flow_def *flow, int nx, int ny, int nth,
+                       double a_t, double D_t, double a_r, double D_r, int threads, double mu_t, double mu_r)
+{
+    return make_lim(domain, box, flow, nx, ny, nth, a_t, D_t, a_r, D_r, threads, mu_t, mu_r, 0, 0);
 }
 
 static fixture make(const char *domain, const double box[4], const ef_flow_def *flow, int nx, int ny, int nth,
@@ -767,6 +774,174 @@ static void taylor_aris_dispersion_in_plane_poiseuille_flow_at_second_order(void
     assert_true(fabs(e[2] / exact - 1) < 0.02);
 }
 
+/* Limited faces: the operator's columns still add to zero (the mass), a
+ * cell at f = 0 gains or keeps (semi-discrete positivity: every face's
+ * flux out of a minimum is limited to its upwind one), in the channel's
+ * walls with a flow into them and the walls' potential; and 20 s of that
+ * flow keep the mass to 1e-12 and f >= 0 to CVODE's tolerance. */
+static void limited_faces_keep_the_mass_and_positivity_and_a_wall_leaks_nothing(void **state)
+{
+    (void)state;
+    ef_flow_def fd = { .kind = "uniform", .ux = -3.0, .uy = -2.0 };
+    for (int pot = 0; pot < 2; pot++) {
+        fixture x = make_lim("channel", CHANNEL, &fd, 58, 10, 6, 0.8, 0.01, 0.5, 0.02, 2, 0.01, 0.04, 1, 0);
+        assert_true(ef_kingrid_limited(x.g));
+        double *phi = pot ? add_walls(&x, 400) : NULL;
+        const size_t n = ef_kingrid_size(x.g);
+        double *f = malloc(n * sizeof *f), *df = malloc(n * sizeof *df), *lin = malloc(n * sizeof *lin);
+        fill_random(f, n, 11);
+        for (size_t i = 0; i < n; i += 7) f[i] = 0; /* minima, some beside each other */
+        ef_kingrid_apply(x.g, EF_KG_ALL, f, df);
+        double s = 0, a = 0, worst = 0, moved = 0;
+        for (size_t i = 0; i < n; i++) {
+            s += df[i], a += fabs(df[i]);
+            if (f[i] == 0) worst = fmin(worst, df[i]);
+        }
+        /* the correction is there: A f is not the unlimited (sg) operator's */
+        fixture y = make_mu("channel", CHANNEL, &fd, 58, 10, 6, 0.8, 0.01, 0.5, 0.02, 2, 0.01, 0.04);
+        double *phy = pot ? add_walls(&y, 400) : NULL;
+        ef_kingrid_apply(y.g, EF_KG_ALL, f, lin);
+        for (size_t i = 0; i < n; i++) moved += fabs(df[i] - lin[i]);
+        print_message("potential %d: sum A f = %.3e of sum |A f| = %.3e; least rate at f = 0: %.3e; "
+                      "the limiter moves %.3f of |A f|\n", pot, s, a, worst, moved / a);
+        assert_true(fabs(s) < 1e-13 * a);
+        assert_true(worst >= 0);
+        assert_true(moved > 0.01 * a);
+        ef_kingrid_uniform(x.g, f);
+        const double m0 = ef_kingrid_mass(x.g, f);
+        ef_kinsolve_grid_def def = { x.g, 20.0, 0, 0, 1e-9, 1e-6, 1e-14, 2, 0, NULL, NULL, NULL, NULL, NULL, 0 };
+        ef_kinsolve_stats st;
+        ef_err err = { 0 };
+        if (ef_kinsolve_grid(&def, f, &st, &err)) print_message("%s\n", err.msg);
+        assert_int_equal(err.code, 0);
+        const double m1 = ef_kingrid_mass(x.g, f);
+        double least = INFINITY, most = 0;
+        for (size_t i = 0; i < n; i++) least = fmin(least, f[i]), most = fmax(most, f[i]);
+        print_message("  20 s: mass change %.2e, f in [%.3g, %.3g], %ld steps\n", fabs(m1 - m0) / m0, least, most,
+                      st.steps);
+        assert_true(fabs(m1 - m0) < 1e-12 * m0);
+        assert_true(least > -1e-6 * most);
+        free(f), free(df), free(lin), free(phi), free(phy);
+        fixture_free(&x), fixture_free(&y);
+    }
+}
+
+/* One period of f = 1 + 1/2 sin(2 pi s / L) carried along s (x: a
+ * periodic box in a uniform flow; theta: one cell in a solid rotation,
+ * g = rate) at a Peclet number of 1e5 per period: the cell averages' L1
+ * error against the exact ones (shifted by a period, damped by e^{-D k^2
+ * t}) with n cells along s. */
+static double advected_error(int theta, int limited, int n)
+{
+    const double D = 1e-5;
+    ef_flow_def uni = { .kind = "uniform", .ux = 1.0, .uy = 0 }, rot = { .kind = "rotation", .rate = 1.0 };
+    const double pbox[4] = { 0, 1, 0, 1 }, cell[4] = { -0.5, 0.5, -0.5, 0.5 };
+    fixture x = theta ? make_lim("box", cell, &rot, 1, 1, n, 0, 0, 1.0, D, 1, 0, 0, limited, 0)
+                      : make_lim("periodic", pbox, &uni, n, 3, 3, 1.0, D, 0, 0, 1, 0, 0, limited, 0);
+    const double L = theta ? M_PI : 1.0, k = 2 * M_PI / L, h = L / n, t = L; /* drift 1: one period */
+    const size_t nc = ef_kingrid_cells(x.g), nth = (size_t)ef_kingrid_angles(x.g);
+    double *f = malloc(nc * nth * sizeof *f);
+    /* the cell average of sin(k s) over [s0, s0 + h] */
+#define AVG(s0) ((cos(k * (s0)) - cos(k * ((s0) + h))) / (k * h))
+    for (size_t c = 0; c < nc; c++) {
+        double cx, cy;
+        ef_kingrid_centre(x.g, c, &cx, &cy);
+        for (size_t j = 0; j < nth; j++) f[c * nth + j] = 1 + 0.5 * AVG(theta ? j * h : cx - 0.5 * h);
+    }
+    ef_kinsolve_grid_def def = { x.g, t, 0, 0, 1e-9, 1e-10, 1e-13, 1, 0, NULL, NULL, NULL, NULL, NULL, 0 };
+    ef_kinsolve_stats st;
+    ef_err err = { 0 };
+    if (ef_kinsolve_grid(&def, f, &st, &err)) print_message("%s\n", err.msg);
+    assert_int_equal(err.code, 0);
+    double e = 0;
+    const double damp = exp(-D * k * k * t);
+    for (size_t c = 0; c < nc; c++) {
+        double cx, cy;
+        ef_kingrid_centre(x.g, c, &cx, &cy);
+        for (size_t j = 0; j < nth; j++)
+            e += fabs(f[c * nth + j] - 1 - 0.5 * damp * AVG(theta ? j * h : cx - 0.5 * h));
+    }
+#undef AVG
+    free(f);
+    fixture_free(&x);
+    return e / (double)(nc * nth); /* the mean error per cell */
+}
+
+static void limited_faces_advect_a_smooth_density_at_second_order_where_sg_is_first_in_x_and_theta(void **state)
+{
+    (void)state;
+    enum { NR = 4 };
+    const int ns[NR] = { 16, 32, 64, 128 };
+    for (int theta = 0; theta < 2; theta++) {
+        double e[2][NR];
+        for (int lim = 0; lim < 2; lim++)
+            for (int i = 0; i < NR; i++) e[lim][i] = advected_error(theta, lim, ns[i]);
+        for (int i = 0; i < NR; i++)
+            print_message("%s, %3d cells: L1 error sg %.3e, limited %.3e\n", theta ? "theta" : "x", ns[i], e[0][i],
+                          e[1][i]);
+        const double p_sg = log2(e[0][NR - 2] / e[0][NR - 1]), p_lim = log2(e[1][NR - 2] / e[1][NR - 1]);
+        print_message("%s: order sg %.3f, limited %.3f\n", theta ? "theta" : "x", p_sg, p_lim);
+        assert_true(p_sg > 0.8 && p_sg < 1.2);
+        assert_true(p_lim > 1.7);
+        assert_true(e[1][NR - 1] < 0.05 * e[0][NR - 1]);
+    }
+}
+
+/* The lag in a solid rotation u = w (-y, x): the particle model is linear
+ * there, and its mean position follows the slow root of lambda^2 +
+ * Gamma_t lambda = gamma (+-i w): it spirals out at Re lambda = 0.0623 /s
+ * (gamma = 50, Gamma_t = 100, w = 5 /s).  The lag's drift a_t u +
+ * (a_t^2 / Gamma_t) w^2 r gives a_t^2 w^2 / Gamma_t = 0.0625 /s, the
+ * small-inertia limit none.  A blob at r = 1 cm, a quarter turn (0.63 s):
+ * over a whole one the sg faces' numerical diffusion spreads it into the
+ * walls. */
+static double spiral_rate(int lag)
+{
+    const double gam = 50, Gt = 100, w = 5, a = gam / Gt, D = 0.005, r0 = 1, t = 0.5 * M_PI / (a * w);
+    ef_flow_def rot = { .kind = "rotation", .rate = w };
+    const double box[4] = { -2.5, 2.5, -2.5, 2.5 };
+    /* sg faces: the normal velocity is the same across a face of a
+     * rotation, so the upwind flux moves the mean exactly (only the
+     * spread is diffused) */
+    fixture x = make_lim("box", box, &rot, 50, 50, 3, a, D, 0, 0.01, 2, 0, 0, 0, lag ? a * a / Gt : 0);
+    const size_t nc = ef_kingrid_cells(x.g);
+    double *f = malloc(nc * 3 * sizeof *f), *rho = malloc(nc * sizeof *rho);
+    for (size_t c = 0; c < nc; c++) {
+        double cx, cy;
+        ef_kingrid_centre(x.g, c, &cx, &cy);
+        for (int k = 0; k < 3; k++) f[c * 3 + k] = exp(-((cx - r0) * (cx - r0) + cy * cy) / (2 * 0.2 * 0.2));
+    }
+    ef_kinsolve_grid_def def = { x.g, t, 0, 0, 1e-9, 1e-7, 1e-12, 2, 0, NULL, NULL, NULL, NULL, NULL, 0 };
+    ef_kinsolve_stats st;
+    ef_err err = { 0 };
+    if (ef_kinsolve_grid(&def, f, &st, &err)) print_message("%s\n", err.msg);
+    assert_int_equal(err.code, 0);
+    ef_kingrid_moments(x.g, f, rho, NULL, NULL);
+    double m = 0, mx = 0, my = 0;
+    for (size_t c = 0; c < nc; c++) {
+        double cx, cy;
+        ef_kingrid_centre(x.g, c, &cx, &cy);
+        m += rho[c], mx += rho[c] * cx, my += rho[c] * cy;
+    }
+    free(f), free(rho);
+    fixture_free(&x);
+    return log(hypot(mx / m, my / m) / r0) / t;
+}
+
+static void with_the_lag_a_solid_rotation_spirals_out_at_the_particle_models_exact_rate(void **state)
+{
+    (void)state;
+    const double gam = 50, Gt = 100, w = 5;
+    /* Re of the slow root, (-Gamma_t + sqrt(Gamma_t^2 + 4 i gamma w)) / 2 */
+    const double q = Gt * Gt, p = 4 * gam * w, mod = sqrt(sqrt(q * q + p * p));
+    const double exact = 0.5 * (-Gt + mod * cos(0.5 * atan2(p, q)));
+    const double lag = spiral_rate(1), none = spiral_rate(0);
+    print_message("spiral rate: exact %.6f /s, lag %.6f (%.2e relative), small-inertia limit %.2e\n", exact, lag,
+                  fabs(lag / exact - 1), none);
+    assert_true(fabs(lag / exact - 1) < 0.01);
+    assert_true(fabs(none) < 0.01 * exact);
+}
+
 static void a_nan_in_the_operator_stops_cvode_with_its_flag(void **state)
 {
     (void)state;
@@ -801,6 +976,9 @@ int main(void)
         cmocka_unit_test(with_a_mean_field_the_steady_state_is_the_self_consistent_boltzmann_density),
         cmocka_unit_test(homogeneous_steady_density_converges_at_second_order_in_theta_in_shear_and_extension),
         cmocka_unit_test(taylor_aris_dispersion_in_plane_poiseuille_flow_at_second_order),
+        cmocka_unit_test(limited_faces_keep_the_mass_and_positivity_and_a_wall_leaks_nothing),
+        cmocka_unit_test(limited_faces_advect_a_smooth_density_at_second_order_where_sg_is_first_in_x_and_theta),
+        cmocka_unit_test(with_the_lag_a_solid_rotation_spirals_out_at_the_particle_models_exact_rate),
         cmocka_unit_test(a_nan_in_the_operator_stops_cvode_with_its_flag),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
