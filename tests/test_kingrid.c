@@ -824,6 +824,23 @@ static void limited_faces_keep_the_mass_and_positivity_and_a_wall_leaks_nothing(
         free(f), free(df), free(lin), free(phi), free(phy);
         fixture_free(&x), fixture_free(&y);
     }
+    /* in a still fluid there is no numerical diffusion to take back: the
+     * limited operator is sg's, its D_t and D_r whole (with the walls'
+     * potential, whose drift keeps its exponential fitting) */
+    ef_flow_def still = { .kind = "uniform", .ux = 0, .uy = 0 };
+    fixture x = make_lim("channel", CHANNEL, &still, 58, 10, 6, 0.8, 0.01, 0.5, 0.02, 2, 0.01, 0.04, 1, 0);
+    fixture y = make_mu("channel", CHANNEL, &still, 58, 10, 6, 0.8, 0.01, 0.5, 0.02, 2, 0.01, 0.04);
+    double *phx = add_walls(&x, 400), *phy = add_walls(&y, 400);
+    const size_t n = ef_kingrid_size(x.g);
+    double *f = malloc(n * sizeof *f), *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), big = 0, e = 0;
+    fill_random(f, n, 13);
+    ef_kingrid_apply(x.g, EF_KG_ALL, f, a);
+    ef_kingrid_apply(y.g, EF_KG_ALL, f, b);
+    for (size_t i = 0; i < n; i++) big = fmax(big, fabs(b[i])), e = fmax(e, fabs(a[i] - b[i]));
+    print_message("still fluid, walls: max |A_limited f - A_sg f| = %.2e of %.2e\n", e, big);
+    assert_true(e <= 1e-14 * big);
+    free(f), free(a), free(b), free(phx), free(phy);
+    fixture_free(&x), fixture_free(&y);
 }
 
 /* One period of f = 1 + 1/2 sin(2 pi s / L) carried along s (x: a
