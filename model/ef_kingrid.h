@@ -19,8 +19,8 @@
  * cell and enters the other, so the mass sum f dV is conserved to rounding.
  *
  * Limited (def->limited): at high Peclet numbers the flux above is upwind,
- * and its numerical diffusion |a| h / 2 swamps D (the channel: 0.4 cm^2/s
- * against D_t = 0.005 at 0.25 cm).  Each face then takes back the share e
+ * and its numerical diffusion |a| h / 2 swamps D (the channel: up to
+ * 0.6 cm^2/s against D_t = 0.005 at 0.25 cm).  Each face then takes back the share e
  * of its diffusion beyond D/h that the flow's drift causes, limited:
  *
  *   F += e phi(r) (f_R - f_L),   phi = van Leer's, r the upwind cell's difference over the face's,
@@ -28,8 +28,9 @@
  * (no correction where the upwind cell is a wall).  This is the standard
  * TVD flux in the upwind limit, second order where f is smooth, and the
  * semi-discrete system still keeps f >= 0 and the mass.  A potential's
- * own drift keeps Scharfetter-Gummel's exponential fitting: e is at most
- * the flow's share, so the discrete Boltzmann density stays exact.
+ * own drift keeps Scharfetter-Gummel's exponential fitting (e is at most
+ * the flow's share): in a still fluid the operator is sg's, and the
+ * discrete Boltzmann density stays its exact steady state.
  *
  * The unknowns: f[c nth + k], c a fluid cell (in grid order, x fastest),
  * k the angle cell [k pi / nth, (k + 1) pi / nth): a density per cm^2 rad.
