@@ -9,7 +9,7 @@
 #
 #   sh scripts/kinetic_compare.sh [R] [DIR] [--set ...]   (R = 64, DIR = out/kinetic_compare)
 #
-# DX (0.25), ANGLES (18), FLUX (sg), INERTIA (no) and INTERACTIONS ("no
+# DX (0.25), ANGLES (18), FLUX (sg), LAG (no) and INTERACTIONS ("no
 # walls yes") set the kinetic solves; the --set options go to both models
 # (pairs off, walls kept: --set model.eps0=0.001 --set model.wall_factor=1e7).
 set -eu
@@ -23,8 +23,8 @@ DX=${DX:-0.25}
 INTERACTIONS=${INTERACTIONS:-"no walls yes"}
 ANGLES=${ANGLES:-18}
 FLUX=${FLUX:-sg}
-INERTIA=${INERTIA:-no}
-kin="--set kinetic.space=grid --set kinetic.frames=yes --set kinetic.dx=$DX --set kinetic.angles=$ANGLES --set kinetic.rtol=1e-6 --set kinetic.atol=1e-10 --set kinetic.flux=$FLUX --set kinetic.inertia=$INERTIA"
+LAG=${LAG:-no}
+kin="--set kinetic.space=grid --set kinetic.frames=yes --set kinetic.dx=$DX --set kinetic.angles=$ANGLES --set kinetic.rtol=1e-6 --set kinetic.atol=1e-10 --set kinetic.flux=$FLUX --set kinetic.lag=$LAG"
 mkdir -p "$D"
 now() { date +%s.%N; }
 
@@ -57,7 +57,7 @@ printf 'the ensemble halves (%d runs each),%s,%s\n' "$h" "$(l1 "$D/hist_a" "$D/h
 for w in $INTERACTIONS; do
   awk -F, 'NR > 1 { print $3 }' "$D/kinetic_$w/kinetic_histogram.csv" > "$D/khist_$w"
   awk -F, 'NR > 1 { print $6 }' "$D/kinetic_$w/kinetic_density.csv" > "$D/kres_$w"
-  printf 'kinetic (%s cm; %s angles; flux %s; inertia %s) interactions = %s vs all %d runs,%s,%s\n' "$DX" "$ANGLES" "$FLUX" "$INERTIA" "$w" "$R" "$(l1 "$D/khist_$w" "$D/hist_all")" "$(l1 "$D/kres_$w" "$D/res_all")" >> "$D/compare.csv"
+  printf 'kinetic (%s cm; %s angles; flux %s; lag %s) interactions = %s vs all %d runs,%s,%s\n' "$DX" "$ANGLES" "$FLUX" "$LAG" "$w" "$R" "$(l1 "$D/khist_$w" "$D/hist_all")" "$(l1 "$D/kres_$w" "$D/res_all")" >> "$D/compare.csv"
 done
 awk -v a="$t0" -v b="$t1" -v c="$t2" -v r="$R" -v w="$INTERACTIONS" 'BEGIN { printf "cost: %d particle runs %.1f s, kinetic solves (%s) %.1f s\n", r, b - a, w, c - b }' | tee "$D/cost.txt"
 column -s, -t "$D/compare.csv"

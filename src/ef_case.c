@@ -60,7 +60,6 @@ static const char *kin_space_name(int i) { return i == 0 ? "none" : i == 1 ? "gr
 static const char *kin_interactions_name(int i) { return i == 0 ? "no" : i == 1 ? "walls" : i == 2 ? "yes" : NULL; }
 static const char *kin_steady_name(int i) { return i == 0 ? "lu" : i == 1 ? "path" : NULL; }
 static const char *kin_flux_name(int i) { return i == 0 ? "sg" : i == 1 ? "limited" : NULL; }
-static const char *kin_inertia_name(int i) { return i == 0 ? "no" : i == 1 ? "lag" : NULL; }
 
 /* 1 if some kind of family f reads key */
 static int kind_specific(const family *f, const char *key)
@@ -224,8 +223,8 @@ static const param table[] = {
       "cell: a numerical diffusion of |drift| dx / 2); limited = also the flow's share of that taken back through "
       "van Leer's limiter, second order where the density is smooth and still positive; for transients "
       "(t_end > 0 or frames = yes) only, the steady solvers need the linear sg" },
-    { "kinetic", "inertia", T_CHOICE, F(kin_inertia), "no", 0, 0, 0, kin_inertia_name, "",
-      "space = grid: no = the small-inertia limit, drifts (gamma / Gamma_t) u and (gammabar / Gamma) g; lag = also "
+    { "kinetic", "lag", T_BOOL, F(kin_lag), "no", 0, 0, 0, NULL, "",
+      "space = grid: no = the small-inertia limit, drifts (gamma / Gamma_t) u and (gammabar / Gamma) g; yes = also "
       "the particles' lag behind the flow to first order in 1 / Gamma: a_t u - (a_t^2 / Gamma_t) (u . grad) u and "
       "a_r g - (a_r / Gamma) (a_t (u . grad) g + a_r g dg/dtheta) (docs/kinetic.md)" },
     { "kinetic", "t_end", T_DOUBLE, F(kin_t_end), "0", 0, INF, 0, NULL, "s",

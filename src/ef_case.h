@@ -72,8 +72,8 @@ typedef struct ef_case {
     char reference[EF_PATH_MAX];
     double reference_runs; /* 0: estimated by the fit */
     /* [kinetic] */
-    char kin_space[EF_NAME_MAX], kin_interactions[EF_NAME_MAX], kin_steady_solver[EF_NAME_MAX], kin_flux[EF_NAME_MAX], kin_inertia[EF_NAME_MAX];
-    int kin_modes, kin_angles, kin_frames;
+    char kin_space[EF_NAME_MAX], kin_interactions[EF_NAME_MAX], kin_steady_solver[EF_NAME_MAX], kin_flux[EF_NAME_MAX];
+    int kin_modes, kin_angles, kin_frames, kin_lag;
     double kin_dx;
     double kin_t_end, kin_t_max, kin_steady_tol, kin_rtol, kin_atol;
 

@@ -115,8 +115,8 @@ static int reduce(ef_case *c, reduced *r, ef_err *err)
                           "space = grid and t_end > 0 or frames = yes (space = %s, t_end = %g, frames = %s); the "
                           "steady solvers take the operator as linear", c->kin_space, c->kin_t_end,
                           c->kin_frames ? "yes" : "no");
-    if (!strcmp(c->kin_inertia, "lag") && strcmp(c->kin_space, "grid"))
-        return ef_err_set(err, EF_EINPUT, "[kinetic] inertia = lag is the lag behind a flow that varies in space: it "
+    if (c->kin_lag && strcmp(c->kin_space, "grid"))
+        return ef_err_set(err, EF_EINPUT, "[kinetic] lag = yes is the lag behind a flow that varies in space: it "
                           "needs space = grid (space = %s)", c->kin_space);
     if (!(r->D_r > 0) && c->kin_t_end == 0 && !c->kin_frames)
         return ef_err_set(err, EF_EINPUT, "[model] B = 0 gives no rotational diffusion: there is no steady density "
@@ -425,7 +425,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
     /* the forces' drifts: velocity relaxes at Gamma_t, so a force F drifts
      * at F / (m Gamma_t); a torque at T / (I Gamma) */
     const double mu_t = 1.0 / (c->mass * r->Gam_t), mu_r = 1.0 / (c->inertia * r->Gam);
-    const int lag = !strcmp(c->kin_inertia, "lag");
+    const int lag = c->kin_lag;
     if (!rc) {
         ef_kingrid_def gd = { dom, flow, { box[0], box[1], box[2], box[3] }, nx, ny, c->kin_angles,
                               r->a_t, r->D_t, r->a_r, r->D_r, r->lambda, threads, mu_t, mu_r,
@@ -559,7 +559,7 @@ static int kinetic_grid(ef_case *c, const reduced *r, const char *dir, int threa
         fprintf(ini, "; and x' = (gamma / Gamma_t) u + sqrt(2 D_t) dW, Gamma_t = gamma + A^2 / 2\n"
                      "Gamma_t = %.17g\ndrift_factor_t = %.17g\nD_t = %.17g\n", r->Gam_t, r->a_t, r->D_t);
         if (lag)
-            fprintf(ini, "; inertia = lag: the drifts lag the flow by lag_t (u . grad) u and lag_r (a_t (u . grad) g + "
+            fprintf(ini, "; lag = yes: the drifts lag the flow by lag_t (u . grad) u and lag_r (a_t (u . grad) g + "
                          "drift_factor g dg/dtheta)\nlag_t = %.17g\nlag_r = %.17g\n", r->a_t * r->a_t / r->Gam_t,
                     r->a_r / r->Gam);
         if (wl.nghost)

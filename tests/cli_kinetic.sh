@@ -203,22 +203,22 @@ expect_error "frames = yes with space = none is refused" "frames = yes averages 
 # the histogram moved: the limiter takes back sg's numerical diffusion in
 # angle, 0.057 in L1 at 18 angles (the lag alone: 0.003)
 # shellcheck disable=SC2086
-"$bin" kinetic "$ch" $fast --set kinetic.t_end=1 --set kinetic.flux=limited --set kinetic.inertia=lag --quiet \
+"$bin" kinetic "$ch" $fast --set kinetic.t_end=1 --set kinetic.flux=limited --set kinetic.lag=yes --quiet \
   --out "$tmp/lim" 2>"$tmp/err"
 lim=$(paste -d, "$tmp/lim/kinetic_histogram.csv" "$tmp/t1/kinetic_histogram.csv" 2>/dev/null \
       | awk -F, 'NR > 1 { d = $3 - $6; s += d < 0 ? -d : d } END { printf "%.3g", s }')
 if awk -v m="$(key "$tmp/lim/kinetic.ini" mass_error)" -v lt="$(key "$tmp/lim/kinetic.ini" lag_t)" \
        -v lr="$(key "$tmp/lim/kinetic.ini" lag_r)" -v d="${lim:-0}" \
        'BEGIN { exit !(m != "" && m < 1e-12 && lt == 0.0025 && lr == 0.005 && d > 0.01 && d < 0.2) }'; then
-  ok "flux = limited, inertia = lag: mass error $(key "$tmp/lim/kinetic.ini" mass_error), lag_t 0.0025 s, lag_r 0.005 s; the histogram at t = 1 s moves by $lim in L1"
+  ok "flux = limited, lag = yes: mass error $(key "$tmp/lim/kinetic.ini" mass_error), lag_t 0.0025 s, lag_r 0.005 s; the histogram at t = 1 s moves by $lim in L1"
 else
   nok "limited and lag" "$(cat "$tmp/err") L1 $lim; $(grep -E 'mass_error|lag_' "$tmp/lim/kinetic.ini" 2>/dev/null)"
 fi
 # shellcheck disable=SC2086
 expect_error "flux = limited to the steady state is refused naming the key" "flux = limited is for the density in space over time" \
   kinetic "$ch" $fast --set kinetic.flux=limited
-expect_error "inertia = lag with space = none is refused" "inertia = lag is the lag behind a flow that varies in space" \
-  kinetic "$tmp/kin.ini" --set kinetic.inertia=lag
+expect_error "lag = yes with space = none is refused" "lag = yes is the lag behind a flow that varies in space" \
+  kinetic "$tmp/kin.ini" --set kinetic.lag=yes
 
 # ---- interactions ----------------------------------------------------------
 # walls: the particle model's own ghosts (as many as a particle run's
